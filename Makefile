@@ -1,0 +1,30 @@
+# erts: the two commands a researcher needs are `make study` and `make test`.
+BUILD   ?= build
+JOBS    ?= $(shell nproc)
+MANIFEST ?= manifests/paper.yaml
+CMAKE_FLAGS ?=
+
+.PHONY: deps build test test-sanitize bench clean
+
+deps:
+	@bash scripts/install-deps
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+test-sanitize: deps
+	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DERTS_SANITIZE=ON $(CMAKE_FLAGS)
+	cmake --build build-sanitize -j $(JOBS)
+	cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS) -LE learn --timeout 1800
+
+bench: build
+	cmake --build $(BUILD) -j $(JOBS) --target benches
+	@for b in $(BUILD)/*_bench; do echo "== $$b"; $$b --benchmark_min_time=0.5; done
+
+clean:
+	rm -rf $(BUILD) build-sanitize
