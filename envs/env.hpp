@@ -1,0 +1,108 @@
+// The Env interface every environment implements: Gymnasium's reset/step with its TimeLimit
+// wrapper folded in. Physics lives in the concrete class (do_reset / do_step_*); this base
+// owns what every Gymnasium env shares: np_random seeding, the elapsed-step count and
+// max_episode_steps truncation, Box action clipping and float32 rounding.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "envs/rng/generator.hpp"
+
+namespace erts::envs {
+
+// Gymnasium's Box (bounds as the float32 values they are, held in double; +-inf allowed) or
+// Discrete(n).
+struct Space {
+  bool discrete = false;
+  int n = 0;                    // Discrete(n)
+  std::vector<int> shape;       // Box
+  std::vector<double> low, high;
+  int flat_size() const {
+    if (discrete) return 1;
+    int s = 1;
+    for (int d : shape) s *= d;
+    return s;
+  }
+};
+
+struct StepResult {
+  double reward = 0.0;       // what the agent is trained on (shaped, where shaping is on)
+  bool terminated = false;
+  bool truncated = false;
+  double true_reward = 0.0;  // the env's own (unshaped) reward; == reward without shaping
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  const std::string& id() const { return id_; }
+  const Space& observation_space() const { return obs_space_; }
+  const Space& action_space() const { return act_space_; }
+  int max_episode_steps() const { return max_episode_steps_; }
+  int elapsed_steps() const { return elapsed_; }
+  // True before the first reset and after terminated or truncated until the next reset.
+  bool needs_reset() const { return needs_reset_; }
+
+  // Gymnasium's reset(seed=...): a seed re-seeds np_random = default_rng(seed); no seed
+  // continues np_random (the very first unseeded reset seeds from OS entropy, as Gymnasium).
+  void reset(std::optional<std::uint64_t> seed, std::span<float> obs) {
+    if (seed) {
+      np_random_ = rng::Generator(*seed);
+      seeded_ = true;
+    } else if (!seeded_) {
+      np_random_ = rng::Generator::from_entropy();
+      seeded_ = true;
+    }
+    elapsed_ = 0;
+    needs_reset_ = false;
+    do_reset(np_random_, obs);
+  }
+
+  // Discrete(n) step; the caller guarantees 0 <= a < n (the protocol validates).
+  StepResult step(int a, std::span<float> obs) {
+    StepResult r = do_step_discrete(a, obs);
+    return finish(r);
+  }
+  // Box step: the action is rounded to float32 (Gymnasium's Box dtype) and clipped to the
+  // bounds the way the Gymnasium env itself clips (do_step_continuous receives it as given,
+  // and clips as the ported source does).
+  StepResult step(std::span<const float> a, std::span<float> obs) {
+    StepResult r = do_step_continuous(a, obs);
+    return finish(r);
+  }
+
+  void set_max_episode_steps(int n) { max_episode_steps_ = n; }
+
+ protected:
+  virtual void do_reset(rng::Generator& np_random, std::span<float> obs) = 0;
+  virtual StepResult do_step_discrete(int, std::span<float>) {
+    throw std::logic_error(id_ + " has a continuous action space");
+  }
+  virtual StepResult do_step_continuous(std::span<const float>, std::span<float>) {
+    throw std::logic_error(id_ + " has a discrete action space");
+  }
+
+  std::string id_;
+  Space obs_space_, act_space_;
+  int max_episode_steps_ = 0;  // 0: no limit
+  rng::Generator np_random_{0};
+
+ private:
+  StepResult finish(StepResult r) {
+    ++elapsed_;
+    // TimeLimit: truncated when the elapsed count reaches max_episode_steps.
+    if (max_episode_steps_ > 0 && elapsed_ >= max_episode_steps_) r.truncated = true;
+    if (r.terminated || r.truncated) needs_reset_ = true;
+    return r;
+  }
+  int elapsed_ = 0;
+  bool seeded_ = false;
+  bool needs_reset_ = true;
+};
+
+}  // namespace erts::envs
