@@ -1,0 +1,70 @@
+#include "components/registry.hpp"
+
+#include <algorithm>
+
+namespace erts {
+
+bool ComponentRegistry::has(const std::string& role, const std::string& name) const {
+  return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) {
+    return e.info.role == role && e.info.name == name;
+  });
+}
+
+std::vector<std::string> ComponentRegistry::roles() const {
+  std::vector<std::string> out;
+  for (const auto& e : entries_)
+    if (std::find(out.begin(), out.end(), e.info.role) == out.end()) out.push_back(e.info.role);
+  return out;
+}
+
+std::vector<std::string> ComponentRegistry::names(const std::string& role) const {
+  std::vector<std::string> out;
+  for (const auto& e : entries_)
+    if (e.info.role == role) out.push_back(e.info.name);
+  return out;
+}
+
+std::vector<const ComponentInfo*> ComponentRegistry::all() const {
+  std::vector<const ComponentInfo*> out;
+  for (const auto& e : entries_) out.push_back(&e.info);
+  return out;
+}
+
+const ComponentRegistry::Entry& ComponentRegistry::entry(const std::string& role,
+                                                         const std::string& name,
+                                                         const std::string& where) const {
+  for (const auto& e : entries_)
+    if (e.info.role == role && e.info.name == name) return e;
+  auto known = names(role);
+  std::string msg = (where.empty() ? std::string("manifest") : where) + ": unknown " + role +
+                    " '" + name + "'";
+  if (known.empty()) {
+    msg += "; no component has role '" + role + "'";
+  } else {
+    if (auto s = did_you_mean(name, known)) msg += " (did you mean '" + *s + "'?)";
+    msg += "; known:";
+    for (const auto& k : known) msg += " " + k;
+  }
+  throw BadInput(msg);
+}
+
+const ComponentInfo& ComponentRegistry::info(const std::string& role, const std::string& name,
+                                             const std::string& where) const {
+  return entry(role, name, where).info;
+}
+
+ParamSet ComponentRegistry::validate(const std::string& role, const ComponentConfig& c) const {
+  const Entry& e = entry(role, c.type, c.where);
+  return ParamSet::parse(e.info.schema, c.params, role + " " + c.type, c.where);
+}
+
+const ComponentRegistry& component_registry() {
+  static const ComponentRegistry reg = [] {
+    ComponentRegistry r;
+    register_all_components(r);
+    return r;
+  }();
+  return reg;
+}
+
+}  // namespace erts

@@ -1,0 +1,99 @@
+// The component registry: every pluggable class registered by its manifest name under a role
+// (agent, torso, replay, temperature, ...), with its parameter schema, its doc line, what it
+// needs and what it provides (composition rules, checked before any training starts), and a
+// typed factory.
+//
+// A new component touches three places (STYLE.md): its files, one registration line in
+// components/register_all.cpp (register_all_components), its test.
+//
+//   reg.add<Temperature>({.role = "temperature", .name = "fixed", .doc = "...",
+//                         .schema = {{.name = "tau", .def = "1.0", .lo = 0.0, .lo_open = true,
+//                                     .doc = "temperature"}}},
+//                        [](const ParamSet& p, const BuildContext&) {
+//                          return std::make_unique<FixedTemperature>(p.get_double("tau")); });
+#pragma once
+#include <any>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/params.hpp"
+
+namespace erts {
+
+// What a factory may know besides its own parameters: the env's spaces and the full trial
+// config (an agent builds its torso/replay/temperature through the registry).
+struct BuildContext {
+  int obs_dim = 0;
+  int n_actions = 0;           // Discrete(n); 0 for Box actions
+  int action_dim = 0;          // Box actions
+  const TrialConfig* config = nullptr;
+};
+
+struct ComponentInfo {
+  std::string role;
+  std::string name;
+  std::string doc;
+  Schema schema;
+  // Signals or capabilities this component needs from the others in the trial (e.g. temperature
+  // erts with signal td_error needs "td_error"), and those it provides (agent dqn provides
+  // "td_error"). May depend on the parameters.
+  std::function<std::vector<std::string>(const ParamSet&)> needs;
+  std::function<std::vector<std::string>(const ParamSet&)> provides;
+  std::string alias_of;  // non-empty for an alias (erts_variance -> erts)
+};
+
+class ComponentRegistry {
+ public:
+  template <class T>
+  using Factory = std::function<std::unique_ptr<T>(const ParamSet&, const BuildContext&)>;
+
+  template <class T>
+  void add(ComponentInfo info, Factory<T> make) {
+    for (const auto& e : entries_)
+      if (e.info.role == info.role && e.info.name == info.name)
+        throw std::logic_error("component registered twice: " + info.role + " " + info.name);
+    entries_.push_back({std::move(info), std::any(std::move(make))});
+  }
+
+  bool has(const std::string& role, const std::string& name) const;
+  std::vector<std::string> roles() const;
+  std::vector<std::string> names(const std::string& role) const;
+  std::vector<const ComponentInfo*> all() const;
+  // Throws BadInput "<where>: unknown <role> '<name>' (did you mean '...'?); known: ...".
+  const ComponentInfo& info(const std::string& role, const std::string& name,
+                            const std::string& where = "") const;
+
+  // Validate a component config against its schema (BadInput with file:line:col on error).
+  ParamSet validate(const std::string& role, const ComponentConfig& c) const;
+
+  template <class T>
+  std::unique_ptr<T> make(const std::string& role, const ComponentConfig& c,
+                          const BuildContext& ctx) const {
+    const Entry& e = entry(role, c.type, c.where);
+    ParamSet p = ParamSet::parse(e.info.schema, c.params, role + " " + c.type, c.where);
+    const auto* f = std::any_cast<Factory<T>>(&e.factory);
+    if (!f) throw std::logic_error("component " + role + " " + c.type + " built as wrong type");
+    return (*f)(p, ctx);
+  }
+
+ private:
+  struct Entry {
+    ComponentInfo info;
+    std::any factory;
+  };
+  const Entry& entry(const std::string& role, const std::string& name,
+                     const std::string& where) const;
+  std::vector<Entry> entries_;
+};
+
+// Every component of the project, registered explicitly (components/register_all.cpp).
+void register_all_components(ComponentRegistry& reg);
+// The process-wide registry (built on first use).
+const ComponentRegistry& component_registry();
+
+}  // namespace erts

@@ -1,0 +1,42 @@
+// The data model between the store and the reports: plain records, no behaviour.
+// study/ writes and reads them (SQLite); reports/ only reads them and never trains.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/trial_log.hpp"
+
+namespace erts {
+
+struct TrialResult {
+  std::string trial_id;   // stable: hash of (cell config, seed)
+  std::string cell_id;    // stable id of the design cell (same for every seed)
+  std::string cell;       // the cell's label as the report shows it ("Fixed tau=0.1")
+  std::map<std::string, std::string> factors;  // factor name -> level label (factorial designs)
+  std::uint64_t seed = 0;
+  std::string status;     // "done" | "failed"
+  std::string error;      // why it failed
+  std::string digest;     // trial_digest() of the log and final parameters
+  double wall_s = 0;
+  std::int64_t env_steps = 0;
+  nlohmann::json config;  // the resolved, canonical configuration
+  TrialLog log;
+};
+
+struct StudyResults {
+  std::string study;          // manifest `study:` name
+  std::string title;
+  std::string manifest_path;
+  std::string manifest_text;
+  std::vector<std::string> cells;   // cell labels in design order
+  nlohmann::json metrics;     // manifest `metrics:` (list of metric expressions as strings)
+  nlohmann::json report;      // manifest `report:` (tables, plots, baseline, paper numbers)
+  std::map<std::string, std::string> provenance;  // git commit, compiler, flags, versions
+  std::vector<TrialResult> trials;
+};
+
+}  // namespace erts
