@@ -10,7 +10,7 @@
 
 namespace erts::rng {
 
-using u128 = unsigned __int128;
+__extension__ typedef unsigned __int128 u128;  // __extension__: -Wpedantic accepts it
 
 class PCG64 {
  public:
