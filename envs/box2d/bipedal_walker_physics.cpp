@@ -1,0 +1,248 @@
+#include "envs/box2d/bipedal_walker_physics.hpp"
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace erts::envs::box2d {
+
+using namespace walker;
+
+namespace {
+
+b2Vec2 vec(double x, double y) { return b2Vec2(static_cast<float>(x), static_cast<float>(y)); }
+double np_sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
+
+// HULL_POLY (line 42), in pixels.
+constexpr double kHullPoly[5][2] = {{-30, +9}, {+6, +9}, {+34, +1}, {+34, -8}, {-30, -8}};
+
+// LidarCallback (lines 510-516): ground fixtures only (category bit 1), keep the closest hit.
+class LidarCallback final : public b2RayCastCallback {
+ public:
+  float fraction = 1.0f;
+  float ReportFixture(b2Fixture* fixture, const b2Vec2&, const b2Vec2&, float f) override {
+    if ((fixture->GetFilterData().categoryBits & 1) == 0) return -1;
+    fraction = f;
+    return f;
+  }
+};
+
+}  // namespace
+
+// ContactDetector (lines 82-100): the hull touching the ground ends the episode; the lower
+// legs (legs[1], legs[3]) report ground contact.
+class BipedalWalkerPhysics::ContactDetector final : public b2ContactListener {
+ public:
+  explicit ContactDetector(BipedalWalkerPhysics& p) : p_(p) {}
+  void BeginContact(b2Contact* c) override {
+    const b2Body* a = c->GetFixtureA()->GetBody();
+    const b2Body* b = c->GetFixtureB()->GetBody();
+    if (p_.hull_ == a || p_.hull_ == b) p_.game_over_ = true;
+    for (int i : {1, 3})
+      if (p_.legs_[i] == a || p_.legs_[i] == b) p_.ground_contact_[i] = true;
+  }
+  void EndContact(b2Contact* c) override {
+    const b2Body* a = c->GetFixtureA()->GetBody();
+    const b2Body* b = c->GetFixtureB()->GetBody();
+    for (int i : {1, 3})
+      if (p_.legs_[i] == a || p_.legs_[i] == b) p_.ground_contact_[i] = false;
+  }
+
+ private:
+  BipedalWalkerPhysics& p_;
+};
+
+BipedalWalkerPhysics::BipedalWalkerPhysics(bool hardcore) : hardcore_(hardcore) {}
+BipedalWalkerPhysics::~BipedalWalkerPhysics() = default;
+
+void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
+  // A fresh world, as a fresh Gymnasium env has: Box2D.b2World() (gravity (0, -10), sleep on).
+  hull_ = nullptr;
+  world_ = std::make_unique<b2World>(b2Vec2(0.0f, -10.0f));
+  contacts_ = std::make_unique<ContactDetector>(*this);
+  world_->SetContactListener(contacts_.get());
+  game_over_ = false;
+  has_prev_shaping_ = false;
+  ground_contact_ = {};
+
+  terrain_ = generate_walker_terrain(np_random, hardcore_);
+
+  // Obstacles: fd_polygon (lines 188-191), created during the terrain loop.
+  for (const auto& q : terrain_.polygons) {
+    b2BodyDef bd;  // static
+    b2Body* body = world_->CreateBody(&bd);
+    b2Vec2 v[4];
+    for (int k = 0; k < 4; ++k) v[k] = vec(q[k][0], q[k][1]);
+    b2PolygonShape shape;
+    shape.Set(v, 4);
+    b2FixtureDef fd;
+    fd.shape = &shape;
+    fd.friction = static_cast<float>(kFriction);
+    body->CreateFixture(&fd);
+  }
+  // Ground edges: fd_edge (lines 193-197, 394-404); two-sided as in Box2D 2.3.
+  for (int i = 0; i + 1 < kTerrainLength; ++i) {
+    b2BodyDef bd;
+    b2Body* body = world_->CreateBody(&bd);
+    b2EdgeShape shape;
+    shape.SetTwoSided(vec(terrain_.x[i], terrain_.y[i]), vec(terrain_.x[i + 1], terrain_.y[i + 1]));
+    b2FixtureDef fd;
+    fd.shape = &shape;
+    fd.friction = static_cast<float>(kFriction);
+    fd.filter.categoryBits = 0x0001;
+    body->CreateFixture(&fd);
+  }
+
+  // Hull (lines 449-458, HULL_FD lines 56-63) and its random push.
+  const double init_x = kTerrainStep * kTerrainStartpad / 2;
+  const double init_y = kTerrainHeight + 2 * kLegH;
+  {
+    b2BodyDef bd;
+    bd.type = b2_dynamicBody;
+    bd.position = vec(init_x, init_y);
+    hull_ = world_->CreateBody(&bd);
+    b2Vec2 v[5];
+    for (int k = 0; k < 5; ++k) v[k] = vec(kHullPoly[k][0] / kScale, kHullPoly[k][1] / kScale);
+    b2PolygonShape shape;
+    shape.Set(v, 5);
+    b2FixtureDef fd;
+    fd.shape = &shape;
+    fd.density = 5.0f;
+    fd.friction = 0.1f;
+    fd.filter.categoryBits = 0x0020;
+    fd.filter.maskBits = 0x001;
+    fd.restitution = 0.0f;
+    hull_->CreateFixture(&fd);
+    hull_->ApplyForceToCenter(vec(np_random.uniform(-kInitialRandom, kInitialRandom), 0), true);
+  }
+
+  // Legs (lines 460-506; LEG_FD, LOWER_FD lines 65-79). pybox2d's revoluteJointDef sets
+  // referenceAngle = bodyB.angle - bodyA.angle when both bodies are given.
+  for (int side = 0; side < 2; ++side) {
+    const int i = side == 0 ? -1 : +1;
+    b2FixtureDef fd;
+    fd.density = 1.0f;
+    fd.restitution = 0.0f;
+    fd.filter.categoryBits = 0x0020;
+    fd.filter.maskBits = 0x001;
+
+    b2BodyDef bd;
+    bd.type = b2_dynamicBody;
+    bd.position = vec(init_x, init_y - kLegH / 2 - kLegDown);
+    bd.angle = static_cast<float>(i * 0.05);
+    b2Body* leg = world_->CreateBody(&bd);
+    b2PolygonShape upper_shape;
+    upper_shape.SetAsBox(static_cast<float>(kLegW / 2), static_cast<float>(kLegH / 2));
+    fd.shape = &upper_shape;
+    leg->CreateFixture(&fd);
+
+    b2RevoluteJointDef hip;
+    hip.bodyA = hull_;
+    hip.bodyB = leg;
+    hip.localAnchorA = vec(0, kLegDown);
+    hip.localAnchorB = vec(0, kLegH / 2);
+    hip.referenceAngle = static_cast<float>(double(leg->GetAngle()) - double(hull_->GetAngle()));
+    hip.enableMotor = true;
+    hip.enableLimit = true;
+    hip.maxMotorTorque = static_cast<float>(kMotorsTorque);
+    hip.motorSpeed = static_cast<float>(i);
+    hip.lowerAngle = -0.8f;
+    hip.upperAngle = 1.1f;
+    legs_[2 * side] = leg;
+    joints_[2 * side] = static_cast<b2RevoluteJoint*>(world_->CreateJoint(&hip));
+
+    bd.position = vec(init_x, init_y - kLegH * 3 / 2 - kLegDown);
+    b2Body* lower = world_->CreateBody(&bd);
+    b2PolygonShape lower_shape;
+    lower_shape.SetAsBox(static_cast<float>(0.8 * kLegW / 2), static_cast<float>(kLegH / 2));
+    fd.shape = &lower_shape;
+    lower->CreateFixture(&fd);
+
+    b2RevoluteJointDef knee;
+    knee.bodyA = leg;
+    knee.bodyB = lower;
+    knee.localAnchorA = vec(0, -kLegH / 2);
+    knee.localAnchorB = vec(0, kLegH / 2);
+    knee.referenceAngle = static_cast<float>(double(lower->GetAngle()) - double(leg->GetAngle()));
+    knee.enableMotor = true;
+    knee.enableLimit = true;
+    knee.maxMotorTorque = static_cast<float>(kMotorsTorque);
+    knee.motorSpeed = 1.0f;
+    knee.lowerAngle = -1.6f;
+    knee.upperAngle = -0.1f;
+    legs_[2 * side + 1] = lower;
+    joints_[2 * side + 1] = static_cast<b2RevoluteJoint*>(world_->CreateJoint(&knee));
+  }
+}
+
+void BipedalWalkerPhysics::reset(rng::Generator& np_random, std::span<float, kObsDim> obs) {
+  build_world(np_random);
+  const std::array<double, kActDim> zero{};
+  step(zero, obs);  // line 521: reset returns step(np.array([0, 0, 0, 0]))[0]
+}
+
+BipedalWalkerPhysics::Outcome BipedalWalkerPhysics::step(std::span<const double, kActDim> action,
+                                                         std::span<float, kObsDim> obs) {
+  // Lines 534-549 (control_speed = False): speed sign, torque |a| clipped to [0, 1].
+  const double speed[4] = {kSpeedHip, kSpeedKnee, kSpeedHip, kSpeedKnee};
+  double clipped[4];
+  for (int j = 0; j < 4; ++j) {
+    clipped[j] = std::clamp(std::abs(action[j]), 0.0, 1.0);
+    joints_[j]->SetMotorSpeed(static_cast<float>(speed[j] * np_sign(action[j])));
+    joints_[j]->SetMaxMotorTorque(static_cast<float>(kMotorsTorque * clipped[j]));
+  }
+
+  world_->Step(static_cast<float>(1.0 / kFps), 6 * 30, 2 * 30);  // line 551
+
+  const b2Vec2 pos = hull_->GetPosition();
+  const b2Vec2 vel = hull_->GetLinearVelocity();
+
+  // Lidar (lines 556-563): 10 rays from the hull centre, fanning from straight down forward.
+  double lidar[10];
+  for (int i = 0; i < 10; ++i) {
+    LidarCallback cb;
+    const b2Vec2 p2 = vec(pos.x + std::sin(1.5 * i / 10.0) * kLidarRange,
+                          pos.y - std::cos(1.5 * i / 10.0) * kLidarRange);
+    world_->RayCast(&cb, pos, p2);
+    lidar[i] = cb.fraction;
+  }
+
+  // State (lines 565-582), computed in float64 as Python does, then rounded to float32.
+  double s[kObsDim];
+  s[0] = hull_->GetAngle();
+  s[1] = 2.0 * double(hull_->GetAngularVelocity()) / kFps;
+  s[2] = 0.3 * double(vel.x) * (kViewportW / kScale) / kFps;
+  s[3] = 0.3 * double(vel.y) * (kViewportH / kScale) / kFps;
+  s[4] = joints_[0]->GetJointAngle();
+  s[5] = double(joints_[0]->GetJointSpeed()) / kSpeedHip;
+  s[6] = double(joints_[1]->GetJointAngle()) + 1.0;
+  s[7] = double(joints_[1]->GetJointSpeed()) / kSpeedKnee;
+  s[8] = ground_contact_[1] ? 1.0 : 0.0;
+  s[9] = joints_[2]->GetJointAngle();
+  s[10] = double(joints_[2]->GetJointSpeed()) / kSpeedHip;
+  s[11] = double(joints_[3]->GetJointAngle()) + 1.0;
+  s[12] = double(joints_[3]->GetJointSpeed()) / kSpeedKnee;
+  s[13] = ground_contact_[3] ? 1.0 : 0.0;
+  for (int i = 0; i < 10; ++i) s[14 + i] = lidar[i];
+  for (int i = 0; i < kObsDim; ++i) obs[i] = static_cast<float>(s[i]);
+
+  // Reward (lines 587-601): forward progress shaping, head kept level, torque cost.
+  double shaping = 130 * double(pos.x) / kScale;
+  shaping -= 5.0 * std::abs(s[0]);
+  Outcome out;
+  if (has_prev_shaping_) out.reward = shaping - prev_shaping_;
+  prev_shaping_ = shaping;
+  has_prev_shaping_ = true;
+  for (int j = 0; j < 4; ++j) out.reward -= 0.00035 * kMotorsTorque * clipped[j];
+
+  // Termination (lines 603-608).
+  if (game_over_ || pos.x < 0) {
+    out.reward = -100;
+    out.terminated = true;
+  }
+  if (pos.x > (kTerrainLength - kTerrainGrass) * kTerrainStep) out.terminated = true;
+  return out;
+}
+
+}  // namespace erts::envs::box2d

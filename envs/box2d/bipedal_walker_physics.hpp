@@ -1,0 +1,64 @@
+// BipedalWalker physics: Gymnasium bipedal_walker.py (commit 3f0476a8c) on Box2D 2.4.
+// The world, hull, legs, motors, lidar, observation, reward and termination of reset() (lines
+// 431-521) and step() (lines 523-613). Knows nothing of the Env interface (EnvPool's split:
+// bipedal_walker_env.hpp adapts it).
+//
+// Unlike Gymnasium, reset() builds a fresh b2World every time, so an episode depends on its
+// seed alone (Gymnasium keeps one world across resets; its recordings were made on fresh envs).
+#pragma once
+#include <array>
+#include <memory>
+#include <span>
+
+#include "envs/box2d/bipedal_walker_terrain.hpp"
+#include "envs/rng/generator.hpp"
+
+class b2World;
+class b2Body;
+class b2RevoluteJoint;
+
+namespace erts::envs::box2d {
+
+class BipedalWalkerPhysics {
+ public:
+  static constexpr int kObsDim = 24;
+  static constexpr int kActDim = 4;
+  struct Outcome {
+    double reward = 0;
+    bool terminated = false;
+  };
+
+  explicit BipedalWalkerPhysics(bool hardcore);
+  ~BipedalWalkerPhysics();
+  BipedalWalkerPhysics(const BipedalWalkerPhysics&) = delete;
+  BipedalWalkerPhysics& operator=(const BipedalWalkerPhysics&) = delete;
+
+  // Gymnasium reset() after super().reset(seed): terrain, clouds' draws, hull with its random
+  // push, legs and joints, then step([0, 0, 0, 0]) whose observation is returned.
+  void reset(rng::Generator& np_random, std::span<float, kObsDim> obs);
+  // step(action): action in float64 as Gymnasium computes with it (a float32 Box action is
+  // exactly representable); no clipping beyond Gymnasium's own sign() and clip(|a|, 0, 1).
+  Outcome step(std::span<const double, kActDim> action, std::span<float, kObsDim> obs);
+
+  bool hardcore() const { return hardcore_; }
+  const b2World& world() const { return *world_; }  // for profiling and tests
+  const WalkerTerrain& terrain() const { return terrain_; }
+
+ private:
+  class ContactDetector;
+  void build_world(rng::Generator& np_random);
+
+  bool hardcore_;
+  WalkerTerrain terrain_;
+  std::unique_ptr<b2World> world_;
+  std::unique_ptr<ContactDetector> contacts_;
+  b2Body* hull_ = nullptr;
+  std::array<b2Body*, 4> legs_{};            // upper0, lower0, upper1, lower1 (Gymnasium order)
+  std::array<b2RevoluteJoint*, 4> joints_{};  // hip0, knee0, hip1, knee1
+  std::array<bool, 4> ground_contact_{};      // only the lower legs' entries are used
+  bool game_over_ = false;
+  bool has_prev_shaping_ = false;
+  double prev_shaping_ = 0;
+};
+
+}  // namespace erts::envs::box2d

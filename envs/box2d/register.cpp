@@ -1,0 +1,92 @@
+// Registration of the Box2D family under their Gymnasium ids (gymnasium/envs/__init__.py at
+// 3f0476a8c): the walker's `hardcore` and the lander's `continuous` are fixed by the id.
+#include <memory>
+#include <string>
+
+#include "envs/box2d/bipedal_walker_env.hpp"
+#include "envs/box2d/lunar_lander_env.hpp"
+#include "envs/registry.hpp"
+
+namespace erts::envs {
+
+namespace {
+
+ParamSpec max_steps_spec(int gymnasium_default) {
+  ParamSpec p;
+  p.name = "max_episode_steps";
+  p.type = ParamType::Int;
+  p.def = std::to_string(gymnasium_default);
+  p.lo = 0;
+  p.doc = "TimeLimit truncation; default " + p.def +
+          " as registered in gymnasium/envs/__init__.py; 0: no limit";
+  return p;
+}
+
+ParamSpec double_spec(std::string name, std::string def, std::string doc) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::Double;
+  p.def = std::move(def);
+  p.doc = std::move(doc);
+  return p;
+}
+
+Schema lander_schema() {
+  Schema s{max_steps_spec(1000)};
+  ParamSpec g = double_spec("gravity", "-10.0",
+                            "m/s^2 along y; Gymnasium asserts -12 < gravity < 0 (lunar_lander.py:231)");
+  g.lo = -12.0;
+  g.hi = 0.0;
+  g.lo_open = g.hi_open = true;
+  s.push_back(g);
+  ParamSpec w;
+  w.name = "enable_wind";
+  w.type = ParamType::Bool;
+  w.def = "false";
+  w.doc = "apply wind force and turbulence torque while no leg touches the ground";
+  s.push_back(w);
+  s.push_back(double_spec("wind_power", "15.0",
+                          "max wind force; Gymnasium recommends [0, 20] (warns outside)"));
+  s.push_back(double_spec("turbulence_power", "1.5",
+                          "max turbulence torque; Gymnasium recommends [0, 2] (warns outside)"));
+  return s;
+}
+
+box2d::LunarLanderConfig lander_config(const ParamSet& p, bool continuous) {
+  box2d::LunarLanderConfig c;
+  c.continuous = continuous;
+  c.gravity = p.get_double("gravity");
+  c.enable_wind = p.get_bool("enable_wind");
+  c.wind_power = p.get_double("wind_power");
+  c.turbulence_power = p.get_double("turbulence_power");
+  return c;
+}
+
+}  // namespace
+
+void register_box2d_envs(EnvRegistry& r) {
+  using box2d::BipedalWalkerEnv;
+  using box2d::LunarLanderEnv;
+  const std::string walker_doc = "gymnasium/envs/box2d/bipedal_walker.py (Gymnasium 3f0476a8c)";
+  const std::string lander_doc = "gymnasium/envs/box2d/lunar_lander.py (Gymnasium 3f0476a8c)";
+  r.add({"BipedalWalker-v3", walker_doc, Schema{max_steps_spec(1600)},
+         [](const ParamSet& p) -> std::unique_ptr<Env> {
+           return std::make_unique<BipedalWalkerEnv>(false, static_cast<int>(p.get_int("max_episode_steps")));
+         }});
+  r.add({"BipedalWalkerHardcore-v3", walker_doc + ", hardcore=True", Schema{max_steps_spec(2000)},
+         [](const ParamSet& p) -> std::unique_ptr<Env> {
+           return std::make_unique<BipedalWalkerEnv>(true, static_cast<int>(p.get_int("max_episode_steps")));
+         }});
+  r.add({"LunarLander-v3", lander_doc, lander_schema(),
+         [](const ParamSet& p) -> std::unique_ptr<Env> {
+           return std::make_unique<LunarLanderEnv>(lander_config(p, false),
+                                                   static_cast<int>(p.get_int("max_episode_steps")));
+         }});
+  r.add({"LunarLanderContinuous-v3", lander_doc + ", continuous=True", lander_schema(),
+         [](const ParamSet& p) -> std::unique_ptr<Env> {
+           return std::make_unique<LunarLanderEnv>(lander_config(p, true),
+                                                   static_cast<int>(p.get_int("max_episode_steps")));
+         }});
+}
+
+}  // namespace erts::envs
