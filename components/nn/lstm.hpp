@@ -1,0 +1,256 @@
+// LSTM layer (Hochreiter & Schmidhuber 1997; gate order i, f, g, o as torch.nn.LSTM) with
+// backpropagation through time over a batch of sequences, truncated every bptt_length steps.
+//
+//   z_t = W_x x_t + W_h h_{t-1} + b;  i, f, o = sigmoid(z), g = tanh(z)
+//   c_t = f * c_{t-1} + i * g;        h_t = o * tanh(c_t)
+//
+// Sequences are time-major column blocks: column t * B + b of X (in x T*B) is sample b at
+// step t, and forward() returns every h_t in the same layout (hidden x T*B).
+// Truncated BPTT with length K: the sequence is cut into chunks [0, K), [K, 2K), ...; the
+// state entering a chunk is treated as a constant, so no gradient crosses a chunk boundary
+// (every chunk still starts from the true carried-over state). K = 0 is full BPTT.
+// Episode boundaries inside a sequence: resets[t * B + b] = 1 zeroes the state entering step
+// t of sample b (CleanRL's ppo_atari_lstm (1 - done) * h), and no gradient flows through it.
+//
+//   erts::nn::LSTM<float> lstm({.in = obs_dim, .hidden = 128, .bptt_length = 16}, init_rng);
+//   Vector<float> h = Vector<float>::Zero(128), c = h;
+//   lstm.step_single(std::span<const float>(obs), h, c);   // rollout: no heap allocation
+//   const auto& hs = lstm.forward(x, B, h0, c0, resets);   // training: hidden x T*B
+//   lstm.backward(dloss_dhs, &dx);                         // grads accumulate
+#pragma once
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+
+#include "components/nn/init.hpp"
+#include "components/nn/tensor.hpp"
+
+namespace erts::nn {
+
+struct LSTMConfig {
+  Index in = 0;           // input features
+  Index hidden = 128;     // hidden (and cell) units
+  Index bptt_length = 0;  // truncated BPTT length K in steps; 0: full BPTT
+  Init init = Init::orthogonal;  // W_x and W_h each initialised whole (CleanRL), biases zero
+  double gain = 1.0;
+  double forget_bias = 0.0;  // initial b_f; Jozefowicz et al. (2015) recommend 1
+};
+
+template <class T>
+class LSTM {
+ public:
+  LSTM(const LSTMConfig& cfg, rng::Generator& init_rng) : LSTM(cfg) { init(init_rng); }
+  explicit LSTM(const LSTMConfig& cfg);  // all parameters zero
+  void init(rng::Generator& init_rng);   // W_x, then W_h, from init_rng
+
+  const LSTMConfig& config() const { return cfg_; }
+  Index in() const { return cfg_.in; }
+  Index hidden() const { return cfg_.hidden; }
+  Index param_count() const { return params_.size(); }
+  // Flat layout: W_x (4H x in, column-major), W_h (4H x H), b (4H).
+  std::span<T> params() { return {params_.data(), static_cast<std::size_t>(params_.size())}; }
+  std::span<const T> params() const {
+    return {params_.data(), static_cast<std::size_t>(params_.size())};
+  }
+  std::span<T> grads() { return {grads_.data(), static_cast<std::size_t>(grads_.size())}; }
+  std::span<const T> grads() const {
+    return {grads_.data(), static_cast<std::size_t>(grads_.size())};
+  }
+  void zero_grad() { grads_.setZero(); }
+  void copy_params_from(const LSTM& src);
+
+  MatMap<T> w_x() { return MatMap<T>(params_.data(), 4 * cfg_.hidden, cfg_.in); }
+  MatMap<T> w_h() { return MatMap<T>(params_.data() + wh_off_, 4 * cfg_.hidden, cfg_.hidden); }
+  VecMap<T> b() { return VecMap<T>(params_.data() + b_off_, 4 * cfg_.hidden); }
+
+  // X: in x (T * batch), h0, c0: hidden x batch; resets empty or of size T * batch.
+  // Returns h_t for every step (hidden x T * batch); keeps what backward() needs.
+  const Matrix<T>& forward(const MatIn<T>& x, Index batch, const MatIn<T>& h0,
+                           const MatIn<T>& c0, std::span<const std::uint8_t> resets = {});
+  const Matrix<T>& final_h() const { return h_cur_; }  // h_{T-1}, hidden x batch
+  const Matrix<T>& final_c() const { return c_cur_; }
+
+  // dL/dh_t for every step of the last forward() (hidden x T * batch) -> adds dL/dparams to
+  // grads() under the truncation rule above; writes dL/dX, dL/dh0, dL/dc0 when given (the
+  // initial state belongs to chunk 0).
+  void backward(const MatIn<T>& dh, Matrix<T>* dx = nullptr, Matrix<T>* dh0 = nullptr,
+                Matrix<T>* dc0 = nullptr);
+
+  // One step of one sample, state updated in place; allocates nothing on the heap.
+  template <class U>
+  void step_single(std::span<const U> x, Eigen::Ref<Vector<T>> h, Eigen::Ref<Vector<T>> c);
+
+ private:
+  ConstMatMap<T> cw_x() const { return ConstMatMap<T>(params_.data(), 4 * cfg_.hidden, cfg_.in); }
+  ConstMatMap<T> cw_h() const {
+    return ConstMatMap<T>(params_.data() + wh_off_, 4 * cfg_.hidden, cfg_.hidden);
+  }
+  ConstVecMap<T> cb() const { return ConstVecMap<T>(params_.data() + b_off_, 4 * cfg_.hidden); }
+  // Pre-activations (4H x n) -> gates in place: sigmoid on i, f, o and tanh on g.
+  template <class M>
+  void gates(M&& z) const {
+    const Index h = cfg_.hidden;
+    z.topRows(2 * h).array() = z.topRows(2 * h).array().logistic();
+    z.middleRows(2 * h, h).array() = z.middleRows(2 * h, h).array().tanh();
+    z.bottomRows(h).array() = z.bottomRows(h).array().logistic();
+  }
+
+  LSTMConfig cfg_;
+  Index wh_off_ = 0, b_off_ = 0;
+  Vector<T> params_, grads_;
+  // Forward cache (columns time-major): input, gates after their nonlinearity, the state
+  // entering each step (after resets), c_t and tanh(c_t).
+  Index batch_ = 0, steps_ = 0;
+  Matrix<T> x_, gates_, h_prev_, c_prev_, c_, tanh_c_, h_;
+  Vector<T> keep_;  // 1 - reset, per column
+  Matrix<T> h_cur_, c_cur_;
+  // Backward scratch.
+  Matrix<T> dz_, dh_next_, dc_next_, dh_prev_, dc_;
+  // step_single scratch.
+  Vector<T> x1_, z1_;
+};
+
+template <class T>
+LSTM<T>::LSTM(const LSTMConfig& cfg) : cfg_(cfg) {
+  if (cfg.in <= 0 || cfg.hidden <= 0 || cfg.bptt_length < 0)
+    throw std::invalid_argument("LSTM: in and hidden must be positive, bptt_length >= 0");
+  const Index g = 4 * cfg.hidden;
+  wh_off_ = g * cfg.in;
+  b_off_ = wh_off_ + g * cfg.hidden;
+  params_ = Vector<T>::Zero(b_off_ + g);
+  grads_ = Vector<T>::Zero(params_.size());
+  x1_ = Vector<T>::Zero(cfg.in);
+  z1_ = Vector<T>::Zero(g);
+}
+
+template <class T>
+void LSTM<T>::init(rng::Generator& init_rng) {
+  init_weight<T>(cfg_.init, w_x(), cfg_.gain, init_rng);
+  init_weight<T>(cfg_.init, w_h(), cfg_.gain, init_rng);
+  b().setZero();
+  b().segment(cfg_.hidden, cfg_.hidden).setConstant(static_cast<T>(cfg_.forget_bias));
+}
+
+template <class T>
+void LSTM<T>::copy_params_from(const LSTM& src) {
+  if (src.cfg_.in != cfg_.in || src.cfg_.hidden != cfg_.hidden)
+    throw std::invalid_argument("LSTM: networks differ in shape");
+  params_ = src.params_;
+}
+
+template <class T>
+const Matrix<T>& LSTM<T>::forward(const MatIn<T>& x, Index batch, const MatIn<T>& h0,
+                                  const MatIn<T>& c0, std::span<const std::uint8_t> resets) {
+  const Index H = cfg_.hidden, B = batch;
+  if (B <= 0 || x.rows() != cfg_.in || x.cols() % B != 0)
+    throw std::invalid_argument("LSTM::forward: X must be in x (T * batch)");
+  if (h0.rows() != H || h0.cols() != B || c0.rows() != H || c0.cols() != B)
+    throw std::invalid_argument("LSTM::forward: h0 and c0 must be hidden x batch");
+  if (!resets.empty() && static_cast<Index>(resets.size()) != x.cols())
+    throw std::invalid_argument("LSTM::forward: resets must have T * batch entries");
+  batch_ = B;
+  steps_ = x.cols() / B;
+  const Index n = x.cols();
+  x_ = x;
+  keep_.resize(n);
+  for (Index j = 0; j < n; ++j)
+    keep_[j] = resets.empty() || resets[static_cast<std::size_t>(j)] == 0 ? T(1) : T(0);
+  // Input projections of every step in one GEMM; the recurrence adds W_h h_{t-1} per step.
+  gates_.resize(4 * H, n);
+  gates_.noalias() = cw_x() * x_;
+  gates_.colwise() += cb();
+  h_prev_.resize(H, n);
+  c_prev_.resize(H, n);
+  c_.resize(H, n);
+  tanh_c_.resize(H, n);
+  h_.resize(H, n);
+  h_cur_ = h0;
+  c_cur_ = c0;
+  for (Index t = 0; t < steps_; ++t) {
+    const Index j = t * B;
+    auto keep = keep_.segment(j, B).transpose();
+    h_prev_.middleCols(j, B) = (h_cur_.array().rowwise() * keep.array()).matrix();
+    c_prev_.middleCols(j, B) = (c_cur_.array().rowwise() * keep.array()).matrix();
+    auto z = gates_.middleCols(j, B);
+    z.noalias() += cw_h() * h_prev_.middleCols(j, B);
+    gates(z);
+    c_.middleCols(j, B) = z.middleRows(H, H).cwiseProduct(c_prev_.middleCols(j, B)) +
+                          z.topRows(H).cwiseProduct(z.middleRows(2 * H, H));
+    tanh_c_.middleCols(j, B) = c_.middleCols(j, B).array().tanh().matrix();
+    h_.middleCols(j, B) = z.bottomRows(H).cwiseProduct(tanh_c_.middleCols(j, B));
+    h_cur_ = h_.middleCols(j, B);
+    c_cur_ = c_.middleCols(j, B);
+  }
+  return h_;
+}
+
+template <class T>
+void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix<T>* dc0) {
+  const Index H = cfg_.hidden, B = batch_, K = cfg_.bptt_length;
+  if (dh.rows() != H || dh.cols() != steps_ * B)
+    throw std::invalid_argument("LSTM::backward: dH shape does not match the last forward");
+  dz_.resize(4 * H, steps_ * B);
+  dh_next_.setZero(H, B);
+  dc_next_.setZero(H, B);
+  for (Index t = steps_ - 1; t >= 0; --t) {
+    const Index j = t * B;
+    const auto gi = gates_.block(0, j, H, B).array();
+    const auto gf = gates_.block(H, j, H, B).array();
+    const auto gg = gates_.block(2 * H, j, H, B).array();
+    const auto go = gates_.block(3 * H, j, H, B).array();
+    const auto tc = tanh_c_.middleCols(j, B).array();
+    const auto dht = dh.middleCols(j, B).array() + dh_next_.array();
+    dc_ = (dc_next_.array() + dht * go * (T(1) - tc.square())).matrix();
+    auto dz = dz_.middleCols(j, B);
+    dz.topRows(H).array() = dc_.array() * gg * gi * (T(1) - gi);
+    dz.middleRows(H, H).array() = dc_.array() * c_prev_.middleCols(j, B).array() * gf * (T(1) - gf);
+    dz.middleRows(2 * H, H).array() = dc_.array() * gi * (T(1) - gg.square());
+    dz.bottomRows(H).array() = dht * tc * go * (T(1) - go);
+    const bool boundary = t == 0 || (K > 0 && t % K == 0);
+    if (boundary && !(t == 0 && (dh0 || dc0))) {
+      dh_next_.setZero();
+      dc_next_.setZero();
+      continue;
+    }
+    // Gradient into the state entering step t; zero where that state was reset.
+    auto keep = keep_.segment(j, B).transpose();
+    dh_prev_.resize(H, B);
+    dh_prev_.noalias() = cw_h().transpose() * dz;
+    dh_next_ = (dh_prev_.array().rowwise() * keep.array()).matrix();
+    dc_next_ = ((dc_.array() * gf).rowwise() * keep.array()).matrix();
+    if (t == 0) {
+      if (dh0) *dh0 = dh_next_;
+      if (dc0) *dc0 = dc_next_;
+    }
+  }
+  MatMap<T> dwx(grads_.data(), 4 * H, cfg_.in);
+  MatMap<T> dwh(grads_.data() + wh_off_, 4 * H, H);
+  VecMap<T> db(grads_.data() + b_off_, 4 * H);
+  dwx.noalias() += dz_ * x_.transpose();
+  dwh.noalias() += dz_ * h_prev_.transpose();
+  db += dz_.rowwise().sum();
+  if (dx) {
+    dx->resize(cfg_.in, steps_ * B);
+    dx->noalias() = cw_x().transpose() * dz_;
+  }
+}
+
+template <class T>
+template <class U>
+void LSTM<T>::step_single(std::span<const U> x, Eigen::Ref<Vector<T>> h, Eigen::Ref<Vector<T>> c) {
+  const Index H = cfg_.hidden;
+  if (static_cast<Index>(x.size()) != cfg_.in || h.size() != H || c.size() != H)
+    throw std::invalid_argument("LSTM::step_single: wrong input or state size");
+  for (Index i = 0; i < cfg_.in; ++i) x1_[i] = static_cast<T>(x[static_cast<std::size_t>(i)]);
+  z1_.noalias() = cw_x() * x1_;
+  z1_.noalias() += cw_h() * h;
+  z1_ += cb();
+  gates(z1_);
+  c = z1_.segment(H, H).cwiseProduct(c) + z1_.head(H).cwiseProduct(z1_.segment(2 * H, H));
+  h = z1_.tail(H).cwiseProduct(c.array().tanh().matrix());
+}
+
+extern template class LSTM<float>;
+extern template class LSTM<double>;
+
+}  // namespace erts::nn
