@@ -1,0 +1,124 @@
+// The per-step paths (MLP::forward_single, LSTM::step_single, head sampling) allocate
+// nothing on the heap. Every heap allocation of the process is counted: malloc and friends
+// are interposed (Eigen allocates with std::malloc, not operator new); under AddressSanitizer,
+// which owns malloc, its allocation hook counts instead.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <functional>
+#include <vector>
+
+#include "components/nn/categorical.hpp"
+#include "components/nn/gaussian.hpp"
+#include "components/nn/lstm.hpp"
+#include "components/nn/mlp.hpp"
+
+namespace {
+std::atomic<long> g_allocs{0};
+std::atomic<bool> g_counting{false};
+void count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/allocator_interface.h>
+namespace {
+void on_malloc(const volatile void*, std::size_t) { count(); }
+void on_free(const volatile void*) {}
+const int g_hooks = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void* malloc(std::size_t n) {
+  count();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t s) {
+  count();
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, std::size_t n) {
+  count();
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  count();
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void** p, std::size_t a, std::size_t n) {
+  count();
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : 12;  // ENOMEM
+}
+}
+#endif
+
+namespace erts::nn {
+namespace {
+
+long allocations_in(const std::function<void()>& f) {
+  g_allocs = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  return g_allocs.load();
+}
+
+TEST(NoHeapAllocation, CounterSeesEigenAndNewAllocations) {
+  // The counter must see the allocations it is meant to rule out, or the tests below prove
+  // nothing.
+  EXPECT_GT(allocations_in([] {
+              Vector<float> v = Vector<float>::Zero(1000);
+              ASSERT_EQ(v.size(), 1000);
+            }),
+            0);
+  EXPECT_GT(allocations_in([] { std::vector<int> v(10); }), 0);
+}
+
+TEST(NoHeapAllocation, MlpForwardSingleAndCategoricalSample) {
+  rng::Generator g(1), explore(2);
+  for (Activation act : {Activation::relu, Activation::tanh}) {
+    MLP<float> q(MLPConfig{.in = 4, .out = 2, .width = 64, .depth = 2, .activation = act}, g);
+    const std::vector<float> obs{0.01f, -0.2f, 0.03f, 0.4f};
+    q.forward_single(std::span<const float>(obs));
+    int total = 0;
+    EXPECT_EQ(allocations_in([&] {
+                for (int i = 0; i < 100; ++i) {
+                  const Vector<float>& out = q.forward_single(std::span<const float>(obs));
+                  total += Categorical<float>::sample(out, 0.5f, explore);
+                  total += Categorical<float>::argmax(out);
+                }
+              }),
+              0);
+    EXPECT_GE(total, 0);
+  }
+  MLP<double> d(MLPConfig{.in = 4, .out = 3, .width = 64, .depth = 2}, g);
+  const std::vector<double> obs{0.1, 0.2, 0.3, 0.4};
+  EXPECT_EQ(allocations_in([&] { d.forward_single(std::span<const double>(obs)); }), 0);
+}
+
+TEST(NoHeapAllocation, LstmStepSingleAndGaussianSample) {
+  rng::Generator g(3), explore(4);
+  LSTM<float> lstm(LSTMConfig{.in = 4, .hidden = 128}, g);
+  Vector<float> h = Vector<float>::Zero(128), c = h, mean = Vector<float>::Zero(2),
+                log_std = Vector<float>::Constant(2, -0.5f), action(2);
+  const std::vector<float> obs{0.1f, 0.2f, 0.3f, 0.4f};
+  EXPECT_EQ(allocations_in([&] {
+              for (int i = 0; i < 50; ++i) {
+                lstm.step_single(std::span<const float>(obs), h, c);
+                mean = h.head(2);
+                Gaussian<float>::sample(mean, log_std, explore, action);
+              }
+            }),
+            0);
+  EXPECT_TRUE(h.allFinite());
+}
+
+}  // namespace
+}  // namespace erts::nn
