@@ -55,7 +55,9 @@ const ComponentInfo& ComponentRegistry::info(const std::string& role, const std:
 
 ParamSet ComponentRegistry::validate(const std::string& role, const ComponentConfig& c) const {
   const Entry& e = entry(role, c.type, c.where);
-  return ParamSet::parse(e.info.schema, c.params, role + " " + c.type, c.where);
+  ParamSet p = ParamSet::parse(e.info.schema, c.params, role + " " + c.type, c.where);
+  if (e.info.check) e.info.check(p);
+  return p;
 }
 
 const ComponentRegistry& component_registry() {

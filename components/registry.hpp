@@ -45,6 +45,10 @@ struct ComponentInfo {
   std::function<std::vector<std::string>(const ParamSet&)> needs;
   std::function<std::vector<std::string>(const ParamSet&)> provides;
   std::string alias_of;  // non-empty for an alias (erts_variance -> erts)
+  // Rules across keys that a per-key range cannot say (tau_min <= tau_max). Throws BadInput
+  // whose message starts with the place of the offending key (ParamSet::where). Run by
+  // validate() and make(), so a bad combination is rejected before any training starts.
+  std::function<void(const ParamSet&)> check;
 };
 
 class ComponentRegistry {
@@ -76,6 +80,7 @@ class ComponentRegistry {
                           const BuildContext& ctx) const {
     const Entry& e = entry(role, c.type, c.where);
     ParamSet p = ParamSet::parse(e.info.schema, c.params, role + " " + c.type, c.where);
+    if (e.info.check) e.info.check(p);
     const auto* f = std::any_cast<Factory<T>>(&e.factory);
     if (!f) throw std::logic_error("component " + role + " " + c.type + " built as wrong type");
     return (*f)(p, ctx);

@@ -1,0 +1,58 @@
+// `erts` (Error-Rate Temperature Steering), paper Eq. 1:
+//     tau = tau_min + (tau_max - tau_min) * d / (d + kappa),
+// with d the mean of the last `window` observed signals (W in the paper) and kappa > 0 the
+// signal scale at which tau sits at the middle of its range. tau = tau_max until the first
+// observation (an agent that has not learned anything yet explores fully).
+//
+// The signal is a parameter (one class, three manifest names):
+//   td_error            dqn: the training batch's mean raw |TD error| of each update, taken
+//                       before the optimiser step (paper Sec. 3.1)
+//   reward_std          grpo: the group's reward std per iteration (`erts_variance`, Sec. 3.2)
+//   mean_abs_advantage  grpo: the group's mean |group-relative advantage| (`erts_advantage`)
+// The aliases erts_variance and erts_advantage are registered as this class with the signal
+// fixed (their schema has no `signal` key).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "components/registry.hpp"
+#include "components/temperature/temperature.hpp"
+
+namespace erts {
+
+class ErtsTemperature final : public Temperature {
+ public:
+  struct Config {
+    double tau_min = 0.1;  // Table 1's range
+    double tau_max = 2.0;
+    double kappa = 1.0;    // > 0; the paper sweeps it per env (0.5, 2.0 on CartPole; 1, 5 on
+                           // MountainCar; 50 and 0.5 for GRPO): no paper-wide default
+    int window = 100;      // W: number of recent signals averaged (issue 3: 100)
+    std::string signal = "td_error";  // td_error | reward_std | mean_abs_advantage
+    static Config from(const ParamSet& p);
+  };
+  // The registry entry of `erts` (signal a parameter) and of its aliases (signal fixed).
+  static ComponentInfo info();
+  static ComponentInfo alias_info(const std::string& name, const std::string& signal);
+
+  explicit ErtsTemperature(const Config& c);
+
+  double tau() const override { return tau_; }
+  double signal() const override { return d_; }  // the window mean d (NaN before any)
+  void observe(double d) override;
+
+  const Config& config() const { return c_; }
+  // Eq. 1 for a given window mean d >= 0.
+  static double eq1(double d, double kappa, double tau_min, double tau_max) {
+    return tau_min + (tau_max - tau_min) * d / (d + kappa);
+  }
+
+ private:
+  Config c_;
+  std::vector<double> ring_;  // the last `window` signals, ring_[next_] is the oldest once full
+  std::size_t next_ = 0, count_ = 0;
+  double d_;
+  double tau_;
+};
+
+}  // namespace erts
