@@ -1,0 +1,39 @@
+// Progress of `erts run` on stderr. On a terminal: one bar redrawn in place (trials done /
+// total, running, elapsed, ETA, the latest finished trial and its headline metric, the best
+// eval_return). Otherwise (CI logs, pipes): one plain line per finished trial.
+#pragma once
+#include <chrono>
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "core/results.hpp"
+
+namespace erts::study {
+
+// The headline metric of a trial: its best evaluation mean ("peak eval_return 487.3"), or,
+// without evaluations, the mean of its last 10 training returns.
+std::string headline(const TrialResult& r);
+
+class Progress {
+ public:
+  // total: trials to run now (skipped ones excluded); skipped: already done in the store.
+  Progress(std::ostream& out, bool terminal, std::size_t total, std::size_t skipped);
+  // Call often (the bar redraws at most 4 times a second).
+  void tick(std::size_t running);
+  void finished(const TrialResult& r, std::size_t running);
+  // Ends the bar with a newline and a summary line.
+  void close(std::size_t failed);
+
+ private:
+  void draw(std::size_t running);
+  using Clock = std::chrono::steady_clock;
+  std::ostream& out_;
+  bool terminal_;
+  std::size_t total_, skipped_, done_ = 0;
+  Clock::time_point start_, last_draw_;
+  std::string last_;
+  bool drawn_ = false;
+};
+
+}  // namespace erts::study

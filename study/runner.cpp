@@ -1,0 +1,238 @@
+#include "study/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "components/agents/agent.hpp"
+#include "core/error.hpp"
+#include "core/params.hpp"
+#include "envs/rng/seed_sequence.hpp"
+
+namespace erts::study {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t budget_int(const RawParams& p, const std::string& key) {
+  auto it = p.find(key);
+  if (it == p.end()) return 0;
+  if (auto v = parse_int(it->second.text)) return *v;
+  // "1e4" is a manifest's way of writing 10000 too.
+  if (auto d = parse_double(it->second.text); d && *d == std::floor(*d) && std::abs(*d) < 9e18)
+    return static_cast<std::int64_t>(*d);
+  throw BadInput(it->second.where + ": budget." + key + ": expected an integer, got '" +
+                 it->second.text + "'");
+}
+
+double budget_double(const RawParams& p, const std::string& key) {
+  auto it = p.find(key);
+  if (it == p.end()) return 0;
+  if (auto v = parse_double(it->second.text)) return *v;
+  throw BadInput(it->second.where + ": budget." + key + ": expected a number, got '" +
+                 it->second.text + "'");
+}
+
+class RunnerContext final : public TrialContext {
+ public:
+  RunnerContext(const Trial& trial, const EvalSpec& eval, const Registries& reg, Budget budget,
+                Clock::time_point start)
+      : trial_(trial), eval_(eval), reg_(reg), budget_(budget), start_(start),
+        root_(trial.seed), next_eval_(eval.every > 0 ? eval.every
+                                                      : std::numeric_limits<std::int64_t>::max()) {}
+
+  const TrialConfig& config() const override { return trial_.cell->config; }
+  const ComponentRegistry& registry() const override { return *reg_.components; }
+
+  std::unique_ptr<envs::Env> make_env() const override {
+    const ComponentConfig& env = config().at("env");
+    return reg_.envs->make(env.type, env.params, env.where);
+  }
+
+  rng::Generator stream(Stream s) const override {
+    return rng::Generator(root_.child(static_cast<std::uint32_t>(s)));
+  }
+
+  TrialLog& log() override { return log_; }
+
+  bool on_env_steps(std::int64_t total, Agent& agent) override {
+    if (budget_.env_steps <= 0)
+      throw TrialFailure("budget.env_steps is not set: the agent counts env steps");
+    step(total, agent);
+    return total < budget_.env_steps;
+  }
+
+  bool on_iteration(std::int64_t iteration, std::int64_t total, Agent& agent) override {
+    if (budget_.iterations <= 0 && budget_.env_steps <= 0)
+      throw TrialFailure("budget has neither iterations nor env_steps");
+    step(total, agent);
+    if (budget_.iterations > 0 && iteration >= budget_.iterations) return false;
+    if (budget_.env_steps > 0 && total >= budget_.env_steps) return false;
+    return true;
+  }
+
+  std::int64_t env_steps() const { return env_steps_; }
+
+  void check_wall() const {
+    if (budget_.wall_s <= 0) return;
+    double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (s > budget_.wall_s)
+      throw TrialFailure("wall-time limit exceeded: " + format_double(s) + " s > budget.wall_s " +
+                         format_double(budget_.wall_s));
+  }
+
+ private:
+  void step(std::int64_t total, Agent& agent) {
+    env_steps_ = total;
+    // An agent that calls every step hits each multiple exactly; one that calls per iteration
+    // is evaluated once when it crosses a multiple, at its actual step count.
+    if (total >= next_eval_) {
+      evaluate(total, agent);
+      while (next_eval_ <= total) next_eval_ += eval_.every;
+    }
+    // Checking the clock every call costs ~20 ns against a step of microseconds.
+    check_wall();
+  }
+
+  // eval.episodes episodes on the eval env. It is seeded once, from the eval stream, at the
+  // first evaluation and continues its own generator after (as Gymnasium's eval loops do); the
+  // policy samples from the same eval stream, so training streams are never touched.
+  void evaluate(std::int64_t total, Agent& agent) {
+    if (!eval_env_) {
+      eval_env_ = make_env();
+      eval_gen_.emplace(stream(Stream::eval));
+      eval_obs_.assign(static_cast<std::size_t>(eval_env_->observation_space().flat_size()), 0.f);
+      if (!eval_env_->action_space().discrete)
+        throw TrialFailure("evaluation needs a discrete action space (Agent::act returns int)");
+    }
+    double sum_return = 0, sum_length = 0;
+    for (int ep = 0; ep < eval_.episodes; ++ep) {
+      std::optional<std::uint64_t> seed;
+      if (!eval_seeded_) {
+        // A Gymnasium-style int32 seed drawn from the eval stream.
+        seed = static_cast<std::uint64_t>(eval_gen_->integers(0, std::int64_t{1} << 31));
+        eval_seeded_ = true;
+      }
+      eval_env_->reset(seed, eval_obs_);
+      double ret = 0;
+      std::int64_t len = 0;
+      for (;;) {
+        int a = agent.act(eval_obs_, eval_.greedy, *eval_gen_);
+        // The true (unshaped) reward: evaluation reports the env's own return.
+        envs::StepResult r = eval_env_->step(a, eval_obs_);
+        ret += r.true_reward;
+        ++len;
+        if (r.terminated || r.truncated) break;
+        if ((len & 1023) == 0) check_wall();  // an env without a time limit
+      }
+      sum_return += ret;
+      sum_length += static_cast<double>(len);
+    }
+    double n = eval_.episodes > 0 ? eval_.episodes : 1;
+    log_.series("eval_return").add(static_cast<double>(total), sum_return / n);
+    log_.series("eval_length").add(static_cast<double>(total), sum_length / n);
+  }
+
+  const Trial& trial_;
+  const EvalSpec& eval_;
+  const Registries& reg_;
+  Budget budget_;
+  Clock::time_point start_;
+  rng::SeedSequence root_;
+  TrialLog log_;
+  std::int64_t next_eval_;
+  std::int64_t env_steps_ = 0;
+  std::unique_ptr<envs::Env> eval_env_;
+  std::optional<rng::Generator> eval_gen_;
+  std::vector<float> eval_obs_;
+  bool eval_seeded_ = false;
+};
+
+std::string first_non_finite_param(const std::vector<double>& p) {
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p[i])) return "parameter[" + std::to_string(i) + "] = " + format_double(p[i]);
+  return {};
+}
+
+}  // namespace
+
+Budget parse_budget(const TrialConfig& config) {
+  Budget b;
+  auto it = config.find("budget");
+  if (it == config.end()) return b;
+  b.env_steps = budget_int(it->second.params, "env_steps");
+  b.iterations = budget_int(it->second.params, "iterations");
+  b.wall_s = budget_double(it->second.params, "wall_s");
+  return b;
+}
+
+TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries& reg,
+                      const RunTrialOptions& opts) {
+  const Cell& cell = *trial.cell;
+  TrialResult r;
+  r.trial_id = trial.id;
+  r.cell_id = cell.id;
+  r.cell = cell.label;
+  r.factors = cell.factors;
+  r.seed = trial.seed;
+  r.config = cell.canonical;
+  r.status = "done";
+
+  const auto start = Clock::now();
+  std::unique_ptr<RunnerContext> ctx;
+  std::unique_ptr<Agent> agent;
+  std::vector<double> params;
+  try {
+    Budget budget = parse_budget(cell.config);
+    if (opts.wall_s) budget.wall_s = *opts.wall_s;
+    ctx = std::make_unique<RunnerContext>(trial, eval, reg, budget, start);
+    auto probe = ctx->make_env();
+    const envs::Space& obs = probe->observation_space();
+    const envs::Space& act = probe->action_space();
+    BuildContext bc;
+    bc.obs_dim = obs.flat_size();
+    bc.n_actions = act.discrete ? act.n : 0;
+    bc.action_dim = act.discrete ? 0 : act.flat_size();
+    bc.config = &cell.config;
+    probe.reset();
+    agent = reg.components->make<Agent>("agent", cell.config.at("agent"), bc);
+    agent->train(*ctx);
+    params = agent->parameters();
+  } catch (const TrialFailure& e) {
+    r.status = "failed";
+    r.error = e.what();
+  } catch (const BadInput& e) {
+    r.status = "failed";
+    r.error = std::string("bad input: ") + e.what();
+  } catch (const std::exception& e) {
+    r.status = "failed";
+    r.error = std::string("exception: ") + e.what();
+  }
+  if (agent && params.empty() && r.status == "failed") {
+    try {
+      params = agent->parameters();
+    } catch (...) {
+      params.clear();
+    }
+  }
+  r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (ctx) {
+    r.log = std::move(ctx->log());
+    r.env_steps = ctx->env_steps();
+  }
+  if (r.status == "done") {
+    if (auto where = first_non_finite(r.log); !where.empty()) {
+      r.status = "failed";
+      r.error = "non-finite value in curve " + where;
+    } else if (auto p = first_non_finite_param(params); !p.empty()) {
+      r.status = "failed";
+      r.error = "non-finite final " + p;
+    }
+  }
+  r.digest = trial_digest(r.log, params);
+  return r;
+}
+
+}  // namespace erts::study

@@ -1,0 +1,52 @@
+// One trial's runner: builds the env and agent of a design cell, implements the TrialContext the
+// agent trains through (random streams, evaluation schedule, wall-time limit, budget), and turns
+// the run into a TrialResult (curves, digest, wall time, env steps, status and reason).
+//
+// A trial is a pure function of (resolved config, seed, build) (DESIGN.md Determinism): the
+// runner keeps no state between trials, and everything random comes from SeedSequence(seed).
+#pragma once
+#include <cstdint>
+#include <optional>
+
+#include "components/registry.hpp"
+#include "core/results.hpp"
+#include "envs/registry.hpp"
+#include "study/study_spec.hpp"
+
+namespace erts::study {
+
+// What a trial is built from. Tests pass local registries with test-only components; the CLI
+// passes default_registries().
+struct Registries {
+  const ComponentRegistry* components = nullptr;
+  const envs::EnvRegistry* envs = nullptr;
+};
+
+// The process-wide registries (inline so that code that never calls it, such as unit tests with
+// local registries, does not link every env and component).
+inline Registries default_registries() { return {&component_registry(), &envs::env_registry()}; }
+
+// The `budget:` role of a trial config. env_steps (DQN) and iterations (GRPO): 0 = unbounded
+// (at least one must be set for the agent that counts it); wall_s: per-trial wall-time limit
+// in seconds, 0 = none.
+struct Budget {
+  std::int64_t env_steps = 0;
+  std::int64_t iterations = 0;
+  double wall_s = 0;
+};
+// Throws BadInput on a value that is not a number.
+Budget parse_budget(const TrialConfig& config);
+
+struct RunTrialOptions {
+  // Overrides the cell's budget.wall_s (verify re-runs finished trials without the limit).
+  std::optional<double> wall_s;
+};
+
+// Run one trial to completion. Never throws for a trial that fails: a thrown exception
+// (TrialFailure or any other), a non-finite value in the log or the final parameters, or the
+// wall-time limit give status "failed" with the reason in `error`. The digest is computed
+// for failed trials too (over what was logged), so a deterministic failure verifies as well.
+TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries& reg,
+                      const RunTrialOptions& opts = {});
+
+}  // namespace erts::study

@@ -1,0 +1,387 @@
+#include "study/scheduler.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+#include "core/error.hpp"
+#include "core/params.hpp"
+#include "study/progress.hpp"
+#include "study/store.hpp"
+
+namespace erts::study {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+bool write_all(int fd, const std::uint8_t* p, std::size_t n) {
+  while (n > 0) {
+    ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+struct Running {
+  std::size_t job;
+  pid_t pid;
+  int fd;
+  Clock::time_point started;
+  std::vector<std::uint8_t> bytes;
+  std::string killed;  // why the parent killed it
+};
+
+std::string describe_exit(int status) {
+  if (WIFSIGNALED(status)) {
+    int sig = WTERMSIG(status);
+    const char* name = strsignal(sig);
+    return "worker died: signal " + std::to_string(sig) + " (" + (name ? name : "?") + ")";
+  }
+  if (WIFEXITED(status)) return "worker exited with status " + std::to_string(WEXITSTATUS(status));
+  return "worker ended abnormally";
+}
+
+// Kills and reaps every worker still running when the pool unwinds (an exception in
+// on_result, e.g. a full disk): no orphaned trials.
+struct Reaper {
+  std::vector<Running>& running;
+  ~Reaper() {
+    for (auto& r : running) {
+      ::kill(r.pid, SIGKILL);
+      ::close(r.fd);
+      int st = 0;
+      ::waitpid(r.pid, &st, 0);
+    }
+  }
+};
+
+}  // namespace
+
+int default_jobs() {
+  unsigned n = std::thread::hardware_concurrency();
+  return n ? static_cast<int>(n) : 1;
+}
+
+std::vector<std::uint8_t> encode_result(const TrialResult& r) {
+  nlohmann::json curves = nlohmann::json::object();
+  for (const auto& [name, s] : r.log.curves()) curves[name] = {{"x", s.x}, {"y", s.y}};
+  nlohmann::json j = {{"trial_id", r.trial_id}, {"cell_id", r.cell_id},   {"cell", r.cell},
+                      {"factors", r.factors},   {"seed", r.seed},         {"status", r.status},
+                      {"error", r.error},       {"digest", r.digest},     {"wall_s", r.wall_s},
+                      {"env_steps", r.env_steps}, {"config", r.config},   {"curves", curves}};
+  return nlohmann::json::to_cbor(j);
+}
+
+TrialResult decode_result(const std::vector<std::uint8_t>& bytes) {
+  nlohmann::json j = nlohmann::json::from_cbor(bytes);
+  TrialResult r;
+  r.trial_id = j.at("trial_id").get<std::string>();
+  r.cell_id = j.at("cell_id").get<std::string>();
+  r.cell = j.at("cell").get<std::string>();
+  r.factors = j.at("factors").get<std::map<std::string, std::string>>();
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.status = j.at("status").get<std::string>();
+  r.error = j.at("error").get<std::string>();
+  r.digest = j.at("digest").get<std::string>();
+  r.wall_s = j.at("wall_s").get<double>();
+  r.env_steps = j.at("env_steps").get<std::int64_t>();
+  r.config = j.at("config");
+  for (const auto& [name, c] : j.at("curves").items()) {
+    Series& s = r.log.series(name);
+    s.x = c.at("x").get<std::vector<double>>();
+    s.y = c.at("y").get<std::vector<double>>();
+  }
+  return r;
+}
+
+void run_pool(const std::vector<PoolJob>& jobs, int workers,
+              const std::function<void(std::size_t, TrialResult)>& on_result,
+              const std::function<void(std::size_t)>& on_tick,
+              const std::function<void()>& in_child) {
+  const std::size_t n_workers = static_cast<std::size_t>(std::max(1, workers));
+  const pid_t parent = ::getpid();
+  std::vector<Running> running;
+  Reaper reaper{running};
+  std::size_t next = 0;
+
+  auto spawn = [&](std::size_t i) {
+    int fds[2];
+    if (::pipe2(fds, O_CLOEXEC) != 0)
+      throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+    std::fflush(nullptr);  // nothing buffered may be written twice
+    pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+    }
+    if (pid == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(3);  // the parent died before prctl
+      ::close(fds[0]);
+      int rc = 0;
+      try {
+        if (in_child) in_child();
+        TrialResult r = jobs[i].run();
+        auto bytes = encode_result(r);
+        if (!write_all(fds[1], bytes.data(), bytes.size())) rc = 4;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "erts worker: %s\n", e.what());
+        rc = 5;
+      } catch (...) {
+        rc = 5;
+      }
+      ::close(fds[1]);
+      std::fflush(nullptr);
+      ::_exit(rc);  // no atexit handlers, no destructors of the parent's objects
+    }
+    ::close(fds[1]);
+    running.push_back({i, pid, fds[0], Clock::now(), {}, {}});
+  };
+
+  auto finish = [&](std::size_t k) {
+    Running r = std::move(running[k]);
+    running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+    ::close(r.fd);
+    int status = 0;
+    while (::waitpid(r.pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    TrialResult result;
+    bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && r.killed.empty();
+    if (ok) {
+      try {
+        result = decode_result(r.bytes);
+      } catch (const std::exception& e) {
+        ok = false;
+        r.killed = std::string("worker sent an unreadable result: ") + e.what();
+      }
+    }
+    if (!ok) result = jobs[r.job].failed(r.killed.empty() ? describe_exit(status) : r.killed);
+    on_result(r.job, std::move(result));
+  };
+
+  while (next < jobs.size() || !running.empty()) {
+    while (running.size() < n_workers && next < jobs.size()) spawn(next++);
+    std::vector<pollfd> pfds;
+    for (const auto& r : running) pfds.push_back({r.fd, POLLIN, 0});
+    int rc = ::poll(pfds.data(), pfds.size(), 100);
+    if (rc < 0 && errno != EINTR) throw std::runtime_error(std::string("poll: ") + std::strerror(errno));
+    // Walk backwards so that finishing (erasing) one keeps the others' indices valid.
+    for (std::size_t k = running.size(); k-- > 0;) {
+      if (rc > 0 && (pfds[k].revents & (POLLIN | POLLHUP | POLLERR))) {
+        std::uint8_t buf[65536];
+        ssize_t got = ::read(running[k].fd, buf, sizeof buf);
+        if (got > 0) {
+          running[k].bytes.insert(running[k].bytes.end(), buf, buf + got);
+        } else if (got == 0 || errno != EINTR) {
+          finish(k);
+          continue;
+        }
+      }
+      const PoolJob& job = jobs[running[k].job];
+      if (job.kill_after_s > 0 && running[k].killed.empty()) {
+        double s = std::chrono::duration<double>(Clock::now() - running[k].started).count();
+        if (s > job.kill_after_s) {
+          ::kill(running[k].pid, SIGKILL);
+          running[k].killed = "wall-time limit exceeded: worker killed after " +
+                              format_double(std::round(s * 100) / 100) + " s";
+        }
+      }
+    }
+    if (on_tick) on_tick(running.size());
+  }
+}
+
+namespace {
+
+TrialResult failed_result(const Trial& t, const std::string& why) {
+  TrialResult r;
+  r.trial_id = t.id;
+  r.cell_id = t.cell->id;
+  r.cell = t.cell->label;
+  r.factors = t.cell->factors;
+  r.seed = t.seed;
+  r.config = t.cell->canonical;
+  r.status = "failed";
+  r.error = why;
+  r.digest = trial_digest(r.log, {});
+  return r;
+}
+
+double kill_after(const Cell& c, std::optional<double> override_wall) {
+  double wall = override_wall ? *override_wall : parse_budget(c.config).wall_s;
+  return wall > 0 ? 1.25 * wall + 2.0 : 0.0;
+}
+
+}  // namespace
+
+RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Registries& reg,
+                     const SchedulerOptions& opts) {
+  std::ostream& err = opts.progress ? *opts.progress : std::cerr;
+  const int workers = opts.jobs > 0 ? opts.jobs : default_jobs();
+  Store store(out_dir, Store::Mode::write);
+  std::set<std::string> done = store.begin_study(spec);
+  const std::vector<Trial> trials = spec.trials();
+
+  RunSummary sum;
+  sum.total = trials.size();
+  std::vector<std::size_t> pending;  // indices into trials (design order)
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    if (!done.count(trials[i].id)) pending.push_back(i);
+  sum.skipped = trials.size() - pending.size();
+
+  std::vector<PoolJob> jobs;
+  for (std::size_t i : pending) {
+    const Trial& t = trials[i];
+    const EvalSpec& eval = spec.eval;
+    jobs.push_back({[&t, &eval, &reg] { return run_trial(t, eval, reg); },
+                    [&t](const std::string& why) { return failed_result(t, why); },
+                    kill_after(*t.cell, std::nullopt)});
+  }
+
+  const std::int64_t run_id = store.begin_run(workers, opts.argv);
+  Progress progress(err, opts.terminal.value_or(::isatty(2) == 1), pending.size(), sum.skipped);
+  std::vector<std::pair<std::size_t, FailedTrial>> failed;
+  run_pool(
+      jobs, workers,
+      [&](std::size_t j, TrialResult r) {
+        const std::size_t ord = pending[j];
+        store.put_trial(r, static_cast<std::int64_t>(ord), run_id);
+        ++sum.ran;
+        if (r.status != "done") failed.push_back({ord, {r.trial_id, r.cell, r.error, r.seed}});
+        progress.finished(r, 0);
+      },
+      [&](std::size_t running) { progress.tick(running); },
+      [&] { store.forget_in_child(); });
+  store.end_run(run_id);
+  std::sort(failed.begin(), failed.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& f : failed) sum.failed.push_back(std::move(f.second));
+  progress.close(sum.failed.size());
+  return sum;
+}
+
+TrialConfig config_from_canonical(const nlohmann::json& canonical) {
+  TrialConfig cfg;
+  if (!canonical.is_object()) throw BadInput("stored config: not a JSON object");
+  // Nested objects flatten to dotted keys; scalars become the text a manifest would hold.
+  std::function<void(RawParams&, const std::string&, const nlohmann::json&)> add =
+      [&](RawParams& out, const std::string& key, const nlohmann::json& v) {
+        if (v.is_object()) {
+          for (const auto& [k, sub] : v.items()) add(out, key + "." + k, sub);
+          return;
+        }
+        std::string text;
+        if (v.is_string())
+          text = v.get<std::string>();
+        else if (v.is_boolean())
+          text = v.get<bool>() ? "true" : "false";
+        else if (v.is_number_integer())
+          text = v.dump();
+        else if (v.is_number_float())
+          text = format_double(v.get<double>());
+        else
+          text = v.dump();
+        out[key] = {text, "stored config " + key};
+      };
+  for (const auto& [role, body] : canonical.items()) {
+    ComponentConfig c;
+    c.where = "stored config " + role;
+    if (!body.is_object()) throw BadInput("stored config: role '" + role + "' is not an object");
+    for (const auto& [k, v] : body.items()) {
+      if (k == "type" && v.is_string())
+        c.type = v.get<std::string>();
+      else
+        add(c.params, k, v);
+    }
+    cfg[role] = std::move(c);
+  }
+  return cfg;
+}
+
+VerifySummary verify_study(const std::string& dir, std::size_t k, const Registries& reg,
+                           int jobs, std::ostream& out) {
+  Store store(dir, Store::Mode::read);
+  const EvalSpec eval = store.eval();
+  StudyResults stored = store.load();
+  VerifySummary sum;
+  sum.stored = stored.trials.size();
+
+  std::vector<const TrialResult*> done;
+  for (const auto& t : stored.trials) {
+    if (t.status == "done")
+      done.push_back(&t);
+    else
+      ++sum.skipped_failed;
+  }
+  std::vector<const TrialResult*> pick;
+  if (k == 0 || k >= done.size()) {
+    pick = done;
+  } else {
+    for (std::size_t i = 0; i < k; ++i) pick.push_back(done[i * done.size() / k]);
+  }
+
+  // Cells and trials rebuilt from the store alone.
+  std::map<std::string, Cell> cells;
+  for (const auto* t : pick) {
+    auto [it, fresh] = cells.try_emplace(t->cell_id);
+    if (fresh) {
+      it->second.id = t->cell_id;
+      it->second.label = t->cell;
+      it->second.factors = t->factors;
+      it->second.canonical = t->config;
+      it->second.config = config_from_canonical(t->config);
+    }
+  }
+  std::vector<Trial> trials;
+  for (const auto* t : pick) trials.push_back({t->trial_id, &cells.at(t->cell_id), t->seed});
+
+  std::vector<PoolJob> pool;
+  RunTrialOptions no_limit;
+  no_limit.wall_s = 0;  // a finished trial is re-run however loaded the machine is
+  for (const auto& t : trials)
+    pool.push_back({[&t, &eval, &reg, no_limit] { return run_trial(t, eval, reg, no_limit); },
+                    [&t](const std::string& why) { return failed_result(t, why); }, 0.0});
+  std::vector<std::pair<std::size_t, std::string>> bad;
+  run_pool(
+      pool, jobs > 0 ? jobs : default_jobs(),
+      [&](std::size_t j, TrialResult r) {
+        const TrialResult& s = *pick[j];
+        ++sum.checked;
+        std::string what = s.cell + " seed " + std::to_string(s.seed) + " (" + s.trial_id + ")";
+        if (r.status != "done") {
+          bad.push_back({j, what + ": stored done " + s.digest + ", now failed: " + r.error});
+          out << "DIFFERS " << bad.back().second << "\n";
+        } else if (r.digest != s.digest) {
+          bad.push_back({j, what + ": stored " + s.digest + ", now " + r.digest});
+          out << "DIFFERS " << bad.back().second << "\n";
+        } else {
+          out << "ok      " << what << " " << r.digest << "\n";
+        }
+        out.flush();
+      },
+      nullptr, nullptr);
+  std::sort(bad.begin(), bad.end());
+  for (auto& b : bad) sum.mismatches.push_back(std::move(b.second));
+  return sum;
+}
+
+}  // namespace erts::study

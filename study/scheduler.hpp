@@ -1,0 +1,89 @@
+// The local scheduler: runs a study's trials on N forked worker processes and stores each as it
+// finishes; and verify, which re-runs stored trials and compares their digests.
+//
+// Why processes, not threads: each trial runs in a fresh fork() of the same parent, so nothing
+// one trial does (a global, a crash, a runaway loop) can reach another, and results cannot
+// depend on --jobs or on the order trials are scheduled in. Only the parent touches SQLite.
+// A worker sends its TrialResult back as CBOR over a pipe (exact doubles, NaN included). A
+// worker that dies (a signal, a non-zero exit) becomes a failed trial naming the cause; one
+// that outlives its budget.wall_s (the in-process limit did not fire, e.g. an agent that never
+// calls on_env_steps) is SIGKILLed after 1.25 * wall_s + 2 s. Workers die with the parent
+// (PR_SET_PDEATHSIG), so killing `erts run` never leaves trials running.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/results.hpp"
+#include "study/runner.hpp"
+#include "study/study_spec.hpp"
+
+namespace erts::study {
+
+// --jobs default: the machine's hardware threads (at least 1).
+int default_jobs();
+
+// One unit of work for the pool.
+struct PoolJob {
+  std::function<TrialResult()> run;                        // in the worker process
+  std::function<TrialResult(const std::string&)> failed;  // in the parent, if the worker dies
+  double kill_after_s = 0;                                 // 0: never
+};
+
+// Runs `jobs` on `workers` forked processes; `on_result(i, result)` is called in the parent as
+// each finishes (completion order), `on_tick(running)` a few times a second, and `in_child()`
+// first thing in every worker (to drop the parent's resources).
+void run_pool(const std::vector<PoolJob>& jobs, int workers,
+              const std::function<void(std::size_t, TrialResult)>& on_result,
+              const std::function<void(std::size_t)>& on_tick,
+              const std::function<void()>& in_child);
+
+// The worker -> parent encoding of a result (CBOR of the record, curves included).
+std::vector<std::uint8_t> encode_result(const TrialResult& r);
+TrialResult decode_result(const std::vector<std::uint8_t>& bytes);  // throws on bad input
+
+struct SchedulerOptions {
+  int jobs = 0;                  // 0: default_jobs()
+  std::ostream* progress = nullptr;  // nullptr: std::cerr
+  std::optional<bool> terminal;  // progress bar; default: stderr is a terminal
+  std::string argv;              // recorded in the store's runs table
+};
+
+struct FailedTrial {
+  std::string trial_id, cell, error;
+  std::uint64_t seed = 0;
+};
+
+struct RunSummary {
+  std::size_t total = 0;    // trials in the study
+  std::size_t skipped = 0;  // already done in the store
+  std::size_t ran = 0;
+  std::vector<FailedTrial> failed;  // in design order
+};
+
+// `erts run` without the report: opens (and locks) the store in `out_dir`, checks the manifest
+// against it, runs every trial not done yet, stores each as it finishes. BadInput for a locked
+// directory or an incompatible manifest (nothing is run).
+RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Registries& reg,
+                     const SchedulerOptions& opts = {});
+
+// A trial config rebuilt from its stored canonical JSON ({role: {type: ..., key: value}}):
+// what verify re-runs, so that verify needs the store alone.
+TrialConfig config_from_canonical(const nlohmann::json& canonical);
+
+struct VerifySummary {
+  std::size_t stored = 0;     // trials in the store
+  std::size_t checked = 0;
+  std::size_t skipped_failed = 0;  // failed trials are not re-run
+  std::vector<std::string> mismatches;  // "cell seed S (trial id): stored X, now Y"
+};
+
+// `erts verify`: re-runs `k` stored trials (0: all; otherwise k spread evenly over the design
+// order) with the stored evaluation protocol and no wall-time limit, and compares digests.
+VerifySummary verify_study(const std::string& dir, std::size_t k, const Registries& reg,
+                           int jobs, std::ostream& out);
+
+}  // namespace erts::study

@@ -1,0 +1,456 @@
+#include "study/store.hpp"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <CLI/Version.hpp>
+#include <Eigen/Core>
+#include <array>
+#include <bit>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/error.hpp"
+
+namespace erts::study {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kSchemaVersion = "1";
+constexpr const char* kDbName = "results.sqlite";
+constexpr const char* kLockName = "erts.lock";
+
+struct Stmt {
+  sqlite3_stmt* s = nullptr;
+  Stmt(sqlite3* db, const char* sql) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db) + " in: " + sql);
+  }
+  ~Stmt() { sqlite3_finalize(s); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+  Stmt& text(int i, const std::string& v) {
+    sqlite3_bind_text(s, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Stmt& i64(int i, std::int64_t v) {
+    sqlite3_bind_int64(s, i, v);
+    return *this;
+  }
+  Stmt& real(int i, double v) {
+    sqlite3_bind_double(s, i, v);
+    return *this;
+  }
+  Stmt& blob(int i, const std::vector<double>& v) {
+    sqlite3_bind_blob(s, i, v.data(), static_cast<int>(v.size() * sizeof(double)),
+                      SQLITE_TRANSIENT);
+    return *this;
+  }
+  bool step() {
+    int rc = sqlite3_step(s);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(sqlite3_db_handle(s)));
+  }
+  std::string col_text(int i) const {
+    const unsigned char* p = sqlite3_column_text(s, i);
+    return p ? std::string(reinterpret_cast<const char*>(p),
+                           static_cast<std::size_t>(sqlite3_column_bytes(s, i)))
+             : std::string();
+  }
+  std::int64_t col_i64(int i) const { return sqlite3_column_int64(s, i); }
+  double col_real(int i) const { return sqlite3_column_double(s, i); }
+  std::vector<double> col_doubles(int i) const {
+    const void* p = sqlite3_column_blob(s, i);
+    auto n = static_cast<std::size_t>(sqlite3_column_bytes(s, i)) / sizeof(double);
+    std::vector<double> v(n);
+    if (n) std::memcpy(v.data(), p, n * sizeof(double));
+    return v;
+  }
+};
+
+static_assert(sizeof(double) == 8 && std::endian::native == std::endian::little,
+              "curves are stored as little-endian float64");
+
+std::string now_utc() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string run_command(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  std::array<char, 256> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
+  if (pclose(p) != 0) return {};
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+nlohmann::json eval_json(const EvalSpec& e) {
+  return {{"every", e.every}, {"episodes", e.episodes}, {"greedy", e.greedy}};
+}
+
+}  // namespace
+
+std::map<std::string, std::string> collect_provenance() {
+  std::map<std::string, std::string> p;
+  // The git commit of the checkout this binary was built in: looked up from the executable's
+  // directory (build/ lives inside the clone), at run time, since the build has no hook.
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    std::string dir = exe.parent_path().string();
+    std::string q = "'" + dir + "'";
+    if (dir.find('\'') == std::string::npos) {
+      std::string commit = run_command("git -C " + q + " rev-parse HEAD 2>/dev/null");
+      if (!commit.empty()) {
+        p["git_commit"] = commit;
+        std::string dirty =
+            run_command("git -C " + q + " status --porcelain --untracked-files=no 2>/dev/null");
+        p["git_dirty"] = dirty.empty() ? "false" : "true";
+      }
+    }
+    p["executable"] = exe.string();
+  }
+  if (!p.count("git_commit")) p["git_commit"] = "unknown";
+  p["compiler"] = std::string("g++ ") + __VERSION__;
+  p["cplusplus"] = std::to_string(__cplusplus);
+  std::string flags;
+#ifdef __OPTIMIZE__
+  flags += "optimize ";
+#endif
+#ifdef NDEBUG
+  flags += "NDEBUG ";
+#endif
+#ifdef __FAST_MATH__
+  flags += "fast-math ";
+#endif
+#ifdef __AVX2__
+  flags += "avx2 ";
+#elif defined(__AVX__)
+  flags += "avx ";
+#elif defined(__SSE2__)
+  flags += "sse2 ";
+#endif
+#ifdef __FMA__
+  flags += "fma ";
+#endif
+#ifdef __SANITIZE_ADDRESS__
+  flags += "asan ";
+#endif
+  if (!flags.empty()) flags.pop_back();
+  p["flags"] = flags;
+  p["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+               "." + std::to_string(EIGEN_MINOR_VERSION);
+  p["sqlite"] = sqlite3_libversion();
+  p["nlohmann_json"] = std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                       std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                       std::to_string(NLOHMANN_JSON_VERSION_PATCH);
+  p["cli11"] = CLI11_VERSION;
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) == 0) p["host"] = host;
+  return p;
+}
+
+Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
+  fs::path db_path = fs::path(dir) / kDbName;
+  if (mode == Mode::read) {
+    if (!fs::exists(db_path)) throw BadInput(dir + ": no results store (" + db_path.string() + ")");
+  } else {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw BadInput(dir + ": cannot create the output directory: " + ec.message());
+    fs::path lock_path = fs::path(dir) / kLockName;
+    lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd_ < 0)
+      throw BadInput(lock_path.string() + ": cannot open the lock file: " + std::strerror(errno));
+    if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+      char buf[32] = {};
+      ssize_t n = ::pread(lock_fd_, buf, sizeof buf - 1, 0);
+      std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "?";
+      while (!holder.empty() && holder.back() == '\n') holder.pop_back();
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      throw BadInput(dir + ": another `erts run` (pid " + holder +
+                     ") is writing to this directory; wait for it to finish or choose another "
+                     "--out");
+    }
+    std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, pid.data(), pid.size(), 0) < 0) {
+      // The pid is only for the message above; the lock itself holds.
+    }
+  }
+  int flags = mode == Mode::read ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  if (sqlite3_open_v2(db_path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+    std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    if (lock_fd_ >= 0) ::close(lock_fd_);
+    throw BadInput(db_path.string() + ": " + msg);
+  }
+  sqlite3_busy_timeout(db_, 10000);
+  if (mode == Mode::write) {
+    exec("PRAGMA journal_mode=WAL");
+    // WAL + NORMAL survives a killed process (a power loss may lose the last commits).
+    exec("PRAGMA synchronous=NORMAL");
+    exec(
+        "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);"
+        "CREATE TABLE IF NOT EXISTS runs(run_id INTEGER PRIMARY KEY, started_at TEXT,"
+        " finished_at TEXT, jobs INTEGER, argv TEXT, provenance TEXT);"
+        "CREATE TABLE IF NOT EXISTS trials(trial_id TEXT PRIMARY KEY, ord INTEGER,"
+        " cell_id TEXT, cell TEXT, factors TEXT, seed INTEGER, status TEXT, error TEXT,"
+        " digest TEXT, wall_s REAL, env_steps INTEGER, config TEXT, run_id INTEGER,"
+        " finished_at TEXT);"
+        "CREATE TABLE IF NOT EXISTS curves(trial_id TEXT, name TEXT, n INTEGER, x BLOB,"
+        " y BLOB, PRIMARY KEY(trial_id, name));");
+    auto v = meta("schema_version");
+    if (!v) {
+      set_meta("schema_version", kSchemaVersion);
+    } else if (*v != kSchemaVersion) {
+      sqlite3_close(db_);
+      db_ = nullptr;
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      throw BadInput(db_path.string() + ": store schema version " + *v + ", this erts writes " +
+                     kSchemaVersion);
+    }
+  }
+}
+
+Store::~Store() {
+  if (db_) sqlite3_close(db_);
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
+}
+
+void Store::forget_in_child() {
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+  lock_fd_ = -1;
+  db_ = nullptr;  // never closed here: the connection belongs to the parent
+}
+
+void Store::exec(const char* sql) const {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = err ? err : "?";
+    sqlite3_free(err);
+    throw std::runtime_error("sqlite: " + msg + " in: " + sql);
+  }
+}
+
+std::optional<std::string> Store::meta(const std::string& key) const {
+  Stmt q(db_, "SELECT value FROM meta WHERE key = ?");
+  q.text(1, key);
+  if (q.step()) return q.col_text(0);
+  return std::nullopt;
+}
+
+void Store::set_meta(const std::string& key, const std::string& value) const {
+  Stmt q(db_, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
+  q.text(1, key).text(2, value);
+  q.step();
+}
+
+std::set<std::string> Store::begin_study(const StudySpec& spec) {
+  std::vector<Trial> trials = spec.trials();
+  std::map<std::string, std::int64_t> ord;
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    ord[trials[i].id] = static_cast<std::int64_t>(i);
+
+  auto stored_hash = meta("manifest_hash");
+  if (stored_hash && *stored_hash != spec.manifest_hash) {
+    // A changed manifest may only extend the study (more seeds, more cells).
+    auto stored_study = meta("study").value_or("");
+    if (stored_study != spec.name)
+      throw BadInput(dir_ + ": holds study '" + stored_study + "', not '" + spec.name +
+                     "'; choose another --out");
+    auto stored_eval = nlohmann::json::parse(meta("eval").value_or("{}"));
+    if (stored_eval != eval_json(spec.eval))
+      throw BadInput(dir_ + ": the manifest changed its evaluation protocol (stored " +
+                     stored_eval.dump() + ", now " + eval_json(spec.eval).dump() +
+                     "); results would not be comparable: choose another --out");
+    Stmt q(db_, "SELECT trial_id, cell, seed FROM trials ORDER BY ord");
+    std::size_t missing = 0;
+    std::string example;
+    while (q.step()) {
+      if (!ord.count(q.col_text(0))) {
+        if (missing++ == 0)
+          example = "'" + q.col_text(1) + "' seed " +
+                    std::to_string(static_cast<std::uint64_t>(q.col_i64(2)));
+      }
+    }
+    if (missing)
+      throw BadInput(dir_ + ": the manifest changed (stored hash " + *stored_hash + ", now " +
+                     spec.manifest_hash + ") and " + std::to_string(missing) +
+                     " stored trial(s) are not trials of it (e.g. " + example +
+                     "); only extensions (more seeds or cells) may reuse a directory: choose "
+                     "another --out");
+  }
+
+  exec("BEGIN IMMEDIATE");
+  try {
+    nlohmann::json cells = nlohmann::json::array();
+    for (const auto& c : spec.cells) cells.push_back(c.label);
+    set_meta("study", spec.name);
+    set_meta("title", spec.title);
+    set_meta("manifest_path", spec.manifest_path);
+    set_meta("manifest_text", spec.manifest_text);
+    set_meta("manifest_hash", spec.manifest_hash);
+    set_meta("eval", eval_json(spec.eval).dump());
+    set_meta("seeds", nlohmann::json(spec.seeds).dump());
+    set_meta("cells", cells.dump());
+    set_meta("metrics", spec.metrics.dump());
+    set_meta("report", spec.report.dump());
+    // An extension renumbers the design order and may relabel cells.
+    Stmt up(db_, "UPDATE trials SET ord = ?, cell = ?, factors = ? WHERE trial_id = ?");
+    for (const auto& t : trials) {
+      up.i64(1, ord[t.id]).text(2, t.cell->label).text(3, nlohmann::json(t.cell->factors).dump());
+      up.text(4, t.id);
+      up.step();
+      sqlite3_reset(up.s);
+    }
+    exec("COMMIT");
+  } catch (...) {
+    exec("ROLLBACK");
+    throw;
+  }
+
+  std::set<std::string> done;
+  Stmt q(db_, "SELECT trial_id FROM trials WHERE status = 'done'");
+  while (q.step()) done.insert(q.col_text(0));
+  return done;
+}
+
+std::int64_t Store::begin_run(int jobs, const std::string& argv) {
+  nlohmann::json prov(collect_provenance());
+  Stmt q(db_, "INSERT INTO runs(started_at, jobs, argv, provenance) VALUES(?, ?, ?, ?)");
+  q.text(1, now_utc()).i64(2, jobs).text(3, argv).text(4, prov.dump());
+  q.step();
+  return sqlite3_last_insert_rowid(db_);
+}
+
+void Store::end_run(std::int64_t run_id) {
+  Stmt q(db_, "UPDATE runs SET finished_at = ? WHERE run_id = ?");
+  q.text(1, now_utc()).i64(2, run_id);
+  q.step();
+}
+
+void Store::put_trial(const TrialResult& r, std::int64_t ord, std::int64_t run_id) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    {
+      Stmt del(db_, "DELETE FROM curves WHERE trial_id = ?");
+      del.text(1, r.trial_id);
+      del.step();
+    }
+    {
+      Stmt q(db_,
+             "INSERT OR REPLACE INTO trials(trial_id, ord, cell_id, cell, factors, seed, status,"
+             " error, digest, wall_s, env_steps, config, run_id, finished_at)"
+             " VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+      q.text(1, r.trial_id).i64(2, ord).text(3, r.cell_id).text(4, r.cell);
+      q.text(5, nlohmann::json(r.factors).dump()).i64(6, static_cast<std::int64_t>(r.seed));
+      q.text(7, r.status).text(8, r.error).text(9, r.digest).real(10, r.wall_s);
+      q.i64(11, r.env_steps).text(12, r.config.dump()).i64(13, run_id).text(14, now_utc());
+      q.step();
+    }
+    Stmt c(db_, "INSERT INTO curves(trial_id, name, n, x, y) VALUES(?,?,?,?,?)");
+    for (const auto& [name, s] : r.log.curves()) {
+      c.text(1, r.trial_id).text(2, name).i64(3, static_cast<std::int64_t>(s.x.size()));
+      c.blob(4, s.x).blob(5, s.y);
+      c.step();
+      sqlite3_reset(c.s);
+    }
+    exec("COMMIT");
+  } catch (...) {
+    exec("ROLLBACK");
+    throw;
+  }
+}
+
+void Store::set_digest(const std::string& trial_id, const std::string& digest) {
+  Stmt q(db_, "UPDATE trials SET digest = ? WHERE trial_id = ?");
+  q.text(1, digest).text(2, trial_id);
+  q.step();
+}
+
+EvalSpec Store::eval() const {
+  auto j = nlohmann::json::parse(meta("eval").value_or("{}"));
+  EvalSpec e;
+  e.every = j.value("every", e.every);
+  e.episodes = j.value("episodes", e.episodes);
+  e.greedy = j.value("greedy", e.greedy);
+  return e;
+}
+
+StudyResults Store::load() const {
+  StudyResults out;
+  auto json_meta = [&](const char* key) {
+    auto v = meta(key);
+    return v && !v->empty() ? nlohmann::json::parse(*v) : nlohmann::json();
+  };
+  out.study = meta("study").value_or("");
+  out.title = meta("title").value_or("");
+  out.manifest_path = meta("manifest_path").value_or("");
+  out.manifest_text = meta("manifest_text").value_or("");
+  if (auto cells = json_meta("cells"); cells.is_array())
+    for (const auto& c : cells) out.cells.push_back(c.get<std::string>());
+  out.metrics = json_meta("metrics");
+  out.report = json_meta("report");
+  {
+    Stmt q(db_, "SELECT provenance FROM runs ORDER BY run_id DESC LIMIT 1");
+    if (q.step()) {
+      auto p = nlohmann::json::parse(q.col_text(0));
+      for (auto it = p.begin(); it != p.end(); ++it) out.provenance[it.key()] = it.value();
+    }
+  }
+  std::map<std::string, std::size_t> index;
+  {
+    Stmt q(db_,
+           "SELECT trial_id, cell_id, cell, factors, seed, status, error, digest, wall_s,"
+           " env_steps, config FROM trials ORDER BY ord, trial_id");
+    while (q.step()) {
+      TrialResult r;
+      r.trial_id = q.col_text(0);
+      r.cell_id = q.col_text(1);
+      r.cell = q.col_text(2);
+      auto f = nlohmann::json::parse(q.col_text(3));
+      for (auto it = f.begin(); it != f.end(); ++it) r.factors[it.key()] = it.value();
+      r.seed = static_cast<std::uint64_t>(q.col_i64(4));
+      r.status = q.col_text(5);
+      r.error = q.col_text(6);
+      r.digest = q.col_text(7);
+      r.wall_s = q.col_real(8);
+      r.env_steps = q.col_i64(9);
+      r.config = nlohmann::json::parse(q.col_text(10));
+      index[r.trial_id] = out.trials.size();
+      out.trials.push_back(std::move(r));
+    }
+  }
+  Stmt c(db_, "SELECT trial_id, name, x, y FROM curves");
+  while (c.step()) {
+    auto it = index.find(c.col_text(0));
+    if (it == index.end()) continue;
+    Series& s = out.trials[it->second].log.series(c.col_text(1));
+    s.x = c.col_doubles(2);
+    s.y = c.col_doubles(3);
+  }
+  return out;
+}
+
+StudyResults load_results(const std::string& dir) { return Store(dir, Store::Mode::read).load(); }
+
+}  // namespace erts::study

@@ -1,0 +1,96 @@
+// The result store: one SQLite database per study directory, `<dir>/results.sqlite` (WAL).
+//
+// Schema (schema_version 1; every JSON column is UTF-8 text):
+//   meta(key TEXT PRIMARY KEY, value TEXT)
+//       schema_version, study, title, manifest_path, manifest_text, manifest_hash,
+//       eval (JSON {every, episodes, greedy}), seeds (JSON list), cells (JSON list of labels
+//       in design order), metrics (JSON), report (JSON)
+//   runs(run_id INTEGER PRIMARY KEY, started_at TEXT, finished_at TEXT, jobs INTEGER,
+//        argv TEXT, provenance TEXT)       one row per `erts run` invocation; provenance is a
+//                                          JSON object (git commit, compiler, flags, versions)
+//   trials(trial_id TEXT PRIMARY KEY, ord INTEGER, cell_id TEXT, cell TEXT, factors TEXT,
+//          seed INTEGER, status TEXT, error TEXT, digest TEXT, wall_s REAL,
+//          env_steps INTEGER, config TEXT, run_id INTEGER, finished_at TEXT)
+//       one row per finished trial (status "done" or "failed"); ord = index in the design's
+//       trial order (cell-major); seed is stored as the two's-complement int64 of the uint64
+//   curves(trial_id TEXT, name TEXT, n INTEGER, x BLOB, y BLOB, PRIMARY KEY(trial_id, name))
+//       one row per logged curve; x and y are n little-endian IEEE-754 float64 values, so
+//       every number round-trips bit for bit (NaN and Inf included)
+// Per-trial metrics are not stored: reports compute them from the curves.
+//
+// Rules:
+// - Each finished trial is written in one transaction, so a kill loses only trials in flight.
+// - A writer holds an exclusive flock on `<dir>/erts.lock` for its whole life; a second writer
+//   is refused with BadInput (exit 2) naming the holder's pid.
+// - Re-running a manifest into the same directory skips trials with status "done" and
+//   re-runs "failed" ones (their row is replaced).
+// - A manifest whose hash differs from the stored one is accepted only as a superset: every
+//   stored trial id must be a trial of the new study, and the evaluation protocol must be the
+//   same (more seeds or more variants extend a study; anything else is refused with exit 2).
+//   The stored manifest (text, hash, cells, seeds) is then replaced by the new one.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/results.hpp"
+#include "study/study_spec.hpp"
+
+struct sqlite3;
+
+namespace erts::study {
+
+// Where and how this binary was built and run: git commit, compiler, flags, library versions.
+std::map<std::string, std::string> collect_provenance();
+
+class Store {
+ public:
+  enum class Mode { read, write };
+  // write: creates `dir` and the database if needed and takes the directory lock (BadInput if
+  // another process holds it). read: the database must exist (BadInput otherwise); no lock.
+  Store(const std::string& dir, Mode mode);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // Checks that `spec` may be run into this store (see the rules above; BadInput if not) and
+  // records its manifest. Returns the ids of the trials already done (to be skipped).
+  std::set<std::string> begin_study(const StudySpec& spec);
+  // A new row of `runs`; returns its id.
+  std::int64_t begin_run(int jobs, const std::string& argv);
+  void end_run(std::int64_t run_id);
+  // One finished trial, with its curves, in one transaction (replaces an earlier failed row).
+  void put_trial(const TrialResult& r, std::int64_t ord, std::int64_t run_id);
+
+  // The stored evaluation protocol (for verify).
+  EvalSpec eval() const;
+  StudyResults load() const;
+
+  // Overwrite a stored digest (tests use it to check that verify catches a changed digest).
+  void set_digest(const std::string& trial_id, const std::string& digest);
+
+  // In a forked worker: drop the lock descriptor without touching SQLite, so that the lock
+  // dies with the parent (a child must never use the parent's database connection).
+  void forget_in_child();
+
+  const std::string& dir() const { return dir_; }
+
+ private:
+  void exec(const char* sql) const;
+  std::optional<std::string> meta(const std::string& key) const;
+  void set_meta(const std::string& key, const std::string& value) const;
+
+  std::string dir_;
+  sqlite3* db_ = nullptr;
+  int lock_fd_ = -1;
+};
+
+// Everything the reports need, from the store alone (read-only; works during a run).
+StudyResults load_results(const std::string& dir);
+
+}  // namespace erts::study
