@@ -154,7 +154,12 @@ Table build_table(const StudyResults& r, const TableSpec& spec) {
       t.columns[ci].has_paper = true;
       if (e.s.n == 0 || (e.s.reached > 0 && !e.s.all_reached())) e.fit = PaperFit::unknown;
       else if (e.s.reached == 0) e.fit = std::isinf(e.paper) ? PaperFit::inside : PaperFit::outside;
-      else e.fit = e.s.ci_lo <= e.paper && e.paper <= e.s.ci_hi ? PaperFit::inside : PaperFit::outside;
+      else {
+        // Relative slack for rounding: a mean of ten 0.1s is 0.1 + 1 ulp, and the paper's 0.1
+        // is then still inside [0.1, 0.1].
+        const double eps = 1e-9 * std::max({1.0, std::fabs(e.s.ci_lo), std::fabs(e.s.ci_hi)});
+        e.fit = e.s.ci_lo - eps <= e.paper && e.paper <= e.s.ci_hi + eps ? PaperFit::inside : PaperFit::outside;
+      }
     }
   auto note_unused = [&](const nlohmann::json& rows, const std::string& where) {
     for (auto it = rows.begin(); it != rows.end(); ++it)

@@ -1,0 +1,245 @@
+#include "reports/plots.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "reports/curves.hpp"
+#include "reports/format.hpp"
+#include "reports/stats.hpp"
+#include "reports/table.hpp"
+
+namespace erts::reports {
+namespace fs = std::filesystem;
+namespace {
+
+std::string shell_quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+// A gnuplot string literal in double quotes (titles, labels, file names).
+std::string gq(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+std::string num(double v) { return std::isfinite(v) ? exact(v) : "NaN"; }
+
+std::string terminal(int height = 620) {
+  static const bool cairo = std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0;
+  const std::string size = " size 1000," + std::to_string(height);
+  return cairo ? "pngcairo" + size + " font \"sans,11\"" : "png truecolor" + size;
+}
+
+std::string slug(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '-') out += c;
+    else if (!out.empty() && out.back() != '_') out += '_';
+  }
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out.empty() ? "level" : out;
+}
+
+const std::set<std::string> kEnvStepCurves = {"eval_return", "eval_length", "return", "length",
+                                              "true_return"};
+
+std::string default_xlabel(const std::vector<const TrialResult*>& trials, const std::string& curve) {
+  if (kEnvStepCurves.count(curve)) return "env steps";
+  for (const TrialResult* t : trials) {
+    const auto& c = t->config;
+    if (c.is_object() && c.contains("agent") && c["agent"].is_object() && c["agent"].contains("type"))
+      return c["agent"]["type"] == "grpo" ? "iteration" : "env steps";
+  }
+  return "env steps";
+}
+
+std::string header(const std::string& title) {
+  return "set terminal " + terminal() + "\nset termoption noenhanced\nset encoding utf8\n" +
+         "set title " + gq(title) + "\nset grid\nset key outside right top box\n" +
+         "set style fill transparent solid 0.18 noborder\n";
+}
+
+// Writes the bands as gnuplot indices (blocks separated by two blank lines); returns the
+// plot command drawing them.
+std::string bands_data(std::ostream& dat, const std::vector<Band>& bands, const std::string& file,
+                       int index0) {
+  std::string cmd;
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    const Band& b = bands[i];
+    dat << "# " << b.label << "\n# x mean ci_lo ci_hi seeds\n";
+    for (std::size_t k = 0; k < b.x.size(); ++k)
+      dat << num(b.x[k]) << ' ' << num(b.mean[k]) << ' ' << num(b.lo[k]) << ' ' << num(b.hi[k]) << ' '
+          << b.seeds[k] << '\n';
+    dat << "\n\n";
+    const std::string idx = std::to_string(index0 + static_cast<int>(i));
+    const std::string lc = std::to_string(i + 1);
+    cmd += std::string(cmd.empty() ? "" : ", \\\n     ") + gq(file) + " index " + idx +
+           " using 1:3:4 with filledcurves lc " + lc + " notitle, \\\n     " + gq(file) + " index " +
+           idx + " using 1:2 with lines lw 2 lc " + lc + " title " + gq(b.label);
+  }
+  return cmd;
+}
+
+std::string run_gnuplot(const std::string& dir, const std::string& stem) {
+  const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(stem + ".gp") +
+                          " > " + shell_quote(stem + ".log") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  const fs::path png = fs::path(dir) / (stem + ".png");
+  std::error_code ec;
+  if (rc != 0 || !fs::exists(png) || fs::file_size(png, ec) == 0) {
+    std::ifstream log(fs::path(dir) / (stem + ".log"));
+    std::stringstream ss;
+    ss << log.rdbuf();
+    return "gnuplot failed (exit " + std::to_string(rc) + "): " + ss.str();
+  }
+  fs::remove(fs::path(dir) / (stem + ".log"), ec);
+  return "";
+}
+
+PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResults& r, const PlotSpec& p,
+                const std::string& dir, const std::string& stem, const std::string& suffix) {
+  PlotOutput out;
+  out.png = stem + ".png";
+  const std::string dat_name = stem + ".dat";
+  std::ofstream dat(fs::path(dir) / dat_name);
+  std::ostringstream gp;
+  const std::string what = p.kind == PlotSpec::Kind::sweep ? p.metric->text() : p.curve;
+  std::string title = p.title;
+  if (title.empty()) {
+    const std::string study = r.title.empty() ? r.study : r.title;
+    if (p.kind == PlotSpec::Kind::learning_curve) title = study + ": " + p.curve + ", mean over seeds and 95% CI";
+    else if (p.kind == PlotSpec::Kind::trace) title = study + ": " + p.curve + (p.beside.empty() ? "" : " and " + p.beside) + " (mean over seeds, 95% CI)";
+    else title = study + ": " + what + " against " + p.param;
+  }
+  title += suffix;
+  out.title = title;
+  gp << "# " << stem << ".gp: generated by erts from " << dat_name << "; gnuplot " << stem << ".gp\n";
+  gp << header(title) << "set output " << gq(out.png) << "\n";
+
+  if (p.kind == PlotSpec::Kind::sweep) {
+    std::vector<SweepPoint> pts;
+    try {
+      pts = sweep_points(trials, *p.metric, p.param);
+    } catch (const std::invalid_argument& e) {
+      out.error = e.what();
+      return out;
+    }
+    if (pts.empty()) {
+      out.error = "no trials for this sweep";
+      return out;
+    }
+    dat << "# " << p.param << " mean ci_lo ci_hi median(where some seeds never reached) n reached\n";
+    for (const SweepPoint& s : pts)
+      dat << num(s.x) << ' ' << num(s.mean) << ' ' << num(s.lo) << ' ' << num(s.hi) << ' '
+          << (s.reached == s.n ? "NaN" : num(s.median)) << ' ' << s.n << ' ' << s.reached << '\n';
+    gp << "set xlabel " << gq(p.xlabel.empty() ? p.param : p.xlabel) << "\n";
+    gp << "set ylabel " << gq(p.ylabel.empty() ? what : p.ylabel) << "\n";
+    if (p.log_x) gp << "set logscale x\n";
+    gp << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
+    std::optional<double> marker = p.marker;
+    std::string marker_text;
+    if (p.marker_metric) {
+      std::vector<double> v;
+      for (const TrialResult* t : trials)
+        if (t->status == "done") v.push_back(evaluate(*p.marker_metric, t->log));
+      std::vector<double> finite;
+      for (double x : v)
+        if (std::isfinite(x)) finite.push_back(x);
+      if (!finite.empty()) {
+        marker = median(finite);
+        marker_text = "median " + p.marker_metric->text() + " = " + fixed(*marker, 3);
+      }
+    } else if (marker) {
+      marker_text = p.param + " = " + fixed(*marker, 3);
+    }
+    std::string cmd = gq(dat_name) + " using 1:2:3:4 with yerrorlines lw 2 pt 7 lc 1 title " +
+                      gq("mean, 95% CI") + ", \\\n     " + gq(dat_name) +
+                      " using 1:5 with points pt 6 ps 1.5 lc 2 title " +
+                      gq("median (some seeds never reached)");
+    if (marker && (!p.log_x || *marker > 0)) {
+      gp << "set arrow from " << num(*marker) << ", graph 0 to " << num(*marker)
+         << ", graph 1 nohead dt 2 lw 2 lc rgb \"gray30\"\n";
+      cmd += ", \\\n     NaN with lines dt 2 lw 2 lc rgb \"gray30\" title " + gq(marker_text);
+    }
+    gp << "plot " << cmd << "\n";
+  } else {
+    const std::vector<Band> top = curve_bands(trials, p.curve);
+    if (top.empty()) {
+      out.error = "no finished trial logged the curve '" + p.curve + "'";
+      return out;
+    }
+    std::vector<Band> bottom;
+    if (p.kind == PlotSpec::Kind::trace && !p.beside.empty()) bottom = curve_bands(trials, p.beside);
+    const std::string xlabel = p.xlabel.empty() ? default_xlabel(trials, p.curve) : p.xlabel;
+    const std::string cmd_top = bands_data(dat, top, dat_name, 0);
+    gp << "set xlabel " << gq(xlabel) << "\n";
+    gp << "set ylabel " << gq(p.ylabel.empty() ? p.curve : p.ylabel) << "\n";
+    if (bottom.empty()) {
+      gp << "plot " << cmd_top << "\n";
+    } else {
+      const std::string cmd_bottom = bands_data(dat, bottom, dat_name, static_cast<int>(top.size()));
+      gp << "set terminal " << terminal(900) << "\n";  // taller canvas for two panels
+      gp << "set output " << gq(out.png) << "\n";
+      gp << "set size 1,1\nset multiplot layout 2,1 title " << gq(title) << "\nunset title\n";
+      gp << "plot " << cmd_top << "\n";
+      gp << "set ylabel " << gq(p.beside + " (driving signal d)") << "\n";
+      gp << "plot " << cmd_bottom << "\nunset multiplot\n";
+    }
+  }
+  dat.close();
+  {
+    std::ofstream f(fs::path(dir) / (stem + ".gp"));
+    f << gp.str();
+  }
+  if (!gnuplot_available()) {
+    out.error = "gnuplot is not installed (the .dat and .gp files are written)";
+    return out;
+  }
+  out.error = run_gnuplot(dir, stem);
+  return out;
+}
+
+}  // namespace
+
+bool gnuplot_available() {
+  static const bool ok = std::system("gnuplot --version >/dev/null 2>&1") == 0;
+  return ok;
+}
+
+std::vector<PlotOutput> write_plot(const StudyResults& r, const PlotSpec& p, const std::string& dir) {
+  fs::create_directories(dir);
+  std::vector<const TrialResult*> trials;
+  for (const TrialResult* t : trials_in_design_order(r))
+    if (p.cells.empty() || std::find(p.cells.begin(), p.cells.end(), t->cell) != p.cells.end())
+      trials.push_back(t);
+  std::vector<PlotOutput> out;
+  if (p.split.empty()) {
+    out.push_back(draw(trials, r, p, dir, p.name, ""));
+    return out;
+  }
+  std::vector<std::string> levels;
+  for (const TrialResult* t : trials) {
+    const std::string l = level_of(*t, p.split);
+    if (std::find(levels.begin(), levels.end(), l) == levels.end()) levels.push_back(l);
+  }
+  for (const std::string& l : levels) {
+    std::vector<const TrialResult*> mine;
+    for (const TrialResult* t : trials)
+      if (level_of(*t, p.split) == l) mine.push_back(t);
+    out.push_back(draw(mine, r, p, dir, p.name + "_" + slug(l), " (" + p.split + " = " + l + ")"));
+  }
+  return out;
+}
+
+}  // namespace erts::reports

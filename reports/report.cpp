@@ -1,0 +1,121 @@
+#include "reports/report.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "reports/csv.hpp"
+#include "reports/format.hpp"
+#include "reports/latex.hpp"
+#include "reports/markdown.hpp"
+#include "reports/plots.hpp"
+#include "reports/spec.hpp"
+#include "reports/table.hpp"
+
+namespace erts::reports {
+namespace fs = std::filesystem;
+namespace {
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  if (!f) throw std::runtime_error("cannot write " + p.string());
+}
+
+std::string md_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '|') o += "\\|";
+    else if (c == '\n') o += ' ';
+    else o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+void write_report(const StudyResults& r, const std::string& dir) {
+  ReportSpec spec;
+  try {
+    spec = parse_report_spec(r.metrics, r.report);
+  } catch (const BadSpec& e) {
+    throw BadInput(r.manifest_path.empty() ? std::string(e.what()) : r.manifest_path + ": " + e.what());
+  }
+  const fs::path root(dir), tables_dir = root / "tables", plots_dir = root / "plots";
+  fs::create_directories(tables_dir);
+  fs::create_directories(plots_dir);
+
+  std::ostringstream md;
+  md << "# " << (r.title.empty() ? r.study : r.title) << "\n\n";
+  int done = 0, failed = 0;
+  double wall = 0;
+  for (const TrialResult& t : r.trials) {
+    (t.status == "done" ? done : failed) += 1;
+    wall += t.wall_s;
+  }
+  md << "Study `" << r.study << "`";
+  if (!r.manifest_path.empty()) md << " from `" << r.manifest_path << "`";
+  md << ": " << r.trials.size() << " trials, " << done << " finished, " << failed << " failed; "
+     << fixed(wall, 1) << " s of trial wall time. Computed from the result store alone "
+     << "(`erts report DIR` regenerates this file).\n\n";
+  if (!r.provenance.empty()) {
+    md << "| provenance | |\n|:--|:--|\n";
+    for (const auto& [k, v] : r.provenance) md << "| " << md_escape(k) << " | " << md_escape(v) << " |\n";
+    md << "\n";
+  }
+
+  // Tables: computed once, then formatted three ways.
+  for (const TableSpec& ts : spec.tables) {
+    const Table t = build_table(r, ts);
+    write_file(tables_dir / (t.name + ".tex"), latex_table(t));
+    write_file(tables_dir / (t.name + ".csv"), summary_csv(t));
+    md << markdown_table(t) << "\nFiles: [tables/" << t.name << ".tex](tables/" << t.name
+       << ".tex) (LaTeX, booktabs), [tables/" << t.name << ".csv](tables/" << t.name
+       << ".csv) (every statistic, exact).\n\n";
+  }
+  std::vector<Metric> all_metrics = spec.metrics;
+  for (const TableSpec& ts : spec.tables)
+    for (const ColumnSpec& c : ts.columns) {
+      bool have = false;
+      for (const Metric& m : all_metrics) have = have || m.text() == c.key;
+      if (!have) all_metrics.push_back(c.metric);
+    }
+  write_file(tables_dir / "trials.csv", trials_csv(r.study, trial_metrics(r, all_metrics)));
+  md << "Per-trial metric values: [tables/trials.csv](tables/trials.csv).\n\n";
+
+  if (!spec.plots.empty()) {
+    md << "## Plots\n\n";
+    for (const PlotSpec& p : spec.plots)
+      for (const PlotOutput& o : write_plot(r, p, plots_dir.string())) {
+        if (o.error.empty()) md << "![" << md_escape(o.title) << "](plots/" << o.png << ")\n\n";
+        else md << "Plot `" << o.png << "` was not drawn: " << md_escape(o.error) << "\n\n";
+      }
+  }
+
+  md << "## Failures\n\n";
+  if (failed == 0) {
+    md << "None: all " << r.trials.size() << " trials finished.\n\n";
+  } else {
+    md << "| cell | seed | trial | reason |\n|:--|--:|:--|:--|\n";
+    for (const TrialResult* t : trials_in_design_order(r))
+      if (t->status != "done")
+        md << "| " << md_escape(t->cell) << " | " << t->seed << " | `" << t->trial_id << "` | "
+           << md_escape(t->error.empty() ? t->status : t->error) << " |\n";
+    md << "\n";
+  }
+
+  md << "## Trials\n\n<details><summary>Per-trial wall time and throughput (" << r.trials.size()
+     << " trials)</summary>\n\n| cell | seed | status | wall s | env steps | env steps/s | digest |\n"
+     << "|:--|--:|:--|--:|--:|--:|:--|\n";
+  for (const TrialResult* t : trials_in_design_order(r)) {
+    const double sps = t->wall_s > 0 ? static_cast<double>(t->env_steps) / t->wall_s : 0;
+    md << "| " << md_escape(t->cell) << " | " << t->seed << " | " << t->status << " | "
+       << fixed(t->wall_s, 2) << " | " << t->env_steps << " | "
+       << (t->wall_s > 0 ? fixed(sps, 0) : "n/a") << " | `" << t->digest << "` |\n";
+  }
+  md << "\n</details>\n";
+  write_file(root / "report.md", md.str());
+}
+
+}  // namespace erts::reports

@@ -1,0 +1,122 @@
+// Golden outputs: the Markdown and LaTeX of small hand-built studies, compared as text.
+// To regenerate the goldens on purpose (after a deliberate format change), run
+//   ERTS_UPDATE_GOLDEN=1 build/emitters_test
+// and review the diff of tests/reports/golden/ before committing it.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "fixture.hpp"
+#include "reports/latex.hpp"
+#include "reports/markdown.hpp"
+#include "reports/spec.hpp"
+#include "reports/table.hpp"
+
+namespace erts::reports {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kGolden = fs::path(ERTS_SOURCE_DIR) / "tests/reports/golden";
+
+void check_golden(const std::string& name, const std::string& text) {
+  const fs::path p = kGolden / name;
+  const char* update = std::getenv("ERTS_UPDATE_GOLDEN");
+  if (update && std::string(update) == "1") {
+    std::ofstream(p, std::ios::binary) << text;
+    GTEST_SKIP() << "updated " << p;
+  }
+  std::ifstream f(p, std::ios::binary);
+  ASSERT_TRUE(f) << "missing golden " << p << " (ERTS_UPDATE_GOLDEN=1 writes it)";
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(text, ss.str()) << "differs from " << p << "; ERTS_UPDATE_GOLDEN=1 rewrites it";
+}
+
+Table table_of(const StudyResults& r, std::size_t i = 0) {
+  return build_table(r, parse_report_spec(r.metrics, r.report).tables.at(i));
+}
+
+TEST(Emitters, TableModelHoldsTheHandComputedNumbers) {
+  const Table t = table_of(testing::small_study());
+  ASSERT_EQ(t.rows.size(), 3u);
+  ASSERT_EQ(t.columns.size(), 3u);
+  EXPECT_EQ(t.rows[0].label, "Fixed tau=0.1");
+  EXPECT_DOUBLE_EQ(t.entries[0][0].s.mean, 260);
+  EXPECT_DOUBLE_EQ(t.entries[1][0].s.mean, 490);
+  EXPECT_TRUE(t.entries[1][0].best);   // peak: higher is better
+  EXPECT_FALSE(t.entries[0][0].best);
+  EXPECT_DOUBLE_EQ(t.entries[1][1].s.mean, 1000);
+  EXPECT_TRUE(t.entries[1][1].best);   // steps_to: lower is better
+  EXPECT_FALSE(t.entries[0][2].best);  // final(tau): no direction
+  // Anneal: seed 2 failed, seed 0 never exceeds 200
+  EXPECT_EQ(t.rows[2].failed, 1);
+  EXPECT_EQ(t.entries[2][1].s.n, 2);
+  EXPECT_EQ(t.entries[2][1].s.reached, 1);
+  EXPECT_EQ(t.entries[2][1].fit, PaperFit::unknown);
+  // Three seeds: a resample of three copies of the minimum has probability 1/27 > 2.5%, so
+  // the percentile CI is exactly [min, max] of the seeds' values.
+  EXPECT_EQ(t.entries[0][0].s.ci_lo, 230);
+  EXPECT_EQ(t.entries[0][0].s.ci_hi, 290);
+  EXPECT_EQ(t.entries[1][0].s.ci_lo, 470);
+  EXPECT_EQ(t.entries[1][0].s.ci_hi, 500);
+  EXPECT_EQ(t.entries[0][0].fit, PaperFit::inside);   // paper 289.2 in [230, 290]
+  EXPECT_EQ(t.entries[0][1].fit, PaperFit::outside);  // paper 7000 steps, ours <= 2000
+  EXPECT_EQ(t.entries[0][2].fit, PaperFit::inside);   // 0.1 exactly
+  // P(ERTS peak > Fixed peak): 500,500,470 against 260,230,290: always better
+  EXPECT_DOUBLE_EQ(t.entries[1][0].p_improvement, 1.0);
+  EXPECT_TRUE(std::isnan(t.entries[0][0].p_improvement));  // the baseline itself
+  EXPECT_TRUE(t.notes.empty());
+}
+
+TEST(Emitters, GroupedTableHasOneColumnGroupPerEnv) {
+  const Table t = table_of(testing::grouped_study());
+  ASSERT_EQ(t.groups, (std::vector<std::string>{"CartPole-v1", "MountainCar-v0"}));
+  ASSERT_EQ(t.rows.size(), 2u);
+  ASSERT_EQ(t.columns.size(), 4u);
+  EXPECT_EQ(t.columns[2].group, "MountainCar-v0");
+  EXPECT_DOUBLE_EQ(t.entries[0][0].s.mean, 405);   // CartPole peaks 400, 410
+  EXPECT_DOUBLE_EQ(t.entries[1][2].s.mean, -151);  // MountainCar -156 + {0, 10}
+  EXPECT_TRUE(t.entries[0][2].has_paper);
+  EXPECT_FALSE(t.entries[0][3].has_paper);
+}
+
+TEST(Emitters, MarkdownGolden) {
+  check_golden("table1.md", markdown_table(table_of(testing::small_study())));
+}
+TEST(Emitters, LatexGolden) {
+  check_golden("table1.tex", latex_table(table_of(testing::small_study())));
+}
+TEST(Emitters, GroupedMarkdownGolden) {
+  check_golden("table3.md", markdown_table(table_of(testing::grouped_study())));
+}
+TEST(Emitters, GroupedLatexGolden) {
+  check_golden("table3.tex", latex_table(table_of(testing::grouped_study())));
+}
+
+TEST(Emitters, LatexEscapesTextModeSpecials) {
+  EXPECT_EQ(latex_escape("a_b & 50% #1 {x} ~^\\"),
+            "a\\_b \\& 50\\% \\#1 \\{x\\} \\textasciitilde{}\\textasciicircum{}\\textbackslash{}");
+  EXPECT_EQ(latex_escape("Steps to > -100"), "Steps to $>$ $-$100");
+  EXPECT_EQ(latex_escape("Anneal 2.0 -> 0.1"), "Anneal 2.0 $\\rightarrow$ 0.1");
+  EXPECT_EQ(latex_escape("\xcf\x84=0.5"), "$\\tau$=0.5");
+}
+
+// "Compiling in a minimal document": golden/minimal.tex \input's table1.tex and table3.tex.
+TEST(Emitters, LatexCompilesInAMinimalDocument) {
+  if (std::system("pdflatex --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "pdflatex not installed";
+  const fs::path tmp = fs::temp_directory_path() / ("erts_latex_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  fs::copy_file(kGolden / "minimal.tex", tmp / "minimal.tex", fs::copy_options::overwrite_existing);
+  std::ofstream(tmp / "table1.tex") << latex_table(table_of(testing::small_study()));
+  std::ofstream(tmp / "table3.tex") << latex_table(table_of(testing::grouped_study()));
+  const std::string cmd = "cd " + tmp.string() + " && pdflatex -interaction=nonstopmode -halt-on-error minimal.tex >/dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::exists(tmp / "minimal.pdf"));
+  fs::remove_all(tmp);
+}
+
+}  // namespace
+}  // namespace erts::reports
