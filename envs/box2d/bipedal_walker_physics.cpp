@@ -2,6 +2,8 @@
 
 #include <box2d/box2d.h>
 
+#include "envs/box2d/box2d23_revolute_joint.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -118,7 +120,8 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
   }
 
   // Legs (lines 460-506; LEG_FD, LOWER_FD lines 65-79). pybox2d's revoluteJointDef sets
-  // referenceAngle = bodyB.angle - bodyA.angle when both bodies are given.
+  // referenceAngle = bodyB.angle - bodyA.angle when both bodies are given. The joints solve
+  // their limits as Box2D 2.3 does (box2d23_revolute_joint.hpp): the knees start beyond theirs.
   for (int side = 0; side < 2; ++side) {
     const int i = side == 0 ? -1 : +1;
     b2FixtureDef fd;
@@ -150,7 +153,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     hip.lowerAngle = -0.8f;
     hip.upperAngle = 1.1f;
     legs_[2 * side] = leg;
-    joints_[2 * side] = static_cast<b2RevoluteJoint*>(world_->CreateJoint(&hip));
+    joints_[2 * side] = make_box2d23_revolute_joint(*world_, hip);
 
     bd.position = vec(init_x, init_y - kLegH * 3 / 2 - kLegDown);
     b2Body* lower = world_->CreateBody(&bd);
@@ -172,7 +175,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     knee.lowerAngle = -1.6f;
     knee.upperAngle = -0.1f;
     legs_[2 * side + 1] = lower;
-    joints_[2 * side + 1] = static_cast<b2RevoluteJoint*>(world_->CreateJoint(&knee));
+    joints_[2 * side + 1] = make_box2d23_revolute_joint(*world_, knee);
   }
 }
 

@@ -2,6 +2,8 @@
 
 #include <box2d/box2d.h>
 
+#include "envs/box2d/box2d23_revolute_joint.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -143,7 +145,8 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
   }
 
   // Legs (lines 405-441). pybox2d's revoluteJointDef sets referenceAngle = bodyB.angle -
-  // bodyA.angle when both bodies are given.
+  // bodyA.angle when both bodies are given. The joints solve their limits as Box2D 2.3 does
+  // (box2d23_revolute_joint.hpp): both legs start outside theirs.
   for (int side = 0; side < 2; ++side) {
     const int i = side == 0 ? -1 : +1;
     b2BodyDef bd;
@@ -178,7 +181,7 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
       rjd.lowerAngle = -0.9f;
       rjd.upperAngle = static_cast<float>(-0.9 + 0.5);
     }
-    world_->CreateJoint(&rjd);
+    make_box2d23_revolute_joint(*world_, rjd);
     legs_[side] = leg;
   }
 
