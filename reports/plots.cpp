@@ -1,10 +1,12 @@
 #include "reports/plots.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -62,6 +64,22 @@ std::string default_xlabel(const std::vector<const TrialResult*>& trials, const 
       return c["agent"]["type"] == "grpo" ? "iteration" : "env steps";
   }
   return "env steps";
+}
+
+// Axis words for the stable curve names (core/trial_log.hpp); others print as logged.
+std::string axis_label(const std::string& curve) {
+  static const std::map<std::string, std::string> words = {
+      {"eval_return", "evaluation return (mean over eval episodes)"},
+      {"eval_length", "evaluation episode length (steps)"},
+      {"return", "training episode return"},
+      {"true_return", "training episode return (unshaped)"},
+      {"length", "training episode length (steps)"},
+      {"tau", "temperature tau"},
+      {"signal", "signal d"},
+      {"loss", "loss"},
+      {"group_mean_return", "group mean return"}};
+  auto it = words.find(curve);
+  return it == words.end() ? curve : it->second;
 }
 
 std::string header(const std::string& title) {
@@ -164,9 +182,10 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
       marker_text = p.param + " = " + fixed(*marker, 3);
     }
     std::string cmd = gq(dat_name) + " using 1:2:3:4 with yerrorlines lw 2 pt 7 lc 1 title " +
-                      gq("mean, 95% CI") + ", \\\n     " + gq(dat_name) +
-                      " using 1:5 with points pt 6 ps 1.5 lc 2 title " +
-                      gq("median (some seeds never reached)");
+                      gq("mean, 95% CI");
+    if (std::any_of(pts.begin(), pts.end(), [](const SweepPoint& s) { return s.reached < s.n; }))
+      cmd += ", \\\n     " + gq(dat_name) + " using 1:5 with points pt 6 ps 1.5 lc 2 title " +
+             gq("median (some seeds never reached)");
     if (marker && (!p.log_x || *marker > 0)) {
       gp << "set arrow from " << num(*marker) << ", graph 0 to " << num(*marker)
          << ", graph 1 nohead dt 2 lw 2 lc rgb \"gray30\"\n";
@@ -184,7 +203,7 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
     const std::string xlabel = p.xlabel.empty() ? default_xlabel(trials, p.curve) : p.xlabel;
     const std::string cmd_top = bands_data(dat, top, dat_name, 0);
     gp << "set xlabel " << gq(xlabel) << "\n";
-    gp << "set ylabel " << gq(p.ylabel.empty() ? p.curve : p.ylabel) << "\n";
+    gp << "set ylabel " << gq(p.ylabel.empty() ? axis_label(p.curve) : p.ylabel) << "\n";
     if (bottom.empty()) {
       gp << "plot " << cmd_top << "\n";
     } else {
@@ -193,7 +212,7 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
       gp << "set output " << gq(out.png) << "\n";
       gp << "set size 1,1\nset multiplot layout 2,1 title " << gq(title) << "\nunset title\n";
       gp << "plot " << cmd_top << "\n";
-      gp << "set ylabel " << gq(p.beside + " (driving signal d)") << "\n";
+      gp << "set ylabel " << gq(axis_label(p.beside)) << "\n";
       gp << "plot " << cmd_bottom << "\nunset multiplot\n";
     }
   }

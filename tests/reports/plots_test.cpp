@@ -1,0 +1,141 @@
+#include "reports/plots.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "fixture.hpp"
+#include "reports/curves.hpp"
+#include "reports/table.hpp"
+
+namespace erts::reports {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("erts_plots_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+bool is_png(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  return f && std::string(magic + 1, 3) == "PNG" && fs::file_size(p) > 1000;
+}
+
+TEST(Curves, BandsAreMeansOverSeedsOnTheEvalGrid) {
+  const StudyResults r = testing::small_study();
+  const auto bands = curve_bands(trials_in_design_order(r), "eval_return");
+  ASSERT_EQ(bands.size(), 3u);  // the failed Anneal seed contributes nothing
+  EXPECT_EQ(bands[0].label, "Fixed tau=0.1");
+  EXPECT_EQ(bands[0].x, (std::vector<double>{500, 1000, 1500, 2000}));
+  EXPECT_DOUBLE_EQ(bands[0].mean[0], 50);   // (50 + 60 + 40) / 3
+  EXPECT_DOUBLE_EQ(bands[0].lo[0], 40);     // three seeds: CI = [min, max]
+  EXPECT_DOUBLE_EQ(bands[0].hi[0], 60);
+  EXPECT_EQ(bands[2].seeds[0], 2);
+}
+
+TEST(Curves, EpisodeCurvesAreBinnedOnTheEvalGrid) {
+  StudyResults r = testing::small_study();
+  // seed 0 episodes end at 300, 700, 900 steps; seed 1 at 400 and 1200
+  auto& a = r.trials[0].log.series("return");
+  a.add(300, 10);
+  a.add(700, 20);
+  a.add(900, 40);
+  auto& b = r.trials[1].log.series("return");
+  b.add(400, 30);
+  b.add(1200, 50);
+  std::vector<const TrialResult*> cell = {&r.trials[0], &r.trials[1]};
+  const auto bands = curve_bands(cell, "return");
+  ASSERT_EQ(bands.size(), 1u);
+  // bins (-inf, 500], (500, 1000], (1000, 1500]: seed means {10, 30}, {30}, {50}
+  EXPECT_EQ(bands[0].x, (std::vector<double>{500, 1000, 1500}));
+  EXPECT_DOUBLE_EQ(bands[0].mean[0], 20);
+  EXPECT_DOUBLE_EQ(bands[0].mean[1], 30);
+  EXPECT_DOUBLE_EQ(bands[0].mean[2], 50);
+  EXPECT_EQ(bands[0].seeds[1], 1);
+}
+
+TEST(Curves, SweepPointsPerNumericLevel) {
+  const StudyResults r = testing::sweep_study();
+  const auto pts = sweep_points(trials_in_design_order(r), parse_metric("peak(eval_return)"), "kappa");
+  ASSERT_EQ(pts.size(), 3u);
+  EXPECT_EQ(pts[0].x, 0.5);
+  EXPECT_EQ(pts[2].x, 2);
+  // kappa = 0.5, seed s: peak = max(100, 200 + 10 s, 250 - 5 s) = 250, 245, 240
+  EXPECT_DOUBLE_EQ(pts[0].mean, (250 + 245 + 240) / 3.0);
+  EXPECT_EQ(pts[0].n, 3);
+  StudyResults bad = r;
+  bad.trials[0].factors["kappa"] = "small";
+  EXPECT_THROW(sweep_points(trials_in_design_order(bad), parse_metric("peak(eval_return)"), "kappa"),
+               std::invalid_argument);
+}
+
+class Plots : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
+  }
+};
+
+TEST_F(Plots, LearningCurveAndTraceProducePngs) {
+  const StudyResults r = testing::small_study();
+  const fs::path d = fresh_dir("lc");
+  PlotSpec lc;
+  lc.kind = PlotSpec::Kind::learning_curve;
+  lc.curve = "eval_return";
+  lc.name = "learning_curve_eval_return";
+  auto out = write_plot(r, lc, d.string());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].error, "");
+  EXPECT_TRUE(is_png(d / out[0].png));
+  EXPECT_TRUE(fs::exists(d / "learning_curve_eval_return.dat"));
+  EXPECT_TRUE(fs::exists(d / "learning_curve_eval_return.gp"));
+
+  PlotSpec tr;
+  tr.kind = PlotSpec::Kind::trace;
+  tr.curve = "tau";
+  tr.beside = "signal";
+  tr.name = "trace_tau";
+  out = write_plot(r, tr, d.string());
+  EXPECT_EQ(out[0].error, "");
+  EXPECT_TRUE(is_png(d / "trace_tau.png"));
+
+  PlotSpec missing = lc;
+  missing.curve = "no_such_curve";
+  missing.name = "missing";
+  out = write_plot(r, missing, d.string());
+  EXPECT_NE(out[0].error.find("no_such_curve"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_F(Plots, SweepWithMarkerAndSplit) {
+  const StudyResults r = testing::sweep_study();
+  const fs::path d = fresh_dir("sweep");
+  PlotSpec p;
+  p.kind = PlotSpec::Kind::sweep;
+  p.metric = parse_metric("peak(eval_return)");
+  p.param = "kappa";
+  p.log_x = true;
+  p.marker_metric = parse_metric("final(signal)");
+  p.name = "sweep_peak";
+  auto out = write_plot(r, p, d.string());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].error, "");
+  EXPECT_TRUE(is_png(d / "sweep_peak.png"));
+  p.split = "env.id";  // every trial is CartPole-v1 in the fixture: one file, level in its name
+  out = write_plot(r, p, d.string());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].png, "sweep_peak_CartPole-v1.png");
+  EXPECT_TRUE(is_png(d / out[0].png));
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace erts::reports
