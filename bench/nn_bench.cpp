@@ -1,0 +1,163 @@
+// components/nn: forward+backward time per sample for the MLP 64x64 (batch 64, CartPole
+// input 4, output 2) and an LSTM 128 (input 4, batch 16 x 32 steps), each beside the same-
+// shaped Eigen GEMMs alone (issue 2 section 6: MLP within 1.5x of its GEMMs), in float and
+// double; plus the per-step single-observation forward.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+
+#include "components/nn/categorical.hpp"
+#include "components/nn/lstm.hpp"
+#include "components/nn/mlp.hpp"
+
+namespace {
+
+using erts::nn::Activation;
+using erts::nn::Index;
+using erts::nn::LSTM;
+using erts::nn::LSTMConfig;
+using erts::nn::Matrix;
+using erts::nn::MLP;
+using erts::nn::MLPConfig;
+
+constexpr Index kIn = 4, kWidth = 64, kOut = 2, kBatch = 64;
+
+template <class T>
+Matrix<T> rand_mat(Index r, Index c) {
+  erts::rng::Generator g(99);
+  Matrix<T> m(r, c);
+  for (Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<T>(g.uniform(-1, 1));
+  return m;
+}
+
+template <class T, Activation A>
+void BM_MlpForwardBackward(benchmark::State& state) {
+  erts::rng::Generator g(1);
+  MLP<T> net(MLPConfig{.in = kIn, .out = kOut, .width = kWidth, .depth = 2, .activation = A}, g);
+  const Matrix<T> x = rand_mat<T>(kIn, kBatch), dy = rand_mat<T>(kOut, kBatch);
+  for (auto _ : state) {
+    net.zero_grad();
+    benchmark::DoNotOptimize(net.forward(x).data());
+    net.backward(dy);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+}
+
+// The eight GEMMs of one forward+backward: three forward products, three weight gradients,
+// two input gradients (none into the observation).
+template <class T>
+void BM_MlpGemmsAlone(benchmark::State& state) {
+  const Matrix<T> w0 = rand_mat<T>(kWidth, kIn), w1 = rand_mat<T>(kWidth, kWidth),
+                  w2 = rand_mat<T>(kOut, kWidth), x = rand_mat<T>(kIn, kBatch),
+                  dy = rand_mat<T>(kOut, kBatch);
+  Matrix<T> a1(kWidth, kBatch), a2(kWidth, kBatch), y(kOut, kBatch), d2(kWidth, kBatch),
+      d1(kWidth, kBatch), g0(kWidth, kIn), g1(kWidth, kWidth), g2(kOut, kWidth);
+  for (auto _ : state) {
+    a1.noalias() = w0 * x;
+    a2.noalias() = w1 * a1;
+    y.noalias() = w2 * a2;
+    g2.noalias() = dy * a2.transpose();
+    d2.noalias() = w2.transpose() * dy;
+    g1.noalias() = d2 * a1.transpose();
+    d1.noalias() = w1.transpose() * d2;
+    g0.noalias() = d1 * x.transpose();
+    benchmark::DoNotOptimize(y.data());
+    benchmark::DoNotOptimize(g0.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+}
+
+template <class T>
+void BM_MlpForwardSingle(benchmark::State& state) {
+  erts::rng::Generator g(1);
+  MLP<T> net(MLPConfig{.in = kIn, .out = kOut, .width = kWidth, .depth = 2,
+                       .activation = Activation::relu},
+             g);
+  const std::vector<float> obs{0.01f, -0.2f, 0.03f, 0.4f};
+  for (auto _ : state) {
+    const auto& q = net.forward_single(std::span<const float>(obs));
+    benchmark::DoNotOptimize(erts::nn::Categorical<T>::argmax(q));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+constexpr Index kHidden = 128, kLB = 16, kLT = 32;
+
+template <class T>
+void BM_LstmForwardBackward(benchmark::State& state) {
+  erts::rng::Generator g(1);
+  LSTM<T> net(LSTMConfig{.in = kIn, .hidden = kHidden, .bptt_length = 16}, g);
+  const Matrix<T> x = rand_mat<T>(kIn, kLB * kLT), dh = rand_mat<T>(kHidden, kLB * kLT);
+  const Matrix<T> h0 = Matrix<T>::Zero(kHidden, kLB);
+  for (auto _ : state) {
+    net.zero_grad();
+    benchmark::DoNotOptimize(net.forward(x, kLB, h0, h0).data());
+    net.backward(dh);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kLB * kLT);  // items: sample-steps
+}
+
+template <class T>
+void BM_LstmGemmsAlone(benchmark::State& state) {
+  const Index G = 4 * kHidden, N = kLB * kLT;
+  const Matrix<T> wx = rand_mat<T>(G, kIn), wh = rand_mat<T>(G, kHidden), x = rand_mat<T>(kIn, N),
+                  hp = rand_mat<T>(kHidden, N);
+  Matrix<T> z(G, N), dz = rand_mat<T>(G, N), gx(G, kIn), gh(G, kHidden), dhp(kHidden, kLB);
+  for (auto _ : state) {
+    z.noalias() = wx * x;
+    for (Index t = 0; t < kLT; ++t) z.middleCols(t * kLB, kLB).noalias() += wh * hp.middleCols(t * kLB, kLB);
+    for (Index t = kLT - 1; t >= 0; --t) dhp.noalias() = wh.transpose() * dz.middleCols(t * kLB, kLB);
+    gx.noalias() = dz * x.transpose();
+    gh.noalias() = dz * hp.transpose();
+    benchmark::DoNotOptimize(z.data());
+    benchmark::DoNotOptimize(gh.data());
+    benchmark::DoNotOptimize(dhp.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * N);
+}
+
+template <class T>
+void BM_LstmStepSingle(benchmark::State& state) {
+  erts::rng::Generator g(1);
+  LSTM<T> net(LSTMConfig{.in = kIn, .hidden = kHidden}, g);
+  erts::nn::Vector<T> h = erts::nn::Vector<T>::Zero(kHidden), c = h;
+  const std::vector<float> obs{0.01f, -0.2f, 0.03f, 0.4f};
+  for (auto _ : state) {
+    net.step_single(std::span<const float>(obs), h, c);
+    benchmark::DoNotOptimize(h.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+BENCHMARK(BM_MlpForwardBackward<float, Activation::relu>);
+BENCHMARK(BM_MlpForwardBackward<float, Activation::tanh>);
+BENCHMARK(BM_MlpGemmsAlone<float>);
+BENCHMARK(BM_MlpForwardBackward<double, Activation::relu>);
+BENCHMARK(BM_MlpForwardBackward<double, Activation::tanh>);
+BENCHMARK(BM_MlpGemmsAlone<double>);
+BENCHMARK(BM_MlpForwardSingle<float>);
+BENCHMARK(BM_MlpForwardSingle<double>);
+BENCHMARK(BM_LstmForwardBackward<float>);
+BENCHMARK(BM_LstmGemmsAlone<float>);
+BENCHMARK(BM_LstmForwardBackward<double>);
+BENCHMARK(BM_LstmGemmsAlone<double>);
+BENCHMARK(BM_LstmStepSingle<float>);
+BENCHMARK(BM_LstmStepSingle<double>);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // As build/erts: fixed GEMM blocking (DESIGN.md Determinism), so figures match training.
+  Eigen::setCpuCacheSizes(32 * 1024, 512 * 1024, 8 * 1024 * 1024);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
