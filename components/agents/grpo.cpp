@@ -1,0 +1,371 @@
+#include "components/agents/grpo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "components/nn/categorical.hpp"
+#include "components/spec_builders.hpp"
+#include "core/error.hpp"
+
+namespace erts {
+namespace {
+
+using Cat = nn::Categorical<float>;
+
+std::int64_t budget_iterations(const TrialConfig& cfg) {
+  auto it = cfg.find("budget");
+  if (it != cfg.end()) {
+    auto p = it->second.params.find("iterations");
+    if (p != it->second.params.end())
+      if (auto v = parse_int(p->second.text); v && *v > 0) return *v;
+  }
+  throw BadInput("agent grpo needs budget.iterations > 0 (the paper: 150 on CartPole, 200 on "
+                 "MountainCar)");
+}
+
+nn::MLPConfig torso_config(const TrialContext& ctx, int obs_dim, int n_actions) {
+  nn::MLPConfig m;
+  m.in = obs_dim;
+  m.out = n_actions;
+  m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
+  auto it = ctx.config().find("torso");
+  if (it != ctx.config().end()) {
+    ParamSet p = ctx.registry().validate("torso", it->second);
+    m.width = p.get_int("width");
+    m.depth = p.get_int("depth");
+    m.activation = nn::activation_from_name(p.get_string("activation"));
+  } else {
+    m.activation = nn::Activation::tanh;
+  }
+  return m;
+}
+
+void check_finite(double v, const char* what, std::int64_t iter) {
+  if (!std::isfinite(v))
+    throw TrialFailure(std::string("grpo: non-finite ") + what + " at iteration " +
+                       std::to_string(iter));
+}
+
+}  // namespace
+
+GrpoAgent::Config GrpoAgent::Config::from(const ParamSet& p) {
+  Config c;
+  c.group_size = static_cast<int>(p.get_int("group_size"));
+  c.shared_start = p.get_bool("shared_start");
+  c.lr = p.get_double("lr");
+  c.clip = p.get_double("clip");
+  c.epochs = static_cast<int>(p.get_int("epochs"));
+  c.minibatch = static_cast<int>(p.get_int("minibatch"));
+  c.max_grad_norm = p.get_double("max_grad_norm");
+  c.beta = p.get_double("beta");
+  return c;
+}
+
+ComponentInfo GrpoAgent::info() {
+  ComponentInfo i;
+  i.role = "agent";
+  i.name = "grpo";
+  i.doc = "Group Relative Policy Optimization: categorical policy, group-normalised returns, "
+          "clipped surrogate, no value function (Shao et al. 2024; paper Sec. 5)";
+  i.schema = {
+      spec::integer("group_size", "20", "episodes per group G (paper Sec. 5: 20)").at_least(2),
+      spec::boolean("shared_start", "true",
+                    "every episode of a group resets with the same seed (GRPO's shared prompt)"),
+      spec::real("lr", "3e-4", "Adam learning rate (paper gives none; CleanRL PPO default)")
+          .above(0.0),
+      spec::real("clip", "0.2", "surrogate clip epsilon (Schulman et al. 2017)")
+          .above(0.0)
+          .at_most(1.0),
+      spec::integer("epochs", "4", "K epochs of minibatch updates per group (CleanRL)")
+          .at_least(1),
+      spec::integer("minibatch", "512", "steps per minibatch").at_least(1),
+      spec::real("max_grad_norm", "0.5", "global gradient-norm clip (CleanRL)").above(0.0),
+      spec::real("beta", "0", "KL penalty weight to the frozen initial policy, k3 (0: off)")
+          .at_least(0.0),
+  };
+  i.provides = [](const ParamSet&) {
+    return std::vector<std::string>{"reward_std", "mean_abs_advantage"};
+  };
+  return i;
+}
+
+GrpoAgent::GrpoAgent(const Config& c, const BuildContext& b)
+    : c_(c), obs_dim_(b.obs_dim), n_actions_(b.n_actions) {
+  if (n_actions_ <= 0) throw BadInput("agent grpo needs a Discrete action space");
+}
+
+std::vector<double> GrpoAgent::group_advantages(const std::vector<double>& returns) {
+  const double n = static_cast<double>(returns.size());
+  double mean = 0;
+  for (double r : returns) mean += r;
+  mean /= n;
+  double var = 0;
+  for (double r : returns) var += (r - mean) * (r - mean);
+  const double std = std::sqrt(var / n);  // population std (numpy's default ddof=0)
+  std::vector<double> a(returns.size());
+  for (std::size_t i = 0; i < returns.size(); ++i) a[i] = (returns[i] - mean) / (std + 1e-8);
+  return a;
+}
+
+double GrpoAgent::surrogate(double logp, double logp_old, double adv, double clip,
+                            double* dloss_dlogp) {
+  const double r = std::exp(logp - logp_old);
+  const double unclipped = r * adv;
+  const double clipped = std::clamp(r, 1.0 - clip, 1.0 + clip) * adv;
+  if (unclipped <= clipped) {
+    if (dloss_dlogp) *dloss_dlogp = -adv * r;
+    return -unclipped;
+  }
+  if (dloss_dlogp) *dloss_dlogp = 0.0;  // clipped: r is outside [1-eps, 1+eps], flat there
+  return -clipped;
+}
+
+double GrpoAgent::k3(double logp, double logp_ref, double* dk3_dlogp) {
+  const double x = logp_ref - logp;
+  if (dk3_dlogp) *dk3_dlogp = 1.0 - std::exp(x);
+  return std::exp(x) - x - 1.0;
+}
+
+int GrpoAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
+  const auto& logits = policy_->forward_single(obs);
+  if (greedy) return Cat::argmax(logits);
+  return Cat::sample(logits, static_cast<float>(temperature_->tau()), g);
+}
+
+std::vector<double> GrpoAgent::parameters() const {
+  auto p = policy_->params();
+  return std::vector<double>(p.begin(), p.end());
+}
+
+void GrpoAgent::train(TrialContext& ctx) {
+  const std::int64_t n_iter = budget_iterations(ctx.config());
+  net_cfg_ = torso_config(ctx, obs_dim_, n_actions_);
+  {
+    rng::Generator init_rng = ctx.stream(Stream::init);
+    policy_ = std::make_unique<nn::MLP<float>>(net_cfg_, init_rng);
+  }
+  reference_ = std::make_unique<nn::MLP<float>>(*policy_);
+  adam_ = std::make_unique<nn::Adam<float>>(policy_->param_count(), nn::AdamConfig{.lr = c_.lr});
+
+  const ComponentConfig& tcfg = ctx.config().at("temperature");
+  BuildContext bctx{.obs_dim = obs_dim_, .n_actions = n_actions_, .config = &ctx.config()};
+  temperature_ = ctx.registry().make<Temperature>("temperature", tcfg, bctx);
+  {
+    const ComponentInfo& ti = ctx.registry().info("temperature", tcfg.type, tcfg.where);
+    ParamSet tp = ctx.registry().validate("temperature", tcfg);
+    auto needs = ti.needs ? ti.needs(tp) : std::vector<std::string>{};
+    signal_ = needs.empty() ? "" : needs.front();
+  }
+
+  rng::Generator env_rng = ctx.stream(Stream::env);
+  rng::Generator explore = ctx.stream(Stream::explore);
+  rng::Generator minibatch_rng = ctx.stream(Stream::minibatch);
+
+  const int G = c_.group_size;
+  std::vector<std::unique_ptr<envs::Env>> envs;
+  for (int j = 0; j < G; ++j) envs.push_back(ctx.make_env());
+  const int cap = envs[0]->max_episode_steps() > 0 ? envs[0]->max_episode_steps() : 100000;
+
+  TrialLog& log = ctx.log();
+  Series& s_mean = log.series("group_mean_return");
+  Series& s_max = log.series("group_max_return");
+  Series& s_min = log.series("group_min_return");
+  Series& s_std = log.series("reward_std");
+  Series& s_adv = log.series("mean_abs_adv");
+  Series& s_tau = log.series("tau");
+  Series& s_sig = log.series("signal");
+  Series& s_steps = log.series("env_steps");
+  Series& s_ret = log.series("return");
+  Series& s_true = log.series("true_return");
+  Series& s_len = log.series("length");
+
+  // Per-episode trajectories, gathered into obs_/actions_/... after the group finishes.
+  std::vector<std::vector<float>> ep_obs(G);
+  std::vector<std::vector<int>> ep_act(G);
+  std::vector<std::vector<float>> ep_logp(G);
+  std::vector<double> returns(G), true_returns(G);
+  std::vector<std::vector<float>> cur_obs(G, std::vector<float>(obs_dim_));
+  std::vector<int> live;
+  nn::Matrix<float> batch_obs(obs_dim_, G);
+  nn::Vector<float> lp(n_actions_);
+
+  std::int64_t env_steps = 0;
+  for (std::int64_t iter = 0; iter < n_iter; ++iter) {
+    temperature_->set_progress(static_cast<double>(iter) / static_cast<double>(n_iter));
+    const double tau = temperature_->tau();
+    check_finite(tau, "tau", iter);
+    const float ftau = static_cast<float>(tau);
+
+    // Reset the group. Seeds come from the env stream alone (paired across variants).
+    const std::uint64_t shared_seed = static_cast<std::uint64_t>(env_rng.integers(0, 1LL << 31));
+    live.clear();
+    for (int j = 0; j < G; ++j) {
+      const std::uint64_t seed = c_.shared_start
+                                     ? shared_seed
+                                     : static_cast<std::uint64_t>(env_rng.integers(0, 1LL << 31));
+      envs[j]->reset(seed, cur_obs[j]);
+      ep_obs[j].clear();
+      ep_act[j].clear();
+      ep_logp[j].clear();
+      returns[j] = true_returns[j] = 0;
+      live.push_back(j);
+    }
+    // Step the live episodes in lockstep; draws in episode order.
+    while (!live.empty()) {
+      const Eigen::Index nl = static_cast<Eigen::Index>(live.size());
+      for (Eigen::Index k = 0; k < nl; ++k)
+        batch_obs.col(k) = Eigen::Map<const nn::Vector<float>>(cur_obs[live[k]].data(), obs_dim_);
+      const auto& logits = policy_->forward(batch_obs.leftCols(nl));
+      std::size_t w = 0;
+      for (Eigen::Index k = 0; k < nl; ++k) {
+        const int j = live[static_cast<std::size_t>(k)];
+        const int a = Cat::sample(logits.col(k), ftau, explore);
+        Cat::log_probs(logits.col(k), ftau, lp);
+        ep_obs[j].insert(ep_obs[j].end(), cur_obs[j].begin(), cur_obs[j].end());
+        ep_act[j].push_back(a);
+        ep_logp[j].push_back(lp[a]);
+        envs::StepResult r = envs[j]->step(a, cur_obs[j]);
+        ++env_steps;
+        returns[j] += r.reward;
+        true_returns[j] += r.true_reward;
+        if (r.terminated || r.truncated || static_cast<int>(ep_act[j].size()) >= cap) {
+          s_ret.add(static_cast<double>(env_steps), returns[j]);
+          s_true.add(static_cast<double>(env_steps), true_returns[j]);
+          s_len.add(static_cast<double>(env_steps), static_cast<double>(ep_act[j].size()));
+        } else {
+          live[w++] = j;
+        }
+      }
+      live.resize(w);
+    }
+
+    // Group-relative advantages and the signals.
+    std::vector<double> adv = group_advantages(returns);
+    double mean = 0, mx = returns[0], mn = returns[0], mean_abs = 0;
+    for (int j = 0; j < G; ++j) {
+      mean += returns[j];
+      mx = std::max(mx, returns[j]);
+      mn = std::min(mn, returns[j]);
+      mean_abs += std::abs(adv[j]);
+    }
+    mean /= G;
+    mean_abs /= G;
+    double var = 0;
+    for (int j = 0; j < G; ++j) var += (returns[j] - mean) * (returns[j] - mean);
+    const double reward_std = std::sqrt(var / G);
+
+    // Gather the group's steps.
+    std::size_t n = 0;
+    for (int j = 0; j < G; ++j) n += ep_act[j].size();
+    obs_.resize(obs_dim_, static_cast<Eigen::Index>(n));
+    actions_.resize(n);
+    logp_old_.resize(n);
+    adv_.resize(n);
+    std::size_t c = 0;
+    for (int j = 0; j < G; ++j) {
+      for (std::size_t t = 0; t < ep_act[j].size(); ++t, ++c) {
+        obs_.col(static_cast<Eigen::Index>(c)) =
+            Eigen::Map<const nn::Vector<float>>(ep_obs[j].data() + t * obs_dim_, obs_dim_);
+        actions_[c] = ep_act[j][t];
+        logp_old_[c] = ep_logp[j][t];
+        adv_[c] = static_cast<float>(adv[j]);
+      }
+    }
+
+    update(ctx, minibatch_rng, tau, iter);
+
+    const double sig = signal_ == "reward_std"           ? reward_std
+                       : signal_ == "mean_abs_advantage" ? mean_abs
+                                                         : std::numeric_limits<double>::quiet_NaN();
+    const double x = static_cast<double>(iter);
+    s_mean.add(x, mean);
+    s_max.add(x, mx);
+    s_min.add(x, mn);
+    s_std.add(x, reward_std);
+    s_adv.add(x, mean_abs);
+    s_tau.add(x, tau);
+    s_steps.add(x, static_cast<double>(env_steps));
+    // The tau of iteration i+1 comes from this group's signal.
+    if (!signal_.empty()) temperature_->observe(sig);
+    s_sig.add(x, signal_.empty() ? 0.0 : temperature_->signal());
+    if (!ctx.on_iteration(iter + 1, env_steps, *this)) break;
+  }
+  for (float p : policy_->params())
+    if (!std::isfinite(p)) throw TrialFailure("grpo: non-finite policy parameter");
+}
+
+void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double tau,
+                       std::int64_t iter) {
+  const std::size_t n = actions_.size();
+  const float ftau = static_cast<float>(tau);
+  order_.resize(n);
+  double kl_sum = 0, clip_sum = 0, loss_sum = 0;
+  std::size_t count = 0;
+  const std::size_t mb = static_cast<std::size_t>(c_.minibatch);
+  for (int epoch = 0; epoch < c_.epochs; ++epoch) {
+    std::iota(order_.begin(), order_.end(), std::size_t{0});
+    // Fisher-Yates from the minibatch stream (numpy's shuffle order is not needed here).
+    for (std::size_t i = n; i > 1; --i) {
+      std::size_t k = static_cast<std::size_t>(minibatch_rng.integers(0, static_cast<std::int64_t>(i)));
+      std::swap(order_[i - 1], order_[k]);
+    }
+    for (std::size_t start = 0; start < n; start += mb) {
+      const std::size_t m = std::min(mb, n - start);
+      const Eigen::Index em = static_cast<Eigen::Index>(m);
+      mb_obs_.resize(obs_dim_, em);
+      mb_actions_.resize(m);
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t s = order_[start + i];
+        mb_obs_.col(static_cast<Eigen::Index>(i)) = obs_.col(static_cast<Eigen::Index>(s));
+        mb_actions_[i] = actions_[s];
+      }
+      if (c_.beta > 0) {
+        const auto& ref_logits = reference_->forward(mb_obs_);
+        mb_logp_ref_.resize(m);
+        Cat::log_prob(ref_logits, mb_actions_, ftau, mb_logp_ref_);
+      }
+      const auto& logits = policy_->forward(mb_obs_);
+      mb_logp_.resize(m);
+      mb_dlogp_.resize(m);
+      Cat::log_prob(logits, mb_actions_, ftau, mb_logp_);
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t s = order_[start + i];
+        double g = 0;
+        double l = surrogate(mb_logp_[i], logp_old_[s], adv_[s], c_.clip, &g);
+        if (c_.beta > 0) {
+          double gk = 0;
+          l += c_.beta * k3(mb_logp_[i], mb_logp_ref_[i], &gk);
+          g += c_.beta * gk;
+        }
+        const double logratio = static_cast<double>(mb_logp_[i]) - logp_old_[s];
+        const double ratio = std::exp(logratio);
+        kl_sum += (ratio - 1.0) - logratio;  // CleanRL's approx_kl estimator
+        clip_sum += std::abs(ratio - 1.0) > c_.clip ? 1.0 : 0.0;
+        loss_sum += l;
+        ++count;
+        mb_dlogp_[i] = static_cast<float>(g / static_cast<double>(m));
+      }
+      Cat::backward(logits, mb_actions_, ftau, mb_dlogp_, {}, dlogits_);
+      policy_->zero_grad();
+      policy_->backward(dlogits_);
+      nn::clip_grad_norm<float>(policy_->grads(), c_.max_grad_norm);
+      adam_->step(policy_->params(), policy_->grads());
+    }
+  }
+  const double x = static_cast<double>(iter);
+  const double cnt = static_cast<double>(std::max<std::size_t>(count, 1));
+  check_finite(loss_sum, "loss", iter);
+  TrialLog& log = ctx.log();
+  log.series("approx_kl").add(x, kl_sum / cnt);
+  log.series("clip_frac").add(x, clip_sum / cnt);
+  log.series("loss").add(x, loss_sum / cnt);
+}
+
+void register_grpo(ComponentRegistry& reg) {
+  reg.add<Agent>(GrpoAgent::info(), [](const ParamSet& p, const BuildContext& b) {
+    return std::make_unique<GrpoAgent>(GrpoAgent::Config::from(p), b);
+  });
+}
+
+}  // namespace erts
