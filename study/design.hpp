@@ -1,0 +1,28 @@
+// Design expansion: the manifest's `design:` block -> the list of cells, each a label, its
+// factor levels and the overrides to apply to the base (format: study/manifest.hpp). Pure: no
+// registry, no validation of the overrides' contents (load_study validates the resolved cells).
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "study/manifest.hpp"
+
+namespace erts::study {
+
+struct DesignCell {
+  std::string label;
+  std::map<std::string, std::string> factors;  // factor -> level label (empty for variants)
+  std::vector<Node> overrides;                 // applied to the base in this order
+};
+
+// Throws BadInput (file:line:col) for an unknown or missing type, an empty design, a factor
+// without levels, duplicate levels, keys that do not belong to the design's type.
+std::vector<DesignCell> expand_design(const Node& design);
+
+// Stable ids (16 hex digits, FNV-1a 64 as core/trial_log.hpp's Digest).
+std::string hash_hex(const std::string& text);
+std::string trial_id(const std::string& cell_id, std::uint64_t seed);
+
+}  // namespace erts::study

@@ -1,0 +1,730 @@
+#include "study/manifest.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "core/error.hpp"
+#include "study/design.hpp"
+
+namespace erts::study {
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& where, const std::string& msg) {
+  throw BadInput(where + ": " + msg);
+}
+
+std::string mark_where(const std::string& file, const YAML::Mark& m) {
+  if (m.is_null()) return "";
+  return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+Node convert(const YAML::Node& y, const std::string& file, const std::string& fallback) {
+  Node n;
+  n.where = mark_where(file, y.Mark());
+  if (n.where.empty()) n.where = fallback;
+  n.key_where = n.where;
+  switch (y.Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null:
+      n.kind = Node::Kind::Null;
+      break;
+    case YAML::NodeType::Scalar:
+      n.kind = Node::Kind::Scalar;
+      n.text = y.Scalar();
+      n.quoted = y.Tag() == "!";
+      break;
+    case YAML::NodeType::Sequence:
+      n.kind = Node::Kind::Seq;
+      for (const auto& e : y) n.seq.push_back(convert(e, file, n.where));
+      break;
+    case YAML::NodeType::Map:
+      n.kind = Node::Kind::Map;
+      for (const auto& kv : y) {
+        std::string kw = mark_where(file, kv.first.Mark());
+        if (kw.empty()) kw = n.where;
+        if (!kv.first.IsScalar()) fail(kw, "a key must be a plain name, got a " +
+                                               std::string(kv.first.IsMap() ? "mapping" : "list"));
+        const std::string key = kv.first.Scalar();
+        if (const Node* prev = n.find(key))
+          fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
+        Node v = convert(kv.second, file, kw);
+        if (v.is_null()) v.where = kw;  // yaml-cpp gives an empty value no mark of its own
+        v.key_where = kw;
+        n.map.emplace_back(key, std::move(v));
+      }
+      break;
+  }
+  return n;
+}
+
+// Give a node (and its children) one origin, for values from the command line.
+void set_origin(Node& n, const std::string& where) {
+  n.where = n.key_where = where;
+  for (auto& [k, v] : n.map) set_origin(v, where);
+  for (auto& v : n.seq) set_origin(v, where);
+}
+
+std::vector<std::string> split_path(const std::string& path, const std::string& where) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : path) {
+    if (c == '.') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  for (const auto& s : out)
+    if (s.empty()) fail(where, "bad path '" + path + "': empty segment");
+  return out;
+}
+
+void deep_merge(Node& dst, const Node& src) {
+  if (dst.is_map() && src.is_map()) {
+    for (const auto& [k, v] : src.map) {
+      Node* d = dst.find(k);
+      if (d && d->is_map() && v.is_map())
+        deep_merge(*d, v);
+      else
+        dst.set(k, v);
+    }
+    return;
+  }
+  dst = src;
+}
+
+// `replay: uniform` is {type: uniform}; `env: CartPole-v1` is {id: CartPole-v1}.
+Node component_node(const std::string& role, const Node& v) {
+  if (!v.is_scalar()) return v;
+  Node m;
+  m.kind = Node::Kind::Map;
+  m.where = v.where;
+  m.key_where = v.key_where;
+  Node t = v;
+  t.key_where = v.where;
+  m.map.emplace_back(std::string(type_key(role)), std::move(t));
+  return m;
+}
+
+const Node* type_of(const std::string& role, const Node& comp) {
+  return comp.is_map() ? comp.find(type_key(role)) : nullptr;
+}
+
+void set_path(Node& base, const std::vector<std::string>& path, const Node& value) {
+  const std::string& role = path[0];
+  Node* comp = base.find(role);
+  if (path.size() == 1) {
+    if (value.is_null()) {  // `world_model: null` removes the role
+      base.erase(role);
+      return;
+    }
+    Node v = component_node(role, value);
+    if (!v.is_map())
+      fail(v.where, role + ": expected a component mapping {" + std::string(type_key(role)) +
+                        ": ..., key: value}, got " + v.describe());
+    const Node* new_type = type_of(role, v);
+    const Node* old_type = comp ? type_of(role, *comp) : nullptr;
+    if (!comp || (new_type && old_type && new_type->text != old_type->text))
+      base.set(role, v);  // new component, or a new type: the whole subtree is replaced
+    else
+      deep_merge(*comp, v);
+    return;
+  }
+  if (!comp) {
+    Node m;
+    m.kind = Node::Kind::Map;
+    m.where = m.key_where = value.key_where;
+    base.set(role, m);
+    comp = base.find(role);
+  }
+  if (!comp->is_map())
+    fail(value.key_where, "cannot set '" + path[1] + "' inside " + role + ", which is " +
+                              comp->describe());
+  if (path.size() == 2 && path[1] == type_key(role)) {
+    const Node* old_type = type_of(role, *comp);
+    if (old_type && value.is_scalar() && old_type->text != value.text) {
+      Node m;
+      m.kind = Node::Kind::Map;
+      m.where = m.key_where = value.key_where;
+      m.map.emplace_back(path[1], value);
+      *comp = std::move(m);
+      return;
+    }
+  }
+  Node* cur = comp;
+  for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+    Node* next = cur->find(path[i]);
+    if (!next) {
+      Node m;
+      m.kind = Node::Kind::Map;
+      m.where = m.key_where = value.key_where;
+      cur->set(path[i], m);
+      next = cur->find(path[i]);
+    }
+    if (!next->is_map())
+      fail(value.key_where, "cannot set '" + path[i + 1] + "' inside '" + path[i] + "', which is " +
+                                next->describe());
+    cur = next;
+  }
+  Node* last = cur->find(path.back());
+  if (last && last->is_map() && value.is_map())
+    deep_merge(*last, value);
+  else
+    cur->set(path.back(), value);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files and includes
+
+const std::vector<std::string> kTopKeys = {"study", "title",   "include", "base",  "design",
+                                           "seeds", "eval",    "metrics", "report"};
+
+std::string read_text(const fs::path& p, const std::string& where, const std::string& what) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) fail(where, "cannot read " + what + " '" + p.string() + "'");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<fs::path> include_candidates(const fs::path& including, const std::string& inc) {
+  std::vector<fs::path> c;
+  fs::path p(inc);
+  if (p.is_absolute()) return {p};
+  fs::path dir = including.parent_path();
+  c.push_back(dir / p);
+  for (fs::path d = fs::absolute(dir); !d.empty(); d = d.parent_path()) {
+    if (d.filename() == "manifests") {
+      c.push_back(d / p);
+      break;
+    }
+    if (d == d.parent_path()) break;
+  }
+  c.push_back(fs::path("manifests") / p);
+  return c;
+}
+
+// Merge a (lower) file's top level into `dst` with `src` on top.
+void merge_top(Node& dst, const Node& src) {
+  for (const auto& [k, v] : src.map) {
+    Node* d = dst.find(k);
+    if (k == "base" && d) {
+      apply_override(*d, v);
+    } else if (k == "base") {
+      Node b;
+      b.kind = Node::Kind::Map;
+      b.where = v.where;
+      b.key_where = v.key_where;
+      apply_override(b, v);
+      dst.set(k, b);
+    } else if ((k == "eval" || k == "report") && d && d->is_map() && v.is_map()) {
+      deep_merge(*d, v);
+    } else {
+      dst.set(k, v);
+    }
+  }
+}
+
+struct Loader {
+  std::vector<fs::path> stack;  // canonical paths of the files being loaded (cycle check)
+  std::vector<std::string> stack_names;
+  std::vector<std::string> read;
+  std::string main_text;
+
+  Node load(const fs::path& file, const std::string& display, const std::string& from) {
+    std::string text = read_text(file, from.empty() ? display : from,
+                                 from.empty() ? "manifest" : "include");
+    if (stack.empty()) main_text = text;
+    Node top;
+    try {
+      YAML::Node y = YAML::Load(text);
+      top = convert(y, display, display + ":1:1");
+    } catch (const YAML::Exception& e) {
+      std::string w = mark_where(display, e.mark);
+      fail(w.empty() ? display : w, "YAML syntax error: " + e.msg);
+    }
+    if (top.is_null()) fail(display + ":1:1", "empty manifest");
+    if (!top.is_map())
+      fail(top.where, "a manifest is a mapping (study, base, design, ...), got " + top.describe());
+    for (const auto& [k, v] : top.map)
+      if (std::find(kTopKeys.begin(), kTopKeys.end(), k) == kTopKeys.end()) {
+        std::string msg = "unknown top-level key '" + k + "'";
+        if (auto s = did_you_mean(k, kTopKeys)) msg += " (did you mean '" + *s + "'?)";
+        msg += "; known:";
+        for (const auto& t : kTopKeys) msg += " " + t;
+        fail(v.key_where, msg);
+      }
+    if (const Node* b = top.find("base"); b && !b->is_map())
+      fail(b->where, "base: expected a mapping of role -> component, got " + b->describe());
+
+    stack.push_back(fs::weakly_canonical(file));
+    stack_names.push_back(display);
+    Node merged;
+    merged.kind = Node::Kind::Map;
+    merged.where = top.where;
+    if (const Node* inc = top.find("include")) {
+      std::vector<const Node*> list;
+      if (inc->is_scalar()) list.push_back(inc);
+      else if (inc->kind == Node::Kind::Seq)
+        for (const auto& e : inc->seq) list.push_back(&e);
+      else if (!inc->is_null())
+        fail(inc->where, "include: expected a path or a list of paths, got " + inc->describe());
+      for (const Node* e : list) {
+        if (!e->is_scalar()) fail(e->where, "include: expected a path, got " + e->describe());
+        fs::path found;
+        std::string tried;
+        for (const auto& c : include_candidates(file, e->text)) {
+          tried += (tried.empty() ? "" : ", ") + c.string();
+          if (fs::is_regular_file(c)) {
+            found = c;
+            break;
+          }
+        }
+        if (found.empty())
+          fail(e->where, "include '" + e->text + "' not found (looked for " + tried + ")");
+        fs::path canon = fs::weakly_canonical(found);
+        if (auto it = std::find(stack.begin(), stack.end(), canon); it != stack.end()) {
+          std::string chain;
+          for (auto i = static_cast<std::size_t>(it - stack.begin()); i < stack.size(); ++i)
+            chain += stack_names[i] + " -> ";
+          fail(e->where, "include cycle: " + chain + found.string());
+        }
+        merge_top(merged, load(found, found.string(), e->where));
+      }
+    }
+    top.erase("include");
+    merge_top(merged, top);
+    stack.pop_back();
+    stack_names.pop_back();
+    read.push_back(display);
+    return merged;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Top-level blocks
+
+std::vector<std::uint64_t> parse_seeds(const Node& n) {
+  std::vector<std::uint64_t> out;
+  if (n.is_scalar()) {
+    auto c = parse_int(n.text);
+    if (!c || *c < 1 || *c > 1000000)
+      fail(n.where, "seeds: expected a count >= 1 or a list of seeds, got '" + n.text + "'");
+    for (std::int64_t s = 0; s < *c; ++s) out.push_back(static_cast<std::uint64_t>(s));
+  } else if (n.kind == Node::Kind::Seq && !n.seq.empty()) {
+    for (const auto& e : n.seq) {
+      auto s = e.is_scalar() ? parse_int(e.text) : std::nullopt;
+      if (!s || *s < 0) fail(e.where, "seeds: a seed is an integer >= 0, got " + e.describe());
+      auto u = static_cast<std::uint64_t>(*s);
+      if (std::find(out.begin(), out.end(), u) != out.end())
+        fail(e.where, "seeds: duplicate seed " + e.text);
+      out.push_back(u);
+    }
+  } else {
+    fail(n.where, "seeds: expected a count >= 1 or a non-empty list of seeds, got " + n.describe());
+  }
+  return out;
+}
+
+// A flat mapping of scalars as raw parameters (component bodies, eval, budget).
+RawParams raw_params(const Node& comp, const std::string& owner, std::string_view skip) {
+  RawParams raw;
+  for (const auto& [k, v] : comp.map) {
+    if (k == skip) continue;
+    if (!v.is_scalar())
+      fail(v.key_where, owner + "." + k + ": expected a single value, got " + v.describe());
+    raw[k] = RawValue{v.text, v.key_where};
+  }
+  return raw;
+}
+
+EvalSpec parse_eval(const Node* n) {
+  EvalSpec e;
+  if (!n || n->is_null()) return e;
+  if (!n->is_map()) fail(n->where, "eval: expected a mapping {every, episodes, policy}, got " + n->describe());
+  ParamSet p = ParamSet::parse(eval_schema(), raw_params(*n, "eval", ""), "eval", n->where);
+  e.every = p.get_int("every");
+  e.episodes = static_cast<int>(p.get_int("episodes"));
+  e.greedy = p.get_string("policy") == "greedy";
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One cell: resolve, validate, canonicalise
+
+struct Validated {
+  TrialConfig config;
+  nlohmann::json canonical;
+};
+
+std::string describe_list(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s.empty() ? "nothing" : s;
+}
+
+Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
+                        const envs::EnvRegistry& envs) {
+  Validated out;
+  std::vector<std::string> roles = reg.roles();
+  roles.push_back("env");
+  roles.push_back("budget");
+  struct Checked {
+    std::string role, owner;
+    const ComponentInfo* info = nullptr;
+    ParamSet params;
+  };
+  std::vector<Checked> checked;
+  for (const auto& [role, comp] : base.map) {
+    if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
+      std::string msg = "unknown role '" + role + "'";
+      if (auto s = did_you_mean(role, roles)) msg += " (did you mean '" + *s + "'?)";
+      fail(comp.key_where, msg + "; roles: " + describe_list(roles));
+    }
+    if (!comp.is_map())
+      fail(comp.where, role + ": expected a component mapping, got " + comp.describe());
+    ComponentConfig cc;
+    cc.where = comp.key_where;
+    const std::string tk(type_key(role));
+    if (role != "budget") {
+      const Node* t = comp.find(tk);
+      if (!t) {
+        std::string known = role == "env" ? describe_list(envs.ids()) : describe_list(reg.names(role));
+        fail(comp.key_where, role + " needs '" + tk + "' (one of: " + known + ")");
+      }
+      if (!t->is_scalar()) fail(t->where, role + "." + tk + ": expected a name, got " + t->describe());
+      cc.type = t->text;
+      cc.where = t->key_where;
+    }
+    const std::string owner = role == "budget" ? "budget" : role + " " + cc.type;
+    cc.params = raw_params(comp, owner, role == "budget" ? "" : tk);
+    Checked c{role, owner, nullptr, {}};
+    if (role == "env") {
+      if (!envs.has(cc.type)) {
+        std::string msg = "unknown env id '" + cc.type + "'";
+        if (auto s = did_you_mean(cc.type, envs.ids())) msg += " (did you mean '" + *s + "'?)";
+        fail(cc.where, msg + "; known ids: " + describe_list(envs.ids()));
+      }
+      c.params = ParamSet::parse(envs.info(cc.type).schema, cc.params, owner, cc.where);
+    } else if (role == "budget") {
+      c.params = ParamSet::parse(budget_schema(), cc.params, owner, cc.where);
+      if (c.params.get_int("env_steps") <= 0 && c.params.get_int("iterations") <= 0)
+        fail(cc.where, "budget: set env_steps or iterations (> 0)");
+    } else {
+      c.info = &reg.info(role, cc.type, cc.where);
+      c.params = reg.validate(role, cc);
+    }
+    nlohmann::json j = nlohmann::json::object();
+    if (role != "budget") j[tk] = cc.type;
+    for (const auto& [k, v] : c.params.canonical()) j[k] = v;
+    out.canonical[role] = std::move(j);
+    out.config[role] = std::move(cc);
+    checked.push_back(std::move(c));
+  }
+  for (const char* r : {"env", "agent", "budget"})
+    if (!base.find(r)) fail(where, std::string("the configuration has no ") + r);
+
+  // Composition: every need of a component is provided by another.
+  for (const auto& c : checked) {
+    if (!c.info || !c.info->needs) continue;
+    for (const auto& need : c.info->needs(c.params)) {
+      std::vector<std::string> providers;
+      bool ok = false;
+      for (const auto& o : checked) {
+        if (&o == &c || !o.info || !o.info->provides) continue;
+        auto p = o.info->provides(o.params);
+        if (std::find(p.begin(), p.end(), need) != p.end()) ok = true;
+        if (!p.empty()) providers.push_back(o.owner + " provides " + describe_list(p));
+      }
+      if (!ok)
+        fail(out.config.at(c.role).where,
+             c.owner + " needs '" + need + "', which no component of this configuration provides (" +
+                 (providers.empty() ? std::string("none provides anything") : describe_list(providers)) + ")");
+    }
+  }
+  // Cross-field: an X_min / X_max pair is an interval.
+  for (const auto& c : checked) {
+    const auto& can = c.params.canonical();
+    for (const auto& [k, v] : can) {
+      if (k.size() < 5 || k.compare(k.size() - 4, 4, "_min") != 0) continue;
+      std::string hi = k.substr(0, k.size() - 4) + "_max";
+      auto h = can.find(hi);
+      if (h == can.end()) continue;
+      auto lo_v = parse_double(v), hi_v = parse_double(h->second);
+      if (lo_v && hi_v && *lo_v > *hi_v) {
+        std::string w = c.params.was_given(k) ? c.params.where(k) : c.params.where(hi);
+        fail(w.empty() ? out.config.at(c.role).where : w,
+             c.owner + ": " + k + " = " + v + " is above " + hi + " = " + h->second);
+      }
+    }
+  }
+  // Potential-based shaping keeps the optimal policy only with the agent's own discount
+  // (Ng, Harada & Russell 1999: F = gamma * phi(s') - phi(s)).
+  const Checked* agent = nullptr;
+  for (const auto& c : checked)
+    if (c.role == "agent") agent = &c;
+  for (const auto& c : checked) {
+    const auto& can = c.params.canonical();
+    auto sg = can.find("shaping_gamma");
+    if (sg == can.end() || !agent) continue;
+    auto on = can.find("reward_shaping");
+    if (on != can.end() && on->second != "true") continue;
+    auto g = agent->params.canonical().find("gamma");
+    if (g == agent->params.canonical().end()) continue;
+    if (parse_double(sg->second) != parse_double(g->second)) {
+      std::string w = c.params.was_given("shaping_gamma") ? c.params.where("shaping_gamma")
+                                                          : out.config.at(c.role).where;
+      fail(w, c.owner + ".shaping_gamma = " + sg->second + " must equal " + agent->owner +
+                  ".gamma = " + g->second + " when reward shaping is on (potential-based shaping)");
+    }
+  }
+  return out;
+}
+
+bool valid_study_name(const std::string& s) {
+  if (s.empty() || s[0] == '.' || s[0] == '-') return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+const Node* Node::find(std::string_view key) const {
+  for (const auto& [k, v] : map)
+    if (k == key) return &v;
+  return nullptr;
+}
+Node* Node::find(std::string_view key) {
+  for (auto& [k, v] : map)
+    if (k == key) return &v;
+  return nullptr;
+}
+void Node::set(const std::string& key, Node value) {
+  if (Node* n = find(key)) *n = std::move(value);
+  else map.emplace_back(key, std::move(value));
+}
+void Node::erase(std::string_view key) {
+  map.erase(std::remove_if(map.begin(), map.end(), [&](const auto& kv) { return kv.first == key; }),
+            map.end());
+}
+std::string Node::describe() const {
+  switch (kind) {
+    case Kind::Null: return "nothing";
+    case Kind::Scalar: return "'" + text + "'";
+    case Kind::Map: return "a mapping";
+    case Kind::Seq: return "a list";
+  }
+  return "?";
+}
+
+Node parse_yaml(const std::string& text, const std::string& file) {
+  try {
+    return convert(YAML::Load(text), file, file + ":1:1");
+  } catch (const YAML::Exception& e) {
+    std::string w = mark_where(file, e.mark);
+    fail(w.empty() ? file : w, "YAML syntax error: " + e.msg);
+  }
+}
+
+nlohmann::json to_json(const Node& n) {
+  switch (n.kind) {
+    case Node::Kind::Null: return nullptr;
+    case Node::Kind::Scalar: {
+      if (n.quoted) return n.text;
+      if (auto b = parse_bool(n.text)) return *b;
+      if (n.text.find_first_of(".eE") == std::string::npos)
+        if (auto i = parse_int(n.text)) return *i;
+      if (auto d = parse_double(n.text)) return *d;
+      return n.text;
+    }
+    case Node::Kind::Seq: {
+      auto a = nlohmann::json::array();
+      for (const auto& e : n.seq) a.push_back(to_json(e));
+      return a;
+    }
+    case Node::Kind::Map: {
+      auto o = nlohmann::json::object();
+      for (const auto& [k, v] : n.map) o[k] = to_json(v);
+      return o;
+    }
+  }
+  return nullptr;
+}
+
+void apply_override(Node& base, const Node& override) {
+  if (override.is_null()) return;
+  if (!override.is_map())
+    fail(override.where, "expected a mapping of overrides (path: value), got " + override.describe());
+  for (const auto& [key, v] : override.map) set_path(base, split_path(key, v.key_where), v);
+}
+
+std::string_view type_key(std::string_view role) { return role == "env" ? "id" : "type"; }
+
+namespace {
+// (Designated initialisers of ParamSpec trip -Wmissing-field-initializers on GCC 12.)
+ParamSpec spec(std::string name, ParamType type, std::string def, std::optional<double> lo,
+               std::string doc, std::vector<std::string> choices = {}) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = type;
+  p.def = std::move(def);
+  p.lo = lo;
+  p.doc = std::move(doc);
+  p.choices = std::move(choices);
+  return p;
+}
+}  // namespace
+
+const Schema& budget_schema() {
+  static const Schema s = {
+      spec("env_steps", ParamType::Int, "0", 0.0,
+           "env steps per trial (0: not counted; agents that count iterations use those)"),
+      spec("iterations", ParamType::Int, "0", 0.0,
+           "training iterations per trial (GRPO, PPO; 0: not counted)"),
+      spec("wall_s", ParamType::Double, "0", 0.0,
+           "wall-time limit per trial in seconds; the trial fails past it (0: none)"),
+  };
+  return s;
+}
+
+const Schema& eval_schema() {
+  static const Schema s = {
+      spec("every", ParamType::Int, "500", 0.0, "env steps between evaluation points (0: none)"),
+      spec("episodes", ParamType::Int, "10", 1.0, "episodes per evaluation point"),
+      spec("policy", ParamType::Enum, "behaviour", std::nullopt,
+           "behaviour: the training policy at its current tau; greedy: argmax",
+           {"behaviour", "greedy"}),
+  };
+  return s;
+}
+
+LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,
+                                std::optional<int> seeds_override,
+                                const ComponentRegistry& components,
+                                const envs::EnvRegistry& envs) {
+  // Parse --set first: a malformed flag is reported before the manifest is read.
+  std::vector<Node> set_overrides;
+  for (const auto& s : sets) {
+    auto [key, value] = split_assignment(s);
+    const std::string where = "--set " + key;
+    Node v;
+    try {
+      v = convert(YAML::Load(value), where, where);
+    } catch (const YAML::Exception& e) {
+      fail(where, "bad value '" + value + "': " + e.msg);
+    }
+    set_origin(v, where);
+    split_path(key, where);
+    Node ov;
+    ov.kind = Node::Kind::Map;
+    ov.where = ov.key_where = where;
+    ov.map.emplace_back(key, std::move(v));
+    set_overrides.push_back(std::move(ov));
+  }
+  if (seeds_override && *seeds_override < 1)
+    throw BadInput("--seeds " + std::to_string(*seeds_override) + ": expected a count >= 1");
+
+  Loader loader;
+  Node top = loader.load(fs::path(path), path, "");
+  const std::string file_where = path + ":1:1";
+
+  LoadedStudy out;
+  StudySpec& spec = out.spec;
+  spec.manifest_path = path;
+  spec.manifest_text = loader.main_text;
+  out.includes = loader.read;
+
+  const Node* name = top.find("study");
+  if (!name) fail(file_where, "the manifest needs 'study: <name>'");
+  if (!name->is_scalar() || !valid_study_name(name->text))
+    fail(name->where, "study: expected a name of letters, digits, '.', '_' and '-' (it names "
+                      "out/<study>), got " + name->describe());
+  spec.name = name->text;
+  if (const Node* t = top.find("title")) {
+    if (!t->is_scalar()) fail(t->where, "title: expected text, got " + t->describe());
+    spec.title = t->text;
+  }
+  const Node* base = top.find("base");
+  if (!base) fail(file_where, "the manifest needs 'base:' (role -> component)");
+  out.base = *base;
+  for (const auto& ov : set_overrides) apply_override(out.base, ov);
+
+  if (seeds_override) {
+    for (int s = 0; s < *seeds_override; ++s) spec.seeds.push_back(static_cast<std::uint64_t>(s));
+  } else {
+    const Node* seeds = top.find("seeds");
+    if (!seeds) fail(file_where, "the manifest needs 'seeds:' (a count, or a list of seeds)");
+    spec.seeds = parse_seeds(*seeds);
+  }
+  spec.eval = parse_eval(top.find("eval"));
+  spec.metrics = nlohmann::json::array();
+  if (const Node* m = top.find("metrics"); m && !m->is_null()) {
+    if (m->kind != Node::Kind::Seq) fail(m->where, "metrics: expected a list, got " + m->describe());
+    for (const auto& e : m->seq) {
+      if (!e.is_scalar() || e.text.empty())
+        fail(e.where, "metrics: expected a metric expression like peak(eval_return), got " + e.describe());
+      spec.metrics.push_back(e.text);
+    }
+  }
+  spec.report = nlohmann::json::object();
+  if (const Node* r = top.find("report"); r && !r->is_null()) {
+    if (!r->is_map()) fail(r->where, "report: expected a mapping, got " + r->describe());
+    spec.report = to_json(*r);
+  }
+
+  const Node* design = top.find("design");
+  if (!design) fail(file_where, "the manifest needs 'design:' (variants, full_factorial, leave_one_out or grid)");
+  std::vector<DesignCell> cells = expand_design(*design);
+
+  std::map<std::string, std::string> seen;  // cell id -> label
+  for (auto& dc : cells) {
+    Node cfg = *base;
+    for (const auto& ov : dc.overrides) apply_override(cfg, ov);
+    for (const auto& ov : set_overrides) apply_override(cfg, ov);
+    Validated v = validate_cell(cfg, base->key_where, components, envs);
+    nlohmann::json for_hash = v.canonical;
+    if (for_hash.contains("budget")) for_hash["budget"].erase("wall_s");
+    Cell c;
+    c.id = hash_hex(for_hash.dump());
+    if (auto it = seen.find(c.id); it != seen.end())
+      fail(dc.overrides.empty() ? design->key_where : dc.overrides.front().key_where,
+           "cells '" + it->second + "' and '" + dc.label + "' resolve to the same configuration");
+    seen[c.id] = dc.label;
+    c.label = dc.label;
+    c.factors = dc.factors;
+    c.config = std::move(v.config);
+    c.canonical = std::move(v.canonical);
+    spec.cells.push_back(std::move(c));
+  }
+  // wall_s of the resolved base (after --set); cells share it (a study-wide limit).
+  if (const Node* b = out.base.find("budget"); b && b->is_map())
+    spec.wall_s = ParamSet::parse(budget_schema(), raw_params(*b, "budget", ""), "budget", b->key_where)
+                      .get_double("wall_s");
+
+  nlohmann::json h = {{"cells", nlohmann::json::array()}, {"seeds", spec.seeds},
+                      {"eval", {spec.eval.every, spec.eval.episodes, spec.eval.greedy}}};
+  for (const auto& c : spec.cells) h["cells"].push_back(c.id);
+  spec.manifest_hash = hash_hex(h.dump());
+  return out;
+}
+
+StudySpec load_study(const std::string& path, const std::vector<std::string>& sets,
+                     std::optional<int> seeds_override, const ComponentRegistry& components,
+                     const envs::EnvRegistry& envs) {
+  return load_study_detailed(path, sets, seeds_override, components, envs).spec;
+}
+
+}  // namespace erts::study

@@ -1,0 +1,143 @@
+// Manifest loading: YAML file -> includes merged -> design expanded -> every cell validated ->
+// StudySpec (study/study_spec.hpp). Nothing touches the disk but reading the manifest and its
+// includes, so bad input leaves the disk as it was. Every error is a BadInput whose message
+// starts with `file:line:col: ` (1-based) or `--set <path>: `.
+//
+// ---------------------------------------------------------------------------------------------
+// The format
+//
+//   study: table1-cartpole-dqn            # required; [A-Za-z0-9._-], names out/<study>
+//   title: "CartPole-v1 (10,000 steps)"   # optional
+//   include: [defaults/dqn.yaml]          # optional; a path or a list of paths
+//   base:                                 # role -> component: one complete configuration
+//     env: {id: CartPole-v1}              # the env role's type key is `id` (a Gymnasium id)
+//     agent: {type: dqn, lr: 1e-3}        # every other role's type key is `type`
+//     replay: uniform                     # shorthand for {type: uniform}
+//     temperature: {type: erts, kappa: 2.0, tau_min: 0.1, tau_max: 2.0}
+//     budget: {env_steps: 10000, wall_s: 600}   # no type; env_steps, iterations, wall_s >= 0
+//   design: ...                           # required, see below
+//   seeds: 10                             # a count N (seeds 0..N-1) or a list [0, 7, 42]
+//   eval: {every: 500, episodes: 10, policy: behaviour}   # or policy: greedy
+//   metrics: [peak(eval_return), final(tau)]              # strings, passed to reports/
+//   report: {...}                         # any mapping, passed through as JSON
+//
+// Designs. Each cell is the base with one or more overrides applied; cells run once per seed.
+//
+//   design: {type: variants, variants: {"Fixed tau=0.1": {temperature: {type: fixed, tau: 0.1}},
+//                                       "ERTS kappa=0.5": {temperature.kappa: 0.5},
+//                                       "Base": {}}}
+//
+//   design:                               # grid: the cartesian product of the factors' levels,
+//     type: grid                          # first factor slowest; cell label "f1=a,f2=b"
+//     factors:
+//       temperature.kappa: [0.1, 0.5, 2]  # short form: the factor is a path, levels are values
+//       env:                              # long form: named levels, each an override
+//         levels: {cartpole: {env: {id: CartPole-v1}}, mcar: {env: {id: MountainCar-v0}}}
+//
+//   design: {type: full_factorial, factors: ...}   # as grid; every factor needs >= 2 levels
+//                                                  # (a factorial experiment: main effects)
+//   design:                               # leave_one_out (the paper's Table 4): the full base
+//     type: leave_one_out                 # (label "full", every factor "on"), then one cell per
+//     factors:                            # factor with only that factor at its off level
+//       per_state: {off: {temperature: {type: erts}}}  # label "per_state=off"
+//       world_model: {off: {world_model: null}}        # null at a role removes the role
+//
+// Overrides (variants, levels, --set) are mappings whose keys are paths relative to base:
+// `temperature.kappa: 2.0` sets one key, `temperature: {kappa: 2.0}` does the same through a
+// nested mapping. The override rule: an override that names a new type for a component
+// (`temperature: {type: fixed, tau: 0.1}`, or `temperature.type: fixed`) replaces the whole
+// subtree, dropping kappa & co; one with the same type, or none, merges key by key.
+//
+// Includes are paths relative to the including file, else to the nearest enclosing manifests/
+// folder, else to ./manifests. An included file has the same keys as a manifest (usually only
+// `base`, nothing is required) and lies underneath the including one: included files are merged
+// in list order, then the including file on top. `base` merges by the override rule, `eval` and
+// `report` key by key, any other key of a higher file replaces the lower one's. Cycles are errors.
+//
+// --set path=value (the value is YAML: `--set temperature={type: fixed, tau: 0.1}` works) is
+// applied to every cell after its design override, so it reaches every cell, and where a
+// variant sets the same key, --set wins.
+//
+// Validation (all of it before anything runs): unknown top-level keys, roles, components,
+// parameters (did-you-mean), types and ranges (the component's schema), `needs` of each
+// component against the `provides` of the others, every `X_min <= X_max` pair of a component,
+// `shaping_gamma` equal to the agent's `gamma` when reward shaping is on, a budget (env_steps or
+// iterations > 0, none negative), empty designs, duplicate keys/labels, two cells resolving to
+// the same configuration.
+//
+// Ids: a cell's id hashes its canonical config (sorted keys, defaults filled in, budget.wall_s
+// left out: a time limit does not change a trial's results); a trial's id hashes (cell id,
+// seed). Labels and design order do not enter, so renaming or reordering a variant keeps ids.
+// ---------------------------------------------------------------------------------------------
+#pragma once
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "components/registry.hpp"
+#include "envs/registry.hpp"
+#include "study/study_spec.hpp"
+
+namespace erts::study {
+
+// A YAML value with the place it came from, kept through includes, merges and overrides.
+struct Node {
+  enum class Kind { Null, Scalar, Map, Seq };
+  Kind kind = Kind::Null;
+  std::string text;          // Scalar
+  bool quoted = false;       // a quoted scalar is always a string (report JSON)
+  std::vector<std::pair<std::string, Node>> map;  // Map, in file order
+  std::vector<Node> seq;     // Seq
+  std::string where;         // "file:line:col" of the value
+  std::string key_where;     // of its key, for a mapping's value (else == where)
+
+  bool is_map() const { return kind == Kind::Map; }
+  bool is_scalar() const { return kind == Kind::Scalar; }
+  bool is_null() const { return kind == Kind::Null; }
+  const Node* find(std::string_view key) const;
+  Node* find(std::string_view key);
+  void set(const std::string& key, Node value);  // replace in place or append
+  void erase(std::string_view key);
+  std::string describe() const;  // "a mapping", "a list", "'text'", "nothing"
+};
+
+// Parse YAML text; `file` names it in messages. Duplicate keys are errors.
+Node parse_yaml(const std::string& text, const std::string& file);
+// Report/metrics JSON: plain scalars become numbers or booleans where they read as one.
+nlohmann::json to_json(const Node& n);
+// The override rule (see the top of this file): apply `override` (path -> value) to `base`.
+void apply_override(Node& base, const Node& override);
+// The type key of a role: `id` for env, `type` otherwise.
+std::string_view type_key(std::string_view role);
+
+// The budget role's schema: env_steps, iterations, wall_s.
+const Schema& budget_schema();
+// The eval block's schema: every, episodes, policy.
+const Schema& eval_schema();
+
+// Everything load_study resolves, for `erts explain`.
+struct LoadedStudy {
+  StudySpec spec;
+  Node base;  // after includes and --set, before any design override
+  std::vector<std::string> includes;  // every file read, in the order read (main file last)
+};
+
+LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,
+                                std::optional<int> seeds_override,
+                                const ComponentRegistry& components,
+                                const envs::EnvRegistry& envs);
+
+StudySpec load_study(const std::string& path, const std::vector<std::string>& sets,
+                     std::optional<int> seeds_override, const ComponentRegistry& components,
+                     const envs::EnvRegistry& envs);
+
+// With the process-wide registries (component_registry(), env_registry()); in its own file
+// (study/manifest_default.cpp) so that code passing its own registries does not link them.
+StudySpec load_study(const std::string& path, const std::vector<std::string>& sets = {},
+                     std::optional<int> seeds_override = std::nullopt);
+
+}  // namespace erts::study
