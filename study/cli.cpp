@@ -14,7 +14,8 @@ void add_commands(CLI::App& app) {
       add_list_command(app),
       add_explain_command(app),
       add_report_command(app),
-      add_report_command(app),
+      add_run_command(app),
+      add_verify_command(app),
   };
 }
 

@@ -31,7 +31,8 @@ Command add_env_command(CLI::App& app);      // study/cmd_env.cpp
 Command add_list_command(CLI::App& app);     // study/cmd_list.cpp
 Command add_explain_command(CLI::App& app);  // study/cmd_explain.cpp
 Command add_report_command(CLI::App& app);   // study/cmd_report.cpp
-Command add_report_command(CLI::App& app);   // study/cmd_report.cpp
+Command add_run_command(CLI::App& app);      // study/cmd_run.cpp
+Command add_verify_command(CLI::App& app);   // study/cmd_verify.cpp
 
 // Printing helpers shared by the subcommands (study/cmd_list.cpp).
 void print_schema_table(const Schema& schema, std::ostream& out, const std::string& indent);

@@ -19,6 +19,7 @@
 
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "study/manifest.hpp"
 #include "study/progress.hpp"
 #include "study/store.hpp"
 
@@ -306,8 +307,9 @@ TrialConfig config_from_canonical(const nlohmann::json& canonical) {
     ComponentConfig c;
     c.where = "stored config " + role;
     if (!body.is_object()) throw BadInput("stored config: role '" + role + "' is not an object");
+    const std::string tk(type_key(role));  // `id` for env, `type` otherwise
     for (const auto& [k, v] : body.items()) {
-      if (k == "type" && v.is_string())
+      if (k == tk && role != "budget" && v.is_string())
         c.type = v.get<std::string>();
       else
         add(c.params, k, v);

@@ -70,7 +70,8 @@ struct RunSummary {
 RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Registries& reg,
                      const SchedulerOptions& opts = {});
 
-// A trial config rebuilt from its stored canonical JSON ({role: {type: ..., key: value}}):
+// A trial config rebuilt from its stored canonical JSON ({role: {type|id: name, key: "text"}},
+// as study/manifest.cpp writes it):
 // what verify re-runs, so that verify needs the store alone.
 TrialConfig config_from_canonical(const nlohmann::json& canonical);
 

@@ -1,0 +1,65 @@
+// `erts run MANIFEST [--out DIR] [--jobs N] [--set key.path=value]... [--seeds N]`: expand the
+// study, run every trial not yet done in DIR on N forked workers (study/scheduler.hpp), store
+// each as it finishes (study/store.hpp), then write the report. Exit 0; 1 when trials failed
+// (named on stderr); 2 for bad input (nothing is written: the manifest and the report spec are
+// checked before DIR is touched, and a locked or incompatible DIR is refused).
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "core/error.hpp"
+#include "reports/report.hpp"
+#include "reports/spec.hpp"
+#include "study/cli.hpp"
+#include "study/manifest.hpp"
+#include "study/scheduler.hpp"
+#include "study/store.hpp"
+
+namespace erts::cli {
+
+Command add_run_command(CLI::App& app) {
+  struct Args {
+    std::string manifest, out;
+    int jobs = 0;
+    std::vector<std::string> sets;
+    int seeds = 0;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand(
+      "run", "Run a study's trials (resuming: finished trials in DIR are skipped), then write the report");
+  sub->add_option("MANIFEST", a->manifest, "the study manifest (YAML)")->required();
+  sub->add_option("--out", a->out, "output directory (default: out/<study name>)");
+  sub->add_option("--jobs", a->jobs, "parallel worker processes (default: the machine's cores)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--set", a->sets, "override a path of the base: key.path=value (repeatable)");
+  auto* seeds = sub->add_option("--seeds", a->seeds, "use seeds 0..N-1 instead of the manifest's")
+                    ->check(CLI::PositiveNumber);
+  return {sub, [a, seeds] {
+            std::optional<int> n;
+            if (seeds->count() > 0) n = a->seeds;
+            study::StudySpec spec = study::load_study(a->manifest, a->sets, n);
+            if (auto bad = reports::validate_report_spec(spec.metrics, spec.report))
+              throw BadInput(a->manifest + ": " + *bad);
+            const std::string out = a->out.empty() ? "out/" + spec.name : a->out;
+
+            study::SchedulerOptions opts;
+            opts.jobs = a->jobs > 0 ? a->jobs : study::default_jobs();
+            opts.argv = "erts run " + a->manifest + " --out " + out + " --jobs " +
+                        std::to_string(opts.jobs);
+            for (const auto& s : a->sets) opts.argv += " --set " + s;
+            if (n) opts.argv += " --seeds " + std::to_string(*n);
+            study::RunSummary sum = study::run_study(spec, out, study::default_registries(), opts);
+
+            write_report(study::load_results(out), out);
+            std::cerr << "erts: results in " << out << "/results.sqlite, report " << out
+                      << "/report.md\n";
+            if (sum.failed.empty()) return 0;
+            std::cerr << "erts: " << sum.failed.size() << " trial(s) failed:\n";
+            for (const auto& f : sum.failed)
+              std::cerr << "  " << f.cell << " seed " << f.seed << " (" << f.trial_id
+                        << "): " << f.error << "\n";
+            return 1;
+          }};
+}
+
+}  // namespace erts::cli
