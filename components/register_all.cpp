@@ -1,5 +1,8 @@
 // Every component, registered explicitly (STYLE.md: an explicit register_all, no static
 // initialisers). One line per family; each family's function lives beside its classes.
+#include "components/agents/agents.hpp"
+#include "components/agents/grpo.hpp"
+#include "components/agents/mlp_torso.hpp"
 #include "components/registry.hpp"
 #include "components/replay/replays.hpp"
 #include "components/temperature/temperatures.hpp"
@@ -7,8 +10,11 @@
 namespace erts {
 
 void register_all_components(ComponentRegistry& reg) {
-  register_temperatures(reg);  // components/temperature
+  register_agents(reg);        // components/agents
+  register_grpo(reg);          // components/agents/grpo
+  register_torsos(reg);        // components/agents/mlp_torso (components/torso/ is not built yet)
   register_replays(reg);       // components/replay
+  register_temperatures(reg);  // components/temperature
 }
 
 }  // namespace erts

@@ -1,0 +1,292 @@
+#include "components/agents/dqn.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "components/agents/boltzmann.hpp"
+#include "components/spec_builders.hpp"
+#include "core/error.hpp"
+
+namespace erts {
+
+namespace {
+
+std::int64_t budget_env_steps(const TrialConfig& config) {
+  auto it = config.find("budget");
+  if (it != config.end()) {
+    auto p = it->second.params.find("env_steps");
+    if (p != it->second.params.end()) {
+      if (auto v = parse_int(p->second.text); v && *v > 0) return *v;
+      throw BadInput(p->second.where + ": budget.env_steps: expected a positive integer, got '" +
+                     p->second.text + "'");
+    }
+  }
+  throw BadInput("dqn: budget.env_steps is not set (dqn counts env steps)");
+}
+
+const ComponentConfig& role(const TrialConfig& config, const std::string& name) {
+  auto it = config.find(name);
+  if (it == config.end()) throw BadInput("dqn: the trial config has no `" + name + "` role");
+  return it->second;
+}
+
+// The signals dqn provides (ComponentInfo::provides).
+const std::vector<std::string> kProvides = {"td_error"};
+
+}  // namespace
+
+DqnAgent::Config DqnAgent::Config::from(const ParamSet& p) {
+  Config c;
+  c.gamma = p.get_double("gamma");
+  c.lr = p.get_double("lr");
+  c.adam_eps = p.get_double("adam_eps");
+  c.batch = static_cast<int>(p.get_int("batch"));
+  c.learning_starts = static_cast<int>(p.get_int("learning_starts"));
+  c.train_freq = static_cast<int>(p.get_int("train_freq"));
+  c.target_update = static_cast<int>(p.get_int("target_update"));
+  c.tau_polyak = p.get_double("tau_polyak");
+  c.huber_delta = p.get_double("huber_delta");
+  c.max_grad_norm = p.get_double("max_grad_norm");
+  c.log_every = static_cast<int>(p.get_int("log_every"));
+  return c;
+}
+
+void DqnAgent::build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Generator& init,
+                     std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature) {
+  n_actions_ = n_actions;
+  q_.emplace(torso.network(obs_dim, n_actions), init);
+  target_.emplace(*q_);
+  adam_.emplace(q_->param_count(), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps});
+  replay_ = std::move(replay);
+  temperature_ = std::move(temperature);
+  dq_ = nn::Matrix<float>::Zero(n_actions, c_.batch);
+  abs_td_.assign(static_cast<std::size_t>(c_.batch), 0.0);
+}
+
+double DqnAgent::tau() const {
+  const double t = temperature_->tau();
+  if (!std::isfinite(t) || t <= 0.0)
+    throw TrialFailure("dqn: temperature tau = " + format_double(t) + " (must be finite, > 0)");
+  return t;
+}
+
+DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
+  const int B = static_cast<int>(b.obs.cols());
+  if (B != dq_.cols()) dq_ = nn::Matrix<float>::Zero(n_actions_, B);
+  if (static_cast<int>(abs_td_.size()) != B) abs_td_.assign(static_cast<std::size_t>(B), 0.0);
+  const auto gamma = static_cast<float>(c_.gamma);
+  const auto delta = static_cast<float>(c_.huber_delta);
+
+  // Targets y = r + gamma (1 - terminated) max_a' Q_target(s', a'), no gradient.
+  const nn::Matrix<float>& next_q = target_->forward(b.next_obs);
+  // Q(s, .) of the online network, kept for backward.
+  const nn::Matrix<float>& q = q_->forward(b.obs);
+
+  UpdateStats s;
+  double sum_abs = 0.0, sum_loss = 0.0;
+  const float inv_b = 1.0f / static_cast<float>(B);
+  for (int j = 0; j < B; ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    const float y = b.reward[u] + gamma * (1.0f - b.terminated[u]) * next_q.col(j).maxCoeff();
+    const int a = b.action[u];
+    const float td = q(a, j) - y;
+    const float abs_td = std::abs(td);
+    const float w = b.weight[u];
+    // Huber: 0.5 td^2 inside [-delta, delta], delta (|td| - delta / 2) outside.
+    const float loss = abs_td <= delta ? 0.5f * td * td : delta * (abs_td - 0.5f * delta);
+    sum_loss += static_cast<double>(w * loss);
+    sum_abs += static_cast<double>(abs_td);
+    abs_td_[u] = static_cast<double>(abs_td);
+    // dL/dQ(s, a) of the batch mean: w * clamp(td, -delta, delta) / B.
+    dq_.col(j).setZero();
+    dq_(a, j) = w * std::clamp(td, -delta, delta) * inv_b;
+  }
+  s.loss = sum_loss / B;
+  s.mean_abs_td = sum_abs / B;
+  if (!std::isfinite(s.loss) || !std::isfinite(s.mean_abs_td))
+    throw TrialFailure("dqn: non-finite loss " + format_double(s.loss));
+
+  // The error signal before the optimiser step (paper Sec. 3.1), and new priorities.
+  temperature_->observe(s.mean_abs_td);
+  replay_->update_priorities(b.index, abs_td_);
+
+  q_->zero_grad();
+  q_->backward(dq_);
+  s.grad_norm = nn::clip_grad_norm<float>(q_->grads(), c_.max_grad_norm);
+  adam_->step(q_->params(), q_->grads());
+  return s;
+}
+
+void DqnAgent::update_target() {
+  if (c_.tau_polyak > 0.0)
+    target_->polyak_update(*q_, c_.tau_polyak);
+  else
+    target_->copy_params_from(*q_);
+}
+
+void DqnAgent::check_parameters() const {
+  for (float v : q_->params())
+    if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite Q-network parameter");
+}
+
+int DqnAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
+  const nn::Vector<float>& qv = q_->forward_single(obs);
+  return greedy ? argmax(qv) : sample_boltzmann(qv, tau(), g);
+}
+
+std::vector<double> DqnAgent::parameters() const {
+  std::vector<double> out;
+  if (!q_) return out;
+  out.reserve(q_->params().size());
+  for (float v : q_->params()) out.push_back(static_cast<double>(v));
+  return out;
+}
+
+void DqnAgent::train(TrialContext& ctx) {
+  // --- config and env ---
+  const TrialConfig& config = ctx.config();
+  const ComponentRegistry& reg = ctx.registry();
+  const std::int64_t budget = budget_env_steps(config);
+  std::unique_ptr<envs::Env> env = ctx.make_env();
+  if (!env->action_space().discrete) throw BadInput("dqn needs a discrete action space");
+  const int obs_dim = env->observation_space().flat_size();
+  const int n_actions = env->action_space().n;
+
+  // --- components: torso -> Q-network, replay, temperature ---
+  BuildContext bc;
+  bc.obs_dim = obs_dim;
+  bc.n_actions = n_actions;
+  bc.config = &config;
+  const ComponentConfig& temp_cfg = role(config, "temperature");
+  // Composition rule (also checked before the study starts): the temperature's signal must
+  // be one dqn provides.
+  const ComponentInfo& temp_info = reg.info("temperature", temp_cfg.type, temp_cfg.where);
+  if (temp_info.needs)
+    for (const auto& need : temp_info.needs(reg.validate("temperature", temp_cfg)))
+      if (std::find(kProvides.begin(), kProvides.end(), need) == kProvides.end())
+        throw BadInput(temp_cfg.where + ": temperature " + temp_cfg.type + " needs signal '" +
+                       need + "', which dqn does not provide (dqn provides td_error)");
+  auto torso = reg.make<MlpTorso>("torso", role(config, "torso"), bc);
+  rng::Generator init = ctx.stream(Stream::init);
+  build(obs_dim, n_actions, *torso, init, reg.make<Replay>("replay", role(config, "replay"), bc),
+        reg.make<Temperature>("temperature", temp_cfg, bc));
+
+  rng::Generator env_rng = ctx.stream(Stream::env);
+  rng::Generator explore = ctx.stream(Stream::explore);
+  rng::Generator replay_rng = ctx.stream(Stream::replay);
+
+  TrialLog& log = ctx.log();
+  Series& log_return = log.series("return");
+  Series& log_true_return = log.series("true_return");
+  Series& log_length = log.series("length");
+  Series& log_tau = log.series("tau");
+  Series& log_signal = log.series("signal");
+  Series& log_loss = log.series("loss");
+
+  // --- rollout state ---
+  std::vector<float> obs(static_cast<std::size_t>(obs_dim)), next_obs(obs.size());
+  // The first reset draws a Gymnasium-style int32 seed; later resets continue the env's own
+  // generator (agent.hpp).
+  env->reset(static_cast<std::uint64_t>(env_rng.integers(0, std::int64_t{1} << 31)), obs);
+  double ep_return = 0.0, ep_true_return = 0.0;
+  std::int64_t ep_length = 0;
+  double loss_sum = 0.0;
+  std::int64_t loss_count = 0;
+  ReplayBatch batch;
+  batch.resize(obs_dim, c_.batch);
+
+  for (std::int64_t t = 1;; ++t) {  // t: env steps after this iteration's step
+    // --- act ---
+    int a;
+    if (t - 1 < c_.learning_starts)
+      a = static_cast<int>(explore.integers(0, n_actions));
+    else
+      a = sample_boltzmann(q_->forward_single(std::span<const float>(obs)), tau(), explore);
+
+    // --- step, store ---
+    const envs::StepResult r = env->step(a, next_obs);
+    replay_->add(obs, a, r.reward, next_obs, r.terminated);
+    ep_return += r.reward;
+    ep_true_return += r.true_reward;
+    ++ep_length;
+    if (r.terminated || r.truncated) {
+      log_return.add(static_cast<double>(t), ep_return);
+      log_true_return.add(static_cast<double>(t), ep_true_return);
+      log_length.add(static_cast<double>(t), static_cast<double>(ep_length));
+      ep_return = ep_true_return = 0.0;
+      ep_length = 0;
+      env->reset(std::nullopt, obs);
+    } else {
+      std::swap(obs, next_obs);
+    }
+
+    // --- learn ---
+    temperature_->set_progress(
+        std::clamp(static_cast<double>(t - c_.learning_starts) / static_cast<double>(budget),
+                   0.0, 1.0));
+    replay_->set_progress(static_cast<double>(t) / static_cast<double>(budget));
+    if (t >= c_.learning_starts && t % c_.train_freq == 0) {
+      replay_->sample(c_.batch, replay_rng, batch);
+      const UpdateStats s = update(batch);
+      loss_sum += s.loss;
+      ++loss_count;
+    }
+    if (t >= c_.learning_starts && t % c_.target_update == 0) update_target();
+
+    // --- log ---
+    if (t % c_.log_every == 0) {
+      log_tau.add(static_cast<double>(t), tau());
+      if (std::isfinite(temperature_->signal()))
+        log_signal.add(static_cast<double>(t), temperature_->signal());
+      if (loss_count > 0) {
+        log_loss.add(static_cast<double>(t), loss_sum / static_cast<double>(loss_count));
+        loss_sum = 0.0;
+        loss_count = 0;
+      }
+      check_parameters();
+    }
+    if (!ctx.on_env_steps(t, *this)) break;
+  }
+  check_parameters();
+  tau();
+}
+
+ComponentInfo DqnAgent::info() {
+  ComponentInfo i;
+  i.role = "agent";
+  i.name = "dqn";
+  i.doc = "DQN with Boltzmann exploration softmax(Q/tau) (Mnih et al. 2015; paper Tables 1-2)";
+  i.schema = {
+      spec::real("gamma", "0.99", "discount; default: CleanRL dqn.py / SB3").at_least(0.0)
+          .at_most(1.0),
+      spec::real("lr", "1e-3", "Adam step size; default: torch.optim.Adam's").above(0.0),
+      spec::real("adam_eps", "1e-8", "Adam epsilon; default: torch's (CleanRL, SB3)").above(0.0),
+      spec::integer("batch", "64", "transitions per update; default: rl-zoo CartPole DQN")
+          .at_least(1),
+      spec::integer("learning_starts", "500",
+                    "env steps of uniform random actions before learning; default: issue 3 "
+                    "(the paper's anneal final taus fit 500)")
+          .at_least(1),
+      spec::integer("train_freq", "1", "env steps per update; default: issue 3 (train every "
+                                       "step)")
+          .at_least(1),
+      spec::integer("target_update", "500",
+                    "env steps between target updates; default: CleanRL dqn.py "
+                    "target_network_frequency")
+          .at_least(1),
+      spec::real("tau_polyak", "0", "0: hard target copy; > 0: Polyak rate per target update "
+                                    "(SB3's tau)")
+          .at_least(0.0)
+          .at_most(1.0),
+      spec::real("huber_delta", "1.0", "Huber loss threshold; default: SB3 (smooth_l1_loss)")
+          .above(0.0),
+      spec::real("max_grad_norm", "10", "global gradient-norm clip; default: SB3 DQN").above(0.0),
+      spec::integer("log_every", "500", "env steps between tau/signal/loss points; default: the "
+                                        "paper's 500-step evaluation grid")
+          .at_least(1)};
+  i.provides = [](const ParamSet&) { return kProvides; };
+  return i;
+}
+
+}  // namespace erts

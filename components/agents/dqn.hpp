@@ -1,0 +1,102 @@
+// `dqn`: Deep Q-learning (Mnih et al. 2015) with Boltzmann exploration softmax(Q / tau), the
+// agent of the paper's Tables 1-2. The paper calls it "tabular DQN" but uses one network for
+// every method; erts uses an MLP Q-network (torso `mlp`) and says so.
+//
+// Composed from four slots of the trial config: torso (the Q-network's hidden layers), replay
+// (uniform | prioritized), temperature (tau of the behaviour policy) and the env. Provides the
+// signal "td_error": after each update the temperature observes the training batch's mean raw
+// |TD error|, computed before the optimiser step (paper Sec. 3.1).
+//
+// Training loop (train(), top to bottom): random actions from the explore stream for the
+// first learning_starts steps, then softmax(Q / tau); every env step goes to replay; from
+// learning_starts on, every train_freq steps one update on a batch: Huber loss on
+// Q(s, a) - (r + gamma (1 - terminated) max_a' Q_target(s', a')), importance-weighted for
+// prioritized replay, gradient-norm clip, Adam; every target_update steps the target network
+// is copied (or Polyak-averaged, tau_polyak > 0).
+//
+// Schedule clocks, t = env steps so far (after the step):
+//   temperature progress = clamp((t - learning_starts) / budget, 0, 1)   (linear_anneal.hpp)
+//   replay progress      = t / budget                                    (prioritized beta)
+//
+// Streams (agent.hpp): init -> Q-network weights only (so every variant of a seed starts from
+// the same network); env -> the first reset's seed; explore -> every action; replay -> every
+// batch.
+//
+// Curves (x = env steps): return, true_return, length per training episode; tau, signal
+// (when finite) and loss (mean over the updates since the last point) every log_every steps.
+#pragma once
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "components/agents/agent.hpp"
+#include "components/agents/mlp_torso.hpp"
+#include "components/nn/adam.hpp"
+#include "components/nn/mlp.hpp"
+#include "components/replay/replay.hpp"
+#include "components/temperature/temperature.hpp"
+
+namespace erts {
+
+class DqnAgent final : public Agent {
+ public:
+  // The paper gives none of these; manifests/defaults/dqn.yaml says where each comes from.
+  struct Config {
+    double gamma = 0.99;             // discount (CleanRL dqn.py, SB3)
+    double lr = 1e-3;                // Adam step size (torch.optim.Adam's default)
+    double adam_eps = 1e-8;          // Adam epsilon (torch's default, as CleanRL and SB3)
+    int batch = 64;                  // transitions per update (rl-zoo's CartPole DQN)
+    int learning_starts = 500;       // env steps of uniform random actions before learning
+    int train_freq = 1;              // env steps per update
+    int target_update = 500;         // env steps between target updates (CleanRL dqn.py)
+    double tau_polyak = 0.0;         // 0: hard copy; > 0: target <- tau q + (1 - tau) target
+    double huber_delta = 1.0;        // Huber loss threshold (SB3's smooth_l1_loss)
+    double max_grad_norm = 10.0;     // global gradient-norm clip (SB3 DQN)
+    int log_every = 500;             // env steps between tau / signal / loss points
+    static Config from(const ParamSet& p);
+  };
+  static ComponentInfo info();
+
+  explicit DqnAgent(const Config& c) : c_(c) {}
+
+  void train(TrialContext& ctx) override;
+  int act(std::span<const float> obs, bool greedy, rng::Generator& g) override;
+  std::vector<double> parameters() const override;
+
+  // --- The pieces train() is made of, public for tests. ---
+  // Builds the Q-network (weights from `init`), its target copy and Adam, and takes the
+  // replay and the temperature.
+  void build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Generator& init,
+             std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature);
+  struct UpdateStats {
+    double loss = 0;         // weighted mean Huber loss of the batch
+    double mean_abs_td = 0;  // mean raw |TD error| (the td_error signal)
+    double grad_norm = 0;    // before clipping
+  };
+  // One gradient step on `b`. Feeds the temperature (observe) and, for prioritized replay,
+  // the new priorities. Throws TrialFailure on a non-finite loss.
+  UpdateStats update(const ReplayBatch& b);
+  void update_target();
+  double tau() const;  // the temperature's tau, checked finite and positive
+
+  const Config& config() const { return c_; }
+  nn::MLP<float>& q_network() { return *q_; }
+  nn::MLP<float>& target_network() { return *target_; }
+  Replay& replay() { return *replay_; }
+  Temperature& temperature() { return *temperature_; }
+
+ private:
+  void check_parameters() const;
+
+  Config c_;
+  int n_actions_ = 0;
+  std::optional<nn::MLP<float>> q_, target_;
+  std::optional<nn::Adam<float>> adam_;
+  std::unique_ptr<Replay> replay_;
+  std::unique_ptr<Temperature> temperature_;
+  // update() scratch, sized once by build()
+  nn::Matrix<float> dq_;
+  std::vector<double> abs_td_;
+};
+
+}  // namespace erts

@@ -1,0 +1,30 @@
+// Torso `mlp`: `depth` hidden layers of `width` units with `activation`, between the
+// observation and an agent's heads. A torso component is a description: the agent builds its
+// networks from it (dqn builds the online Q-network and its target from one torso, the heads
+// sized by the env).
+//
+// (This file belongs in components/torso/ once the build globs that folder; it lives beside
+// the agents until then.)
+#pragma once
+#include "components/nn/mlp.hpp"
+#include "components/registry.hpp"
+
+namespace erts {
+
+struct MlpTorso {
+  struct Config {
+    int width = 64;  // SB3's DQN/PPO net_arch [64, 64] (issue 3: MLP 64x64)
+    int depth = 2;
+    nn::Activation activation = nn::Activation::relu;  // SB3 DQN and CleanRL dqn.py use ReLU
+    static Config from(const ParamSet& p);
+  };
+  static ComponentInfo info();
+
+  Config config;
+  // The network in -> torso -> out (a linear head of `out` units on top of the torso).
+  nn::MLPConfig network(int in, int out) const;
+};
+
+void register_torsos(ComponentRegistry& reg);
+
+}  // namespace erts

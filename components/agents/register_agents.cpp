@@ -1,0 +1,15 @@
+// The agent family's registrations (called from components/register_all.cpp).
+#include <memory>
+
+#include "components/agents/agents.hpp"
+#include "components/agents/dqn.hpp"
+
+namespace erts {
+
+void register_agents(ComponentRegistry& reg) {
+  reg.add<Agent>(DqnAgent::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<DqnAgent>(DqnAgent::Config::from(p));
+  });
+}
+
+}  // namespace erts
