@@ -112,7 +112,9 @@ class MLP {
   std::vector<Index> w_off_, b_off_;  // offsets into params_ / grads_
   Vector<T> params_, grads_;
   std::vector<Matrix<T>> acts_;       // acts_[0] = X, acts_[l + 1] = layer l's output
-  Matrix<T> delta_, delta_next_;      // backward scratch
+  // backward scratch: deltas_[l] = dL/d(output of layer l), one buffer per layer so that each
+  // keeps its shape from call to call (no reallocation per update)
+  std::vector<Matrix<T>> deltas_;
   Vector<T> x1_;                      // forward_single scratch, preallocated
   std::vector<Vector<T>> acts1_;
 };
@@ -162,16 +164,16 @@ template <class T>
 void MLP<T>::backward(const MatIn<T>& dy, Matrix<T>* dx) {
   if (dy.rows() != cfg_.out || dy.cols() != acts_[0].cols())
     throw std::invalid_argument("MLP::backward: dY shape does not match the last forward");
-  delta_ = dy;
+  const auto L = static_cast<std::size_t>(num_layers());
+  deltas_.resize(L);
+  deltas_[L - 1] = dy;
   for (Index l = num_layers() - 1; l >= 0; --l) {
     MatMap<T> dw = weight_grad(l);
     VecMap<T> db = bias_grad(l);
-    Matrix<T>* down = l > 0 ? &delta_next_ : dx;
-    kernel::affine_backward<T>(cweight(l), acts_[l], delta_, dw, db, down);
-    if (l > 0) {
-      activate_backward(delta_next_, acts_[l]);
-      std::swap(delta_, delta_next_);
-    }
+    const auto u = static_cast<std::size_t>(l);
+    Matrix<T>* down = l > 0 ? &deltas_[u - 1] : dx;
+    kernel::affine_backward<T>(cweight(l), acts_[l], deltas_[u], dw, db, down);
+    if (l > 0) activate_backward(deltas_[u - 1], acts_[l]);
   }
 }
 
