@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -367,6 +368,13 @@ struct Validated {
   nlohmann::json canonical;
 };
 
+// For messages: 0.9, not 0.90000000000000002.
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
 std::string describe_list(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
@@ -462,9 +470,11 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
       if (h == can.end()) continue;
       auto lo_v = parse_double(v), hi_v = parse_double(h->second);
       if (lo_v && hi_v && *lo_v > *hi_v) {
-        std::string w = c.params.was_given(k) ? c.params.where(k) : c.params.where(hi);
+        // Point at whichever key the user gave (the later one if both), as the components do.
+        std::string w = c.params.was_given(hi) ? c.params.where(hi) : c.params.where(k);
         fail(w.empty() ? out.config.at(c.role).where : w,
-             c.owner + ": " + k + " = " + v + " is above " + hi + " = " + h->second);
+             c.owner + ": " + k + " (" + short_number(*lo_v) + ") must not exceed " + hi + " (" +
+                 short_number(*hi_v) + ")");
       }
     }
   }
@@ -481,11 +491,13 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     if (on != can.end() && on->second != "true") continue;
     auto g = agent->params.canonical().find("gamma");
     if (g == agent->params.canonical().end()) continue;
-    if (parse_double(sg->second) != parse_double(g->second)) {
+    auto sgv = parse_double(sg->second), gv = parse_double(g->second);
+    if (sgv && gv && *sgv != *gv) {
       std::string w = c.params.was_given("shaping_gamma") ? c.params.where("shaping_gamma")
                                                           : out.config.at(c.role).where;
-      fail(w, c.owner + ".shaping_gamma = " + sg->second + " must equal " + agent->owner +
-                  ".gamma = " + g->second + " when reward shaping is on (potential-based shaping)");
+      fail(w, c.owner + ".shaping_gamma (" + short_number(*sgv) + ") must equal " + agent->owner +
+                  ".gamma (" + short_number(*gv) + ") when reward shaping is on (potential-based "
+                  "shaping keeps the optimal policy only with the agent's discount)");
     }
   }
   return out;

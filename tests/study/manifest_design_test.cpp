@@ -1,0 +1,172 @@
+// Design expansion (variants, grid, full_factorial, leave_one_out) and stable ids.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/error.hpp"
+#include "study/design.hpp"
+#include "tests/study/manifest_fixtures.hpp"
+
+namespace erts::manifest_test {
+namespace {
+
+using study::Cell;
+using study::StudySpec;
+
+std::string manifest(const std::string& design, const std::string& seeds = "seeds: 2\n") {
+  return std::string("study: d\n") + kBase + design + seeds;
+}
+
+std::vector<std::string> labels(const StudySpec& s) {
+  std::vector<std::string> out;
+  for (const auto& c : s.cells) out.push_back(c.label);
+  return out;
+}
+
+const Cell& cell(const StudySpec& s, const std::string& label) {
+  for (const auto& c : s.cells)
+    if (c.label == label) return c;
+  throw std::runtime_error("no cell " + label);
+}
+
+TEST(ManifestDesign, VariantsInOrder) {
+  TempDir d;
+  StudySpec s = load(d.write("m.yaml", manifest(R"Y(design:
+  type: variants
+  variants:
+    "Fixed tau=0.1": {temperature: {type: fixed, tau: 0.1}}
+    "Fixed tau=1.0": {temperature: {type: fixed, tau: 1.0}}
+    "ERTS (kappa=0.5)": {temperature.kappa: 0.5}
+    "ERTS (kappa=2.0)": ~
+)Y")));
+  EXPECT_EQ(labels(s), (std::vector<std::string>{"Fixed tau=0.1", "Fixed tau=1.0", "ERTS (kappa=0.5)",
+                                                 "ERTS (kappa=2.0)"}));
+  EXPECT_TRUE(s.cells[0].factors.empty());
+  auto trials = s.trials();
+  ASSERT_EQ(trials.size(), 8u);
+  EXPECT_EQ(trials[0].cell, &s.cells[0]);  // cell-major
+  EXPECT_EQ(trials[1].seed, 1u);
+  EXPECT_EQ(trials[2].cell, &s.cells[1]);
+  std::set<std::string> ids;
+  for (const auto& t : trials) ids.insert(t.id);
+  EXPECT_EQ(ids.size(), 8u);
+}
+
+TEST(ManifestDesign, GridShortAndLongForms) {
+  TempDir d;
+  StudySpec s = load(d.write("m.yaml", manifest(R"Y(design:
+  type: grid
+  factors:
+    temperature.kappa: [0.1, 0.5, 2]
+    env:
+      levels:
+        cartpole: {}
+        mountaincar: {env: {id: MountainCar-v0}}
+)Y")));
+  ASSERT_EQ(s.cells.size(), 6u);
+  EXPECT_EQ(labels(s), (std::vector<std::string>{
+                           "temperature.kappa=0.1,env=cartpole", "temperature.kappa=0.1,env=mountaincar",
+                           "temperature.kappa=0.5,env=cartpole", "temperature.kappa=0.5,env=mountaincar",
+                           "temperature.kappa=2,env=cartpole", "temperature.kappa=2,env=mountaincar"}));
+  const Cell& c = cell(s, "temperature.kappa=0.5,env=mountaincar");
+  EXPECT_EQ(c.factors, (std::map<std::string, std::string>{{"temperature.kappa", "0.5"}, {"env", "mountaincar"}}));
+  EXPECT_EQ(c.config.at("temperature").params.at("kappa").text, "0.5");
+  EXPECT_EQ(c.config.at("env").type, "MountainCar-v0");
+  EXPECT_EQ(s.trials().size(), 12u);
+}
+
+TEST(ManifestDesign, FullFactorialIsTheProduct) {
+  TempDir d;
+  StudySpec s = load(d.write("m.yaml", manifest(R"Y(design:
+  type: full_factorial
+  factors:
+    replay:
+      levels: {uniform: {}, prioritized: {replay: {type: prioritized, alpha: 0.6}}}
+    torso.width: [32, 64]
+    agent.lr: [1e-3, 3e-4]
+)Y")));
+  ASSERT_EQ(s.cells.size(), 8u);
+  EXPECT_EQ(s.cells.front().label, "replay=uniform,torso.width=32,agent.lr=1e-3");
+  EXPECT_EQ(s.cells.back().label, "replay=prioritized,torso.width=64,agent.lr=3e-4");
+  EXPECT_EQ(s.cells.back().config.at("replay").type, "prioritized");
+  EXPECT_EQ(s.cells.back().config.at("torso").params.at("width").text, "64");
+}
+
+TEST(ManifestDesign, LeaveOneOutIsBasePlusOnePerFactor) {
+  TempDir d;
+  StudySpec s = load(d.write("m.yaml", manifest(R"Y(design:
+  type: leave_one_out
+  factors:
+    adaptive_tau: {off: {temperature: {type: fixed, tau: 1.0}}}
+    replay: {off: {replay.capacity: 1}}
+    deep: {off: {torso.depth: 1}}
+)Y")));
+  EXPECT_EQ(labels(s), (std::vector<std::string>{"full", "adaptive_tau=off", "replay=off", "deep=off"}));
+  EXPECT_EQ(s.cells[0].factors,
+            (std::map<std::string, std::string>{{"adaptive_tau", "on"}, {"replay", "on"}, {"deep", "on"}}));
+  EXPECT_EQ(s.cells[2].factors,
+            (std::map<std::string, std::string>{{"adaptive_tau", "on"}, {"replay", "off"}, {"deep", "on"}}));
+  EXPECT_EQ(s.cells[0].config.at("temperature").type, "erts");
+  EXPECT_EQ(s.cells[1].config.at("temperature").type, "fixed");
+  EXPECT_EQ(s.cells[1].config.at("replay").params.at("capacity").text, "10000");  // others untouched
+  EXPECT_EQ(s.cells[2].config.at("replay").params.at("capacity").text, "1");
+  EXPECT_EQ(s.cells[3].config.at("torso").params.at("depth").text, "1");
+}
+
+TEST(ManifestDesign, IdsIgnoreLabelsOrderAndSpelling) {
+  TempDir d;
+  StudySpec a = load(d.write("a.yaml", manifest(R"Y(design:
+  type: variants
+  variants:
+    "Fixed": {temperature: {type: fixed, tau: 0.1}}
+    "ERTS": {temperature.kappa: 0.5}
+)Y")));
+  // Renamed, reordered, spelled differently (nested vs dotted, 0.50 vs 0.5, defaults written
+  // out), and from a differently named study.
+  StudySpec b = load(d.write("b.yaml", std::string("study: other\n") + kBase + R"Y(design:
+  type: variants
+  variants:
+    "ERTS kappa 0.5": {temperature: {kappa: 0.50, window: 100}}
+    "tau 0.1": {temperature.type: fixed, temperature.tau: 1e-1}
+seeds: [1, 0]
+)Y"));
+  EXPECT_EQ(a.cells[0].id, b.cells[1].id);
+  EXPECT_EQ(a.cells[1].id, b.cells[0].id);
+  EXPECT_NE(a.cells[0].id, a.cells[1].id);
+  EXPECT_EQ(a.cells[0].id.size(), 16u);
+  auto ta = a.trials(), tb = b.trials();
+  // a: (Fixed, 0) (Fixed, 1) (ERTS, 0) (ERTS, 1); b: (ERTS, 1) (ERTS, 0) (Fixed, 1) (Fixed, 0)
+  EXPECT_EQ(ta[0].id, tb[3].id);
+  EXPECT_EQ(ta[1].id, tb[2].id);
+  EXPECT_EQ(ta[2].id, tb[1].id);
+  EXPECT_NE(ta[0].id, ta[1].id);
+  // Pinned: the id of a fixed configuration must not drift between builds (stored results
+  // are found by it). Changing the canonical form or the hash breaks every store.
+  EXPECT_EQ(study::trial_id("0123456789abcdef", 3), study::hash_hex("0123456789abcdef/seed=3"));
+  EXPECT_EQ(study::hash_hex(""), "cbf29ce484222325");
+  EXPECT_EQ(study::hash_hex("a"), "af63dc4c8601ec8c");
+}
+
+TEST(ManifestDesign, ExpansionErrors) {
+  auto msg = [](const std::string& yaml) {
+    try {
+      study::expand_design(study::parse_yaml(yaml, "d.yaml"));
+    } catch (const BadInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(msg("type: grid\nfactors: {a.b: [1, 1]}\n"), "d.yaml:2:20: factor 'a.b': duplicate level '1'");
+  EXPECT_EQ(msg("type: grid\nfactors: {a.b: []}\n"), "d.yaml:2:16: factor 'a.b' has no levels");
+  EXPECT_EQ(msg("type: variants\nfactors: {a: [1]}\n"),
+            "d.yaml:2:1: design type variants takes 'type' and 'variants', not 'factors'");
+  EXPECT_EQ(msg("variants: {a: {}}\n"),
+            "d.yaml:1:1: design needs a type: variants | full_factorial | leave_one_out | grid");
+  EXPECT_EQ(msg("type: grid\nfactors: {a: 3}\n"),
+            "d.yaml:2:14: factor 'a': expected a list of values or {levels: {label: override}}, got '3'");
+  EXPECT_EQ(msg("type: variants\nvariants: {a: 3}\n"),
+            "d.yaml:2:15: variant 'a': expected a mapping of overrides (path: value), got '3'");
+}
+
+}  // namespace
+}  // namespace erts::manifest_test
