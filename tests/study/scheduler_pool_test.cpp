@@ -1,0 +1,208 @@
+// The forked worker pool: results independent of --jobs, worker crashes and runaway trials
+// become failed trials, a SIGKILLed run resumes to the same results, verify catches changes.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <filesystem>
+#include <sstream>
+#include <thread>
+
+#include "study/scheduler.hpp"
+#include "study/store.hpp"
+#include "tests/study/runner_testkit.hpp"
+
+using namespace erts;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fresh_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("erts_sched_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+study::RunSummary run(const study::StudySpec& spec, const std::string& dir, int jobs) {
+  std::ostringstream sink;
+  study::SchedulerOptions o;
+  o.jobs = jobs;
+  o.progress = &sink;
+  o.terminal = false;
+  return study::run_study(spec, dir, testkit::registries(), o);
+}
+
+std::map<std::string, std::string> digests(const std::string& dir) {
+  std::map<std::string, std::string> d;
+  for (const auto& t : study::load_results(dir).trials) d[t.trial_id] = t.status + ":" + t.digest;
+  return d;
+}
+
+study::StudySpec three_cells(int seeds, const std::string& sleep_ms = "0") {
+  return testkit::make_spec(
+      {testkit::make_cell("a", {{"sleep_ms", sleep_ms}}, {{"env_steps", "400"}}),
+       testkit::make_cell("b", {{"lr", "0.02"}, {"sleep_ms", sleep_ms}}, {{"env_steps", "400"}}),
+       testkit::make_cell("c", {{"lr", "0.3"}, {"sleep_ms", sleep_ms}}, {{"env_steps", "400"}})},
+      seeds);
+}
+
+std::size_t stored_rows(const std::string& dir) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2((dir + "/results.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return 0;
+  }
+  sqlite3_stmt* s = nullptr;
+  std::size_t n = 0;
+  if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &s, nullptr) == SQLITE_OK &&
+      sqlite3_step(s) == SQLITE_ROW)
+    n = static_cast<std::size_t>(sqlite3_column_int64(s, 0));
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return n;
+}
+
+}  // namespace
+
+TEST(SchedulerPool, DigestsDoNotDependOnJobs) {
+  auto spec = three_cells(3);
+  auto d1 = fresh_dir("jobs1"), d2 = fresh_dir("jobs2"), d3 = fresh_dir("jobs3");
+  run(spec, d1, 1);
+  run(spec, d2, 2);
+  run(spec, d3, 3);
+  auto a = digests(d1);
+  EXPECT_EQ(a.size(), 9u);
+  EXPECT_EQ(a, digests(d2));
+  EXPECT_EQ(a, digests(d3));
+  // Stored in design order whatever the completion order.
+  auto r = study::load_results(d2);
+  auto trials = spec.trials();
+  for (std::size_t i = 0; i < trials.size(); ++i) EXPECT_EQ(r.trials[i].trial_id, trials[i].id);
+}
+
+TEST(SchedulerPool, FailedTrialsAreRecordedAndTheStudyGoesOn) {
+  auto spec = testkit::make_spec(
+      {testkit::make_cell("ok", {}, {{"env_steps", "300"}}),
+       testkit::make_cell("nan", {{"nan_at", "150"}}, {{"env_steps", "300"}}),
+       testkit::make_cell("crash", {{"crash_at", "50"}}, {{"env_steps", "300"}}),
+       testkit::make_cell("throw", {{"throw_at", "10"}}, {{"env_steps", "300"}})},
+      1);
+  auto dir = fresh_dir("failed");
+  auto sum = run(spec, dir, 2);
+  ASSERT_EQ(sum.failed.size(), 3u);
+  EXPECT_EQ(sum.failed[0].cell, "nan");
+  EXPECT_EQ(sum.failed[0].error, "non-finite value in curve loss[14]");
+  EXPECT_EQ(sum.failed[1].cell, "crash");
+  EXPECT_NE(sum.failed[1].error.find("worker died: signal 6"), std::string::npos) << sum.failed[1].error;
+  EXPECT_EQ(sum.failed[2].cell, "throw");
+  auto out = study::load_results(dir);
+  ASSERT_EQ(out.trials.size(), 4u);
+  EXPECT_EQ(out.trials[0].status, "done");
+  EXPECT_EQ(out.trials[1].status, "failed");
+  EXPECT_EQ(out.trials[1].error, sum.failed[0].error);
+  EXPECT_EQ(out.trials[2].error, sum.failed[1].error);
+}
+
+TEST(SchedulerPool, ARunawayWorkerIsKilledAtItsWallLimit) {
+  // `hang` never calls the context, so only the parent's hard limit can stop it.
+  auto spec = testkit::make_spec(
+      {testkit::make_cell("hang", {{"hang", "true"}}, {{"env_steps", "100"}, {"wall_s", "0.2"}}),
+       testkit::make_cell("ok", {}, {{"env_steps", "100"}})},
+      1);
+  auto dir = fresh_dir("hang");
+  auto start = std::chrono::steady_clock::now();
+  auto sum = run(spec, dir, 2);
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(sum.failed.size(), 1u);
+  EXPECT_NE(sum.failed[0].error.find("wall-time limit exceeded: worker killed"), std::string::npos)
+      << sum.failed[0].error;
+  EXPECT_LT(s, 10.0);
+}
+
+TEST(SchedulerPool, KilledRunResumesToTheSameResults) {
+  // Slow trials (~0.2 s each), 12 of them on 2 workers; the run is SIGKILLed once a few are
+  // stored, then run again.
+  auto spec = three_cells(4, "0.5");
+  auto clean = fresh_dir("clean"), killed = fresh_dir("killed");
+  run(spec, clean, 2);
+
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    run(spec, killed, 2);
+    ::_exit(0);
+  }
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (stored_rows(killed) < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st)) << "the run finished before it was killed";
+  std::size_t partial = stored_rows(killed);
+  EXPECT_GE(partial, 3u);
+  EXPECT_LT(partial, 12u);
+
+  // The killed run's workers die with it and its lock is released: the rerun may start.
+  auto sum = run(spec, killed, 2);
+  EXPECT_EQ(sum.skipped, partial);
+  EXPECT_EQ(sum.ran, 12u - partial);
+  EXPECT_EQ(digests(clean), digests(killed));
+  auto a = study::load_results(clean), b = study::load_results(killed);
+  for (std::size_t i = 0; i < a.trials.size(); ++i) {
+    EXPECT_EQ(a.trials[i].log.curves().size(), b.trials[i].log.curves().size());
+    for (const auto& [name, s] : a.trials[i].log.curves()) {
+      EXPECT_EQ(s.x, b.trials[i].log.find(name)->x);
+      EXPECT_EQ(s.y, b.trials[i].log.find(name)->y);
+    }
+  }
+}
+
+TEST(SchedulerPool, VerifyPassesThenCatchesAnAlteredDigest) {
+  auto spec = three_cells(2);
+  auto dir = fresh_dir("verify");
+  run(spec, dir, 2);
+  std::ostringstream out;
+  auto ok = study::verify_study(dir, 0, testkit::registries(), 2, out);
+  EXPECT_EQ(ok.checked, 6u);
+  EXPECT_TRUE(ok.mismatches.empty()) << out.str();
+
+  auto stored = study::load_results(dir);
+  {
+    study::Store s(dir, study::Store::Mode::write);
+    s.set_digest(stored.trials[4].trial_id, "0000000000000000");
+  }
+  std::ostringstream out2;
+  auto bad = study::verify_study(dir, 0, testkit::registries(), 2, out2);
+  ASSERT_EQ(bad.mismatches.size(), 1u) << out2.str();
+  EXPECT_NE(bad.mismatches[0].find(stored.trials[4].trial_id), std::string::npos);
+  EXPECT_NE(bad.mismatches[0].find("stored 0000000000000000, now " + stored.trials[4].digest),
+            std::string::npos)
+      << bad.mismatches[0];
+
+  // --trials K: K trials spread over the design order.
+  std::ostringstream out3;
+  auto some = study::verify_study(dir, 2, testkit::registries(), 1, out3);
+  EXPECT_EQ(some.checked, 2u);
+}
+
+TEST(SchedulerPool, ResultEncodingIsExact) {
+  TrialResult r;
+  r.trial_id = "t";
+  r.seed = 7;
+  r.status = "done";
+  r.factors = {{"f", "x"}};
+  r.config = {{"a", {{"b", "1"}}}};
+  r.log.series("y").add(1, 0.1 + 0.2);
+  r.log.series("y").add(2, NAN);
+  r.log.series("y").add(3, 5e-324);
+  auto back = study::decode_result(study::encode_result(r));
+  EXPECT_EQ(back.log.find("y")->y[0], 0.1 + 0.2);
+  EXPECT_TRUE(std::isnan(back.log.find("y")->y[1]));
+  EXPECT_EQ(back.log.find("y")->y[2], 5e-324);
+  EXPECT_EQ(back.factors, r.factors);
+  EXPECT_EQ(back.config, r.config);
+  EXPECT_THROW(study::decode_result({0xff, 0x00}), std::exception);
+}
