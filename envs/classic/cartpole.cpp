@@ -77,39 +77,41 @@ void CartPole::do_reset(rng::Generator& np_random, std::span<float> obs) {
   }
 }
 
-StepResult CartPole::do_step_discrete(int a, std::span<float> obs) {
-  double x = s_[0], x_dot = s_[1], theta = s_[2], theta_dot = s_[3];
-  const double force = a == 1 ? kForceMag : -kForceMag;  // cartpole.py:170
-  const double tau = cfg_.ode.dt;
-  switch (cfg_.ode.integrator) {
-    case Integrator::Euler: {  // cartpole.py:185-189
-      double xacc, thetaacc;
-      accelerations(theta, theta_dot, force, xacc, thetaacc);
-      x = x + tau * x_dot;
-      x_dot = x_dot + tau * xacc;
-      theta = theta + tau * theta_dot;
-      theta_dot = theta_dot + tau * thetaacc;
-      break;
-    }
-    case Integrator::SemiImplicitEuler: {  // cartpole.py:190-194
-      double xacc, thetaacc;
-      accelerations(theta, theta_dot, force, xacc, thetaacc);
-      x_dot = x_dot + tau * xacc;
-      x = x + tau * x_dot;
-      theta_dot = theta_dot + tau * thetaacc;
-      theta = theta + tau * theta_dot;
-      break;
-    }
-    default: {  // cvode: the same ODE, force held over the interval
-      cvode_->advance(s_, force, tau);
-      x = s_[0], x_dot = s_[1], theta = s_[2], theta_dot = s_[3];
-      break;
-    }
+// One fixed-step update of the float64 state. Built twice (GCC target_clones, chosen once at
+// load time): with the FMA unit, np::sin / np::cos's std::fma become single instructions, and
+// without it glibc's exact fma. Both give the same bits (fma is exactly rounded either way, and
+// -ffp-contract=off forbids any other fusion); only the speed differs.
+__attribute__((target_clones("fma", "default"))) void cartpole_fixed_step(double* s, double force,
+                                                                         double tau,
+                                                                         bool semi_implicit) {
+  double x = s[0], x_dot = s[1], theta = s[2], theta_dot = s[3];
+  double xacc, thetaacc;
+  accelerations(theta, theta_dot, force, xacc, thetaacc);
+  if (!semi_implicit) {  // cartpole.py:185-189
+    x = x + tau * x_dot;
+    x_dot = x_dot + tau * xacc;
+    theta = theta + tau * theta_dot;
+    theta_dot = theta_dot + tau * thetaacc;
+  } else {  // cartpole.py:190-194
+    x_dot = x_dot + tau * xacc;
+    x = x + tau * x_dot;
+    theta_dot = theta_dot + tau * thetaacc;
+    theta = theta + tau * theta_dot;
   }
-  s_[0] = x, s_[1] = x_dot, s_[2] = theta, s_[3] = theta_dot;
+  s[0] = x, s[1] = x_dot, s[2] = theta, s[3] = theta_dot;
+}
+
+StepResult CartPole::do_step_discrete(int a, std::span<float> obs) {
+  const double force = a == 1 ? kForceMag : -kForceMag;  // cartpole.py:170
+  if (cfg_.ode.integrator == Integrator::Cvode)
+    cvode_->advance(s_, force, cfg_.ode.dt);  // the same ODE, force held over the interval
+  else
+    cartpole_fixed_step(s_, force, cfg_.ode.dt, cfg_.ode.integrator == Integrator::SemiImplicitEuler);
+  const double x = s_[0], theta = s_[2];
   for (int i = 0; i < 4; ++i) obs[i] = static_cast<float>(s_[i]);
   // cartpole.py:198-211; the reward is 1.0 on every step including the terminating one (the
-  // steps_beyond_terminated branch is unreachable: Env refuses steps after the end).
+  // steps_beyond_terminated branch is not ported: callers reset after the end, and the env
+  // protocol refuses such steps).
   StepResult r;
   r.terminated = x < -kXThreshold || x > kXThreshold || theta < -kThetaThreshold ||
                  theta > kThetaThreshold;
