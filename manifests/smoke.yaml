@@ -16,7 +16,7 @@ design:
     "ERTS (kappa=2.0)": {}
 seeds: 2
 eval: {every: 500, episodes: 5, policy: behaviour}
-metrics: [peak(eval_return), steps_to(eval_return > 100), final(tau)]
+metrics: [peak(eval_return), steps_to(eval_return > 25), final(tau)]
 report:
   tables:
     - name: smoke
@@ -24,5 +24,5 @@ report:
       row_header: Strategy
       columns:
         - {metric: peak(eval_return), label: Peak reward}
-        - {metric: "steps_to(eval_return > 100)", label: Steps to > 100}
+        - {metric: "steps_to(eval_return > 25)", label: Steps to > 25}
         - {metric: final(tau), label: Final tau, digits: 3}

@@ -1,0 +1,240 @@
+// End-to-end on build/erts with manifests/smoke.yaml (CartPole-v1 DQN, 3 variants x 2 seeds):
+// digests equal the committed goldens and do not depend on --jobs; verify passes and catches an
+// altered digest; a SIGKILLed run resumes to the same tables and digests; a second writer is
+// refused with exit 2; failed trials give exit 1 naming them; bad input writes nothing.
+//
+// Goldens: tests/golden/smoke_digests.json. They change whenever a trial's numbers change on
+// purpose (a new agent default, a fixed bug): regenerate them with scripts/update-goldens
+// (runs this test with ERTS_UPDATE_GOLDENS=1) and commit them with the change that moved them.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "study/store.hpp"
+
+namespace fs = std::filesystem;
+using namespace erts;
+
+namespace {
+
+const std::string kManifest = std::string(ERTS_SOURCE_DIR) + "/manifests/smoke.yaml";
+const std::string kGoldens = std::string(ERTS_SOURCE_DIR) + "/tests/golden/smoke_digests.json";
+
+struct Out {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::string fresh_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("erts_smoke_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+// Runs build/erts with `args` (shell words), capturing stdout and stderr.
+Out run_erts(const std::string& args) {
+  static int n = 0;
+  fs::path base = fs::temp_directory_path() / ("erts_smoke_io_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+  std::string cmd = std::string("'") + ERTS_BINARY + "' " + args + " >'" + base.string() +
+                    ".out' 2>'" + base.string() + ".err' </dev/null";
+  int st = std::system(cmd.c_str());
+  Out o;
+  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  o.out = slurp(base.string() + ".out");
+  o.err = slurp(base.string() + ".err");
+  fs::remove(base.string() + ".out");
+  fs::remove(base.string() + ".err");
+  return o;
+}
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+// "Fixed tau=1.0 seed 0" -> digest, for every trial of a store.
+std::map<std::string, std::string> digests(const std::string& dir) {
+  std::map<std::string, std::string> d;
+  for (const auto& t : study::load_results(dir).trials)
+    d[t.cell + " seed " + std::to_string(t.seed)] = t.status == "done" ? t.digest : "failed";
+  return d;
+}
+
+std::size_t stored_rows(const std::string& dir) {
+  sqlite3* db = nullptr;
+  std::size_t n = 0;
+  if (sqlite3_open_v2((dir + "/results.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* s = nullptr;
+    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &s, nullptr) == SQLITE_OK &&
+        sqlite3_step(s) == SQLITE_ROW)
+      n = static_cast<std::size_t>(sqlite3_column_int64(s, 0));
+    sqlite3_finalize(s);
+  }
+  sqlite3_close(db);
+  return n;
+}
+
+// tables/trials.csv without its wall_s column (wall times differ between runs by nature).
+std::string trials_csv_without_wall(const std::string& dir) {
+  std::istringstream in(slurp(fs::path(dir) / "tables" / "trials.csv"));
+  std::string line, out;
+  int wall_col = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cols;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) cols.push_back(c);
+    if (wall_col < 0)
+      for (std::size_t i = 0; i < cols.size(); ++i)
+        if (cols[i] == "wall_s") wall_col = static_cast<int>(i);
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (static_cast<int>(i) != wall_col) out += cols[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(SchedulerSmoke, DigestsMatchGoldensWithOneAndTwoJobs) {
+  auto d1 = fresh_dir("jobs1"), d2 = fresh_dir("jobs2");
+  auto r1 = run_erts("run " + q(kManifest) + " --out " + q(d1) + " --jobs 1");
+  ASSERT_EQ(r1.rc, 0) << r1.err;
+  auto r2 = run_erts("run " + q(kManifest) + " --out " + q(d2) + " --jobs 2");
+  ASSERT_EQ(r2.rc, 0) << r2.err;
+  auto a = digests(d1);
+  ASSERT_EQ(a.size(), 6u);
+  EXPECT_EQ(a, digests(d2));
+  EXPECT_EQ(slurp(fs::path(d1) / "tables" / "smoke.csv"), slurp(fs::path(d2) / "tables" / "smoke.csv"));
+
+  if (const char* u = std::getenv("ERTS_UPDATE_GOLDENS"); u && std::string(u) == "1") {
+    nlohmann::json g = {{"study", "smoke"},
+                        {"note", "trial digests of manifests/smoke.yaml (Release, Debian 12); "
+                                 "regenerate with scripts/update-goldens"},
+                        {"trials", a}};
+    std::ofstream(kGoldens) << g.dump(2) << "\n";
+    GTEST_SKIP() << "goldens written to " << kGoldens;
+  }
+  ASSERT_TRUE(fs::exists(kGoldens)) << "no goldens: run scripts/update-goldens";
+  auto golden = nlohmann::json::parse(slurp(kGoldens)).at("trials").get<std::map<std::string, std::string>>();
+  EXPECT_EQ(a, golden) << "the smoke study's digests changed; if on purpose, run "
+                          "scripts/update-goldens and commit tests/golden/smoke_digests.json";
+}
+
+TEST(SchedulerSmoke, VerifyPassesThenFailsOnAnAlteredDigest) {
+  auto dir = fresh_dir("verify");
+  auto r = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --jobs 2 --seeds 1");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto v = run_erts("verify " + q(dir) + " --jobs 2");
+  EXPECT_EQ(v.rc, 0) << v.out << v.err;
+  EXPECT_NE(v.err.find("3 of 3 stored trial(s) re-run, every digest bit-identical"), std::string::npos) << v.err;
+
+  auto stored = study::load_results(dir);
+  ASSERT_EQ(stored.trials.size(), 3u);
+  {
+    study::Store s(dir, study::Store::Mode::write);
+    s.set_digest(stored.trials[1].trial_id, "deadbeefdeadbeef");
+  }
+  auto bad = run_erts("verify " + q(dir) + " --jobs 2");
+  EXPECT_EQ(bad.rc, 1) << bad.err;
+  EXPECT_NE(bad.err.find("1 of 3 trial(s) differ"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find(stored.trials[1].cell + " seed 0 (" + stored.trials[1].trial_id +
+                         "): stored deadbeefdeadbeef, now " + stored.trials[1].digest),
+            std::string::npos)
+      << bad.err;
+
+  // --trials 1 re-runs only the first trial of the design order, which is untouched.
+  auto one = run_erts("verify " + q(dir) + " --trials 1");
+  EXPECT_EQ(one.rc, 0) << one.err;
+  EXPECT_NE(one.err.find("1 of 3 stored trial(s) re-run"), std::string::npos) << one.err;
+}
+
+TEST(SchedulerSmoke, KilledRunResumesToIdenticalTablesAndDigests) {
+  auto clean = fresh_dir("clean"), killed = fresh_dir("killed");
+  auto r = run_erts("run " + q(kManifest) + " --out " + q(clean) + " --jobs 2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::string log = killed + ".log";
+    std::freopen(log.c_str(), "w", stderr);
+    ::execl(ERTS_BINARY, ERTS_BINARY, "run", kManifest.c_str(), "--out", killed.c_str(), "--jobs",
+            "1", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (stored_rows(killed) < 2 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it was killed";
+  std::size_t partial = stored_rows(killed);
+  ASSERT_GE(partial, 2u);
+  ASSERT_LT(partial, 6u);
+
+  auto again = run_erts("run " + q(kManifest) + " --out " + q(killed) + " --jobs 2");
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_NE(again.err.find(std::to_string(partial) + " already done (skipped)"), std::string::npos) << again.err;
+  EXPECT_EQ(digests(clean), digests(killed));
+  EXPECT_EQ(slurp(fs::path(clean) / "tables" / "smoke.csv"), slurp(fs::path(killed) / "tables" / "smoke.csv"));
+  EXPECT_EQ(trials_csv_without_wall(clean), trials_csv_without_wall(killed));
+  fs::remove(killed + ".log");
+}
+
+TEST(SchedulerSmoke, ASecondRunOnTheSameDirectoryIsRefused) {
+  auto dir = fresh_dir("locked");
+  study::Store holder(dir, study::Store::Mode::write);  // what a running `erts run` holds
+  auto r = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --jobs 1 --seeds 1");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("another `erts run` (pid " + std::to_string(::getpid()) + ") is writing to this directory"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(SchedulerSmoke, FailedTrialsAreNamedAndExitOne) {
+  auto dir = fresh_dir("failed");
+  auto r = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --jobs 2 --seeds 1 --set budget.wall_s=0.001");
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("3 trial(s) failed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Fixed tau=1.0 seed 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("wall-time limit exceeded"), std::string::npos) << r.err;
+  auto res = study::load_results(dir);
+  ASSERT_EQ(res.trials.size(), 3u);
+  for (const auto& t : res.trials) {
+    EXPECT_EQ(t.status, "failed");
+    EXPECT_NE(t.error.find("wall-time limit exceeded"), std::string::npos);
+  }
+  // The report is written for a failed study too.
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "report.md"));
+}
+
+TEST(SchedulerSmoke, BadInputWritesNothing) {
+  auto dir = fresh_dir("bad");
+  auto r = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --set agent.no_such_key=1");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir));
+  auto v = run_erts("verify " + q(dir));
+  EXPECT_EQ(v.rc, 2) << v.err;
+  EXPECT_FALSE(fs::exists(dir));
+  auto j = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --jobs 0");
+  EXPECT_EQ(j.rc, 2) << j.err;
+  EXPECT_FALSE(fs::exists(dir));
+}
