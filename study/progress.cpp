@@ -49,20 +49,22 @@ Progress::Progress(std::ostream& out, bool terminal, std::size_t total, std::siz
 }
 
 void Progress::tick(std::size_t running) {
+  running_ = running;
   if (!terminal_) return;
   if (Clock::now() - last_draw_ < std::chrono::milliseconds(250)) return;
   draw(running);
 }
 
-void Progress::finished(const TrialResult& r, std::size_t running) {
+void Progress::finished(const TrialResult& r) {
   ++done_;
+  if (running_ > 0) --running_;
   std::string what = r.cell + " seed " + std::to_string(r.seed);
   if (r.status == "done")
     last_ = what + ": " + headline(r);
   else
     last_ = what + ": FAILED (" + r.error + ")";
   if (terminal_) {
-    draw(running);
+    draw(running_);
     return;
   }
   char wall[32];

@@ -21,7 +21,8 @@ class Progress {
   Progress(std::ostream& out, bool terminal, std::size_t total, std::size_t skipped);
   // Call often (the bar redraws at most 4 times a second).
   void tick(std::size_t running);
-  void finished(const TrialResult& r, std::size_t running);
+  // `running` as last ticked, minus the one that just finished.
+  void finished(const TrialResult& r);
   // Ends the bar with a newline and a summary line.
   void close(std::size_t failed);
 
@@ -30,7 +31,7 @@ class Progress {
   using Clock = std::chrono::steady_clock;
   std::ostream& out_;
   bool terminal_;
-  std::size_t total_, skipped_, done_ = 0;
+  std::size_t total_, skipped_, done_ = 0, running_ = 0;
   Clock::time_point start_, last_draw_;
   std::string last_;
   bool drawn_ = false;

@@ -268,7 +268,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
         store.put_trial(r, static_cast<std::int64_t>(ord), run_id);
         ++sum.ran;
         if (r.status != "done") failed.push_back({ord, {r.trial_id, r.cell, r.error, r.seed}});
-        progress.finished(r, 0);
+        progress.finished(r);
       },
       [&](std::size_t running) { progress.tick(running); },
       [&] { store.forget_in_child(); });
