@@ -3,6 +3,7 @@
 // cells differ), every trial (id, cell, seed), and the resolved base with where each value
 // was set.
 #include <algorithm>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -40,7 +41,16 @@ std::string factors_text(const std::map<std::string, std::string>& f) {
 std::map<std::string, std::string> flatten(const nlohmann::json& canonical) {
   std::map<std::string, std::string> out;
   for (const auto& [role, comp] : canonical.items())
-    for (const auto& [k, v] : comp.items()) out[role + "." + k] = v.get<std::string>();
+    for (const auto& [k, v] : comp.items()) {
+      // Canonical numbers are exact (%.17g); show them as a reader wrote them.
+      std::string text = v.get<std::string>();
+      if (auto d = parse_double(text)) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.15g", *d);
+        text = buf;
+      }
+      out[role + "." + k] = text;
+    }
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "study/design.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "core/error.hpp"
 #include "core/trial_log.hpp"
@@ -161,7 +162,17 @@ std::vector<DesignCell> expand_design(const Node& design) {
 std::string hash_hex(const std::string& text) {
   Digest d;
   d.add(text);
-  return d.hex();
+  // FNV-1a's last bytes barely reach the high bits ("seed=0" and "seed=1" would share most
+  // digits); MurmurHash3's fmix64 finaliser spreads every input bit over the whole id.
+  std::uint64_t h = d.value();
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdULL;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ULL;
+  h ^= h >> 33;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 std::string trial_id(const std::string& cell_id, std::uint64_t seed) {

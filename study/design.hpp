@@ -21,7 +21,8 @@ struct DesignCell {
 // without levels, duplicate levels, keys that do not belong to the design's type.
 std::vector<DesignCell> expand_design(const Node& design);
 
-// Stable ids (16 hex digits, FNV-1a 64 as core/trial_log.hpp's Digest).
+// Stable ids: 16 hex digits, FNV-1a 64 (core/trial_log.hpp's Digest) with MurmurHash3's fmix64
+// finaliser. Changing either changes every id and orphans stored results.
 std::string hash_hex(const std::string& text);
 std::string trial_id(const std::string& cell_id, std::uint64_t seed);
 

@@ -23,5 +23,9 @@ int main(int argc, char** argv) {
   } catch (const erts::BadInput& e) {
     std::cerr << "erts: " << e.what() << "\n";
     return 2;
+  } catch (const std::exception& e) {
+    // Not the user's input: a bug or the machine (disk full). Say so instead of aborting.
+    std::cerr << "erts: error: " << e.what() << "\n";
+    return 1;
   }
 }
