@@ -50,10 +50,19 @@ Command add_run_command(CLI::App& app) {
             if (n) opts.argv += " --seeds " + std::to_string(*n);
             study::RunSummary sum = study::run_study(spec, out, study::default_registries(), opts);
 
-            write_report(study::load_results(out), out);
-            std::cerr << "erts: results in " << out << "/results.sqlite, report " << out
-                      << "/report.md\n";
-            if (sum.failed.empty()) return 0;
+            // The trials are stored whatever happens to the report: `erts report DIR` redoes it.
+            bool report_ok = true;
+            try {
+              write_report(study::load_results(out), out);
+            } catch (const std::exception& e) {
+              report_ok = false;
+              std::cerr << "erts: the report failed (" << e.what() << "); the results are in "
+                        << out << "/results.sqlite, retry with `erts report " << out << "`\n";
+            }
+            if (report_ok)
+              std::cerr << "erts: results in " << out << "/results.sqlite, report " << out
+                        << "/report.md\n";
+            if (sum.failed.empty()) return report_ok ? 0 : 1;
             std::cerr << "erts: " << sum.failed.size() << " trial(s) failed:\n";
             for (const auto& f : sum.failed)
               std::cerr << "  " << f.cell << " seed " << f.seed << " (" << f.trial_id
