@@ -66,6 +66,7 @@ void write_report(const StudyResults& r, const std::string& dir) {
   }
 
   // Tables: computed once, then formatted three ways.
+  if (!spec.tables.empty()) md << "## Tables\n\n";
   for (const TableSpec& ts : spec.tables) {
     const Table t = build_table(r, ts);
     write_file(tables_dir / (t.name + ".tex"), latex_table(t));

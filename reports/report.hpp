@@ -30,8 +30,8 @@
 //           "Fixed tau=0.1": {peak(eval_return): 289.2, steps_to(eval_return > 200): 7000}
 //           "Anneal 3.0 -> 0.2": {steps_to(eval_return > -100): never}
 //     paper: {...}                  # default `paper` of every table that has none
-//     plots:                        # optional; default (no report: section at all):
-//       - learning_curve(eval_return)          #   learning_curve(eval_return), trace(tau)
+//     plots:                        # optional; without the key: learning_curve(eval_return)
+//       - learning_curve(eval_return)          # and trace(tau); `plots: []` draws none
 //       - trace(tau)                # tau on top, the signal d below ({beside: signal})
 //       - sweep(peak(eval_return), kappa)
 //       - {type: sweep, metric: "steps_to(eval_return > 200)", param: temperature.kappa,

@@ -330,7 +330,7 @@ ReportSpec parse_report_spec(const json& metrics, const json& report) {
         throw BadSpec(at("report.plots", i), "duplicate plot name " + p.name + " (set `name`)");
       spec.plots.push_back(std::move(p));
     }
-  } else if (report.is_null()) {
+  } else {  // no `plots:` key: the two figures every study has; `plots: []` draws none
     spec.plots.push_back(plot_at(json("learning_curve(eval_return)"), "report.plots[0]"));
     spec.plots.push_back(plot_at(json("trace(tau)"), "report.plots[1]"));
   }

@@ -69,9 +69,9 @@ struct ReportSpec {
   std::vector<PlotSpec> plots;
 };
 
-// Throws BadSpec. `metrics` is a list of strings (or null); `report` an object (or null: then
-// one table "results" with every metric as a column, and plots learning_curve(eval_return) and
-// trace(tau)).
+// Throws BadSpec. `metrics` is a list of strings (or null); `report` an object (or null).
+// Without `tables`: one table "results" with every metric as a column. Without `plots`:
+// learning_curve(eval_return) and trace(tau) (`plots: []` for none).
 ReportSpec parse_report_spec(const nlohmann::json& metrics, const nlohmann::json& report);
 
 // nullopt when parse_report_spec would succeed, else its message ("report.tables[0]...: ...").

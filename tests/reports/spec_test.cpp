@@ -75,5 +75,10 @@ TEST(Spec, ErrorsNameTheJsonPath) {
   EXPECT_FALSE(validate_report_spec(json{"peak(x)"}, json{{"baseline", "A"}}).has_value());
 }
 
+TEST(Spec, PlotsDefaultOnlyWhenTheKeyIsAbsent) {
+  EXPECT_EQ(parse_report_spec(json{"peak(x)"}, json{{"baseline", "A"}}).plots.size(), 2u);
+  EXPECT_EQ(parse_report_spec(json{"peak(x)"}, json{{"plots", json::array()}}).plots.size(), 0u);
+}
+
 }  // namespace
 }  // namespace erts::reports
