@@ -4,7 +4,7 @@ JOBS    ?= $(shell nproc)
 MANIFEST ?= manifests/paper.yaml
 CMAKE_FLAGS ?=
 
-.PHONY: deps build test test-sanitize bench clean
+.PHONY: deps build study test test-sanitize bench clean
 
 deps:
 	@bash scripts/install-deps
@@ -12,6 +12,12 @@ deps:
 build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
+
+# Runs manifests/paper.yaml (Tables 1-3, 10 seeds each) into out/paper and writes its report.
+# Resumable: run it again after an interruption and only the unfinished trials run.
+study: build
+	$(BUILD)/erts run $(MANIFEST) --jobs $(JOBS) $(if $(OUT),--out $(OUT),)
+	@echo "report: $(if $(OUT),$(OUT),out/$$(basename $(MANIFEST) .yaml))/report.md"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900

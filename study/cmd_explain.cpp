@@ -11,6 +11,7 @@
 
 #include "study/cli.hpp"
 #include "study/manifest.hpp"
+#include "study/suite.hpp"
 
 namespace erts::cli {
 namespace {
@@ -143,9 +144,18 @@ Command add_explain_command(CLI::App& app) {
   return {sub, [a, seeds] {
             std::optional<int> n;
             if (seeds->count() > 0) n = a->seeds;
-            auto loaded = study::load_study_detailed(a->manifest, a->sets, n, component_registry(),
-                                                     envs::env_registry());
-            print_explain(loaded, std::cout);
+            // A suite explains each of its studies in turn.
+            auto suite = study::load_suite(a->manifest);
+            std::vector<std::string> manifests =
+                suite ? suite->studies : std::vector<std::string>{a->manifest};
+            for (std::size_t i = 0; i < manifests.size(); ++i) {
+              if (suite)
+                std::cout << (i ? "\n" : "") << "== suite " << suite->name << ", study "
+                          << (i + 1) << "/" << manifests.size() << ": " << manifests[i] << "\n";
+              auto loaded = study::load_study_detailed(manifests[i], a->sets, n,
+                                                       component_registry(), envs::env_registry());
+              print_explain(loaded, std::cout);
+            }
             return 0;
           }};
 }

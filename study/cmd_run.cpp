@@ -3,6 +3,7 @@
 // each as it finishes (study/store.hpp), then write the report. Exit 0; 1 when trials failed
 // (named on stderr); 2 for bad input (nothing is written: the manifest and the report spec are
 // checked before DIR is touched, and a locked or incompatible DIR is refused).
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -14,17 +15,50 @@
 #include "study/manifest.hpp"
 #include "study/scheduler.hpp"
 #include "study/store.hpp"
+#include "study/suite.hpp"
 
 namespace erts::cli {
 
+namespace {
+struct RunArgs {
+  std::string manifest, out;
+  int jobs = 0;
+  std::vector<std::string> sets;
+  int seeds = 0;
+};
+
+// Run one study into `out` and write its report; the exit code of `erts run` for it.
+int run_one(const study::StudySpec& spec, const std::string& manifest, const std::string& out,
+            const RunArgs& a, std::optional<int> n) {
+  study::SchedulerOptions opts;
+  opts.jobs = a.jobs > 0 ? a.jobs : study::default_jobs();
+  opts.argv = "erts run " + manifest + " --out " + out + " --jobs " + std::to_string(opts.jobs);
+  for (const auto& s : a.sets) opts.argv += " --set " + s;
+  if (n) opts.argv += " --seeds " + std::to_string(*n);
+  study::RunSummary sum = study::run_study(spec, out, study::default_registries(), opts);
+
+  // The trials are stored whatever happens to the report: `erts report DIR` redoes it.
+  bool report_ok = true;
+  try {
+    write_report(study::load_results(out), out);
+  } catch (const std::exception& e) {
+    report_ok = false;
+    std::cerr << "erts: the report failed (" << e.what() << "); the results are in " << out
+              << "/results.sqlite, retry with `erts report " << out << "`\n";
+  }
+  if (report_ok)
+    std::cerr << "erts: results in " << out << "/results.sqlite, report " << out << "/report.md\n";
+  if (sum.failed.empty()) return report_ok ? 0 : 1;
+  std::cerr << "erts: " << sum.failed.size() << " trial(s) failed:\n";
+  for (const auto& f : sum.failed)
+    std::cerr << "  " << f.cell << " seed " << f.seed << " (" << f.trial_id << "): " << f.error
+              << "\n";
+  return 1;
+}
+}  // namespace
+
 Command add_run_command(CLI::App& app) {
-  struct Args {
-    std::string manifest, out;
-    int jobs = 0;
-    std::vector<std::string> sets;
-    int seeds = 0;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<RunArgs>();
   auto* sub = app.add_subcommand(
       "run", "Run a study's trials (resuming: finished trials in DIR are skipped), then write the report");
   sub->add_option("MANIFEST", a->manifest, "the study manifest (YAML)")->required();
@@ -37,37 +71,34 @@ Command add_run_command(CLI::App& app) {
   return {sub, [a, seeds] {
             std::optional<int> n;
             if (seeds->count() > 0) n = a->seeds;
-            study::StudySpec spec = study::load_study(a->manifest, a->sets, n);
-            if (auto bad = reports::validate_report_spec(spec.metrics, spec.report))
-              throw BadInput(a->manifest + ": " + *bad);
-            const std::string out = a->out.empty() ? "out/" + spec.name : a->out;
-
-            study::SchedulerOptions opts;
-            opts.jobs = a->jobs > 0 ? a->jobs : study::default_jobs();
-            opts.argv = "erts run " + a->manifest + " --out " + out + " --jobs " +
-                        std::to_string(opts.jobs);
-            for (const auto& s : a->sets) opts.argv += " --set " + s;
-            if (n) opts.argv += " --seeds " + std::to_string(*n);
-            study::RunSummary sum = study::run_study(spec, out, study::default_registries(), opts);
-
-            // The trials are stored whatever happens to the report: `erts report DIR` redoes it.
-            bool report_ok = true;
-            try {
-              write_report(study::load_results(out), out);
-            } catch (const std::exception& e) {
-              report_ok = false;
-              std::cerr << "erts: the report failed (" << e.what() << "); the results are in "
-                        << out << "/results.sqlite, retry with `erts report " << out << "`\n";
+            // A suite (manifests/paper.yaml) runs several studies into <out>/<study>; every
+            // study is loaded and checked before anything runs or is written.
+            auto suite = study::load_suite(a->manifest);
+            std::vector<std::string> manifests =
+                suite ? suite->studies : std::vector<std::string>{a->manifest};
+            std::vector<study::StudySpec> specs;
+            for (const auto& m : manifests) {
+              specs.push_back(study::load_study(m, a->sets, n));
+              if (auto bad = reports::validate_report_spec(specs.back().metrics, specs.back().report))
+                throw BadInput(m + ": " + *bad);
             }
-            if (report_ok)
-              std::cerr << "erts: results in " << out << "/results.sqlite, report " << out
-                        << "/report.md\n";
-            if (sum.failed.empty()) return report_ok ? 0 : 1;
-            std::cerr << "erts: " << sum.failed.size() << " trial(s) failed:\n";
-            for (const auto& f : sum.failed)
-              std::cerr << "  " << f.cell << " seed " << f.seed << " (" << f.trial_id
-                        << "): " << f.error << "\n";
-            return 1;
+            const std::string root =
+                a->out.empty() ? "out/" + (suite ? suite->name : specs[0].name) : a->out;
+            int rc = 0;
+            std::vector<std::string> dirs;
+            for (std::size_t i = 0; i < specs.size(); ++i) {
+              const std::string out = suite ? root + "/" + specs[i].name : root;
+              dirs.push_back(out);
+              if (suite)
+                std::cerr << "erts: study " << (i + 1) << "/" << specs.size() << ": "
+                          << specs[i].name << " -> " << out << "\n";
+              rc = std::max(rc, run_one(specs[i], manifests[i], out, *a, n));
+            }
+            if (suite) {
+              study::write_suite_report(*suite, root, dirs);
+              std::cerr << "erts: suite report " << root << "/report.md\n";
+            }
+            return rc;
           }};
 }
 
