@@ -17,7 +17,6 @@ build: deps
 # Resumable: run it again after an interruption and only the unfinished trials run.
 study: build
 	$(BUILD)/erts run $(MANIFEST) --jobs $(JOBS) $(if $(OUT),--out $(OUT),)
-	@echo "report: $(if $(OUT),$(OUT),out/$$(basename $(MANIFEST) .yaml))/report.md"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
