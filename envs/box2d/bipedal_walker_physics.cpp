@@ -3,6 +3,9 @@
 #include <box2d/box2d.h>
 
 #include "envs/box2d/box2d23_revolute_joint.hpp"
+#include "envs/box2d/box2d23_edge_polygon.hpp"
+#include "envs/box2d/box2d23_mass.hpp"
+#include "envs/box2d/box2d23_contact_order.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,13 +41,21 @@ class BipedalWalkerPhysics::ContactDetector final : public b2ContactListener {
  public:
   explicit ContactDetector(BipedalWalkerPhysics& p) : p_(p) {}
   void BeginContact(b2Contact* c) override {
+    p_.order_->next_batch();
     const b2Body* a = c->GetFixtureA()->GetBody();
     const b2Body* b = c->GetFixtureB()->GetBody();
     if (p_.hull_ == a || p_.hull_ == b) p_.game_over_ = true;
     for (int i : {1, 3})
       if (p_.legs_[i] == a || p_.legs_[i] == b) p_.ground_contact_[i] = true;
   }
+  // Box2D 2.3's contact order for the island about to be solved, and 2.3's edge manifold.
+  void PreSolve(b2Contact* c, const b2Manifold* old) override {
+    p_.order_->next_batch();
+    p_.sort_contacts(false);
+    replace_edge_polygon_manifold(c, old);
+  }
   void EndContact(b2Contact* c) override {
+    p_.order_->next_batch();
     const b2Body* a = c->GetFixtureA()->GetBody();
     const b2Body* b = c->GetFixtureB()->GetBody();
     for (int i : {1, 3})
@@ -55,7 +66,8 @@ class BipedalWalkerPhysics::ContactDetector final : public b2ContactListener {
   BipedalWalkerPhysics& p_;
 };
 
-BipedalWalkerPhysics::BipedalWalkerPhysics(bool hardcore) : hardcore_(hardcore) {}
+BipedalWalkerPhysics::BipedalWalkerPhysics(bool hardcore)
+    : hardcore_(hardcore), order_(std::make_unique<ContactOrder23>()) {}
 BipedalWalkerPhysics::~BipedalWalkerPhysics() = default;
 
 void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
@@ -64,6 +76,8 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
   world_ = std::make_unique<b2World>(b2Vec2(0.0f, -10.0f));
   contacts_ = std::make_unique<ContactDetector>(*this);
   world_->SetContactListener(contacts_.get());
+  order_->clear();
+  world_->SetContactFilter(order_.get());
   game_over_ = false;
   has_prev_shaping_ = false;
   ground_contact_ = {};
@@ -78,6 +92,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     for (int k = 0; k < 4; ++k) v[k] = vec(q[k][0], q[k][1]);
     b2PolygonShape shape;
     shape.Set(v, 4);
+    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.friction = static_cast<float>(kFriction);
@@ -108,6 +123,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     for (int k = 0; k < 5; ++k) v[k] = vec(kHullPoly[k][0] / kScale, kHullPoly[k][1] / kScale);
     b2PolygonShape shape;
     shape.Set(v, 5);
+    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.density = 5.0f;
@@ -116,6 +132,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     fd.filter.maskBits = 0x001;
     fd.restitution = 0.0f;
     hull_->CreateFixture(&fd);
+    reset_mass_data_23(*hull_);
     hull_->ApplyForceToCenter(vec(np_random.uniform(-kInitialRandom, kInitialRandom), 0), true);
   }
 
@@ -139,6 +156,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     upper_shape.SetAsBox(static_cast<float>(kLegW / 2), static_cast<float>(kLegH / 2));
     fd.shape = &upper_shape;
     leg->CreateFixture(&fd);
+    reset_mass_data_23(*leg);
 
     b2RevoluteJointDef hip;
     hip.bodyA = hull_;
@@ -161,6 +179,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     lower_shape.SetAsBox(static_cast<float>(0.8 * kLegW / 2), static_cast<float>(kLegH / 2));
     fd.shape = &lower_shape;
     lower->CreateFixture(&fd);
+    reset_mass_data_23(*lower);
 
     b2RevoluteJointDef knee;
     knee.bodyA = leg;
@@ -179,8 +198,16 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
   }
 }
 
+void BipedalWalkerPhysics::sort_contacts(bool world_list) {
+  const std::array<b2Body*, 5> bodies{hull_, legs_[0], legs_[1], legs_[2], legs_[3]};
+  order_->sort_lists(*world_, bodies, world_list);
+}
+
 void BipedalWalkerPhysics::reset(rng::Generator& np_random, std::span<float, kObsDim> obs) {
   build_world(np_random);
+  // The first step's FindNewContacts, made here so that its contacts form a batch of their own.
+  order_->next_batch();
+  const_cast<b2ContactManager&>(world_->GetContactManager()).FindNewContacts();
   const std::array<double, kActDim> zero{};
   step(zero, obs);  // line 521: reset returns step(np.array([0, 0, 0, 0]))[0]
 }
@@ -196,6 +223,8 @@ BipedalWalkerPhysics::Outcome BipedalWalkerPhysics::step(std::span<const double,
     joints_[j]->SetMaxMotorTorque(static_cast<float>(kMotorsTorque * clipped[j]));
   }
 
+  order_->next_batch();
+  sort_contacts(true);
   world_->Step(static_cast<float>(1.0 / kFps), 6 * 30, 2 * 30);  // line 551
 
   const b2Vec2 pos = hull_->GetPosition();

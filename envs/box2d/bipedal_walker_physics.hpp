@@ -3,6 +3,11 @@
 // 431-521) and step() (lines 523-613). Knows nothing of the Env interface (EnvPool's split:
 // bipedal_walker_env.hpp adapts it).
 //
+// Gymnasium runs Box2D 2.3; on 2.4 the world is made to behave as 2.3 where the walker depends
+// on it: revolute-joint limits (box2d23_revolute_joint), contact order (box2d23_contact_order),
+// edge-polygon manifolds (box2d23_edge_polygon), polygon mass properties (box2d23_mass).
+// Built against Box2D 2.3 the same code repeats Gymnasium's recordings bit for bit.
+//
 // Unlike Gymnasium, reset() builds a fresh b2World every time, so an episode depends on its
 // seed alone (Gymnasium keeps one world across resets; its recordings were made on fresh envs).
 #pragma once
@@ -18,6 +23,8 @@ class b2Body;
 class b2RevoluteJoint;
 
 namespace erts::envs::box2d {
+
+class ContactOrder23;
 
 class BipedalWalkerPhysics {
  public:
@@ -47,11 +54,13 @@ class BipedalWalkerPhysics {
  private:
   class ContactDetector;
   void build_world(rng::Generator& np_random);
+  void sort_contacts(bool world_list);
 
   bool hardcore_;
   WalkerTerrain terrain_;
   std::unique_ptr<b2World> world_;
   std::unique_ptr<ContactDetector> contacts_;
+  std::unique_ptr<ContactOrder23> order_;
   b2Body* hull_ = nullptr;
   std::array<b2Body*, 4> legs_{};            // upper0, lower0, upper1, lower1 (Gymnasium order)
   std::array<b2RevoluteJoint*, 4> joints_{};  // hip0, knee0, hip1, knee1

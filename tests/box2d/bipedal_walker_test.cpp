@@ -14,19 +14,27 @@ using box2d::BipedalWalkerPhysics;
 const char* kIds[] = {"BipedalWalker-v3", "BipedalWalkerHardcore-v3"};
 
 TEST(BipedalWalker, ReplaysGymnasiumRollouts) {
-  // The reset observation (terrain through the lidar, the initial push, one physics step with
-  // zero torque) matches within ~2e-6. The first step with torque does not: the knee angles
-  // already differ by 1e-2..3e-1 (measured max obs error at step 0: 0.025, 0.30, 0.011,
-  // 0.011, 0.27 for seeds 0-4), so 0 steps match within 1e-4. The bound below pins today's
-  // step-0 error so that any regression (or improvement) is seen.
-  for (const char* id : kIds) {
+  // The port itself is exact: the same source built against Box2D 2.3 (pybox2d's copy) repeats
+  // every recorded observation bit for bit. On Box2D 2.4 three differences were reachable and
+  // are undone (envs/box2d/box2d23_*): the contact order of 2.4's broad phase (the main one: 0
+  // steps matched before), 2.4's edge-polygon manifolds, and 2.4's polygon mass rounding. What
+  // remains is inside 2.4's b2World::SolveTOI (b2Sweep::Advance rounds differently), which
+  // no API reaches; it separates seed 2 after one step (5e-4) and Hardcore seed 1 after 16.
+  // Steps matched within 1e-4 per seed (0-4), as reached (seeds 0 and 4: the whole episode, 89
+  // and 60 steps for v3, 86 and 60 for Hardcore); a change to fewer fails.
+  const int reached[2][5] = {{89, 222, 1, 72, 60}, {86, 16, 1, 34, 60}};
+  for (int k = 0; k < 2; ++k) {
+    const char* id = kIds[k];
     auto env = make_env(id);
     std::vector<Replay> rs;
     for (const auto& rec : load_jsonl(std::string(id) + ".jsonl")) {
       rs.push_back(replay(*env, rec, 1e-4));
-      EXPECT_LE(rs.back().reset_error, 1e-5) << id << " seed " << rs.back().seed;
-      EXPECT_LE(rs.back().first_error, 0.35) << id << " seed " << rs.back().seed;
+      const Replay& r = rs.back();
+      ASSERT_LT(r.seed, 5u);
+      EXPECT_LE(r.reset_error, 3e-7) << id << " seed " << r.seed;
+      EXPECT_GE(r.matched, reached[k][r.seed]) << id << " seed " << r.seed;
     }
+    ASSERT_EQ(rs.size(), 5u);
     print_replays(id, rs);
   }
 }

@@ -1,0 +1,99 @@
+#include "envs/box2d/box2d23_contact_order.hpp"
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <functional>
+#include <vector>
+
+namespace erts::envs::box2d {
+
+namespace {
+
+// Box2D keeps the links this file relinks non-public. Protected members are reached through a
+// pointer to member formed in a derived class; b2Body's private m_contactList through an
+// explicit instantiation, where access checking does not apply ([temp.spec.general]/6).
+struct ContactLinks : b2Contact {
+  static constexpr b2Contact* b2Contact::*prev = &ContactLinks::m_prev;
+  static constexpr b2Contact* b2Contact::*next = &ContactLinks::m_next;
+};
+struct FixtureLinks : b2Fixture {
+  static constexpr b2FixtureProxy* b2Fixture::*proxies = &FixtureLinks::m_proxies;
+};
+
+struct BodyContactListTag {
+  using type = b2ContactEdge* b2Body::*;
+  friend type body_contact_list(BodyContactListTag);
+};
+template <BodyContactListTag::type Member>
+struct BodyContactListAccess {
+  friend BodyContactListTag::type body_contact_list(BodyContactListTag) { return Member; }
+};
+template struct BodyContactListAccess<&b2Body::m_contactList>;
+
+std::int32_t proxy_id(const b2Fixture* f) { return (f->*FixtureLinks::proxies)[0].proxyId; }
+
+}  // namespace
+
+bool ContactOrder23::ShouldCollide(b2Fixture* fixture_a, b2Fixture* fixture_b) {
+  if (!b2ContactFilter::ShouldCollide(fixture_a, fixture_b)) return false;
+  // b2ContactManager::AddPair creates the contact right after this returns true.
+  const std::int32_t a = proxy_id(fixture_a), b = proxy_id(fixture_b);
+  keys_[pair_of(fixture_a, fixture_b)] = Key{batch_, std::min(a, b), std::max(a, b)};
+  return true;
+}
+
+ContactOrder23::Pair ContactOrder23::pair_of(const b2Fixture* a, const b2Fixture* b) {
+  return std::less<const b2Fixture*>()(a, b) ? Pair{a, b} : Pair{b, a};
+}
+
+ContactOrder23::Key ContactOrder23::key_of(const b2Fixture* a, const b2Fixture* b) const {
+  const auto it = keys_.find(pair_of(a, b));
+  if (it != keys_.end()) return it->second;
+  const std::int32_t pa = proxy_id(a), pb = proxy_id(b);
+  return Key{batch_ + 1, std::min(pa, pb), std::max(pa, pb)};  // not seen: treat as newest
+}
+
+namespace {
+// Box2D 2.3's list order: newest batch first; within a batch, pairs in descending order (they
+// were created in ascending order, each prepended).
+template <class Key>
+bool before(const Key& x, const Key& y) {
+  if (x.batch != y.batch) return x.batch > y.batch;
+  if (x.low != y.low) return x.low > y.low;
+  return x.high > y.high;
+}
+}  // namespace
+
+void ContactOrder23::sort_lists(b2World& world, std::span<b2Body* const> bodies, bool world_list) {
+  std::vector<std::pair<Key, b2ContactEdge*>> edges;
+  for (b2Body* body : bodies) {
+    edges.clear();
+    for (b2ContactEdge* e = body->GetContactList(); e; e = e->next)
+      edges.emplace_back(key_of(e->contact->GetFixtureA(), e->contact->GetFixtureB()), e);
+    auto cmp = [](const auto& x, const auto& y) { return before(x.first, y.first); };
+    if (std::is_sorted(edges.begin(), edges.end(), cmp)) continue;
+    std::stable_sort(edges.begin(), edges.end(), cmp);
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      edges[i].second->prev = i > 0 ? edges[i - 1].second : nullptr;
+      edges[i].second->next = i + 1 < edges.size() ? edges[i + 1].second : nullptr;
+    }
+    body->*body_contact_list(BodyContactListTag{}) = edges.front().second;
+  }
+  if (!world_list) return;
+  auto& manager = const_cast<b2ContactManager&>(world.GetContactManager());
+  std::vector<std::pair<Key, b2Contact*>> contacts;
+  for (b2Contact* c = manager.m_contactList; c; c = c->GetNext())
+    contacts.emplace_back(key_of(c->GetFixtureA(), c->GetFixtureB()), c);
+  auto cmp = [](const auto& x, const auto& y) { return before(x.first, y.first); };
+  if (std::is_sorted(contacts.begin(), contacts.end(), cmp)) return;
+  std::stable_sort(contacts.begin(), contacts.end(), cmp);
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    contacts[i].second->*ContactLinks::prev = i > 0 ? contacts[i - 1].second : nullptr;
+    contacts[i].second->*ContactLinks::next =
+        i + 1 < contacts.size() ? contacts[i + 1].second : nullptr;
+  }
+  manager.m_contactList = contacts.front().second;
+}
+
+}  // namespace erts::envs::box2d
