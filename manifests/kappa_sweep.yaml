@@ -16,7 +16,7 @@ design:
       levels:
         CartPole-v1: {env: {id: CartPole-v1}, budget.env_steps: 10000}
         MountainCar-v0:
-          env: {id: MountainCar-v0, reward_shaping: true, shaping_scale: 100, shaping_gamma: 0.99}
+          env: {id: MountainCar-v0, reward_shaping: true, shaping_scale: 100000, shaping_gamma: 0.99}
           budget.env_steps: 15000
           temperature: {tau_min: 0.2, tau_max: 3.0}
     temperature.kappa: [0.1, 0.25, 0.5, 1, 2, 4, 8]

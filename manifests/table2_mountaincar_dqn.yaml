@@ -4,11 +4,16 @@
 # mechanical energy per unit mass), which leaves the optimal policy unchanged (Ng et al. 1999).
 # Evaluation returns are the true (unshaped) returns, so "Steps to > -100" means the car
 # reaches the flag in fewer than 100 steps on average.
+# shaping_scale 100000: the paper gives no scale. With it, one step's shaping term is a few
+# units (v changes by ~1e-3 per step: 1e5 * v dv ~ 7), so TD errors are O(1-5), the scale of
+# the paper's kappa = 1 and 5. Measured with 2 seeds, 15,000 steps: scale 100 and 1000 never
+# leave -200 (the shaping is drowned by the -1 per step), 20000 peaks at -130 to -200, 100000
+# at -100 to -155, the paper's range.
 study: table2-mountaincar-dqn
 title: "MountainCar-v0 with shaped reward, DQN, 15,000 env steps (paper Table 2)"
 include: [defaults/dqn.yaml]
 base:
-  env: {id: MountainCar-v0, reward_shaping: true, shaping_scale: 100, shaping_gamma: 0.99}
+  env: {id: MountainCar-v0, reward_shaping: true, shaping_scale: 100000, shaping_gamma: 0.99}
   temperature: {type: erts, kappa: 1.0, tau_min: 0.2, tau_max: 3.0, window: 100}
   budget: {env_steps: 15000, wall_s: 900}
 design:
