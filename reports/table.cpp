@@ -155,9 +155,13 @@ Table build_table(const StudyResults& r, const TableSpec& spec) {
       if (e.s.n == 0 || (e.s.reached > 0 && !e.s.all_reached())) e.fit = PaperFit::unknown;
       else if (e.s.reached == 0) e.fit = std::isinf(e.paper) ? PaperFit::inside : PaperFit::outside;
       else {
-        // Relative slack for rounding: a mean of ten 0.1s is 0.1 + 1 ulp, and the paper's 0.1
-        // is then still inside [0.1, 0.1].
-        const double eps = 1e-9 * std::max({1.0, std::fabs(e.s.ci_lo), std::fabs(e.s.ci_hi)});
+        // The paper prints its numbers rounded (Table 1's final tau to 3 decimals, peaks to 1),
+        // so a paper value within half a unit of the column's last printed digit of our CI is
+        // inside: an anneal that ends at 0.2925 matches the printed 0.293. The relative 1e-9
+        // covers summation rounding (a mean of ten 0.1s is 0.1 + 1 ulp).
+        const double eps =
+            std::max(0.5 * std::pow(10.0, -col.digits),
+                     1e-9 * std::max({1.0, std::fabs(e.s.ci_lo), std::fabs(e.s.ci_hi)}));
         e.fit = e.s.ci_lo - eps <= e.paper && e.paper <= e.s.ci_hi + eps ? PaperFit::inside : PaperFit::outside;
       }
     }
