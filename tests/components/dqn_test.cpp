@@ -25,7 +25,10 @@ std::atomic<long> g_allocs{0};
 void count() { g_allocs.fetch_add(1, std::memory_order_relaxed); }
 }  // namespace
 #if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/allocator_interface.h>
+// Declared here: GCC's libasan exports it, but Debian ships its header only with clang.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t),
+    void (*free_hook)(const volatile void*));
 namespace {
 void on_malloc(const volatile void*, std::size_t) { count(); }
 void on_free(const volatile void*) {}
