@@ -171,7 +171,8 @@ TEST(EnvProtocol, ContinuousActionsAreFloat32AndClippedAsGymnasium) {
   EnvRun b = erts_env("Pendulum-v1", reset + "{\"cmd\":\"step\",\"action\":[0.10000000149011612]}\n");
   EXPECT_EQ(a.lines[1], b.lines[1]);
   // Observations are float32 values: each parses to a double that float32 represents exactly.
-  for (const auto& v : parse(a.lines[1])["obs"]) {
+  const auto answer = parse(a.lines[1]);  // a named object: a temporary would die before the loop
+  for (const auto& v : answer["obs"]) {
     const double d = v.get<double>();
     EXPECT_EQ(static_cast<double>(static_cast<float>(d)), d);
   }
