@@ -17,52 +17,7 @@
 #include "components/temperature/fixed.hpp"
 #include "dqn_test_context.hpp"
 
-// Every heap allocation of the process is counted: malloc and friends are interposed (Eigen
-// allocates with std::malloc, operator new goes through malloc); under AddressSanitizer, which
-// owns malloc, its allocation hook counts instead (as tests/nn/alloc_test.cpp).
-namespace {
-std::atomic<long> g_allocs{0};
-void count() { g_allocs.fetch_add(1, std::memory_order_relaxed); }
-}  // namespace
-#if defined(__SANITIZE_ADDRESS__)
-// Declared here: GCC's libasan exports it, but Debian ships its header only with clang.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t),
-    void (*free_hook)(const volatile void*));
-namespace {
-void on_malloc(const volatile void*, std::size_t) { count(); }
-void on_free(const volatile void*) {}
-const int g_hooks = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
-}  // namespace
-#else
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  count();
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;  // ENOMEM
-}
-}
-#endif
+#include "tests/common/alloc_counter.hpp"
 
 namespace {
 using namespace erts;
@@ -414,8 +369,8 @@ TEST(DqnTrain, NoHeapAllocationPerStep) {
   TestContext ctx(cartpole_dqn(4000, {{"replay.type", "prioritized"}}), 0, 4000);
   long at1000 = 0, at4000 = 0;
   ctx.hook = [&](std::int64_t t) {
-    if (t == 1000) at1000 = g_allocs.load();
-    if (t == 4000) at4000 = g_allocs.load();
+    if (t == 1000) at1000 = erts::testing::heap_allocations();
+    if (t == 4000) at4000 = erts::testing::heap_allocations();
   };
   auto agent = component_registry().make<Agent>("agent", ctx.config().at("agent"), {});
   agent->train(ctx);

@@ -14,64 +14,12 @@
 #include "components/nn/lstm.hpp"
 #include "components/nn/mlp.hpp"
 
-namespace {
-std::atomic<long> g_allocs{0};
-std::atomic<bool> g_counting{false};
-void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if defined(__SANITIZE_ADDRESS__)
-// Declared here: GCC's libasan exports it, but Debian ships its header only with clang.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t),
-    void (*free_hook)(const volatile void*));
-namespace {
-void on_malloc(const volatile void*, std::size_t) { count(); }
-void on_free(const volatile void*) {}
-const int g_hooks = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
-}  // namespace
-#else
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  count();
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;  // ENOMEM
-}
-}
-#endif
+#include "tests/common/alloc_counter.hpp"
 
 namespace erts::nn {
 namespace {
 
-long allocations_in(const std::function<void()>& f) {
-  g_allocs = 0;
-  g_counting = true;
-  f();
-  g_counting = false;
-  return g_allocs.load();
-}
+using erts::testing::allocations_in;
 
 TEST(NoHeapAllocation, CounterSeesEigenAndNewAllocations) {
   // The counter must see the allocations it is meant to rule out, or the tests below prove
