@@ -1,5 +1,7 @@
 #include "components/agents/grpo.hpp"
 
+#include "components/agents/mlp_torso.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -24,20 +26,18 @@ std::int64_t budget_iterations(const TrialConfig& cfg) {
                  "MountainCar)");
 }
 
-nn::MLPConfig torso_config(const TrialContext& ctx, int obs_dim, int n_actions) {
-  nn::MLPConfig m;
-  m.in = obs_dim;
-  m.out = n_actions;
-  m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
+// The policy network from the trial's `torso` component (components/agents/mlp_torso), with
+// CleanRL's small policy-logit head; a trial without a torso gets the mlp torso's defaults
+// but tanh, as CleanRL's PPO actor.
+nn::MLPConfig torso_config(const TrialContext& ctx, const BuildContext& b) {
   auto it = ctx.config().find("torso");
-  if (it != ctx.config().end()) {
-    ParamSet p = ctx.registry().validate("torso", it->second);
-    m.width = p.get_int("width");
-    m.depth = p.get_int("depth");
-    m.activation = nn::activation_from_name(p.get_string("activation"));
-  } else {
-    m.activation = nn::Activation::tanh;
-  }
+  MlpTorso torso;
+  if (it != ctx.config().end())
+    torso = *ctx.registry().make<MlpTorso>("torso", it->second, b);
+  else
+    torso.config.activation = nn::Activation::tanh;
+  nn::MLPConfig m = torso.network(b.obs_dim, b.n_actions);
+  m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
   return m;
 }
 
@@ -140,7 +140,8 @@ std::vector<double> GrpoAgent::parameters() const {
 
 void GrpoAgent::train(TrialContext& ctx) {
   const std::int64_t n_iter = budget_iterations(ctx.config());
-  net_cfg_ = torso_config(ctx, obs_dim_, n_actions_);
+  BuildContext bctx{.obs_dim = obs_dim_, .n_actions = n_actions_, .config = &ctx.config()};
+  net_cfg_ = torso_config(ctx, bctx);
   {
     rng::Generator init_rng = ctx.stream(Stream::init);
     policy_ = std::make_unique<nn::MLP<float>>(net_cfg_, init_rng);
@@ -149,7 +150,6 @@ void GrpoAgent::train(TrialContext& ctx) {
   adam_ = std::make_unique<nn::Adam<float>>(policy_->param_count(), nn::AdamConfig{.lr = c_.lr});
 
   const ComponentConfig& tcfg = ctx.config().at("temperature");
-  BuildContext bctx{.obs_dim = obs_dim_, .n_actions = n_actions_, .config = &ctx.config()};
   temperature_ = ctx.registry().make<Temperature>("temperature", tcfg, bctx);
   {
     const ComponentInfo& ti = ctx.registry().info("temperature", tcfg.type, tcfg.where);
