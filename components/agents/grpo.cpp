@@ -303,6 +303,15 @@ void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double 
   double kl_sum = 0, clip_sum = 0, loss_sum = 0;
   std::size_t count = 0;
   const std::size_t mb = static_cast<std::size_t>(c_.minibatch);
+  // A group of equal returns (every CartPole episode at the cap, every MountainCar episode at
+  // -200) has A = 0 for every step. Without the KL term the loss gradient is then exactly zero:
+  // dloss/dlogp = -A * r = -0, and backward multiplies it through (a finite forward pass is
+  // checked: loss_sum). The backward pass is skipped and Adam steps on zero gradients, which is
+  // bit-identical (m + (1-b1)*(+-0) = m, v likewise; the clip sees norm 0) and keeps Adam's
+  // momentum moving the parameters exactly as before. The forward pass stays: it feeds the logged
+  // approx_kl, clip_frac and loss. Saves about 60% of such an iteration's update.
+  bool zero_gradient = c_.beta == 0;
+  for (std::size_t i = 0; i < n && zero_gradient; ++i) zero_gradient = adv_[i] == 0.0f;
   for (int epoch = 0; epoch < c_.epochs; ++epoch) {
     std::iota(order_.begin(), order_.end(), std::size_t{0});
     // Fisher-Yates from the minibatch stream (numpy's shuffle order is not needed here).
@@ -346,10 +355,12 @@ void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double 
         ++count;
         mb_dlogp_[i] = static_cast<float>(g / static_cast<double>(m));
       }
-      Cat::backward(logits, mb_actions_, ftau, mb_dlogp_, {}, dlogits_);
       policy_->zero_grad();
-      policy_->backward(dlogits_);
-      nn::clip_grad_norm<float>(policy_->grads(), c_.max_grad_norm);
+      if (!zero_gradient) {
+        Cat::backward(logits, mb_actions_, ftau, mb_dlogp_, {}, dlogits_);
+        policy_->backward(dlogits_);
+        nn::clip_grad_norm<float>(policy_->grads(), c_.max_grad_norm);
+      }
       adam_->step(policy_->params(), policy_->grads());
     }
   }
