@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/erts_process.hpp"
+
 namespace {
 using nlohmann::json;
 
@@ -22,30 +24,10 @@ struct EnvRun {
   std::string err;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 // Runs `erts env <args>` with `input` on stdin.
 EnvRun erts_env(const std::string& args, const std::string& input) {
-  char dir_tmpl[] = "/tmp/erts_env_test_XXXXXX";
-  const std::string dir = mkdtemp(dir_tmpl);
-  const std::string in = dir + "/in", out = dir + "/out", err = dir + "/err";
-  std::ofstream(in) << input;
-  const std::string cmd = std::string("'") + ERTS_BINARY + "' env " + args + " < " + in + " > " +
-                          out + " 2> " + err;
-  const int st = std::system(cmd.c_str());
-  EnvRun r;
-  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::istringstream o(slurp(out));
-  for (std::string l; std::getline(o, l);) r.lines.push_back(l);
-  r.err = slurp(err);
-  std::remove(in.c_str()), std::remove(out.c_str()), std::remove(err.c_str());
-  rmdir(dir.c_str());
-  return r;
+  const erts_test::ProcessOut o = erts_test::run_erts("env " + args, input);
+  return EnvRun{o.rc, o.lines(), o.err};
 }
 
 json parse(const std::string& line) {
@@ -70,7 +52,7 @@ void expect_error(const std::string& line, const std::string& what) {
 }
 
 TEST(EnvProtocol, SpacesMatchGymnasium) {
-  const json sp = json::parse(slurp(std::string(ERTS_SHARED_DIR) + "/testdata/gymnasium/spaces.json"));
+  const json sp = json::parse(erts_test::slurp(std::string(ERTS_SHARED_DIR) + "/testdata/gymnasium/spaces.json"));
   for (const char* id : {"CartPole-v1", "Pendulum-v1", "Acrobot-v1"}) {
     EnvRun r = erts_env(id, "{\"cmd\":\"spaces\"}\n");
     ASSERT_EQ(r.exit_code, 0) << r.err;

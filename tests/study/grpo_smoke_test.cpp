@@ -12,29 +12,16 @@
 #include <map>
 
 #include "study/store.hpp"
+#include "tests/common/erts_process.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 const std::string kManifest = std::string(ERTS_SOURCE_DIR) + "/manifests/smoke_grpo.yaml";
+const std::string kGoldens = std::string(ERTS_SOURCE_DIR) + "/tests/golden/smoke_grpo_digests.json";
 
-int run(const std::string& args) {
-  std::string cmd = std::string("'") + ERTS_BINARY + "' " + args + " >/dev/null 2>&1 </dev/null";
-  int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-std::string dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("erts_grpo_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p.string();
-}
-
-std::map<std::string, std::string> digests(const erts::StudyResults& r) {
-  std::map<std::string, std::string> d;
-  for (const auto& t : r.trials) d[t.cell + " seed " + std::to_string(t.seed)] = t.digest;
-  return d;
-}
+int run(const std::string& args) { return erts_test::run_erts(args).rc; }
+std::string dir(const std::string& name) { return erts_test::fresh_dir("grpo_" + name); }
 }  // namespace
 
 TEST(GrpoSmoke, DigestsDoNotDependOnJobsAndVerify) {
@@ -44,8 +31,9 @@ TEST(GrpoSmoke, DigestsDoNotDependOnJobsAndVerify) {
   auto ra = erts::study::load_results(a), rb = erts::study::load_results(b);
   ASSERT_EQ(ra.trials.size(), 8u);
   for (const auto& t : ra.trials) EXPECT_EQ(t.status, "done") << t.cell << ": " << t.error;
-  EXPECT_EQ(digests(ra), digests(rb));
+  EXPECT_EQ(erts_test::digests(a), erts_test::digests(b));
   EXPECT_EQ(run("verify '" + a + "'"), 0);
+  ERTS_EXPECT_GOLDEN_DIGESTS(erts_test::digests(a), kGoldens, "smoke_grpo.yaml");
 
   for (const auto& t : ra.trials) {
     const erts::Series* tau = t.log.find("tau");

@@ -12,6 +12,7 @@
 
 #include "study/scheduler.hpp"
 #include "study/store.hpp"
+#include "tests/common/erts_process.hpp"
 #include "tests/study/runner_testkit.hpp"
 
 using namespace erts;
@@ -19,11 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("erts_sched_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p.string();
-}
+std::string fresh_dir(const std::string& name) { return erts_test::fresh_dir("sched_" + name); }
 
 study::RunSummary run(const study::StudySpec& spec, const std::string& dir, int jobs) {
   std::ostringstream sink;
@@ -48,21 +45,7 @@ study::StudySpec three_cells(int seeds, const std::string& sleep_ms = "0") {
       seeds);
 }
 
-std::size_t stored_rows(const std::string& dir) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2((dir + "/results.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
-    return 0;
-  }
-  sqlite3_stmt* s = nullptr;
-  std::size_t n = 0;
-  if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &s, nullptr) == SQLITE_OK &&
-      sqlite3_step(s) == SQLITE_ROW)
-    n = static_cast<std::size_t>(sqlite3_column_int64(s, 0));
-  sqlite3_finalize(s);
-  sqlite3_close(db);
-  return n;
-}
+using erts_test::stored_rows;
 
 }  // namespace
 

@@ -23,72 +23,22 @@
 
 #include "core/error.hpp"
 #include "study/store.hpp"
+#include "tests/common/erts_process.hpp"
 
 namespace fs = std::filesystem;
 using namespace erts;
+using erts_test::digests;
+using erts_test::q;
+using erts_test::run_erts;
+using erts_test::slurp;
+using erts_test::stored_rows;
 
 namespace {
 
+std::string fresh_dir(const std::string& name) { return erts_test::fresh_dir("smoke_" + name); }
+
 const std::string kManifest = std::string(ERTS_SOURCE_DIR) + "/manifests/smoke.yaml";
 const std::string kGoldens = std::string(ERTS_SOURCE_DIR) + "/tests/golden/smoke_digests.json";
-
-struct Out {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-std::string fresh_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("erts_smoke_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p.string();
-}
-
-// Runs build/erts with `args` (shell words), capturing stdout and stderr.
-Out run_erts(const std::string& args) {
-  static int n = 0;
-  fs::path base = fs::temp_directory_path() / ("erts_smoke_io_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-  std::string cmd = std::string("'") + ERTS_BINARY + "' " + args + " >'" + base.string() +
-                    ".out' 2>'" + base.string() + ".err' </dev/null";
-  int st = std::system(cmd.c_str());
-  Out o;
-  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  o.out = slurp(base.string() + ".out");
-  o.err = slurp(base.string() + ".err");
-  fs::remove(base.string() + ".out");
-  fs::remove(base.string() + ".err");
-  return o;
-}
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-// "Fixed tau=1.0 seed 0" -> digest, for every trial of a store.
-std::map<std::string, std::string> digests(const std::string& dir) {
-  std::map<std::string, std::string> d;
-  for (const auto& t : study::load_results(dir).trials)
-    d[t.cell + " seed " + std::to_string(t.seed)] = t.status == "done" ? t.digest : "failed";
-  return d;
-}
-
-std::size_t stored_rows(const std::string& dir) {
-  sqlite3* db = nullptr;
-  std::size_t n = 0;
-  if (sqlite3_open_v2((dir + "/results.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* s = nullptr;
-    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &s, nullptr) == SQLITE_OK &&
-        sqlite3_step(s) == SQLITE_ROW)
-      n = static_cast<std::size_t>(sqlite3_column_int64(s, 0));
-    sqlite3_finalize(s);
-  }
-  sqlite3_close(db);
-  return n;
-}
 
 // tables/trials.csv without its wall_s column (wall times differ between runs by nature).
 std::string trials_csv_without_wall(const std::string& dir) {
@@ -123,18 +73,7 @@ TEST(SchedulerSmoke, DigestsMatchGoldensWithOneAndTwoJobs) {
   EXPECT_EQ(a, digests(d2));
   EXPECT_EQ(slurp(fs::path(d1) / "tables" / "smoke.csv"), slurp(fs::path(d2) / "tables" / "smoke.csv"));
 
-  if (const char* u = std::getenv("ERTS_UPDATE_GOLDENS"); u && std::string(u) == "1") {
-    nlohmann::json g = {{"study", "smoke"},
-                        {"note", "trial digests of manifests/smoke.yaml (Release, Debian 12); "
-                                 "regenerate with scripts/update-goldens"},
-                        {"trials", a}};
-    std::ofstream(kGoldens) << g.dump(2) << "\n";
-    GTEST_SKIP() << "goldens written to " << kGoldens;
-  }
-  ASSERT_TRUE(fs::exists(kGoldens)) << "no goldens: run scripts/update-goldens";
-  auto golden = nlohmann::json::parse(slurp(kGoldens)).at("trials").get<std::map<std::string, std::string>>();
-  EXPECT_EQ(a, golden) << "the smoke study's digests changed; if on purpose, run "
-                          "scripts/update-goldens and commit tests/golden/smoke_digests.json";
+  ERTS_EXPECT_GOLDEN_DIGESTS(a, kGoldens, "smoke.yaml");
 }
 
 TEST(SchedulerSmoke, VerifyPassesThenFailsOnAnAlteredDigest) {

@@ -1,0 +1,126 @@
+// Tests that drive the real binary (build/erts, ERTS_BINARY) and read what it leaves on disk:
+// one place for running it with captured output, fresh temporary directories, and the store
+// queries several tests share.
+//
+//   auto o = erts_test::run_erts("run " + erts_test::q(manifest) + " --out " + erts_test::q(dir));
+//   EXPECT_EQ(o.rc, 0) << o.err;
+#pragma once
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "study/store.hpp"
+
+namespace erts_test {
+
+namespace fs = std::filesystem;
+
+struct ProcessOut {
+  int rc = -1;  // exit code; -1 if the process did not exit normally (a signal)
+  std::string out, err;
+  std::vector<std::string> lines() const {  // stdout, line by line
+    std::vector<std::string> v;
+    std::istringstream s(out);
+    for (std::string l; std::getline(s, l);) v.push_back(l);
+    return v;
+  }
+};
+
+inline std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Single-quoted for the shell.
+inline std::string q(const std::string& s) { return "'" + s + "'"; }
+
+// An empty path under the temp directory, unique to this test process: erts_<tag>_<pid>.
+inline std::string fresh_dir(const std::string& tag) {
+  fs::path p = fs::temp_directory_path() / ("erts_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+// Runs build/erts with `args` (shell words) and `input` on stdin; captures stdout and stderr.
+inline ProcessOut run_erts(const std::string& args, const std::string& input = "") {
+  static int n = 0;
+  const fs::path base = fs::temp_directory_path() /
+                        ("erts_io_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+  const std::string in = base.string() + ".in", out = base.string() + ".out",
+                    err = base.string() + ".err";
+  std::ofstream(in, std::ios::binary) << input;
+  const std::string cmd =
+      q(ERTS_BINARY) + " " + args + " <" + q(in) + " >" + q(out) + " 2>" + q(err);
+  const int st = std::system(cmd.c_str());
+  ProcessOut o;
+  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  o.out = slurp(out);
+  o.err = slurp(err);
+  fs::remove(in);
+  fs::remove(out);
+  fs::remove(err);
+  return o;
+}
+
+// "<cell> seed <n>" -> digest ("failed" for a failed trial), for every trial of a store.
+inline std::map<std::string, std::string> digests(const std::string& dir) {
+  std::map<std::string, std::string> d;
+  for (const auto& t : erts::study::load_results(dir).trials)
+    d[t.cell + " seed " + std::to_string(t.seed)] = t.status == "done" ? t.digest : "failed";
+  return d;
+}
+
+// Rows in the store's trials table (0 if there is no store).
+inline std::size_t stored_rows(const std::string& dir) {
+  sqlite3* db = nullptr;
+  std::size_t n = 0;
+  if (sqlite3_open_v2((dir + "/results.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) ==
+      SQLITE_OK) {
+    sqlite3_stmt* s = nullptr;
+    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &s, nullptr) == SQLITE_OK &&
+        sqlite3_step(s) == SQLITE_ROW)
+      n = static_cast<std::size_t>(sqlite3_column_int64(s, 0));
+    sqlite3_finalize(s);
+  }
+  sqlite3_close(db);
+  return n;
+}
+
+// Compares a study's digests with the goldens committed at `golden_path`, or (with
+// ERTS_UPDATE_GOLDENS=1, as scripts/update-goldens sets it) writes them there and skips.
+// Goldens change whenever a trial's numbers change on purpose; commit them with that change.
+#define ERTS_EXPECT_GOLDEN_DIGESTS(digests, golden_path, manifest_name)                          \
+  do {                                                                                           \
+    const std::map<std::string, std::string>& d_ = (digests);                                    \
+    const std::string g_ = (golden_path);                                                        \
+    if (const char* u_ = std::getenv("ERTS_UPDATE_GOLDENS"); u_ && std::string(u_) == "1") {     \
+      nlohmann::json j_ = {{"note", std::string("trial digests of manifests/") + (manifest_name) + \
+                                        " (Release, Debian 12); regenerate with "                \
+                                        "scripts/update-goldens"},                               \
+                           {"trials", d_}};                                                      \
+      std::ofstream(g_) << j_.dump(2) << "\n";                                                   \
+      GTEST_SKIP() << "goldens written to " << g_;                                               \
+    }                                                                                            \
+    ASSERT_TRUE(std::filesystem::exists(g_)) << "no goldens: run scripts/update-goldens";        \
+    const auto golden_ = nlohmann::json::parse(erts_test::slurp(g_))                             \
+                             .at("trials")                                                       \
+                             .get<std::map<std::string, std::string>>();                         \
+    EXPECT_EQ(d_, golden_) << "the digests of manifests/" << (manifest_name)                     \
+                           << " changed; if on purpose, run scripts/update-goldens and commit "  \
+                           << g_;                                                                \
+  } while (0)
+
+}  // namespace erts_test
