@@ -72,6 +72,9 @@ erts_module(erts_rng DIRS envs/rng DEPS erts_core)
 erts_module(erts_envs DIRS envs envs/classic DEPS erts_rng SUNDIALS::cvode)
 erts_module(erts_box2d DIRS envs/box2d DEPS erts_envs box2d::box2d)
 erts_module(erts_nn DIRS components/nn DEPS erts_rng Eigen3::Eigen)
+# Adam's element-wise loop vectorises only when sqrt need not set errno; results are unchanged
+# (IEEE sqrt is correctly rounded in either form, and no input is negative).
+set_source_files_properties(components/nn/adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 erts_module(erts_components
   DIRS components components/temperature components/replay components/agents
   DEPS erts_nn erts_envs)

@@ -16,12 +16,19 @@ void Adam<T>::step(std::span<T> params, std::span<const T> grads) {
   const T step_size = static_cast<T>(cfg_.lr / bc1);
   const T sqrt_bc2 = static_cast<T>(std::sqrt(bc2));
   const T eps = static_cast<T>(cfg_.eps);
-  for (std::size_t i = 0; i < params.size(); ++i) {
-    const Index k = static_cast<Index>(i);
-    const T g = grads[i];
-    m_[k] = b1 * m_[k] + (T(1) - b1) * g;
-    v_[k] = b2 * v_[k] + (T(1) - b2) * g * g;
-    params[i] -= step_size * m_[k] / (std::sqrt(v_[k]) / sqrt_bc2 + eps);
+  // One pass of element-wise IEEE operations: vectorised (this file is built with
+  // -fno-math-errno so that sqrt becomes sqrtps, CMakeLists.txt), bit-identical to the scalar
+  // loop because each lane does the same correctly rounded operations in the same order.
+  T* __restrict p = params.data();
+  const T* __restrict gp = grads.data();
+  T* __restrict m = m_.data();
+  T* __restrict v = v_.data();
+  const std::size_t n = params.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const T g = gp[i];
+    m[i] = b1 * m[i] + (T(1) - b1) * g;
+    v[i] = b2 * v[i] + (T(1) - b2) * g * g;
+    p[i] -= step_size * m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps);
   }
 }
 
