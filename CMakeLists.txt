@@ -76,7 +76,7 @@ erts_module(erts_nn DIRS components/nn DEPS erts_rng Eigen3::Eigen)
 # (IEEE sqrt is correctly rounded in either form, and no input is negative).
 set_source_files_properties(components/nn/adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 erts_module(erts_components
-  DIRS components components/temperature components/replay components/agents
+  DIRS components components/temperature components/replay components/torso components/agents
   DEPS erts_nn erts_envs)
 erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json)
 erts_module(erts_study DIRS study

@@ -2,7 +2,7 @@
 // initialisers). One line per family; each family's function lives beside its classes.
 #include "components/agents/agents.hpp"
 #include "components/agents/grpo.hpp"
-#include "components/agents/mlp_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
 #include "components/registry.hpp"
 #include "components/replay/replays.hpp"
 #include "components/temperature/temperatures.hpp"
@@ -12,7 +12,7 @@ namespace erts {
 void register_all_components(ComponentRegistry& reg) {
   register_agents(reg);        // components/agents
   register_grpo(reg);          // components/agents/grpo
-  register_torsos(reg);        // components/agents/mlp_torso (components/torso/ is not built yet)
+  register_torsos(reg);        // components/torso/mlp_torso
   register_replays(reg);       // components/replay
   register_temperatures(reg);  // components/temperature
 }

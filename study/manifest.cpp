@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/budget.hpp"
 #include "core/error.hpp"
 #include "study/design.hpp"
 
@@ -599,18 +600,6 @@ ParamSpec spec(std::string name, ParamType type, std::string def, std::optional<
   return p;
 }
 }  // namespace
-
-const Schema& budget_schema() {
-  static const Schema s = {
-      spec("env_steps", ParamType::Int, "0", 0.0,
-           "env steps per trial (0: not counted; agents that count iterations use those)"),
-      spec("iterations", ParamType::Int, "0", 0.0,
-           "training iterations per trial (GRPO, PPO; 0: not counted)"),
-      spec("wall_s", ParamType::Double, "0", 0.0,
-           "wall-time limit per trial in seconds; the trial fails past it (0: none)"),
-  };
-  return s;
-}
 
 const Schema& eval_schema() {
   static const Schema s = {

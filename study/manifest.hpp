@@ -114,8 +114,6 @@ void apply_override(Node& base, const Node& override);
 // The type key of a role: `id` for env, `type` otherwise.
 std::string_view type_key(std::string_view role);
 
-// The budget role's schema: env_steps, iterations, wall_s.
-const Schema& budget_schema();
 // The eval block's schema: every, episodes, policy.
 const Schema& eval_schema();
 

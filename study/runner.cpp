@@ -16,25 +16,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t budget_int(const RawParams& p, const std::string& key) {
-  auto it = p.find(key);
-  if (it == p.end()) return 0;
-  if (auto v = parse_int(it->second.text)) return *v;
-  // "1e4" is a manifest's way of writing 10000 too.
-  if (auto d = parse_double(it->second.text); d && *d == std::floor(*d) && std::abs(*d) < 9e18)
-    return static_cast<std::int64_t>(*d);
-  throw BadInput(it->second.where + ": budget." + key + ": expected an integer, got '" +
-                 it->second.text + "'");
-}
-
-double budget_double(const RawParams& p, const std::string& key) {
-  auto it = p.find(key);
-  if (it == p.end()) return 0;
-  if (auto v = parse_double(it->second.text)) return *v;
-  throw BadInput(it->second.where + ": budget." + key + ": expected a number, got '" +
-                 it->second.text + "'");
-}
-
 class RunnerContext final : public TrialContext {
  public:
   RunnerContext(const Trial& trial, const EvalSpec& eval, const Registries& reg, Budget budget,
@@ -157,16 +138,6 @@ std::string first_non_finite_param(const std::vector<double>& p) {
 }
 
 }  // namespace
-
-Budget parse_budget(const TrialConfig& config) {
-  Budget b;
-  auto it = config.find("budget");
-  if (it == config.end()) return b;
-  b.env_steps = budget_int(it->second.params, "env_steps");
-  b.iterations = budget_int(it->second.params, "iterations");
-  b.wall_s = budget_double(it->second.params, "wall_s");
-  return b;
-}
 
 TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries& reg,
                       const RunTrialOptions& opts) {

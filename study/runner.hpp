@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "components/registry.hpp"
+#include "core/budget.hpp"
 #include "core/results.hpp"
 #include "envs/registry.hpp"
 #include "study/study_spec.hpp"
@@ -25,17 +26,6 @@ struct Registries {
 // The process-wide registries (inline so that code that never calls it, such as unit tests with
 // local registries, does not link every env and component).
 inline Registries default_registries() { return {&component_registry(), &envs::env_registry()}; }
-
-// The `budget:` role of a trial config. env_steps (DQN) and iterations (GRPO): 0 = unbounded
-// (at least one must be set for the agent that counts it); wall_s: per-trial wall-time limit
-// in seconds, 0 = none.
-struct Budget {
-  std::int64_t env_steps = 0;
-  std::int64_t iterations = 0;
-  double wall_s = 0;
-};
-// Throws BadInput on a value that is not a number.
-Budget parse_budget(const TrialConfig& config);
 
 struct RunTrialOptions {
   // Overrides the cell's budget.wall_s (verify re-runs finished trials without the limit).

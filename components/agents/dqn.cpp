@@ -5,7 +5,8 @@
 #include <string>
 
 #include "components/agents/boltzmann.hpp"
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
+#include "core/budget.hpp"
 #include "core/error.hpp"
 
 namespace erts {
@@ -13,16 +14,9 @@ namespace erts {
 namespace {
 
 std::int64_t budget_env_steps(const TrialConfig& config) {
-  auto it = config.find("budget");
-  if (it != config.end()) {
-    auto p = it->second.params.find("env_steps");
-    if (p != it->second.params.end()) {
-      if (auto v = parse_int(p->second.text); v && *v > 0) return *v;
-      throw BadInput(p->second.where + ": budget.env_steps: expected a positive integer, got '" +
-                     p->second.text + "'");
-    }
-  }
-  throw BadInput("dqn: budget.env_steps is not set (dqn counts env steps)");
+  const Budget b = parse_budget(config);
+  if (b.env_steps <= 0) throw BadInput("dqn: budget.env_steps is not set (dqn counts env steps)");
+  return b.env_steps;
 }
 
 const ComponentConfig& role(const TrialConfig& config, const std::string& name) {

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "components/agents/agent.hpp"
-#include "components/agents/mlp_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
 #include "components/nn/adam.hpp"
 #include "components/nn/mlp.hpp"
 #include "components/replay/replay.hpp"

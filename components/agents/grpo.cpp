@@ -1,13 +1,14 @@
 #include "components/agents/grpo.hpp"
 
-#include "components/agents/mlp_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
 #include "components/nn/categorical.hpp"
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
+#include "core/budget.hpp"
 #include "core/error.hpp"
 
 namespace erts {
@@ -16,17 +17,14 @@ namespace {
 using Cat = nn::Categorical<float>;
 
 std::int64_t budget_iterations(const TrialConfig& cfg) {
-  auto it = cfg.find("budget");
-  if (it != cfg.end()) {
-    auto p = it->second.params.find("iterations");
-    if (p != it->second.params.end())
-      if (auto v = parse_int(p->second.text); v && *v > 0) return *v;
-  }
-  throw BadInput("agent grpo needs budget.iterations > 0 (the paper: 150 on CartPole, 200 on "
-                 "MountainCar)");
+  const Budget b = parse_budget(cfg);
+  if (b.iterations <= 0)
+    throw BadInput("agent grpo needs budget.iterations > 0 (the paper: 150 on CartPole, 200 on "
+                   "MountainCar)");
+  return b.iterations;
 }
 
-// The policy network from the trial's `torso` component (components/agents/mlp_torso), with
+// The policy network from the trial's `torso` component (components/torso/mlp_torso), with
 // CleanRL's small policy-logit head; a trial without a torso gets the mlp torso's defaults
 // but tanh, as CleanRL's PPO actor.
 nn::MLPConfig torso_config(const TrialContext& ctx, const BuildContext& b) {

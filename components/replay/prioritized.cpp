@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 
 namespace erts {
 

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 
 namespace erts {
 

@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 #include "components/temperature/tau_range.hpp"
 
 namespace erts {

@@ -1,6 +1,6 @@
 #include "components/temperature/fixed.hpp"
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 
 namespace erts {
 

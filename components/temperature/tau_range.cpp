@@ -1,6 +1,6 @@
 #include "components/temperature/tau_range.hpp"
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 #include "core/error.hpp"
 
 namespace erts {

@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 #include "components/temperature/tau_range.hpp"
 
 namespace erts {

@@ -11,7 +11,7 @@
 
 #include "components/agents/agent.hpp"
 #include "components/registry.hpp"
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 #include "components/temperature/temperature.hpp"
 #include "envs/registry.hpp"
 #include "study/manifest.hpp"

@@ -126,10 +126,19 @@ TEST(RunnerTrial, ConfigFromCanonicalReproducesTheTrial) {
 
 TEST(RunnerTrial, ParseBudget) {
   auto cell = testkit::make_cell("b", {}, {{"env_steps", "1e4"}, {"iterations", "3"}, {"wall_s", "2.5"}});
-  auto b = study::parse_budget(cell.config);
+  auto b = parse_budget(cell.config);
   EXPECT_EQ(b.env_steps, 10000);
   EXPECT_EQ(b.iterations, 3);
   EXPECT_EQ(b.wall_s, 2.5);
   auto bad = testkit::make_cell("b", {}, {{"env_steps", "lots"}});
-  EXPECT_THROW(study::parse_budget(bad.config), BadInput);
+  EXPECT_THROW(parse_budget(bad.config), BadInput);
+  auto negative = testkit::make_cell("b", {}, {{"iterations", "-1"}});
+  EXPECT_THROW(parse_budget(negative.config), BadInput);
+  auto unknown = testkit::make_cell("b", {}, {{"env_step", "10"}});
+  try {
+    parse_budget(unknown.config);
+    ADD_FAILURE() << "an unknown budget key was accepted";
+  } catch (const BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("env_steps"), std::string::npos) << e.what();  // did you mean
+  }
 }

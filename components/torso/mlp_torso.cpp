@@ -1,8 +1,8 @@
-#include "components/agents/mlp_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
 
 #include <memory>
 
-#include "components/spec_builders.hpp"
+#include "core/spec_builders.hpp"
 
 namespace erts {
 
