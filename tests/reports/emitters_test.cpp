@@ -106,7 +106,10 @@ TEST(Emitters, LatexEscapesTextModeSpecials) {
 
 // "Compiling in a minimal document": golden/minimal.tex \input's table1.tex and table3.tex.
 TEST(Emitters, LatexCompilesInAMinimalDocument) {
-  if (std::system("pdflatex --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "pdflatex not installed";
+  // scripts/install-deps (make deps, run by make test) installs pdflatex and booktabs.
+  ASSERT_EQ(std::system("pdflatex --version >/dev/null 2>&1"), 0)
+      << "pdflatex not installed: run scripts/install-deps (texlive-latex-base, "
+         "texlive-latex-recommended)";
   const fs::path tmp = fs::temp_directory_path() / ("erts_latex_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   fs::copy_file(kGolden / "minimal.tex", tmp / "minimal.tex", fs::copy_options::overwrite_existing);
