@@ -37,7 +37,8 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
   LimitState limit_state() const { return static_cast<LimitState>(static_cast<int>(m_upperImpulse)); }
   void set_limit_state(LimitState s) { m_upperImpulse = static_cast<float>(s); }
 
-  // 2.3's m_mass, the 3x3 effective mass of (point, angle), from m_rA / m_rB.
+  // 2.3's m_mass, the 3x3 effective mass of (point, angle), from m_rA / m_rB (constant during a
+  // step's velocity iterations; recomputing it is cheap and off the solve's critical path).
   b2Mat33 mass33() const {
     const float mA = m_invMassA, mB = m_invMassB, iA = m_invIA, iB = m_invIB;
     b2Mat33 m;
@@ -52,6 +53,21 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
     m.ez.z = iA + iB;
     return m;
   }
+
+  // The parts of Solve33 / Solve22 that depend on the mass alone (the inverse determinants and
+  // ey x ez), computed once per step in InitVelocityConstraints instead of on each of the 180
+  // iterations. They live in 2.4's solver scratch members, which the overridden callbacks
+  // otherwise never use: m_K (4 floats) and m_angle.
+  void store_solve_factors() {
+    const Solve33Factors f3 = solve33_factors(mass33());
+    m_K.ex.x = f3.inv_det;
+    m_K.ex.y = f3.ey_cross_ez.x;
+    m_K.ey.x = f3.ey_cross_ez.y;
+    m_K.ey.y = f3.ey_cross_ez.z;
+    m_angle = solve22_inv_det(mass33());
+  }
+  Solve33Factors factors33() const { return {m_K.ex.x, b2Vec3(m_K.ex.y, m_K.ey.x, m_K.ey.y)}; }
+  float inv_det22() const { return m_angle; }
 
   void InitVelocityConstraints(const b2SolverData& data) override {
     // 2.4's own initialisation fills the solver temporaries (island indices, local centres,
@@ -70,6 +86,7 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
     m_motorImpulse = motor_impulse;
     float impulse_z = z;
     LimitState state = prev_state;
+    store_solve_factors();  // after 2.4's initialisation: it sets m_rA, m_rB and writes m_K, m_angle
 
     const float mA = m_invMassA, mB = m_invMassB, iA = m_invIA, iB = m_invIB;
     const bool fixed_rotation = (iA + iB == 0.0f);
@@ -151,7 +168,7 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
       const b2Vec2 Cdot1 = vB + b2Cross(wB, m_rB) - vA - b2Cross(wA, m_rA);
       const float Cdot2 = wB - wA;
       const b2Vec3 Cdot(Cdot1.x, Cdot1.y, Cdot2);
-      b2Vec3 impulse = -mass.Solve33(Cdot);
+      b2Vec3 impulse = -solve33(mass, factors33(), Cdot);
       float& acc_z = limit_impulse();
 
       if (state == kEqualLimits) {
@@ -163,7 +180,7 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
         const bool release = state == kAtLowerLimit ? new_impulse < 0.0f : new_impulse > 0.0f;
         if (release) {
           const b2Vec2 rhs = -Cdot1 + acc_z * b2Vec2(mass.ez.x, mass.ez.y);
-          const b2Vec2 reduced = mass.Solve22(rhs);
+          const b2Vec2 reduced = solve22(mass, inv_det22(), rhs);
           impulse.x = reduced.x;
           impulse.y = reduced.y;
           impulse.z = -acc_z;
@@ -186,7 +203,7 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
       // Point constraint alone.
       const b2Mat33 mass = mass33();
       const b2Vec2 Cdot = vB + b2Cross(wB, m_rB) - vA - b2Cross(wA, m_rA);
-      const b2Vec2 impulse = mass.Solve22(-Cdot);
+      const b2Vec2 impulse = solve22(mass, inv_det22(), -Cdot);
       m_impulse.x += impulse.x;
       m_impulse.y += impulse.y;
       vA -= mA * impulse;

@@ -18,13 +18,59 @@
 //
 // Constraints on use: the world must never DestroyJoint() these joints (destroying the world is
 // fine: Box2D frees joint storage without running destructors).
+//
+//
+// Speed: the velocity solve runs 4 joints x 180 iterations per walker step and is latency-bound,
+// so it inlines b2Mat33::Solve33 / Solve22 and takes their mass-only parts (the inverse
+// determinants, ey x ez: one division each) out of the iterations, computed once per step.
+// solve33 / solve22 below are the library's operations in the library's order, so bit-identical
+// (checked against libbox2d by tests/box2d/box2d23_solver_test.cpp).
 #pragma once
+
+#include <box2d/b2_math.h>
 
 class b2World;
 class b2RevoluteJoint;
 struct b2RevoluteJointDef;
 
 namespace erts::envs::box2d {
+
+// b2Mat33::Solve33 of Box2D 2.4.1 (b2_math.cpp), split: the factors depend on the matrix
+// alone, so a caller solving many right-hand sides with one matrix computes them once.
+// solve33(m, solve33_factors(m), b) == m.Solve33(b), bit for bit (0 for a singular matrix).
+struct Solve33Factors {
+  float inv_det;       // 1 / (ex . (ey x ez)), or 0 if that is 0
+  b2Vec3 ey_cross_ez;
+};
+inline Solve33Factors solve33_factors(const b2Mat33& m) {
+  Solve33Factors f;
+  f.ey_cross_ez = b2Cross(m.ey, m.ez);
+  float det = b2Dot(m.ex, f.ey_cross_ez);
+  if (det != 0.0f) det = 1.0f / det;
+  f.inv_det = det;
+  return f;
+}
+inline b2Vec3 solve33(const b2Mat33& m, const Solve33Factors& f, const b2Vec3& b) {
+  b2Vec3 x;
+  x.x = f.inv_det * b2Dot(b, f.ey_cross_ez);
+  x.y = f.inv_det * b2Dot(m.ex, b2Cross(b, m.ez));
+  x.z = f.inv_det * b2Dot(m.ex, b2Cross(m.ey, b));
+  return x;
+}
+
+// b2Mat33::Solve22 of Box2D 2.4.1 (the upper-left 2x2 block), split the same way:
+// solve22(m, solve22_inv_det(m), b) == m.Solve22(b), bit for bit.
+inline float solve22_inv_det(const b2Mat33& m) {
+  float det = m.ex.x * m.ey.y - m.ey.x * m.ex.y;
+  if (det != 0.0f) det = 1.0f / det;
+  return det;
+}
+inline b2Vec2 solve22(const b2Mat33& m, float inv_det, const b2Vec2& b) {
+  b2Vec2 x;
+  x.x = inv_det * (m.ey.y * b.x - m.ey.x * b.y);
+  x.y = inv_det * (m.ex.x * b.y - m.ex.y * b.x);
+  return x;
+}
 
 b2RevoluteJoint* make_box2d23_revolute_joint(b2World& world, const b2RevoluteJointDef& def);
 

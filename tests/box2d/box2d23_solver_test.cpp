@@ -1,0 +1,60 @@
+// The revolute joint's inlined, split 3x3 / 2x2 solves (envs/box2d/box2d23_revolute_joint.hpp) are
+// bit-identical to libbox2d's own b2Mat33::Solve33 / Solve22, which they replace for speed.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include <box2d/b2_math.h>
+
+#include "envs/box2d/box2d23_revolute_joint.hpp"
+
+namespace {
+
+using erts::envs::box2d::solve22;
+using erts::envs::box2d::solve22_inv_det;
+using erts::envs::box2d::solve33;
+using erts::envs::box2d::solve33_factors;
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Symmetric effective-mass-like matrices (as the joint builds them) and general ones, at
+// magnitudes from 1e-4 to 1e4, plus singular ones (det == 0 takes the library's zero branch).
+b2Mat33 random_matrix(std::mt19937& g, int kind) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> e(-4, 4);
+  auto val = [&] { return u(g) * std::pow(10.0f, static_cast<float>(e(g))); };
+  b2Mat33 m;
+  m.ex.Set(val(), val(), val());
+  m.ey.Set(val(), val(), val());
+  m.ez.Set(val(), val(), val());
+  if (kind == 1) {  // symmetric
+    m.ex.y = m.ey.x;
+    m.ex.z = m.ez.x;
+    m.ey.z = m.ez.y;
+  } else if (kind == 2) {  // singular: two equal columns
+    m.ez = m.ey;
+  }
+  return m;
+}
+
+TEST(Box2D23Solver, Solve33AndSolve22AreBitIdenticalToLibbox2d) {
+  std::mt19937 g(12345);
+  std::uniform_real_distribution<float> u(-10.0f, 10.0f);
+  int compared = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const b2Mat33 m = random_matrix(g, i % 3);
+    const b2Vec3 b(u(g), u(g), u(g));
+    const b2Vec3 lib3 = m.Solve33(b), own3 = solve33(m, solve33_factors(m), b);
+    ASSERT_TRUE(same_bits(lib3.x, own3.x) && same_bits(lib3.y, own3.y) && same_bits(lib3.z, own3.z))
+        << "Solve33 differs at case " << i;
+    const b2Vec2 b2v(b.x, b.y);
+    const b2Vec2 lib2 = m.Solve22(b2v), own2 = solve22(m, solve22_inv_det(m), b2v);
+    ASSERT_TRUE(same_bits(lib2.x, own2.x) && same_bits(lib2.y, own2.y))
+        << "Solve22 differs at case " << i;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 200000);
+}
+
+}  // namespace
