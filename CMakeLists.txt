@@ -71,6 +71,11 @@ erts_module(erts_core DIRS core DEPS nlohmann_json::nlohmann_json)
 erts_module(erts_rng DIRS envs/rng DEPS erts_core)
 erts_module(erts_envs DIRS envs envs/classic DEPS erts_rng SUNDIALS::cvode)
 erts_module(erts_box2d DIRS envs/box2d DEPS erts_envs box2d::box2d)
+# envs/box2d/box2d23_*.cpp define libbox2d functions as Box2D 2.3 has them, interposing the
+# library's (see box2d23_toi.hpp). Nothing calls them by name, so every executable linking
+# erts_box2d is made to pull in each of those objects by one of its symbols: b2World::SolveTOI.
+target_link_options(erts_box2d INTERFACE
+  "LINKER:-u,_ZN7b2World8SolveTOIERK10b2TimeStep")
 erts_module(erts_nn DIRS components/nn DEPS erts_rng Eigen3::Eigen)
 # Adam's element-wise loop vectorises only when sqrt need not set errno; results are unchanged
 # (IEEE sqrt is correctly rounded in either form, and no input is negative).
@@ -119,6 +124,9 @@ foreach(folder rng envs box2d nn components reports study cli learn)
       WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+
+# tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
+add_dependencies(box2d23_interpose_test erts)
 
 # Benchmarks: bench/*_bench.cpp (Google Benchmark), built by `make bench`.
 file(GLOB _benches CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/bench/*_bench.cpp")

@@ -15,14 +15,16 @@ const char* kIds[] = {"BipedalWalker-v3", "BipedalWalkerHardcore-v3"};
 
 TEST(BipedalWalker, ReplaysGymnasiumRollouts) {
   // The port itself is exact: the same source built against Box2D 2.3 (pybox2d's copy) repeats
-  // every recorded observation bit for bit. On Box2D 2.4 three differences were reachable and
+  // every recorded observation bit for bit. On Box2D 2.4 these differences were reachable and
   // are undone (envs/box2d/box2d23_*): the contact order of 2.4's broad phase (the main one: 0
-  // steps matched before), 2.4's edge-polygon manifolds, and 2.4's polygon mass rounding. What
-  // remains is inside 2.4's b2World::SolveTOI (b2Sweep::Advance rounds differently), which
-  // no API reaches; it separates seed 2 after one step (5e-4) and Hardcore seed 1 after 16.
+  // steps matched before), 2.4's edge-polygon manifolds, 2.4's polygon mass rounding (89, 222,
+  // 1, 72, 60 / 86, 16, 1, 34, 60 with those three), and 2.4's TOI sub-step interpolation
+  // (b2World::SolveTOI, replaced by 2.3's: seeds 1 and 2 now match whole recordings). What
+  // remains separates v3 seed 3 after 72 steps and Hardcore seeds 1 and 3 after 118 and 34.
   // Steps matched within 1e-4 per seed (0-4), as reached (seeds 0 and 4: the whole episode, 89
-  // and 60 steps for v3, 86 and 60 for Hardcore); a change to fewer fails.
-  const int reached[2][5] = {{89, 222, 1, 72, 60}, {86, 16, 1, 34, 60}};
+  // and 60 steps for v3, 86 and 60 for Hardcore; 300 is a whole recording); a change to fewer
+  // fails.
+  const int reached[2][5] = {{89, 300, 300, 72, 60}, {86, 118, 300, 34, 60}};
   for (int k = 0; k < 2; ++k) {
     const char* id = kIds[k];
     auto env = make_env(id);

@@ -1,0 +1,61 @@
+// Box2D 2.3's contact solver (b2ContactSolver), for erts's port of b2World::SolveTOI
+// (box2d23_toi.cpp). Internal to envs/box2d.
+//
+// libbox2d.so does not export b2ContactSolver, so the interposed solvers need their own. Box2D
+// 2.4's solver is 2.3's with two additions that change nothing at their defaults (the per-contact
+// restitution threshold, 1 m/s as 2.3's b2_velocityThreshold, kept here; g_blockSolve, true);
+// this is pybox2d 2.3.10 Box2D/Dynamics/Contacts/b2ContactSolver.cpp operation for operation, on
+// plain island data, so it needs no access to Box2D's private members: the caller passes the
+// island indices and inverse masses b2ContactSolver reads from b2Body.
+#pragma once
+#include <box2d/box2d.h>
+
+namespace erts::envs::box2d {
+
+// What b2ContactSolverDef and the bodies give the solver, per island body and per contact.
+struct ContactSolverInput23 {
+  b2TimeStep step;
+  b2Contact* const* contacts;
+  int32 count;
+  const int32* indexA;  // per contact: island index of fixture A's body
+  const int32* indexB;
+  const float* invMass;  // per island body: b2Body::m_invMass, m_invI, m_sweep.localCenter
+  const float* invI;
+  const b2Vec2* localCenter;
+  b2Position* positions;
+  b2Velocity* velocities;
+  b2StackAllocator* allocator;
+};
+
+class ContactSolver23 {
+ public:
+  // b2ContactSolver::b2ContactSolver: the position-independent parts of the constraints, with
+  // the warm-start impulses (step.dtRatio times the manifold's) when step.warmStarting.
+  explicit ContactSolver23(const ContactSolverInput23& in);
+  ~ContactSolver23();
+  ContactSolver23(const ContactSolver23&) = delete;
+  ContactSolver23& operator=(const ContactSolver23&) = delete;
+
+  void InitializeVelocityConstraints();
+  void WarmStart();
+  void SolveVelocityConstraints();
+  void StoreImpulses();
+  bool SolvePositionConstraints();
+  bool SolveTOIPositionConstraints(int32 toiIndexA, int32 toiIndexB);
+
+  // b2Island::Report: PostSolve with each contact's accumulated impulses.
+  void Report(b2ContactListener* listener) const;
+
+  struct Constraint;  // b2ContactVelocityConstraint and b2ContactPositionConstraint in one
+
+ private:
+  b2TimeStep step_;
+  b2Contact* const* contacts_;
+  int32 count_;
+  b2Position* positions_;
+  b2Velocity* velocities_;
+  b2StackAllocator* allocator_;
+  Constraint* constraints_;
+};
+
+}  // namespace erts::envs::box2d

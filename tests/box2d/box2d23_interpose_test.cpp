@@ -1,0 +1,138 @@
+// erts's Box2D 2.3 port that replaces libbox2d's b2World::SolveTOI process-wide
+// (envs/box2d/box2d23_toi) is the one running, in this test binary and in build/erts, and
+// computes what Box2D 2.3.10 computes. Each test fails if the interposition stops binding (a
+// -Bsymbolic or protected-visibility libbox2d, an inlined call, an object file not linked in).
+#include <gtest/gtest.h>
+#include <box2d/box2d.h>
+#include <unistd.h>
+
+#include <array>
+#include <climits>
+#include <cstdio>
+#include <string>
+
+#include "envs/box2d/box2d23_toi.hpp"
+
+namespace erts::envs::box2d_test {
+namespace {
+
+// The libbox2d functions that libbox2d itself calls through its PLT and erts defines.
+constexpr std::array<const char*, 1> kInterposed = {
+    "_ZN7b2World8SolveTOIERK10b2TimeStep",                       // b2World::SolveTOI
+};
+
+// What the dynamic linker reports binding, with every relocation resolved at start-up.
+std::string bindings_of(const std::string& exe, const std::string& args) {
+  const std::string cmd = "LD_BIND_NOW=1 LD_DEBUG=bindings '" + exe + "' " + args + " 2>&1 >/dev/null";
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  pclose(p);
+  return out;
+}
+
+void expect_libbox2d_binds_to(const std::string& exe, const std::string& args) {
+  const std::string out = bindings_of(exe, args);
+  ASSERT_NE(out.find("binding file"), std::string::npos) << "no LD_DEBUG output from " << exe;
+  for (const char* sym : kInterposed) {
+    const std::string line =
+        "libbox2d.so.2 [0] to " + exe + " [0]: normal symbol `" + std::string(sym) + "'";
+    EXPECT_NE(out.find(line), std::string::npos) << exe << ": libbox2d's " << sym << " not bound to it";
+  }
+}
+
+TEST(Box2D23Interposition, LibBox2dBindsToThisTestBinary) {
+  char self[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  ASSERT_GT(n, 0);
+  self[n] = '\0';
+  expect_libbox2d_binds_to(self, "--gtest_list_tests");
+}
+
+TEST(Box2D23Interposition, LibBox2dBindsToErts) { expect_libbox2d_binds_to(ERTS_BINARY, "--help"); }
+
+TEST(Box2D23Interposition, EveryStepRunsTheSolveTOIPort) {
+  b2World world(b2Vec2(0.0f, -10.0f));
+  b2BodyDef bd;
+  bd.type = b2_dynamicBody;
+  b2Body* body = world.CreateBody(&bd);
+  b2CircleShape c;
+  c.m_radius = 0.5f;
+  body->CreateFixture(&c, 1.0f);
+  const auto toi0 = box2d::box2d23_solve_toi_calls();
+  for (int i = 0; i < 10; ++i) world.Step(1.0f / 60.0f, 8, 3);
+  EXPECT_EQ(box2d::box2d23_solve_toi_calls() - toi0, 10u);
+  world.SetContinuousPhysics(false);
+  world.Step(1.0f / 60.0f, 8, 3);
+  EXPECT_EQ(box2d::box2d23_solve_toi_calls() - toi0, 10u);
+}
+
+// Scenarios that each exercise one replaced function. The expected values are what the same
+// scenario computes built against Box2D 2.3.10 (pybox2d 2.3.10's Box2D/ sources, g++ -O2
+// -ffp-contract=off, x86-64); stock Box2D 2.4.1 computes other values in every one (noted).
+struct State {
+  float x, y, a, vx, vy, w;
+};
+
+State state_of(const b2Body* b) {
+  const b2Vec2 p = b->GetPosition(), v = b->GetLinearVelocity();
+  return {p.x, p.y, b->GetAngle(), v.x, v.y, b->GetAngularVelocity()};
+}
+
+void expect_state(const State& got, const State& want, const char* what) {
+  EXPECT_EQ(got.x, want.x) << what;
+  EXPECT_EQ(got.y, want.y) << what;
+  EXPECT_EQ(got.a, want.a) << what;
+  EXPECT_EQ(got.vx, want.vx) << what;
+  EXPECT_EQ(got.vy, want.vy) << what;
+  EXPECT_EQ(got.w, want.w) << what;
+}
+
+b2Body* make_body(b2World& w, b2BodyType type, b2Vec2 p, float angle, const b2Shape& shape,
+                  float mass = 0, float inertia = 0) {
+  b2BodyDef bd;
+  bd.type = type;
+  bd.position = p;
+  bd.angle = angle;
+  b2Body* b = w.CreateBody(&bd);
+  b2FixtureDef fd;
+  fd.shape = &shape;
+  fd.density = 1.0f;
+  fd.friction = 0.6f;
+  b->CreateFixture(&fd);
+  if (type == b2_dynamicBody) {  // explicit mass: 2.4's polygon mass rounds differently
+    b2MassData md;
+    md.mass = mass;
+    md.center.Set(0.0f, 0.0f);
+    md.I = inertia;
+    b->SetMassData(&md);
+  }
+  return b;
+}
+
+constexpr float kDt = 1.0f / 60.0f;
+
+TEST(Box2D23Interposition, TimeOfImpactAsBox2D23) {
+  // A fast small circle hits a static one: TOI sub-steps (2.4's b2Sweep::Advance rounds
+  // differently: 2.4 ends at x 0x1.056d78p-5, y 0x1.82c56ep-4).
+  b2World w(b2Vec2(0.0f, -10.0f));
+  b2CircleShape big;
+  big.m_radius = 1.0f;
+  big.m_p.Set(0.0f, -1.0f);
+  make_body(w, b2_staticBody, b2Vec2(0, 0), 0, big);
+  b2CircleShape small;
+  small.m_radius = 0.1f;
+  b2Body* b = make_body(w, b2_dynamicBody, b2Vec2(0.05f, 1.0f), 0.0f, small, 1.0f, 0.5f);
+  b->SetLinearVelocity(b2Vec2(0.5f, -70.0f));
+  b->SetAngularVelocity(3.0f);
+  for (int t = 0; t < 8; ++t) w.Step(kDt, 8, 3);
+  expect_state(state_of(b),
+               {0x1.056d78p-5f, 0x1.82c564p-4f, 0x1.30732p-2f, -0x1.ab45bp-3f, 0x1.ba2bf8p-8f,
+                0x1.123bdcp+1f},
+               "fast circle");
+}
+
+}  // namespace
+}  // namespace erts::envs::box2d_test
