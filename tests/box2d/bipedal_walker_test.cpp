@@ -18,13 +18,12 @@ TEST(BipedalWalker, ReplaysGymnasiumRollouts) {
   // every recorded observation bit for bit. On Box2D 2.4 these differences were reachable and
   // are undone (envs/box2d/box2d23_*): the contact order of 2.4's broad phase (the main one: 0
   // steps matched before), 2.4's edge-polygon manifolds, 2.4's polygon mass rounding (89, 222,
-  // 1, 72, 60 / 86, 16, 1, 34, 60 with those three), and 2.4's TOI sub-step interpolation
-  // (b2World::SolveTOI, replaced by 2.3's: seeds 1 and 2 now match whole recordings). What
-  // remains separates v3 seed 3 after 72 steps and Hardcore seeds 1 and 3 after 118 and 34.
-  // Steps matched within 1e-4 per seed (0-4), as reached (seeds 0 and 4: the whole episode, 89
-  // and 60 steps for v3, 86 and 60 for Hardcore; 300 is a whole recording); a change to fewer
-  // fails.
-  const int reached[2][5] = {{89, 300, 300, 72, 60}, {86, 118, 300, 34, 60}};
+  // 1, 72, 60 / 86, 16, 1, 34, 60 with those three), 2.4's TOI sub-step interpolation (89, 300,
+  // 300, 72, 60 / 86, 118, 300, 34, 60 with that too) and 2.4's fat AABBs, which create and
+  // destroy non-touching contacts at other steps and so reorder the contact lists. Steps matched
+  // within 1e-4 per seed (0-4): every recorded step (v3 89, 300, 300, 300, 60; Hardcore 86, 300,
+  // 300, 300, 60); a change to fewer fails.
+  const int reached[2][5] = {{89, 300, 300, 300, 60}, {86, 300, 300, 300, 60}};
   for (int k = 0; k < 2; ++k) {
     const char* id = kIds[k];
     auto env = make_env(id);

@@ -1,7 +1,7 @@
-// erts's Box2D 2.3 port that replaces libbox2d's b2World::SolveTOI process-wide
-// (envs/box2d/box2d23_toi) is the one running, in this test binary and in build/erts, and
-// computes what Box2D 2.3.10 computes. Each test fails if the interposition stops binding (a
-// -Bsymbolic or protected-visibility libbox2d, an inlined call, an object file not linked in).
+// erts's Box2D 2.3 ports that replace libbox2d functions process-wide (envs/box2d/box2d23_toi,
+// box2d23_broad_phase) are the ones running, in this test binary and in build/erts, and compute
+// what Box2D 2.3.10 computes. Each test fails if an interposition stops binding (a -Bsymbolic
+// or protected-visibility libbox2d, an inlined call, an object file not linked in).
 #include <gtest/gtest.h>
 #include <box2d/box2d.h>
 #include <unistd.h>
@@ -17,8 +17,10 @@ namespace erts::envs::box2d_test {
 namespace {
 
 // The libbox2d functions that libbox2d itself calls through its PLT and erts defines.
-constexpr std::array<const char*, 1> kInterposed = {
+constexpr std::array<const char*, 3> kInterposed = {
     "_ZN7b2World8SolveTOIERK10b2TimeStep",                       // b2World::SolveTOI
+    "_ZN9b2Fixture11SynchronizeEP12b2BroadPhaseRK11b2TransformS4_",  // b2Fixture::Synchronize
+    "_ZN13b2DynamicTree9MoveProxyEiRK6b2AABBRK6b2Vec2",          // b2DynamicTree::MoveProxy
 };
 
 // What the dynamic linker reports binding, with every relocation resolved at start-up.
@@ -132,6 +134,25 @@ TEST(Box2D23Interposition, TimeOfImpactAsBox2D23) {
                {0x1.056d78p-5f, 0x1.82c564p-4f, 0x1.30732p-2f, -0x1.ab45bp-3f, 0x1.ba2bf8p-8f,
                 0x1.123bdcp+1f},
                "fast circle");
+}
+
+TEST(Box2D23Interposition, BroadPhaseAsBox2D23) {
+  // A circle passes a static one without touching: the non-touching contact lives while the
+  // fat AABBs overlap, steps 37 to 87 in 2.3 (2.4: to 90).
+  b2World w(b2Vec2(0.0f, 0.0f));
+  b2CircleShape c;
+  c.m_radius = 0.5f;
+  make_body(w, b2_staticBody, b2Vec2(0, 0), 0, c);
+  b2Body* b = make_body(w, b2_dynamicBody, b2Vec2(-3.0f, 1.15f), 0.0f, c, 1.0f, 0.5f);
+  b->SetLinearVelocity(b2Vec2(3.0f, 0.0f));
+  int created = -1, destroyed = -1;
+  for (int t = 0; t < 120; ++t) {
+    w.Step(kDt, 8, 3);
+    if (w.GetContactCount() == 1 && created < 0) created = t;
+    if (w.GetContactCount() == 0 && created >= 0 && destroyed < 0) destroyed = t;
+  }
+  EXPECT_EQ(created, 37);
+  EXPECT_EQ(destroyed, 88);
 }
 
 }  // namespace
