@@ -3,7 +3,6 @@
 #include <box2d/box2d.h>
 
 #include "envs/box2d/box2d23_revolute_joint.hpp"
-#include "envs/box2d/box2d23_edge_polygon.hpp"
 #include "envs/box2d/box2d23_mass.hpp"
 #include "envs/box2d/box2d23_contact_order.hpp"
 
@@ -48,11 +47,10 @@ class BipedalWalkerPhysics::ContactDetector final : public b2ContactListener {
     for (int i : {1, 3})
       if (p_.legs_[i] == a || p_.legs_[i] == b) p_.ground_contact_[i] = true;
   }
-  // Box2D 2.3's contact order for the island about to be solved, and 2.3's edge manifold.
-  void PreSolve(b2Contact* c, const b2Manifold* old) override {
+  // Box2D 2.3's contact order for the island about to be solved.
+  void PreSolve(b2Contact*, const b2Manifold*) override {
     p_.order_->next_batch();
     p_.sort_contacts(false);
-    replace_edge_polygon_manifold(c, old);
   }
   void EndContact(b2Contact* c) override {
     p_.order_->next_batch();

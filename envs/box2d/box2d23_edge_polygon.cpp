@@ -2,6 +2,8 @@
 
 #include <box2d/box2d.h>
 
+#include <dlfcn.h>
+
 #include <cfloat>
 
 namespace erts::envs::box2d {
@@ -189,31 +191,21 @@ void collide_edge_polygon_23(b2Manifold* manifold, const b2EdgeShape& edge_a, co
   manifold->pointCount = point_count;
 }
 
-void replace_edge_polygon_manifold(b2Contact* contact, const b2Manifold* old_manifold) {
-  const b2Fixture* fa = contact->GetFixtureA();
-  const b2Fixture* fb = contact->GetFixtureB();
-  if (fa->GetType() != b2Shape::e_edge || fb->GetType() != b2Shape::e_polygon) return;
-  b2Manifold m;
-  collide_edge_polygon_23(&m, *static_cast<const b2EdgeShape*>(fa->GetShape()),
-                          fa->GetBody()->GetTransform(),
-                          *static_cast<const b2PolygonShape*>(fb->GetShape()),
-                          fb->GetBody()->GetTransform());
-  // b2Contact::Update: match old contact ids to new ones and copy the stored impulses.
-  for (int i = 0; i < m.pointCount; ++i) {
-    b2ManifoldPoint& p = m.points[i];
-    p.normalImpulse = 0.0f;
-    p.tangentImpulse = 0.0f;
-    for (int j = 0; j < old_manifold->pointCount; ++j) {
-      const b2ManifoldPoint& q = old_manifold->points[j];
-      if (q.id.key == p.id.key) {
-        p.normalImpulse = q.normalImpulse;
-        p.tangentImpulse = q.tangentImpulse;
-        break;
-      }
-    }
-  }
-  *contact->GetManifold() = m;
-  if (m.pointCount == 0) contact->SetEnabled(false);
-}
-
 }  // namespace erts::envs::box2d
+
+// The interposing definition (b2_collision.h declares it B2_API). One-sided edges (2.4's chain
+// children, with ghost vertices) have no 2.3 counterpart here: they go to libbox2d's own
+// definition, the next one in the dynamic linker's search order.
+void b2CollideEdgeAndPolygon(b2Manifold* manifold, const b2EdgeShape* edgeA, const b2Transform& xfA,
+                             const b2PolygonShape* polygonB, const b2Transform& xfB) {
+  if (!edgeA->m_oneSided) {
+    erts::envs::box2d::collide_edge_polygon_23(manifold, *edgeA, xfA, *polygonB, xfB);
+    return;
+  }
+  using Collide = void (*)(b2Manifold*, const b2EdgeShape*, const b2Transform&,
+                           const b2PolygonShape*, const b2Transform&);
+  static const auto library = reinterpret_cast<Collide>(dlsym(
+      RTLD_NEXT,
+      "_Z23b2CollideEdgeAndPolygonP10b2ManifoldPK11b2EdgeShapeRK11b2TransformPK14b2PolygonShapeS6_"));
+  library(manifold, edgeA, xfA, polygonB, xfB);
+}

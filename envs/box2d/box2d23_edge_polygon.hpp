@@ -1,4 +1,5 @@
-// Box2D 2.3's edge-versus-polygon narrow phase, for edges inside a Box2D 2.4 world.
+// Box2D 2.3's edge-versus-polygon narrow phase, replacing Box2D 2.4's for EVERY b2World in the
+// process (two-sided edges).
 //
 // Why: Box2D 2.4 rewrote b2CollideEdgeAndPolygon. For the isolated two-sided edges Gymnasium's
 // terrains are made of (pybox2d edgeShape(vertices=[a, b]): no ghost vertices), 2.3's
@@ -12,26 +13,29 @@
 //    (the manifold's point order and its warm-start matching differ);
 //  - the edge side: 2.3 takes the side of the polygon's centroid, 2.4 the side of least
 //    penetration.
-// Used from a b2ContactListener::PreSolve (replace_edge_polygon_manifold), which Box2D calls
-// after its own narrow phase for every touching, enabled contact, with the previous manifold.
+// 2.4 also finds no point for some contacts 2.3 finds one for (so correcting the manifold in a
+// PreSolve callback, which Box2D makes only for touching contacts, misses them).
+//
+// How it takes effect: box2d23_edge_polygon.cpp defines the global b2CollideEdgeAndPolygon,
+// which libbox2d.so exports and b2EdgeAndPolygonContact::Evaluate calls through the PLT, so the
+// executable's definition interposes it (as box2d23_toi.hpp describes; erts_box2d's CMake target
+// forces the object into every executable with -u). Process-wide: every two-sided edge against
+// a polygon in every b2World (the walkers' ground, LunarLander's moon) gets 2.3's manifold inside
+// b2Contact::Update, so touching, Begin/EndContact and warm starting follow it too. One-sided
+// edges (2.4 chains) keep 2.4's collider. tests/box2d/box2d23_interpose_test.cpp fails if the
+// interposition stops binding.
 #pragma once
 
 struct b2Manifold;
 struct b2Transform;
 class b2EdgeShape;
 class b2PolygonShape;
-class b2Contact;
 
 namespace erts::envs::box2d {
 
-// Box2D 2.3.10 b2CollideEdgeAndPolygon for an edge without adjacent (ghost) vertices.
+// Box2D 2.3.10 b2CollideEdgeAndPolygon for an edge without adjacent (ghost) vertices. 2.3 reads
+// the polygon's m_centroid: set it with polygon_centroid_23 (box2d23_mass.hpp) for 2.3's value.
 void collide_edge_polygon_23(b2Manifold* manifold, const b2EdgeShape& edge_a, const b2Transform& xf_a,
                              const b2PolygonShape& polygon_b, const b2Transform& xf_b);
-
-// If `contact` is between an edge (fixture A, as Box2D orders them) and a polygon, recomputes its
-// manifold with collide_edge_polygon_23, carries the warm-start impulses over from
-// `old_manifold` by feature id (as b2Contact::Update does), and disables the contact for this
-// step if 2.3 finds no point. Call from b2ContactListener::PreSolve.
-void replace_edge_polygon_manifold(b2Contact* contact, const b2Manifold* old_manifold);
 
 }  // namespace erts::envs::box2d

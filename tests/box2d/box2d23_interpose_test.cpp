@@ -1,7 +1,8 @@
 // erts's Box2D 2.3 ports that replace libbox2d functions process-wide (envs/box2d/box2d23_toi,
-// box2d23_broad_phase) are the ones running, in this test binary and in build/erts, and compute
-// what Box2D 2.3.10 computes. Each test fails if an interposition stops binding (a -Bsymbolic
-// or protected-visibility libbox2d, an inlined call, an object file not linked in).
+// box2d23_broad_phase, box2d23_polygon_collision, box2d23_edge_polygon) are the ones running, in
+// this test binary and in build/erts, and compute what Box2D 2.3.10 computes. Each test fails
+// if an interposition stops binding (a -Bsymbolic or protected-visibility libbox2d, an inlined
+// call, an object file not linked in).
 #include <gtest/gtest.h>
 #include <box2d/box2d.h>
 #include <unistd.h>
@@ -17,10 +18,12 @@ namespace erts::envs::box2d_test {
 namespace {
 
 // The libbox2d functions that libbox2d itself calls through its PLT and erts defines.
-constexpr std::array<const char*, 3> kInterposed = {
+constexpr std::array<const char*, 5> kInterposed = {
     "_ZN7b2World8SolveTOIERK10b2TimeStep",                       // b2World::SolveTOI
     "_ZN9b2Fixture11SynchronizeEP12b2BroadPhaseRK11b2TransformS4_",  // b2Fixture::Synchronize
     "_ZN13b2DynamicTree9MoveProxyEiRK6b2AABBRK6b2Vec2",          // b2DynamicTree::MoveProxy
+    "_Z17b2CollidePolygonsP10b2ManifoldPK14b2PolygonShapeRK11b2TransformS3_S6_",
+    "_Z23b2CollideEdgeAndPolygonP10b2ManifoldPK11b2EdgeShapeRK11b2TransformPK14b2PolygonShapeS6_",
 };
 
 // What the dynamic linker reports binding, with every relocation resolved at start-up.
@@ -153,6 +156,42 @@ TEST(Box2D23Interposition, BroadPhaseAsBox2D23) {
   }
   EXPECT_EQ(created, 37);
   EXPECT_EQ(destroyed, 88);
+}
+
+TEST(Box2D23Interposition, PolygonCollisionAsBox2D23) {
+  // A tilted, spinning hexagon falls onto a static box (2.4: x 0x1.bae766p-2).
+  b2World w(b2Vec2(0.0f, -10.0f));
+  b2PolygonShape ground;
+  ground.SetAsBox(2.0f, 0.5f, b2Vec2(0.0f, -0.5f), 0.0f);
+  make_body(w, b2_staticBody, b2Vec2(0, 0), 0, ground);
+  const b2Vec2 v[6] = {{-0.47f, 0.57f}, {-0.57f, 0.0f}, {-0.57f, -0.33f},
+                       {0.57f, -0.33f}, {0.57f, 0.0f},  {0.47f, 0.57f}};
+  b2PolygonShape hex;
+  hex.Set(v, 6);
+  b2Body* b = make_body(w, b2_dynamicBody, b2Vec2(0.1f, 0.8f), 0.3f, hex, 1.0f, 0.1f);
+  b->SetAngularVelocity(2.0f);
+  for (int t = 0; t < 60; ++t) w.Step(kDt, 8, 3);
+  expect_state(state_of(b),
+               {0x1.bae764p-2f, 0x1.613fb2p-2f, 0x1.2c5bbcp-18f, -0x1p-28f, 0x1p-26f,
+                0x1.065a74p-26f},
+               "hexagon on a box");
+}
+
+TEST(Box2D23Interposition, EdgePolygonCollisionAsBox2D23) {
+  // A tilted, spinning box falls onto a sloped two-sided edge (2.4: x 0x1.2f499cp-2).
+  b2World w(b2Vec2(0.0f, -10.0f));
+  b2EdgeShape edge;
+  edge.SetTwoSided(b2Vec2(-2.0f, 0.0f), b2Vec2(2.0f, 0.1f));
+  make_body(w, b2_staticBody, b2Vec2(0, 0), 0, edge);
+  b2PolygonShape box;
+  box.SetAsBox(0.3f, 0.2f);
+  b2Body* b = make_body(w, b2_dynamicBody, b2Vec2(0.1f, 0.6f), 0.3f, box, 1.0f, 0.05f);
+  b->SetAngularVelocity(2.0f);
+  for (int t = 0; t < 60; ++t) w.Step(kDt, 8, 3);
+  expect_state(state_of(b),
+               {0x1.2f499ep-2f, 0x1.178a64p-2f, 0x1.7c9a72p-6f, -0x1.796754p-27f,
+                -0x1.0fea24p-27f, -0x1.7c442p-29f},
+               "box on an edge");
 }
 
 }  // namespace
