@@ -73,14 +73,16 @@ erts_module(erts_envs DIRS envs envs/classic DEPS erts_rng SUNDIALS::cvode)
 erts_module(erts_box2d DIRS envs/box2d DEPS erts_envs box2d::box2d)
 # envs/box2d/box2d23_*.cpp define libbox2d functions as Box2D 2.3 has them, interposing the
 # library's (see box2d23_toi.hpp). Nothing calls them by name, so every executable linking
-# erts_box2d is made to pull in each of those objects by one of its symbols: b2World::SolveTOI,
-# b2DynamicTree::MoveProxy (with b2Fixture::Synchronize), b2CollidePolygons,
-# b2CollideEdgeAndPolygon.
+# erts_box2d is made to pull in each of those objects by one of its symbols: b2World::Solve,
+# b2World::SolveTOI, b2DynamicTree::MoveProxy (with b2Fixture::Synchronize), b2CollidePolygons,
+# b2CollideEdgeAndPolygon, b2RevoluteJoint::SetMotorSpeed (with SetMaxMotorTorque).
 target_link_options(erts_box2d INTERFACE
+  "LINKER:-u,_ZN7b2World5SolveERK10b2TimeStep"
   "LINKER:-u,_ZN7b2World8SolveTOIERK10b2TimeStep"
   "LINKER:-u,_ZN13b2DynamicTree9MoveProxyEiRK6b2AABBRK6b2Vec2"
   "LINKER:-u,_Z17b2CollidePolygonsP10b2ManifoldPK14b2PolygonShapeRK11b2TransformS3_S6_"
-  "LINKER:-u,_Z23b2CollideEdgeAndPolygonP10b2ManifoldPK11b2EdgeShapeRK11b2TransformPK14b2PolygonShapeS6_")
+  "LINKER:-u,_Z23b2CollideEdgeAndPolygonP10b2ManifoldPK11b2EdgeShapeRK11b2TransformPK14b2PolygonShapeS6_"
+  "LINKER:-u,_ZN15b2RevoluteJoint13SetMotorSpeedEf")
 erts_module(erts_nn DIRS components/nn DEPS erts_rng Eigen3::Eigen)
 # Adam's element-wise loop vectorises only when sqrt need not set errno; results are unchanged
 # (IEEE sqrt is correctly rounded in either form, and no input is negative).

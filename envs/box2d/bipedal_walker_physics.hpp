@@ -3,10 +3,12 @@
 // 431-521) and step() (lines 523-613). Knows nothing of the Env interface (EnvPool's split:
 // bipedal_walker_env.hpp adapts it).
 //
-// Gymnasium runs Box2D 2.3; on 2.4 the world is made to behave as 2.3 where the walker depends
-// on it: revolute-joint limits (box2d23_revolute_joint), contact order (box2d23_contact_order),
-// edge-polygon manifolds (box2d23_edge_polygon), polygon mass properties (box2d23_mass).
-// Built against Box2D 2.3 the same code repeats Gymnasium's recordings bit for bit.
+// Gymnasium runs Box2D 2.3; on 2.4 the world is made to behave as 2.3: this class uses 2.3's
+// revolute-joint limits (box2d23_revolute_joint), contact order (box2d23_contact_order) and
+// polygon mass properties (box2d23_mass); erts replaces libbox2d's solver, TOI solver, broad
+// phase, narrow phase and motor setters with 2.3's for every world in the process
+// (box2d23_island, box2d23_toi, box2d23_broad_phase, box2d23_polygon_collision,
+// box2d23_edge_polygon, box2d23_revolute_joint). Gymnasium's recordings repeat bit for bit.
 //
 // Unlike Gymnasium, reset() builds a fresh b2World every time, so an episode depends on its
 // seed alone (Gymnasium keeps one world across resets; its recordings were made on fresh envs).

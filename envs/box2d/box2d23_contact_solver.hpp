@@ -1,5 +1,5 @@
-// Box2D 2.3's contact solver (b2ContactSolver), for erts's port of b2World::SolveTOI
-// (box2d23_toi.cpp). Internal to envs/box2d.
+// Box2D 2.3's contact solver (b2ContactSolver), for erts's ports of b2World::Solve and
+// b2World::SolveTOI (box2d23_island.cpp, box2d23_toi.cpp). Internal to envs/box2d.
 //
 // libbox2d.so does not export b2ContactSolver, so the interposed solvers need their own. Box2D
 // 2.4's solver is 2.3's with two additions that change nothing at their defaults (the per-contact

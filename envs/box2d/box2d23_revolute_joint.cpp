@@ -299,3 +299,29 @@ b2RevoluteJoint* make_box2d23_revolute_joint(b2World& world, const b2RevoluteJoi
 }
 
 }  // namespace erts::envs::box2d
+
+// Box2D 2.3's motor setters, interposing Box2D 2.4's for every b2RevoluteJoint in the process
+// (see box2d23_revolute_joint.hpp): both bodies are woken on every call with 2.3's
+// b2Body::SetAwake(true), which wakes a sleeping body and leaves an awake one's sleep timer
+// running. 2.4 wakes only when the value changes, but with a SetAwake that restarts the timer of
+// an awake body, so a walker whose torques change every step never falls asleep as in 2.3.
+// b2RevoluteJoint is a friend of b2Body.
+void b2RevoluteJoint::SetMotorSpeed(float speed) {
+  for (b2Body* b : {m_bodyA, m_bodyB}) {
+    if (b->m_type != b2_staticBody && (b->m_flags & b2Body::e_awakeFlag) == 0) {
+      b->m_flags |= b2Body::e_awakeFlag;
+      b->m_sleepTime = 0.0f;
+    }
+  }
+  m_motorSpeed = speed;
+}
+
+void b2RevoluteJoint::SetMaxMotorTorque(float torque) {
+  for (b2Body* b : {m_bodyA, m_bodyB}) {
+    if (b->m_type != b2_staticBody && (b->m_flags & b2Body::e_awakeFlag) == 0) {
+      b->m_flags |= b2Body::e_awakeFlag;
+      b->m_sleepTime = 0.0f;
+    }
+  }
+  m_maxMotorTorque = torque;
+}

@@ -16,6 +16,14 @@
 // Box2D/Dynamics/Joints/b2RevoluteJoint.cpp (InitVelocityConstraints, SolveVelocityConstraints,
 // SolvePositionConstraints) operation for operation, so that float rounding matches too.
 //
+// The file also defines b2RevoluteJoint::SetMotorSpeed and SetMaxMotorTorque as Box2D 2.3 has
+// them, for every b2RevoluteJoint in the process (erts's calls bind to them at link time, and
+// libbox2d's own would through its PLT; erts_box2d's CMake target forces them in with -u): 2.3
+// wakes both bodies on every call, waking only sleeping ones; 2.4 wakes them only when the value
+// changes, restarting an awake body's sleep timer, so the walkers, whose motors change every
+// step, never fall asleep where Gymnasium's do (94 of 100 Hardcore heuristic episodes agreed
+// before, 100 after).
+//
 // Constraints on use: the world must never DestroyJoint() these joints (destroying the world is
 // fine: Box2D frees joint storage without running destructors).
 //

@@ -14,29 +14,29 @@ using box2d::BipedalWalkerPhysics;
 const char* kIds[] = {"BipedalWalker-v3", "BipedalWalkerHardcore-v3"};
 
 TEST(BipedalWalker, ReplaysGymnasiumRollouts) {
-  // The port itself is exact: the same source built against Box2D 2.3 (pybox2d's copy) repeats
-  // every recorded observation bit for bit. On Box2D 2.4 these differences were reachable and
-  // are undone (envs/box2d/box2d23_*): the contact order of 2.4's broad phase (the main one: 0
-  // steps matched before), 2.4's edge-polygon manifolds, 2.4's polygon mass rounding (89, 222,
-  // 1, 72, 60 / 86, 16, 1, 34, 60 with those three), 2.4's TOI sub-step interpolation (89, 300,
-  // 300, 72, 60 / 86, 118, 300, 34, 60 with that too) and 2.4's fat AABBs, which create and
-  // destroy non-touching contacts at other steps and so reorder the contact lists. Steps matched
-  // within 1e-4 per seed (0-4): every recorded step (v3 89, 300, 300, 300, 60; Hardcore 86, 300,
-  // 300, 300, 60); a change to fewer fails.
+  // Bit for bit: the same source built against Box2D 2.3 (pybox2d's copy) repeats every recorded
+  // observation exactly, and so does it on Box2D 2.4 now that erts restores 2.3 where they
+  // differ (envs/box2d/box2d23_*): the contact order of 2.4's broad phase (0 steps matched
+  // before), 2.4's edge-polygon manifolds and polygon mass rounding (89, 222, 1, 72, 60 /
+  // 86, 16, 1, 34, 60 with those three), its TOI sub-step interpolation (89, 300, 300, 72, 60 /
+  // 86, 118, 300, 34, 60 with that too), its fat AABBs (every step of every rollout). The
+  // polygon-polygon collider, the island integration and the motor setters, restored after,
+  // matter in the 100-episode statistics below. Steps matched per seed (0-4) with tolerance 0,
+  // that is the whole recording: v3 89, 300, 300, 300, 60; Hardcore 86, 300, 300, 300, 60.
   const int reached[2][5] = {{89, 300, 300, 300, 60}, {86, 300, 300, 300, 60}};
   for (int k = 0; k < 2; ++k) {
     const char* id = kIds[k];
     auto env = make_env(id);
     std::vector<Replay> rs;
     for (const auto& rec : load_jsonl(std::string(id) + ".jsonl")) {
-      rs.push_back(replay(*env, rec, 1e-4));
+      rs.push_back(replay(*env, rec, 0.0));
       const Replay& r = rs.back();
       ASSERT_LT(r.seed, 5u);
-      EXPECT_LE(r.reset_error, 3e-7) << id << " seed " << r.seed;
+      EXPECT_EQ(r.reset_error, 0.0) << id << " seed " << r.seed;
       EXPECT_GE(r.matched, reached[k][r.seed]) << id << " seed " << r.seed;
     }
     ASSERT_EQ(rs.size(), 5u);
-    print_replays(id, rs);
+    print_replays(id, rs, 0.0);
   }
 }
 
@@ -110,6 +110,7 @@ TEST(BipedalWalker, HeuristicReturnsMatchGymnasium) {
     // observation each step returns; the float64 actions drive the physics directly.
     BipedalWalkerPhysics phys(k == 1);
     std::vector<double> returns;
+    std::vector<int> lengths;
     for (int seed = 0; seed < 100; ++seed) {
       rng::Generator np_random(static_cast<std::uint64_t>(seed));
       std::vector<float> s(24);
@@ -117,13 +118,16 @@ TEST(BipedalWalker, HeuristicReturnsMatchGymnasium) {
       WalkerHeuristic h;
       std::array<double, 4> a{};
       double ret = 0;
+      int length = 0;
       for (int t = 0; t < limits[k]; ++t) {
         const auto out = phys.step(a, std::span<float, 24>(s));
         ret += out.reward;
+        ++length;
         if (out.terminated) break;
         a = h.step(s);
       }
       returns.push_back(ret);
+      lengths.push_back(length);
     }
     const Stats ours = stats(returns);
     const auto& r = ref[kIds[k]];
@@ -133,6 +137,11 @@ TEST(BipedalWalker, HeuristicReturnsMatchGymnasium) {
                 tol);
     EXPECT_NEAR(ours.mean, r["mean"].get<double>(), tol) << kIds[k];
     EXPECT_NEAR(ours.mean, r["mean"].get<double>(), 30.0) << kIds[k];  // EnvPool's acceptance
+    // Episode by episode (up to 2000 steps): every one as long as Gymnasium's, with its return.
+    const auto same = episode_agreement(returns, lengths, r["returns"], r["lengths"], 1e-9);
+    std::printf("%s heuristic: %d of 100 episodes as Gymnasium's (largest return gap %.2g)\n",
+                kIds[k], same.same, same.max_gap);
+    EXPECT_EQ(same.same, 100) << kIds[k];
   }
 }
 
@@ -141,7 +150,8 @@ TEST(BipedalWalker, RandomEpisodesMatchGymnasium) {
   for (const char* id : kIds) {
     auto env = make_env(id);
     const auto& r = ref[id];
-    std::vector<double> returns;
+    std::vector<double> returns, ref_returns;
+    std::vector<int> lengths, ref_lengths;
     int truncated = 0;
     std::vector<float> obs(24);
     const auto& space = env->observation_space();
@@ -170,6 +180,9 @@ TEST(BipedalWalker, RandomEpisodesMatchGymnasium) {
         }
       } while (!s.terminated && !s.truncated);
       returns.push_back(ret);
+      lengths.push_back(length);
+      ref_returns.push_back(ep["return"].get<double>());
+      ref_lengths.push_back(ep["length"].get<int>());
       truncated += s.truncated ? 1 : 0;
     }
     const Stats ours = stats(returns);
@@ -179,6 +192,11 @@ TEST(BipedalWalker, RandomEpisodesMatchGymnasium) {
                 id, ours.mean, ours.sd, r["mean"].get<double>(), r["std"].get<double>(), tol,
                 truncated, r["n_truncated"].get<int>());
     EXPECT_NEAR(ours.mean, r["mean"].get<double>(), tol) << id;
+    const auto same = episode_agreement(returns, lengths, nlohmann::json(ref_returns),
+                                        nlohmann::json(ref_lengths), 1e-9);
+    std::printf("%s random: %d of 100 episodes as Gymnasium's (largest return gap %.2g)\n", id,
+                same.same, same.max_gap);
+    EXPECT_EQ(same.same, 100) << id;
   }
 }
 

@@ -1,8 +1,8 @@
 // erts's Box2D 2.3 ports that replace libbox2d functions process-wide (envs/box2d/box2d23_toi,
-// box2d23_broad_phase, box2d23_polygon_collision, box2d23_edge_polygon) are the ones running, in
-// this test binary and in build/erts, and compute what Box2D 2.3.10 computes. Each test fails
-// if an interposition stops binding (a -Bsymbolic or protected-visibility libbox2d, an inlined
-// call, an object file not linked in).
+// box2d23_island, box2d23_broad_phase, box2d23_polygon_collision, box2d23_edge_polygon,
+// box2d23_revolute_joint) are the ones running, in this test binary and in build/erts, and
+// compute what Box2D 2.3.10 computes. Each test fails if an interposition stops binding (a
+// -Bsymbolic or protected-visibility libbox2d, an inlined call, an object file not linked in).
 #include <gtest/gtest.h>
 #include <box2d/box2d.h>
 #include <unistd.h>
@@ -12,13 +12,15 @@
 #include <cstdio>
 #include <string>
 
+#include "envs/box2d/box2d23_island.hpp"
 #include "envs/box2d/box2d23_toi.hpp"
 
 namespace erts::envs::box2d_test {
 namespace {
 
 // The libbox2d functions that libbox2d itself calls through its PLT and erts defines.
-constexpr std::array<const char*, 5> kInterposed = {
+constexpr std::array<const char*, 6> kInterposed = {
+    "_ZN7b2World5SolveERK10b2TimeStep",                          // b2World::Solve
     "_ZN7b2World8SolveTOIERK10b2TimeStep",                       // b2World::SolveTOI
     "_ZN9b2Fixture11SynchronizeEP12b2BroadPhaseRK11b2TransformS4_",  // b2Fixture::Synchronize
     "_ZN13b2DynamicTree9MoveProxyEiRK6b2AABBRK6b2Vec2",          // b2DynamicTree::MoveProxy
@@ -58,7 +60,7 @@ TEST(Box2D23Interposition, LibBox2dBindsToThisTestBinary) {
 
 TEST(Box2D23Interposition, LibBox2dBindsToErts) { expect_libbox2d_binds_to(ERTS_BINARY, "--help"); }
 
-TEST(Box2D23Interposition, EveryStepRunsTheSolveTOIPort) {
+TEST(Box2D23Interposition, EveryStepRunsTheSolvePorts) {
   b2World world(b2Vec2(0.0f, -10.0f));
   b2BodyDef bd;
   bd.type = b2_dynamicBody;
@@ -66,11 +68,14 @@ TEST(Box2D23Interposition, EveryStepRunsTheSolveTOIPort) {
   b2CircleShape c;
   c.m_radius = 0.5f;
   body->CreateFixture(&c, 1.0f);
+  const auto solve0 = box2d::box2d23_solve_calls();
   const auto toi0 = box2d::box2d23_solve_toi_calls();
   for (int i = 0; i < 10; ++i) world.Step(1.0f / 60.0f, 8, 3);
+  EXPECT_EQ(box2d::box2d23_solve_calls() - solve0, 10u);
   EXPECT_EQ(box2d::box2d23_solve_toi_calls() - toi0, 10u);
   world.SetContinuousPhysics(false);
   world.Step(1.0f / 60.0f, 8, 3);
+  EXPECT_EQ(box2d::box2d23_solve_calls() - solve0, 11u);
   EXPECT_EQ(box2d::box2d23_solve_toi_calls() - toi0, 10u);
 }
 
@@ -192,6 +197,51 @@ TEST(Box2D23Interposition, EdgePolygonCollisionAsBox2D23) {
                {0x1.2f499ep-2f, 0x1.178a64p-2f, 0x1.7c9a72p-6f, -0x1.796754p-27f,
                 -0x1.0fea24p-27f, -0x1.7c442p-29f},
                "box on an edge");
+}
+
+TEST(Box2D23Interposition, IslandIntegrationAsBox2D23) {
+  // A force on a body whose mass * inverse mass is not 1, with damping (2.4: x 0x1.5c682p-6).
+  b2World w(b2Vec2(0.0f, -10.0f));
+  b2CircleShape c;
+  c.m_radius = 0.1f;
+  b2Body* b = make_body(w, b2_dynamicBody, b2Vec2(0, 0), 0, c, 0.0711111203f, 0.001f);
+  b->SetLinearDamping(0.5f);
+  b->SetAngularDamping(0.3f);
+  b->SetAngularVelocity(1.0f);
+  for (int t = 0; t < 5; ++t) {
+    b->ApplyForceToCenter(b2Vec2(0.37f, 0.11f), true);
+    w.Step(kDt, 8, 3);
+  }
+  expect_state(state_of(b),
+               {0x1.5c59c2p-6f, -0x1.1af832p-5f, 0x1.503f52p-4f, 0x1.b105c6p-2f, -0x1.5fbfe6p-1f,
+                0x1.f353cep-1f},
+               "forced, damped body");
+}
+
+TEST(Box2D23Interposition, MotorSettersLetBodiesSleepAsBox2D23) {
+  // A pendulum at rest on a motor whose torque is set to another value every step falls asleep
+  // at step 29 in 2.3; 2.4's setters restart its sleep timer every step, so it never sleeps.
+  b2World w(b2Vec2(0.0f, -10.0f));
+  b2PolygonShape box;
+  box.SetAsBox(0.1f, 0.1f);
+  b2Body* ground = make_body(w, b2_staticBody, b2Vec2(0, 0), 0, box);
+  b2Body* bob = make_body(w, b2_dynamicBody, b2Vec2(0.0f, -1.0f), 0.0f, box, 1.0f, 0.01f);
+  b2RevoluteJointDef jd;
+  jd.Initialize(ground, bob, b2Vec2(0.0f, 0.0f));
+  jd.enableMotor = true;
+  jd.maxMotorTorque = 10.0f;
+  auto* joint = static_cast<b2RevoluteJoint*>(w.CreateJoint(&jd));
+  int asleep_at = -1;
+  for (int t = 0; t < 120; ++t) {
+    joint->SetMotorSpeed(0.0f);
+    joint->SetMaxMotorTorque(t % 2 ? 10.0f : 10.5f);
+    w.Step(kDt, 8, 3);
+    if (!bob->IsAwake() && asleep_at < 0) asleep_at = t;
+  }
+  EXPECT_EQ(asleep_at, 29);
+  // And a setter wakes a sleeping body, as in both versions.
+  joint->SetMotorSpeed(1.0f);
+  EXPECT_TRUE(bob->IsAwake());
 }
 
 }  // namespace

@@ -103,8 +103,8 @@ inline std::vector<int> divergence_curve(const std::vector<Replay>& rs) {
   return alive;
 }
 
-inline void print_replays(const std::string& id, const std::vector<Replay>& rs) {
-  std::printf("%s replay (tol 1e-4):", id.c_str());
+inline void print_replays(const std::string& id, const std::vector<Replay>& rs, double tol) {
+  std::printf("%s replay (tol %g):", id.c_str(), tol);
   for (const auto& r : rs)
     std::printf(" seed %llu: reset err %.2g, %d/%d steps matched;", (unsigned long long)r.seed,
                 r.reset_error, r.matched, r.recorded_steps);
@@ -112,6 +112,27 @@ inline void print_replays(const std::string& id, const std::vector<Replay>& rs) 
   std::printf("\n%s rollouts matching at step t (every 10th t):", id.c_str());
   for (std::size_t t = 0; t < curve.size(); t += 10) std::printf(" t%zu:%d", t, curve[t]);
   std::printf("\n");
+}
+
+// Per-episode agreement with Gymnasium's recorded returns and lengths: the episodes of the
+// same length whose return is within `tol` of Gymnasium's, and the largest return gap among
+// those of the same length.
+struct EpisodeAgreement {
+  int same = 0;
+  double max_gap = 0;
+};
+inline EpisodeAgreement episode_agreement(const std::vector<double>& returns,
+                                          const std::vector<int>& lengths,
+                                          const nlohmann::json& ref_returns,
+                                          const nlohmann::json& ref_lengths, double tol) {
+  EpisodeAgreement a;
+  for (std::size_t i = 0; i < returns.size(); ++i) {
+    if (lengths[i] != ref_lengths[i].get<int>()) continue;
+    const double gap = std::abs(returns[i] - ref_returns[i].get<double>());
+    a.max_gap = std::max(a.max_gap, gap);
+    if (gap <= tol) ++a.same;
+  }
+  return a;
 }
 
 // Mean and sample standard deviation.

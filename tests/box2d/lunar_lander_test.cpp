@@ -15,9 +15,11 @@ using box2d::LunarLanderPhysics;
 const char* kIds[] = {"LunarLander-v3", "LunarLanderContinuous-v3"};
 
 TEST(LunarLander, ReplaysGymnasiumRollouts) {
-  // Steps matched within 1e-4 per rollout, measured: discrete 58, 98, 85, 93, 97 (the misses are
+  // Steps matched within 1e-4 per rollout, measured: discrete 58, 98, 85, 91, 97 (the misses are
   // the last one or two steps, where a leg's contact flag or the crash flips one step apart);
-  // continuous 64, 111, 49, 95, 165.
+  // continuous 64, 139, 49, 101, 169 (with Box2D 2.3's solver, TOI, broad and narrow phase; the
+  // lander still has 2.4's polygon mass and contact order: 58, 98, 85, 93, 97 and 64, 111, 49,
+  // 95, 165 before).
   const int min_matched[] = {58, 49};
   for (int k = 0; k < 2; ++k) {
     auto env = make_env(kIds[k]);
@@ -27,7 +29,7 @@ TEST(LunarLander, ReplaysGymnasiumRollouts) {
       EXPECT_LE(rs.back().reset_error, 1e-4) << kIds[k] << " seed " << rs.back().seed;
       EXPECT_GE(rs.back().matched, min_matched[k]) << kIds[k] << " seed " << rs.back().seed;
     }
-    print_replays(kIds[k], rs);
+    print_replays(kIds[k], rs, 1e-4);
   }
 }
 
