@@ -2,6 +2,8 @@
 
 #include <box2d/box2d.h>
 
+#include "envs/box2d/box2d23_contact_order.hpp"
+#include "envs/box2d/box2d23_mass.hpp"
 #include "envs/box2d/box2d23_revolute_joint.hpp"
 
 #include <algorithm>
@@ -36,18 +38,25 @@ double np_sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
 }  // namespace
 
 // ContactDetector (lines 58-76): the lander body touching the moon ends the episode; each leg
-// reports ground contact.
+// reports ground contact. Every callback also marks a batch boundary for ContactOrder23, and
+// PreSolve restores Box2D 2.3's contact order for the island about to be solved.
 class LunarLanderPhysics::ContactDetector final : public b2ContactListener {
  public:
   explicit ContactDetector(LunarLanderPhysics& p) : p_(p) {}
   void BeginContact(b2Contact* c) override {
+    p_.order_->next_batch();
     const b2Body* a = c->GetFixtureA()->GetBody();
     const b2Body* b = c->GetFixtureB()->GetBody();
     if (p_.lander_ == a || p_.lander_ == b) p_.game_over_ = true;
     for (int i = 0; i < 2; ++i)
       if (p_.legs_[i] == a || p_.legs_[i] == b) p_.ground_contact_[i] = true;
   }
+  void PreSolve(b2Contact*, const b2Manifold*) override {
+    p_.order_->next_batch();
+    p_.sort_contacts(false);
+  }
   void EndContact(b2Contact* c) override {
+    p_.order_->next_batch();
     const b2Body* a = c->GetFixtureA()->GetBody();
     const b2Body* b = c->GetFixtureB()->GetBody();
     for (int i = 0; i < 2; ++i)
@@ -58,7 +67,8 @@ class LunarLanderPhysics::ContactDetector final : public b2ContactListener {
   LunarLanderPhysics& p_;
 };
 
-LunarLanderPhysics::LunarLanderPhysics(const LunarLanderConfig& cfg) : cfg_(cfg) {
+LunarLanderPhysics::LunarLanderPhysics(const LunarLanderConfig& cfg)
+    : cfg_(cfg), order_(std::make_unique<ContactOrder23>()) {
   // Line 231: Gymnasium asserts -12 < gravity < 0.
   if (!(cfg.gravity > -12.0 && cfg.gravity < 0.0))
     throw std::invalid_argument("LunarLander: gravity must be between -12 and 0");
@@ -71,6 +81,8 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
   world_ = std::make_unique<b2World>(vec(0, cfg_.gravity));
   contacts_ = std::make_unique<ContactDetector>(*this);
   world_->SetContactListener(contacts_.get());
+  order_->clear();
+  world_->SetContactFilter(order_.get());
   game_over_ = false;
   has_prev_shaping_ = false;
   ground_contact_ = {};
@@ -126,6 +138,7 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
     for (int k = 0; k < 6; ++k) v[k] = vec(kLanderPoly[k][0] / kScale, kLanderPoly[k][1] / kScale);
     b2PolygonShape shape;
     shape.Set(v, 6);
+    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.density = 5.0f;
@@ -134,6 +147,7 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
     fd.filter.maskBits = 0x001;
     fd.restitution = 0.0f;
     lander_->CreateFixture(&fd);
+    reset_mass_data_23(*lander_);
     const double fx = np_random.uniform(-kInitialRandom, kInitialRandom);
     const double fy = np_random.uniform(-kInitialRandom, kInitialRandom);
     lander_->ApplyForceToCenter(vec(fx, fy), true);
@@ -163,6 +177,7 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
     fd.filter.categoryBits = 0x0020;
     fd.filter.maskBits = 0x001;
     leg->CreateFixture(&fd);
+    reset_mass_data_23(*leg);
 
     b2RevoluteJointDef rjd;
     rjd.bodyA = lander_;
@@ -185,6 +200,10 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
     legs_[side] = leg;
   }
 
+  // The first step's FindNewContacts, made here so that its contacts form a batch of their own.
+  order_->next_batch();
+  const_cast<b2ContactManager&>(world_->GetContactManager()).FindNewContacts();
+
   // Line 447.
   if (cfg_.continuous) {
     const std::array<double, 2> zero{};
@@ -192,6 +211,11 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
   } else {
     step_discrete(0, np_random, obs);
   }
+}
+
+void LunarLanderPhysics::sort_contacts(bool world_list) {
+  const std::array<b2Body*, 3> bodies{lander_, legs_[0], legs_[1]};
+  order_->sort_lists(*world_, bodies, world_list);
 }
 
 LunarLanderPhysics::Outcome LunarLanderPhysics::step_discrete(int action,
@@ -267,6 +291,8 @@ LunarLanderPhysics::Outcome LunarLanderPhysics::advance(double m_power, double s
         vec(-ox * kSideEnginePower * s_power, -oy * kSideEnginePower * s_power), impulse_pos, true);
   }
 
+  order_->next_batch();
+  sort_contacts(true);
   world_->Step(static_cast<float>(1.0 / kFps), 6 * 30, 2 * 30);  // line 619
 
   // State (lines 621-633) in float64, rounded to float32 for the observation.

@@ -3,6 +3,10 @@
 // main and side engines with their dispersion, observation, reward and termination (step(),
 // lines 471-665). Knows nothing of the Env interface (lunar_lander_env.hpp adapts it).
 //
+// Gymnasium runs Box2D 2.3; as BipedalWalkerPhysics, this class uses 2.3's revolute-joint limits,
+// contact order and polygon mass properties (envs/box2d/box2d23_*), and erts's process-wide 2.3
+// replacements of libbox2d functions do the rest. Gymnasium's recordings repeat bit for bit.
+//
 // Exhaust particles are left out: at this commit Gymnasium creates them only when rendering
 // (lines 550-565, 602-612), and they never touch the lander. Every random draw is kept.
 #pragma once
@@ -25,6 +29,8 @@ struct LunarLanderConfig {
   double wind_power = 15.0;       // recommended [0, 20]
   double turbulence_power = 1.5;  // recommended [0, 2]
 };
+
+class ContactOrder23;
 
 class LunarLanderPhysics {
  public:
@@ -58,10 +64,12 @@ class LunarLanderPhysics {
   // side_direction is -1 (left) / +1 (right).
   Outcome advance(double main_power, double side_power, double side_direction,
                   rng::Generator& np_random, std::span<float, kObsDim> obs);
+  void sort_contacts(bool world_list);
 
   LunarLanderConfig cfg_;
   std::unique_ptr<b2World> world_;
   std::unique_ptr<ContactDetector> contacts_;
+  std::unique_ptr<ContactOrder23> order_;
   b2Body* moon_ = nullptr;
   b2Body* lander_ = nullptr;
   std::array<b2Body*, 2> legs_{};

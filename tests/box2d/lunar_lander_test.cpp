@@ -15,21 +15,20 @@ using box2d::LunarLanderPhysics;
 const char* kIds[] = {"LunarLander-v3", "LunarLanderContinuous-v3"};
 
 TEST(LunarLander, ReplaysGymnasiumRollouts) {
-  // Steps matched within 1e-4 per rollout, measured: discrete 58, 98, 85, 91, 97 (the misses are
-  // the last one or two steps, where a leg's contact flag or the crash flips one step apart);
-  // continuous 64, 139, 49, 101, 169 (with Box2D 2.3's solver, TOI, broad and narrow phase; the
-  // lander still has 2.4's polygon mass and contact order: 58, 98, 85, 93, 97 and 64, 111, 49,
-  // 95, 165 before).
-  const int min_matched[] = {58, 49};
+  // Bit for bit, every recorded step: Box2D 2.3's behaviour restored on 2.4 (envs/box2d/
+  // box2d23_*; the lander uses 2.3's polygon mass and contact order too). Before the solver,
+  // broad-phase and collision ports, steps matched within 1e-4: discrete 58, 98, 85, 93, 97,
+  // continuous 64, 111, 49, 95, 165.
   for (int k = 0; k < 2; ++k) {
     auto env = make_env(kIds[k]);
     std::vector<Replay> rs;
     for (const auto& rec : load_jsonl(std::string(kIds[k]) + ".jsonl")) {
-      rs.push_back(replay(*env, rec, 1e-4));
-      EXPECT_LE(rs.back().reset_error, 1e-4) << kIds[k] << " seed " << rs.back().seed;
-      EXPECT_GE(rs.back().matched, min_matched[k]) << kIds[k] << " seed " << rs.back().seed;
+      rs.push_back(replay(*env, rec, 0.0));
+      EXPECT_EQ(rs.back().reset_error, 0.0) << kIds[k] << " seed " << rs.back().seed;
+      EXPECT_EQ(rs.back().matched, rs.back().recorded_steps) << kIds[k] << " seed " << rs.back().seed;
     }
-    print_replays(kIds[k], rs, 1e-4);
+    ASSERT_EQ(rs.size(), 5u);
+    print_replays(kIds[k], rs, 0.0);
   }
 }
 
@@ -66,11 +65,13 @@ TEST(LunarLander, HeuristicReturnsMatchGymnasium) {
     cfg.continuous = continuous;
     LunarLanderPhysics phys(cfg);
     std::vector<double> returns;
+    std::vector<int> lengths;
     for (int seed = 0; seed < 100; ++seed) {
       rng::Generator np_random(static_cast<std::uint64_t>(seed));
       std::vector<float> s(8);
       phys.reset(np_random, std::span<float, 8>(s));
       double ret = 0;
+      int length = 0;
       for (int t = 0; t < 1000; ++t) {
         const auto a = heuristic(s, continuous);
         const auto out =
@@ -78,9 +79,11 @@ TEST(LunarLander, HeuristicReturnsMatchGymnasium) {
                                               std::span<float, 8>(s))
                        : phys.step_discrete(static_cast<int>(a[0]), np_random, std::span<float, 8>(s));
         ret += out.reward;
+        ++length;
         if (out.terminated) break;
       }
       returns.push_back(ret);
+      lengths.push_back(length);
     }
     const Stats ours = stats(returns);
     const auto& r = ref[kIds[k]];
@@ -89,8 +92,13 @@ TEST(LunarLander, HeuristicReturnsMatchGymnasium) {
                 kIds[k], ours.mean, ours.sd, r["mean"].get<double>(), r["std_ddof1"].get<double>(),
                 tol);
     EXPECT_NEAR(ours.mean, r["mean"].get<double>(), tol) << kIds[k];
-    // EnvPool's own acceptance (+-20 discrete, +-10 continuous); measured gaps 1.5 and 0.00.
+    // EnvPool's own acceptance (+-20 discrete, +-10 continuous).
     EXPECT_NEAR(ours.mean, r["mean"].get<double>(), continuous ? 10.0 : 20.0) << kIds[k];
+    // Episode by episode: every one as long as Gymnasium's, with its return.
+    const auto same = episode_agreement(returns, lengths, r["returns"], r["lengths"], 1e-9);
+    std::printf("%s heuristic: %d of 100 episodes as Gymnasium's (largest return gap %.2g)\n",
+                kIds[k], same.same, same.max_gap);
+    EXPECT_EQ(same.same, 100) << kIds[k];
   }
 }
 
@@ -99,7 +107,8 @@ TEST(LunarLander, RandomEpisodesMatchGymnasium) {
   for (int k = 0; k < 2; ++k) {
     auto env = make_env(kIds[k]);
     const auto& r = ref[kIds[k]];
-    std::vector<double> returns;
+    std::vector<double> returns, ref_returns;
+    std::vector<int> lengths, ref_lengths;
     int first_actions_checked = 0;
     std::vector<float> obs(8);
     for (const auto& ep : r["episodes"]) {
@@ -134,6 +143,9 @@ TEST(LunarLander, RandomEpisodesMatchGymnasium) {
         }
       } while (!s.terminated && !s.truncated);
       returns.push_back(ret);
+      lengths.push_back(length);
+      ref_returns.push_back(ep["return"].get<double>());
+      ref_lengths.push_back(ep["length"].get<int>());
     }
     EXPECT_EQ(first_actions_checked, 300);
     const Stats ours = stats(returns);
@@ -141,6 +153,11 @@ TEST(LunarLander, RandomEpisodesMatchGymnasium) {
     std::printf("%s random: ours %.2f (sd %.2f), Gymnasium %.2f (sd %.2f), tolerance %.2f\n",
                 kIds[k], ours.mean, ours.sd, r["mean"].get<double>(), r["std"].get<double>(), tol);
     EXPECT_NEAR(ours.mean, r["mean"].get<double>(), tol) << kIds[k];
+    const auto same = episode_agreement(returns, lengths, nlohmann::json(ref_returns),
+                                        nlohmann::json(ref_lengths), 1e-9);
+    std::printf("%s random: %d of 100 episodes as Gymnasium's (largest return gap %.2g)\n",
+                kIds[k], same.same, same.max_gap);
+    EXPECT_EQ(same.same, 100) << kIds[k];
   }
 }
 
