@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sqlite3.h>
 #include <sys/file.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/Version.hpp>
@@ -16,8 +17,10 @@
 #include <ctime>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
 
 #include "core/error.hpp"
+#include "core/params.hpp"
 
 namespace erts::study {
 namespace fs = std::filesystem;
@@ -178,11 +181,24 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
     lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (lock_fd_ < 0)
       throw BadInput(lock_path.string() + ": cannot open the lock file: " + std::strerror(errno));
-    if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    // A SIGKILLed run's worker can hold the lock for a moment after its parent died: it shares
+    // the parent's lock from fork() until it closes its copy (Store::forget_in_child) or dies of
+    // PR_SET_PDEATHSIG, and on a loaded machine that takes a while. So when the recorded owner
+    // no longer exists, wait up to 5 s for the lock before refusing; a live owner is refused at
+    // once.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
       char buf[32] = {};
       ssize_t n = ::pread(lock_fd_, buf, sizeof buf - 1, 0);
       std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "?";
       while (!holder.empty() && holder.back() == '\n') holder.pop_back();
+      const auto owner = parse_int(holder);
+      const bool owner_gone =
+          owner && *owner > 0 && ::kill(static_cast<pid_t>(*owner), 0) != 0 && errno == ESRCH;
+      if (owner_gone && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        continue;
+      }
       ::close(lock_fd_);
       lock_fd_ = -1;
       throw BadInput(dir + ": another `erts run` (pid " + holder +

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -191,4 +195,37 @@ TEST(StoreResume, AChangedManifestIsRefused) {
 
 TEST(StoreResume, ReadingAMissingStoreIsBadInput) {
   EXPECT_THROW(study::load_results(fresh_dir("missing")), BadInput);
+}
+
+// A SIGKILLed `erts run` can leave a worker alive for a moment that still shares its lock (fork
+// to forget_in_child, or PR_SET_PDEATHSIG not yet delivered): the next run waits for it when the
+// recorded owner is gone, instead of refusing. A live owner is still refused at once
+// (SchedulerSmoke.ASecondRunOnTheSameDirectoryIsRefused).
+TEST(StoreResume, ALockLeftByADeadOwnersWorkerIsWaitedFor) {
+  auto dir = fresh_dir("orphan_lock");
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t owner = ::fork();
+  ASSERT_GE(owner, 0);
+  if (owner == 0) {
+    study::Store s(dir, study::Store::Mode::write);  // the owner: writes its pid, holds the lock
+    if (::fork() == 0) {  // its worker: keeps the shared lock for 300 ms, then exits
+      ::close(ready[0]);
+      if (::write(ready[1], "x", 1) != 1) ::_exit(1);
+      ::usleep(300000);
+      ::_exit(0);
+    }
+    ::_exit(0);  // the owner dies first, as under SIGKILL (no destructor runs)
+  }
+  ::close(ready[1]);
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);  // the worker exists and holds the lock
+  ::close(ready[0]);
+  int st = 0;
+  ::waitpid(owner, &st, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NO_THROW(study::Store(dir, study::Store::Mode::write));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GT(waited, 0.05) << "the worker's lock was not in the way: the test tests nothing";
+  fs::remove_all(dir);
 }
