@@ -388,20 +388,25 @@ void ContactSolver23::StoreImpulses() {
   }
 }
 
-// Sequential solver.
-bool ContactSolver23::SolvePositionConstraints() {
+// Sequential position solver (2.3's SolvePositionConstraints and SolveTOIPositionConstraints,
+// which differ only in the Baumgarte factor, which bodies move and the success threshold).
+// `moves(index)` says whether a body takes part; the others keep inverse mass 0. Returns the
+// smallest separation seen.
+template <class Moves>
+float ContactSolver23::solve_positions(float baumgarte, Moves moves) {
   float minSeparation = 0.0f;
   for (int32 i = 0; i < count_; ++i) {
     const Constraint& pc = constraints_[i];
     const int32 indexA = pc.indexA;
     const int32 indexB = pc.indexB;
     const b2Vec2 localCenterA = pc.localCenterA;
-    const float mA = pc.invMassA;
-    const float iA = pc.invIA;
     const b2Vec2 localCenterB = pc.localCenterB;
-    const float mB = pc.invMassB;
-    const float iB = pc.invIB;
     const int32 pointCount = pc.positionPointCount;
+    const bool movesA = moves(indexA), movesB = moves(indexB);
+    const float mA = movesA ? pc.invMassA : 0.0f;
+    const float iA = movesA ? pc.invIA : 0.0f;
+    const float mB = movesB ? pc.invMassB : 0.0f;
+    const float iB = movesB ? pc.invIB : 0.0f;
 
     b2Vec2 cA = positions_[indexA].c;
     float aA = positions_[indexA].a;
@@ -429,7 +434,7 @@ bool ContactSolver23::SolvePositionConstraints() {
 
       // Prevent large corrections and allow slop.
       const float C =
-          b2Clamp(b2_baumgarte * (separation + b2_linearSlop), -b2_maxLinearCorrection, 0.0f);
+          b2Clamp(baumgarte * (separation + b2_linearSlop), -b2_maxLinearCorrection, 0.0f);
 
       // Compute the effective mass.
       const float rnA = b2Cross(rA, normal);
@@ -451,81 +456,19 @@ bool ContactSolver23::SolvePositionConstraints() {
     positions_[indexB].c = cB;
     positions_[indexB].a = aB;
   }
-  // We can't expect minSeparation >= -b2_linearSlop because we don't push the separation above
-  // -b2_linearSlop.
-  return minSeparation >= -3.0f * b2_linearSlop;
+  return minSeparation;
 }
 
-// Sequential position solver for TOI sub-steps: only the two TOI bodies move.
+bool ContactSolver23::SolvePositionConstraints() {
+  // We can't expect minSeparation >= -b2_linearSlop because we don't push the separation above
+  // -b2_linearSlop.
+  return solve_positions(b2_baumgarte, [](int32) { return true; }) >= -3.0f * b2_linearSlop;
+}
+
+// TOI sub-steps: only the two TOI bodies move.
 bool ContactSolver23::SolveTOIPositionConstraints(int32 toiIndexA, int32 toiIndexB) {
-  float minSeparation = 0.0f;
-  for (int32 i = 0; i < count_; ++i) {
-    const Constraint& pc = constraints_[i];
-    const int32 indexA = pc.indexA;
-    const int32 indexB = pc.indexB;
-    const b2Vec2 localCenterA = pc.localCenterA;
-    const b2Vec2 localCenterB = pc.localCenterB;
-    const int32 pointCount = pc.positionPointCount;
-
-    float mA = 0.0f;
-    float iA = 0.0f;
-    if (indexA == toiIndexA || indexA == toiIndexB) {
-      mA = pc.invMassA;
-      iA = pc.invIA;
-    }
-    float mB = 0.0f;
-    float iB = 0.0f;
-    if (indexB == toiIndexA || indexB == toiIndexB) {
-      mB = pc.invMassB;
-      iB = pc.invIB;
-    }
-
-    b2Vec2 cA = positions_[indexA].c;
-    float aA = positions_[indexA].a;
-    b2Vec2 cB = positions_[indexB].c;
-    float aB = positions_[indexB].a;
-
-    for (int32 j = 0; j < pointCount; ++j) {
-      b2Transform xfA, xfB;
-      xfA.q.Set(aA);
-      xfB.q.Set(aB);
-      xfA.p = cA - b2Mul(xfA.q, localCenterA);
-      xfB.p = cB - b2Mul(xfB.q, localCenterB);
-
-      PositionSolverManifold psm;
-      psm.Initialize(pc, xfA, xfB, j);
-      const b2Vec2 normal = psm.normal;
-      const b2Vec2 point = psm.point;
-      const float separation = psm.separation;
-
-      const b2Vec2 rA = point - cA;
-      const b2Vec2 rB = point - cB;
-
-      minSeparation = b2Min(minSeparation, separation);
-
-      // Prevent large corrections and allow slop.
-      const float C = b2Clamp(b2_toiBaumgarte * (separation + b2_linearSlop),
-                              -b2_maxLinearCorrection, 0.0f);
-
-      const float rnA = b2Cross(rA, normal);
-      const float rnB = b2Cross(rB, normal);
-      const float K = mA + mB + iA * rnA * rnA + iB * rnB * rnB;
-
-      const float impulse = K > 0.0f ? -C / K : 0.0f;
-      const b2Vec2 P = impulse * normal;
-
-      cA -= mA * P;
-      aA -= iA * b2Cross(rA, P);
-      cB += mB * P;
-      aB += iB * b2Cross(rB, P);
-    }
-
-    positions_[indexA].c = cA;
-    positions_[indexA].a = aA;
-    positions_[indexB].c = cB;
-    positions_[indexB].a = aB;
-  }
-  return minSeparation >= -1.5f * b2_linearSlop;
+  const auto toi_body = [=](int32 index) { return index == toiIndexA || index == toiIndexB; };
+  return solve_positions(b2_toiBaumgarte, toi_body) >= -1.5f * b2_linearSlop;
 }
 
 void ContactSolver23::Report(b2ContactListener* listener) const {

@@ -49,6 +49,9 @@ class ContactSolver23 {
   struct Constraint;  // b2ContactVelocityConstraint and b2ContactPositionConstraint in one
 
  private:
+  // Both position solvers: see the .cpp.
+  template <class Moves>
+  float solve_positions(float baumgarte, Moves moves);
   b2TimeStep step_;
   b2Contact* const* contacts_;
   int32 count_;
@@ -57,5 +60,25 @@ class ContactSolver23 {
   b2StackAllocator* allocator_;
   Constraint* constraints_;
 };
+
+// b2Island's position integration of one body over h, with 2.3's clamps of large velocities
+// (b2_maxTranslation, b2_maxRotation per step), shared by Solve and SolveTOI. Writes the clamped
+// velocity back.
+inline void integrate_position23(float h, b2Vec2& c, float& a, b2Vec2& v, float& w) {
+  // Check for large velocities.
+  const b2Vec2 translation = h * v;
+  if (b2Dot(translation, translation) > b2_maxTranslationSquared) {
+    const float ratio = b2_maxTranslation / translation.Length();
+    v *= ratio;
+  }
+  const float rotation = h * w;
+  if (rotation * rotation > b2_maxRotationSquared) {
+    const float ratio = b2_maxRotation / b2Abs(rotation);
+    w *= ratio;
+  }
+  // Integrate.
+  c += h * v;
+  a += h * w;
+}
 
 }  // namespace erts::envs::box2d

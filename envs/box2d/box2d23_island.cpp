@@ -23,6 +23,7 @@ std::uint64_t box2d23_solve_calls() { return g_solve_calls.load(std::memory_orde
 
 void b2World::Solve(const b2TimeStep& step) {
   using erts::envs::box2d::ContactSolver23;
+  using erts::envs::box2d::integrate_position23;
   erts::envs::box2d::g_solve_calls.fetch_add(1, std::memory_order_relaxed);
 
   m_profile.solveInit = 0.0f;
@@ -134,21 +135,7 @@ void b2World::Solve(const b2TimeStep& step) {
       b2Vec2 v = velocities[i].v;
       float w = velocities[i].w;
 
-      // Check for large velocities
-      const b2Vec2 translation = h * v;
-      if (b2Dot(translation, translation) > b2_maxTranslationSquared) {
-        const float ratio = b2_maxTranslation / translation.Length();
-        v *= ratio;
-      }
-      const float rotation = h * w;
-      if (rotation * rotation > b2_maxRotationSquared) {
-        const float ratio = b2_maxRotation / b2Abs(rotation);
-        w *= ratio;
-      }
-
-      // Integrate
-      c += h * v;
-      a += h * w;
+      integrate_position23(h, c, a, v, w);
 
       positions[i].c = c;
       positions[i].a = a;

@@ -35,6 +35,7 @@ std::uint64_t box2d23_solve_toi_calls() { return g_solve_toi_calls.load(std::mem
 // b2_maxTOIContacts contacts, no joints) and b2Island::SolveTOI inlined as local arrays.
 void b2World::SolveTOI(const b2TimeStep& step) {
   using erts::envs::box2d::ContactSolver23;
+  using erts::envs::box2d::integrate_position23;
   using erts::envs::box2d::advance_sweep_23;
   erts::envs::box2d::g_solve_toi_calls.fetch_add(1, std::memory_order_relaxed);
 
@@ -304,20 +305,7 @@ void b2World::SolveTOI(const b2TimeStep& step) {
         b2Vec2 v = velocities[i].v;
         float w = velocities[i].w;
 
-        // Check for large velocities.
-        const b2Vec2 translation = h * v;
-        if (b2Dot(translation, translation) > b2_maxTranslationSquared) {
-          const float ratio = b2_maxTranslation / translation.Length();
-          v *= ratio;
-        }
-        const float rotation = h * w;
-        if (rotation * rotation > b2_maxRotationSquared) {
-          const float ratio = b2_maxRotation / b2Abs(rotation);
-          w *= ratio;
-        }
-
-        c += h * v;
-        a += h * w;
+        integrate_position23(h, c, a, v, w);
 
         // Sync bodies.
         b2Body* body = islandBodies[i];

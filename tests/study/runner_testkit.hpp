@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "core/error.hpp"
 #include "envs/registry.hpp"
 #include "study/runner.hpp"
+#include "study/scheduler.hpp"
 #include "study/study_spec.hpp"
 
 namespace erts::testkit {
@@ -220,6 +222,17 @@ inline study::StudySpec make_spec(std::vector<study::Cell> cells, int seeds,
   s.metrics = nlohmann::json::array({"peak(eval_return)"});
   s.report = nlohmann::json::object();
   return s;
+}
+
+// run_study into `dir` on `jobs` workers with the probe registries, progress discarded.
+inline study::RunSummary run_quietly(const study::StudySpec& spec, const std::string& dir,
+                                     int jobs = 2) {
+  std::ostringstream sink;
+  study::SchedulerOptions o;
+  o.jobs = jobs;
+  o.progress = &sink;
+  o.terminal = false;
+  return study::run_study(spec, dir, registries(), o);
 }
 
 }  // namespace erts::testkit

@@ -23,12 +23,7 @@ namespace {
 std::string fresh_dir(const std::string& name) { return erts_test::fresh_dir("sched_" + name); }
 
 study::RunSummary run(const study::StudySpec& spec, const std::string& dir, int jobs) {
-  std::ostringstream sink;
-  study::SchedulerOptions o;
-  o.jobs = jobs;
-  o.progress = &sink;
-  o.terminal = false;
-  return study::run_study(spec, dir, testkit::registries(), o);
+  return testkit::run_quietly(spec, dir, jobs);
 }
 
 std::map<std::string, std::string> digests(const std::string& dir) {

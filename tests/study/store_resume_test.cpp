@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "study/scheduler.hpp"
 #include "study/store.hpp"
+#include "tests/common/erts_process.hpp"
 #include "tests/study/runner_testkit.hpp"
 
 using namespace erts;
@@ -21,19 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("erts_store_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p.string();
-}
+std::string fresh_dir(const std::string& name) { return erts_test::fresh_dir("store_" + name); }
 
 study::RunSummary run(const study::StudySpec& spec, const std::string& dir, int jobs = 2) {
-  std::ostringstream sink;
-  study::SchedulerOptions o;
-  o.jobs = jobs;
-  o.progress = &sink;
-  o.terminal = false;
-  return study::run_study(spec, dir, testkit::registries(), o);
+  return testkit::run_quietly(spec, dir, jobs);
 }
 
 study::StudySpec two_cells(int seeds) {
