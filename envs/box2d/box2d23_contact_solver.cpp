@@ -310,8 +310,8 @@ void ContactSolver23::SolveVelocityConstraints() {
 
       const b2Vec2 dv1 = vB + b2Cross(wB, cp1.rB) - vA - b2Cross(wA, cp1.rA);
       const b2Vec2 dv2 = vB + b2Cross(wB, cp2.rB) - vA - b2Cross(wA, cp2.rA);
-      float vn1 = b2Dot(dv1, normal);
-      float vn2 = b2Dot(dv2, normal);
+      const float vn1 = b2Dot(dv1, normal);
+      const float vn2 = b2Dot(dv2, normal);
 
       b2Vec2 b;
       b.x = vn1 - cp1.velocityBias;
@@ -331,43 +331,21 @@ void ContactSolver23::SolveVelocityConstraints() {
         cp2.normalImpulse = x.y;
       };
 
-      for (;;) {
-        // Case 1: vn = 0, x = -inv(A) b'.
-        b2Vec2 x = -b2Mul(vc.normalMass, b);
-        if (x.x >= 0.0f && x.y >= 0.0f) {
-          apply(x);
-          break;
-        }
-        // Case 2: vn1 = 0 and x2 = 0.
-        x.x = -cp1.normalMass * b.x;
-        x.y = 0.0f;
-        vn1 = 0.0f;
-        vn2 = vc.K.ex.y * x.x + b.y;
-        if (x.x >= 0.0f && vn2 >= 0.0f) {
-          apply(x);
-          break;
-        }
-        // Case 3: vn2 = 0 and x1 = 0.
-        x.x = 0.0f;
-        x.y = -cp2.normalMass * b.y;
-        vn1 = vc.K.ey.x * x.y + b.x;
-        vn2 = 0.0f;
-        if (x.y >= 0.0f && vn1 >= 0.0f) {
-          apply(x);
-          break;
-        }
-        // Case 4: x1 = 0 and x2 = 0.
-        x.x = 0.0f;
-        x.y = 0.0f;
-        vn1 = b.x;
-        vn2 = b.y;
-        if (vn1 >= 0.0f && vn2 >= 0.0f) {
-          apply(x);
-          break;
-        }
-        // No solution: give up (as Box2D does).
-        break;
-      }
+      // The first of the four cases whose solution is feasible (x >= 0, vn >= 0).
+      // Case 1: vn = 0, x = -inv(A) b'.
+      const b2Vec2 x1 = -b2Mul(vc.normalMass, b);
+      // Case 2: vn1 = 0 and x2 = 0. Case 3: vn2 = 0 and x1 = 0. Case 4: x1 = 0 and x2 = 0.
+      const b2Vec2 x2(-cp1.normalMass * b.x, 0.0f);
+      const b2Vec2 x3(0.0f, -cp2.normalMass * b.y);
+      if (x1.x >= 0.0f && x1.y >= 0.0f)
+        apply(x1);
+      else if (x2.x >= 0.0f && vc.K.ex.y * x2.x + b.y >= 0.0f)
+        apply(x2);
+      else if (x3.y >= 0.0f && vc.K.ey.x * x3.y + b.x >= 0.0f)
+        apply(x3);
+      else if (b.x >= 0.0f && b.y >= 0.0f)
+        apply(b2Vec2(0.0f, 0.0f));
+      // Otherwise no solution: give up (as Box2D does).
     }
 
     velocities_[indexA].v = vA;
