@@ -10,6 +10,7 @@
 #include <atomic>
 
 #include "envs/box2d/box2d23_contact_solver.hpp"
+#include "envs/box2d/box2d23_revolute_joint.hpp"
 
 namespace erts::envs::box2d {
 
@@ -57,6 +58,13 @@ void b2World::Solve(const b2TimeStep& step) {
   auto* localCenter = static_cast<b2Vec2*>(allocator.Allocate(bodyCapacity * sizeof(b2Vec2)));
   auto* indexA = static_cast<int32*>(allocator.Allocate(contactCapacity * sizeof(int32)));
   auto* indexB = static_cast<int32*>(allocator.Allocate(contactCapacity * sizeof(int32)));
+  // The joints' velocity constraints: erts's 2.3 revolute joints as rows solved inline
+  // (box2d23_revolute_joint.hpp), any other joint through its virtual functions.
+  struct JointRow {
+    erts::envs::box2d::RevoluteRow23 row;
+    bool generic;
+  };
+  auto* jointRows = static_cast<JointRow*>(allocator.Allocate(jointCapacity * sizeof(JointRow)));
   int32 bodyCount = 0;
   int32 contactCount = 0;
   int32 jointCount = 0;
@@ -114,15 +122,26 @@ void b2World::Solve(const b2TimeStep& step) {
                                    invI, localCenter, positions, velocities, &allocator});
     contactSolver.InitializeVelocityConstraints();
     if (step.warmStarting) contactSolver.WarmStart();
-    for (int32 i = 0; i < jointCount; ++i) islandJoints[i]->InitVelocityConstraints(solverData);
+    for (int32 i = 0; i < jointCount; ++i) {
+      JointRow& r = jointRows[i];
+      r.generic = !erts::envs::box2d::init_revolute_row23(islandJoints[i], solverData, r.row);
+      if (r.generic) islandJoints[i]->InitVelocityConstraints(solverData);
+    }
     profile->solveInit = timer.GetMilliseconds();
 
     // Solve velocity constraints
     timer.Reset();
     for (int32 i = 0; i < step.velocityIterations; ++i) {
-      for (int32 j = 0; j < jointCount; ++j) islandJoints[j]->SolveVelocityConstraints(solverData);
+      for (int32 j = 0; j < jointCount; ++j) {
+        if (jointRows[j].generic)
+          islandJoints[j]->SolveVelocityConstraints(solverData);
+        else
+          erts::envs::box2d::solve_revolute_row23(jointRows[j].row, velocities);
+      }
       contactSolver.SolveVelocityConstraints();
     }
+    for (int32 j = 0; j < jointCount; ++j)
+      if (!jointRows[j].generic) erts::envs::box2d::store_revolute_row23(islandJoints[j], jointRows[j].row);
 
     // Store impulses for warm starting
     contactSolver.StoreImpulses();
@@ -150,7 +169,10 @@ void b2World::Solve(const b2TimeStep& step) {
       const bool contactsOkay = contactSolver.SolvePositionConstraints();
       bool jointsOkay = true;
       for (int32 j = 0; j < jointCount; ++j) {
-        const bool jointOkay = islandJoints[j]->SolvePositionConstraints(solverData);
+        const bool jointOkay =
+            jointRows[j].generic
+                ? islandJoints[j]->SolvePositionConstraints(solverData)
+                : erts::envs::box2d::solve_revolute_position23(islandJoints[j], solverData);
         jointsOkay = jointsOkay && jointOkay;
       }
       if (contactsOkay && jointsOkay) {
@@ -284,6 +306,7 @@ void b2World::Solve(const b2TimeStep& step) {
 
   // The stack allocator frees in reverse order of allocation.
   allocator.Free(stack);
+  allocator.Free(jointRows);
   allocator.Free(indexB);
   allocator.Free(indexA);
   allocator.Free(localCenter);

@@ -13,8 +13,9 @@
 // What: box2d23_island.cpp defines b2World::Solve(const b2TimeStep&): Box2D 2.3.10's
 // b2World::Solve with b2Island::Solve and b2Island::Report (pybox2d 2.3.10 Box2D/Dynamics/), and
 // 2.3's b2Body::SetAwake(true), ported operation for operation; the contact solver is
-// box2d23_contact_solver's (2.3's), the joint solvers are the joints' own virtual functions
-// (erts's Box2D23RevoluteJoint for the envs' revolute joints). It reads and writes b2World,
+// box2d23_contact_solver's (2.3's), the joint solvers are the joints' own virtual functions,
+// except that erts's 2.3 revolute joints (the envs' only joints) are solved as plain rows
+// without virtual calls (box2d23_revolute_joint.hpp, RevoluteRow23). It reads and writes b2World,
 // b2Body, b2Contact and b2Joint internals as the friend Box2D declares b2World to be.
 //
 // How it takes effect: as box2d23_toi.hpp describes for b2World::SolveTOI: libbox2d.so exports

@@ -10,7 +10,11 @@ namespace erts::envs::box2d {
 namespace {
 
 // Box2D 2.3's b2LimitState.
-enum LimitState { kInactiveLimit = 0, kAtLowerLimit = 1, kAtUpperLimit = 2, kEqualLimits = 3 };
+using LimitState = RevoluteLimit23;
+constexpr LimitState kInactiveLimit = RevoluteLimit23::kInactive;
+constexpr LimitState kAtLowerLimit = RevoluteLimit23::kAtLower;
+constexpr LimitState kAtUpperLimit = RevoluteLimit23::kAtUpper;
+constexpr LimitState kEqualLimits = RevoluteLimit23::kEqual;
 
 class Box2D23RevoluteJoint final : public b2RevoluteJoint {
  public:
@@ -140,82 +144,50 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
     data.velocities[m_indexB].w = wB;
   }
 
+  // The velocity-iteration state, for solve_revolute_row23 (box2d23_revolute_joint.hpp).
+  // Valid after InitVelocityConstraints; `dt` is the step's.
+  RevoluteRow23 row(float dt) const {
+    RevoluteRow23 r;
+    r.indexA = m_indexA;
+    r.indexB = m_indexB;
+    r.mA = m_invMassA;
+    r.mB = m_invMassB;
+    r.iA = m_invIA;
+    r.iB = m_invIB;
+    r.rA = m_rA;
+    r.rB = m_rB;
+    const bool fixed_rotation = (r.iA + r.iB == 0.0f);
+    r.state = limit_state();
+    r.motor = m_enableMotor && r.state != kEqualLimits && fixed_rotation == false;
+    r.limit = m_enableLimit && r.state != kInactiveLimit && fixed_rotation == false;
+    r.motorSpeed = m_motorSpeed;
+    r.axialMass = m_axialMass;
+    r.maxImpulse = dt * m_maxMotorTorque;
+    r.mass = mass33();
+    r.factors33 = factors33();
+    r.invDet22 = inv_det22();
+    r.impulse = b2Vec3(m_impulse.x, m_impulse.y, m_lowerImpulse);  // z: limit_impulse()
+    r.motorImpulse = m_motorImpulse;
+    return r;
+  }
+
+ public:
+  void store(const RevoluteRow23& r) {
+    m_impulse.x = r.impulse.x;
+    m_impulse.y = r.impulse.y;
+    limit_impulse() = r.impulse.z;
+    m_motorImpulse = r.motorImpulse;
+  }
+
+  void InitVelocityConstraints(const b2SolverData& data, RevoluteRow23& r) {
+    InitVelocityConstraints(data);
+    r = row(data.step.dt);
+  }
+
   void SolveVelocityConstraints(const b2SolverData& data) override {
-    b2Vec2 vA = data.velocities[m_indexA].v;
-    float wA = data.velocities[m_indexA].w;
-    b2Vec2 vB = data.velocities[m_indexB].v;
-    float wB = data.velocities[m_indexB].w;
-    const float mA = m_invMassA, mB = m_invMassB, iA = m_invIA, iB = m_invIB;
-    const bool fixed_rotation = (iA + iB == 0.0f);
-    const LimitState state = limit_state();
-
-    // Motor.
-    if (m_enableMotor && state != kEqualLimits && fixed_rotation == false) {
-      const float Cdot = wB - wA - m_motorSpeed;
-      float impulse = -m_axialMass * Cdot;
-      const float old_impulse = m_motorImpulse;
-      const float max_impulse = data.step.dt * m_maxMotorTorque;
-      m_motorImpulse = b2Clamp(m_motorImpulse + impulse, -max_impulse, max_impulse);
-      impulse = m_motorImpulse - old_impulse;
-      wA -= iA * impulse;
-      wB += iB * impulse;
-    }
-
-    if (m_enableLimit && state != kInactiveLimit && fixed_rotation == false) {
-      // Limit and point constraint as one 3x3 block; drop to the 2x2 point constraint when the
-      // accumulated limit impulse would pull instead of push.
-      const b2Mat33 mass = mass33();
-      const b2Vec2 Cdot1 = vB + b2Cross(wB, m_rB) - vA - b2Cross(wA, m_rA);
-      const float Cdot2 = wB - wA;
-      const b2Vec3 Cdot(Cdot1.x, Cdot1.y, Cdot2);
-      b2Vec3 impulse = -solve33(mass, factors33(), Cdot);
-      float& acc_z = limit_impulse();
-
-      if (state == kEqualLimits) {
-        m_impulse.x += impulse.x;
-        m_impulse.y += impulse.y;
-        acc_z += impulse.z;
-      } else {
-        const float new_impulse = acc_z + impulse.z;
-        const bool release = state == kAtLowerLimit ? new_impulse < 0.0f : new_impulse > 0.0f;
-        if (release) {
-          const b2Vec2 rhs = -Cdot1 + acc_z * b2Vec2(mass.ez.x, mass.ez.y);
-          const b2Vec2 reduced = solve22(mass, inv_det22(), rhs);
-          impulse.x = reduced.x;
-          impulse.y = reduced.y;
-          impulse.z = -acc_z;
-          m_impulse.x += reduced.x;
-          m_impulse.y += reduced.y;
-          acc_z = 0.0f;
-        } else {
-          m_impulse.x += impulse.x;
-          m_impulse.y += impulse.y;
-          acc_z += impulse.z;
-        }
-      }
-
-      const b2Vec2 P(impulse.x, impulse.y);
-      vA -= mA * P;
-      wA -= iA * (b2Cross(m_rA, P) + impulse.z);
-      vB += mB * P;
-      wB += iB * (b2Cross(m_rB, P) + impulse.z);
-    } else {
-      // Point constraint alone.
-      const b2Mat33 mass = mass33();
-      const b2Vec2 Cdot = vB + b2Cross(wB, m_rB) - vA - b2Cross(wA, m_rA);
-      const b2Vec2 impulse = solve22(mass, inv_det22(), -Cdot);
-      m_impulse.x += impulse.x;
-      m_impulse.y += impulse.y;
-      vA -= mA * impulse;
-      wA -= iA * b2Cross(m_rA, impulse);
-      vB += mB * impulse;
-      wB += iB * b2Cross(m_rB, impulse);
-    }
-
-    data.velocities[m_indexA].v = vA;
-    data.velocities[m_indexA].w = wA;
-    data.velocities[m_indexB].v = vB;
-    data.velocities[m_indexB].w = wB;
+    RevoluteRow23 r = row(data.step.dt);
+    solve_revolute_row23(r, data.velocities);
+    store(r);
   }
 
   bool SolvePositionConstraints(const b2SolverData& data) override {
@@ -223,7 +195,7 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
     float aA = data.positions[m_indexA].a;
     b2Vec2 cB = data.positions[m_indexB].c;
     float aB = data.positions[m_indexB].a;
-    b2Rot qA(aA), qB(aB);
+    b2Rot qA, qB;  // set below, after the limit's correction
 
     float angular_error = 0.0f;
     float position_error = 0.0f;
@@ -296,6 +268,21 @@ b2RevoluteJoint* make_box2d23_revolute_joint(b2World& world, const b2RevoluteJoi
   const Box2D23RevoluteJoint::Links links{stock->GetNext(), *ea, *eb};
   // The stock joint's destructor is trivial in effect (Box2D never runs it either).
   return new (static_cast<void*>(stock)) Box2D23RevoluteJoint(&def, links);
+}
+
+bool init_revolute_row23(b2Joint* joint, const b2SolverData& data, RevoluteRow23& row) {
+  auto* j = dynamic_cast<Box2D23RevoluteJoint*>(joint);
+  if (j == nullptr) return false;
+  j->InitVelocityConstraints(data, row);
+  return true;
+}
+
+void store_revolute_row23(b2Joint* joint, const RevoluteRow23& row) {
+  static_cast<Box2D23RevoluteJoint*>(joint)->store(row);
+}
+
+bool solve_revolute_position23(b2Joint* joint, const b2SolverData& data) {
+  return static_cast<Box2D23RevoluteJoint*>(joint)->SolvePositionConstraints(data);
 }
 
 }  // namespace erts::envs::box2d

@@ -32,12 +32,16 @@
 // so it inlines b2Mat33::Solve33 / Solve22 and takes their mass-only parts (the inverse
 // determinants, ey x ez: one division each) out of the iterations, computed once per step.
 // solve33 / solve22 below are the library's operations in the library's order, so bit-identical
-// (checked against libbox2d by tests/box2d/box2d23_solver_test.cpp).
+// (checked against libbox2d by tests/box2d/box2d23_solver_test.cpp). b2World::Solve's port
+// goes further: it solves these joints as RevoluteRow23 (below) without a virtual call, the
+// effective mass and the motor's bound computed once per step as well.
 #pragma once
 
 #include <box2d/b2_math.h>
+#include <box2d/b2_time_step.h>
 
 class b2World;
+class b2Joint;
 class b2RevoluteJoint;
 struct b2RevoluteJointDef;
 
@@ -81,5 +85,113 @@ inline b2Vec2 solve22(const b2Mat33& m, float inv_det, const b2Vec2& b) {
 }
 
 b2RevoluteJoint* make_box2d23_revolute_joint(b2World& world, const b2RevoluteJointDef& def);
+
+// The island solver's fast path (box2d23_island.cpp): one step's velocity constraint of a 2.3
+// revolute joint as plain data, solved without a virtual call and with everything that is
+// constant over the velocity iterations (the effective mass, its Solve33 / Solve22 factors, the
+// motor's impulse bound, which parts are active) computed once, in InitVelocityConstraints, not
+// on each of the 180 iterations. solve_revolute_row23 is the joint's SolveVelocityConstraints
+// (which calls it too), the same operations in the same order, so bit-identical.
+enum class RevoluteLimit23 : int32 { kInactive = 0, kAtLower = 1, kAtUpper = 2, kEqual = 3 };
+struct RevoluteRow23 {
+  int32 indexA, indexB;
+  float mA, mB, iA, iB;
+  b2Vec2 rA, rB;
+  bool motor;  // the motor is solved (enabled, not equal limits, not fixed rotation)
+  bool limit;  // the 3x3 limit block is solved (enabled, active, not fixed rotation)
+  RevoluteLimit23 state;
+  float motorSpeed, axialMass, maxImpulse;  // maxImpulse = h * maxMotorTorque
+  b2Mat33 mass;                             // 2.3's m_mass, the 3x3 effective mass
+  Solve33Factors factors33;
+  float invDet22;
+  // Accumulated impulses: the point constraint's (x, y), the limit's z, the motor's.
+  b2Vec3 impulse;
+  float motorImpulse;
+};
+
+// If `joint` was made by make_box2d23_revolute_joint: runs its InitVelocityConstraints (2.4's
+// initialisation, 2.3's warm start) and fills `row`; returns false (doing nothing) otherwise.
+bool init_revolute_row23(b2Joint* joint, const b2SolverData& data, RevoluteRow23& row);
+// Writes the row's accumulated impulses back to its joint (after the velocity iterations).
+void store_revolute_row23(b2Joint* joint, const RevoluteRow23& row);
+// The joint's SolvePositionConstraints, without the virtual call (joint: one with a row).
+bool solve_revolute_position23(b2Joint* joint, const b2SolverData& data);
+
+// Box2D 2.3.10's b2RevoluteJoint::SolveVelocityConstraints on a row.
+inline void solve_revolute_row23(RevoluteRow23& r, b2Velocity* velocities) {
+  b2Vec2 vA = velocities[r.indexA].v;
+  float wA = velocities[r.indexA].w;
+  b2Vec2 vB = velocities[r.indexB].v;
+  float wB = velocities[r.indexB].w;
+  const float mA = r.mA, mB = r.mB, iA = r.iA, iB = r.iB;
+
+  // Motor.
+  if (r.motor) {
+    const float Cdot = wB - wA - r.motorSpeed;
+    float impulse = -r.axialMass * Cdot;
+    const float old_impulse = r.motorImpulse;
+    const float max_impulse = r.maxImpulse;
+    r.motorImpulse = b2Clamp(r.motorImpulse + impulse, -max_impulse, max_impulse);
+    impulse = r.motorImpulse - old_impulse;
+    wA -= iA * impulse;
+    wB += iB * impulse;
+  }
+
+  if (r.limit) {
+    // Limit and point constraint as one 3x3 block; drop to the 2x2 point constraint when the
+    // accumulated limit impulse would pull instead of push.
+    const b2Mat33& mass = r.mass;
+    const b2Vec2 Cdot1 = vB + b2Cross(wB, r.rB) - vA - b2Cross(wA, r.rA);
+    const float Cdot2 = wB - wA;
+    const b2Vec3 Cdot(Cdot1.x, Cdot1.y, Cdot2);
+    b2Vec3 impulse = -solve33(mass, r.factors33, Cdot);
+    float& acc_z = r.impulse.z;
+
+    if (r.state == RevoluteLimit23::kEqual) {
+      r.impulse.x += impulse.x;
+      r.impulse.y += impulse.y;
+      acc_z += impulse.z;
+    } else {
+      const float new_impulse = acc_z + impulse.z;
+      const bool release =
+          r.state == RevoluteLimit23::kAtLower ? new_impulse < 0.0f : new_impulse > 0.0f;
+      if (release) {
+        const b2Vec2 rhs = -Cdot1 + acc_z * b2Vec2(mass.ez.x, mass.ez.y);
+        const b2Vec2 reduced = solve22(mass, r.invDet22, rhs);
+        impulse.x = reduced.x;
+        impulse.y = reduced.y;
+        impulse.z = -acc_z;
+        r.impulse.x += reduced.x;
+        r.impulse.y += reduced.y;
+        acc_z = 0.0f;
+      } else {
+        r.impulse.x += impulse.x;
+        r.impulse.y += impulse.y;
+        acc_z += impulse.z;
+      }
+    }
+
+    const b2Vec2 P(impulse.x, impulse.y);
+    vA -= mA * P;
+    wA -= iA * (b2Cross(r.rA, P) + impulse.z);
+    vB += mB * P;
+    wB += iB * (b2Cross(r.rB, P) + impulse.z);
+  } else {
+    // Point constraint alone.
+    const b2Vec2 Cdot = vB + b2Cross(wB, r.rB) - vA - b2Cross(wA, r.rA);
+    const b2Vec2 impulse = solve22(r.mass, r.invDet22, -Cdot);
+    r.impulse.x += impulse.x;
+    r.impulse.y += impulse.y;
+    vA -= mA * impulse;
+    wA -= iA * b2Cross(r.rA, impulse);
+    vB += mB * impulse;
+    wB += iB * b2Cross(r.rB, impulse);
+  }
+
+  velocities[r.indexA].v = vA;
+  velocities[r.indexA].w = wA;
+  velocities[r.indexB].v = vB;
+  velocities[r.indexB].w = wB;
+}
 
 }  // namespace erts::envs::box2d
