@@ -86,7 +86,11 @@ target_link_options(erts_box2d INTERFACE
 erts_module(erts_nn DIRS components/nn DEPS erts_rng Eigen3::Eigen)
 # Adam's element-wise loop vectorises only when sqrt need not set errno; results are unchanged
 # (IEEE sqrt is correctly rounded in either form, and no input is negative).
-set_source_files_properties(components/nn/adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# kernels.cpp's results must not depend on the instruction set it dispatches to: no contraction
+# of a multiply and an add into one FMA; and sqrt without errno, so that Adam's loop vectorises
+# (kernels.hpp).
+set_source_files_properties(components/nn/kernels.cpp PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off;-fno-math-errno")
 erts_module(erts_components
   DIRS components components/temperature components/replay components/torso components/agents
   DEPS erts_nn erts_envs)

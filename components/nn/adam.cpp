@@ -1,5 +1,7 @@
 #include "components/nn/adam.hpp"
 
+#include "components/nn/kernels.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -16,40 +18,30 @@ void Adam<T>::step(std::span<T> params, std::span<const T> grads) {
   const T step_size = static_cast<T>(cfg_.lr / bc1);
   const T sqrt_bc2 = static_cast<T>(std::sqrt(bc2));
   const T eps = static_cast<T>(cfg_.eps);
-  // One pass of element-wise IEEE operations: vectorised (this file is built with
-  // -fno-math-errno so that sqrt becomes sqrtps, CMakeLists.txt), bit-identical to the scalar
-  // loop because each lane does the same correctly rounded operations in the same order.
-  T* __restrict p = params.data();
-  const T* __restrict gp = grads.data();
-  T* __restrict m = m_.data();
-  T* __restrict v = v_.data();
-  const std::size_t n = params.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const T g = gp[i];
-    m[i] = b1 * m[i] + (T(1) - b1) * g;
-    v[i] = b2 * v[i] + (T(1) - b2) * g * g;
-    p[i] -= step_size * m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps);
-  }
+  // One pass of element-wise IEEE operations at the CPU's vector width, the same bits on
+  // every ISA (kernels.hpp).
+  kernel::adam_update(static_cast<kernel::Idx>(params.size()), params.data(), grads.data(),
+                      m_.data(), v_.data(),
+                      kernel::AdamScalars<T>{b1, b2, step_size, sqrt_bc2, eps});
 }
 
+// Both sum the squares in kernel::add_squares' fixed order (eight partial sums), so the norm
+// is the same bits on every ISA.
 template <class T>
 double global_norm(std::initializer_list<std::span<const T>> groups) {
-  double s = 0;
-  for (const auto& g : groups)
-    for (const T x : g) s += static_cast<double>(x) * static_cast<double>(x);
-  return std::sqrt(s);
+  kernel::SquareSum s;
+  for (const auto& g : groups) kernel::add_squares(s, static_cast<kernel::Idx>(g.size()), g.data());
+  return std::sqrt(kernel::sum_lanes(s));
 }
 
 template <class T>
 double clip_grad_norm(std::initializer_list<std::span<T>> groups, double max_norm) {
-  double s = 0;
-  for (const auto& g : groups)
-    for (const T x : g) s += static_cast<double>(x) * static_cast<double>(x);
-  const double norm = std::sqrt(s);
+  kernel::SquareSum s;
+  for (const auto& g : groups) kernel::add_squares(s, static_cast<kernel::Idx>(g.size()), g.data());
+  const double norm = std::sqrt(kernel::sum_lanes(s));
   const double coef = max_norm / (norm + 1e-6);
   if (coef < 1.0)
-    for (const auto& g : groups)
-      for (T& x : g) x = static_cast<T>(static_cast<double>(x) * coef);
+    for (const auto& g : groups) kernel::scale(static_cast<kernel::Idx>(g.size()), g.data(), coef);
   return norm;
 }
 

@@ -1,6 +1,7 @@
 // Adam (Kingma & Ba 2015) over a flat parameter span, with torch.optim.Adam's update order,
-// and global gradient-norm clipping (torch.nn.utils.clip_grad_norm_). Both loop in a fixed
-// sequential order (no threads), so results are bit-identical run to run.
+// and global gradient-norm clipping (torch.nn.utils.clip_grad_norm_). Both run in a fixed order
+// (no threads) through nn/kernels.hpp, so results are bit-identical run to run and on every
+// instruction set the kernels dispatch to.
 //
 //   erts::nn::Adam<float> adam(q.param_count(), {.lr = 1e-3});
 //   double norm = erts::nn::clip_grad_norm<float>(q.grads(), 10.0);  // pre-clip norm

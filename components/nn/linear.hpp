@@ -2,31 +2,45 @@
 // and LSTM share. Parameters are one flat buffer (W column-major out x in, then b), so that a
 // network's parameters and gradients are each one contiguous span (Adam, digest, checkpoint).
 #pragma once
+#include <algorithm>
 #include <span>
+#include <vector>
 
+#include "components/nn/kernels.hpp"
 #include "components/nn/init.hpp"
 #include "components/nn/tensor.hpp"
 
 namespace erts::nn {
 
 namespace kernel {
-// Y = W X + b, Y resized to (out x B).
+// Y = W X + b, Y resized to (out x B). Each column of Y is the same bits whatever B is and
+// whichever instruction set runs (kernels.hpp).
 template <class T>
 void affine_forward(const ConstMatMap<T>& w, const ConstVecMap<T>& b, const MatIn<T>& x,
                     Matrix<T>& y) {
   y.resize(w.rows(), x.cols());
-  y.noalias() = w * x;
-  y.colwise() += b;
+  gemm(w.rows(), x.cols(), w.cols(), w.data(), w.rows(), x.data(), 1, x.outerStride(), y.data(),
+       y.rows(), GemmInit::bias, b.data());
 }
-// dW += dY X^T, db += row sums of dY, and dX = W^T dY when dx is given.
+// dW += dY X^T, db += row sums of dY (each summed over the batch in order), and dX = W^T dY
+// when dx is given; wt is scratch for W^T (grown to in * out, never shrunk: one buffer serves
+// layers of different shapes without reallocating).
 template <class T>
 void affine_backward(const ConstMatMap<T>& w, const MatIn<T>& x, const MatIn<T>& dy,
-                     MatMap<T>& dw, VecMap<T>& db, Matrix<T>* dx) {
-  dw.noalias() += dy * x.transpose();
-  db += dy.rowwise().sum();
+                     MatMap<T>& dw, VecMap<T>& db, Matrix<T>* dx, std::vector<T>& wt) {
+  const Index out = w.rows(), in = w.cols(), batch = dy.cols();
+  gemm(out, in, batch, dy.data(), dy.outerStride(), x.data(), x.outerStride(), 1, dw.data(), out,
+       GemmInit::accumulate);
+  // db_i + dY(i, 0) * 1 + dY(i, 1) * 1 + ...: the gemm against a column of ones is exactly
+  // the in-order row sum (x * 1 == x), at the kernel's vector width
+  gemm(out, 1, batch, dy.data(), dy.outerStride(), ones<T>(batch), 1, batch, db.data(), out,
+       GemmInit::accumulate);
   if (dx) {
-    dx->resize(w.cols(), dy.cols());
-    dx->noalias() = w.transpose() * dy;
+    if (wt.size() < static_cast<std::size_t>(in * out)) wt.resize(static_cast<std::size_t>(in * out));
+    transpose(out, in, w.data(), out, wt.data());
+    dx->resize(in, batch);
+    gemm(in, batch, out, wt.data(), in, dy.data(), 1, dy.outerStride(), dx->data(), in,
+         GemmInit::zero);
   }
 }
 }  // namespace kernel
@@ -36,11 +50,16 @@ class Linear {
  public:
   // Zero weights and bias; call init() (or write weight()) before use.
   Linear(Index in, Index out)
-      : in_(in), out_(out), params_(Vector<T>::Zero(out * in + out)), grads_(params_) {}
+      : in_(in), out_(out), params_(out * in + out), grads_(out * in + out) {
+    // std::fill, not Eigen's setZero: GCC 12 misreads the packet loop on small fixed sizes as
+    // an overflow (-Wstringop-overflow) once these are inlined into a caller
+    std::fill(params_.data(), params_.data() + params_.size(), T(0));
+    std::fill(grads_.data(), grads_.data() + grads_.size(), T(0));
+  }
 
   void init(Init kind, double gain, rng::Generator& rng) {
     init_weight<T>(kind, weight(), gain, rng);
-    bias().setZero();
+    std::fill(params_.data() + out_ * in_, params_.data() + params_.size(), T(0));
   }
 
   Index in() const { return in_; }
@@ -72,7 +91,7 @@ class Linear {
   void backward(const MatIn<T>& dy, Matrix<T>* dx = nullptr) {
     MatMap<T> dw = weight_grad();
     VecMap<T> db = bias_grad();
-    kernel::affine_backward<T>(cweight(), x_, dy, dw, db, dx);
+    kernel::affine_backward<T>(cweight(), x_, dy, dw, db, dx, wt_);
   }
 
  private:
@@ -82,6 +101,7 @@ class Linear {
   Index in_, out_;
   Vector<T> params_, grads_;
   Matrix<T> x_, y_;
+  std::vector<T> wt_;
 };
 
 }  // namespace erts::nn

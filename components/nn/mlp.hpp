@@ -11,6 +11,7 @@
 //   adam.step(q.params(), q.grads());
 //   target.polyak_update(q, 0.005);                 // or target.copy_params_from(q)
 #pragma once
+#include <algorithm>
 #include <span>
 #include <stdexcept>
 #include <utility>
@@ -78,6 +79,11 @@ class MLP {
   template <class U>
   const Vector<T>& forward_single(std::span<const U> x);
 
+  // Inference on n observations (in x n, column-major, one column each) into out (this->out()
+  // x n): the same bits as forward()'s columns, without keeping activations for backward()
+  // and, once its scratch has grown to the largest n seen, without allocating.
+  void infer(const T* x, Index n, T* out);
+
   // Hard target-network update: parameters := src's (same config required).
   void copy_params_from(const MLP& src);
   // Polyak averaging: parameters := (1 - rho) * parameters + rho * src's parameters.
@@ -103,7 +109,7 @@ class MLP {
     if (cfg_.activation == Activation::tanh)
       delta.array() *= T(1) - a.array().square();
     else
-      delta.array() *= (a.array() > T(0)).template cast<T>();
+      kernel::relu_backward(delta.size(), delta.data(), a.data());
   }
   void check_same_shape(const MLP& src) const;
 
@@ -115,6 +121,8 @@ class MLP {
   // backward scratch: deltas_[l] = dL/d(output of layer l), one buffer per layer so that each
   // keeps its shape from call to call (no reallocation per update)
   std::vector<Matrix<T>> deltas_;
+  std::vector<T> wt_;                 // backward scratch: a layer's W^T
+  std::vector<T> infer_a_, infer_b_;  // infer() scratch, ping-pong, grown on demand
   Vector<T> x1_;                      // forward_single scratch, preallocated
   std::vector<Vector<T>> acts1_;
 };
@@ -172,7 +180,7 @@ void MLP<T>::backward(const MatIn<T>& dy, Matrix<T>* dx) {
     VecMap<T> db = bias_grad(l);
     const auto u = static_cast<std::size_t>(l);
     Matrix<T>* down = l > 0 ? &deltas_[u - 1] : dx;
-    kernel::affine_backward<T>(cweight(l), acts_[l], deltas_[u], dw, db, down);
+    kernel::affine_backward<T>(cweight(l), acts_[l], deltas_[u], dw, db, down, wt_);
     if (l > 0) activate_backward(deltas_[u - 1], acts_[l]);
   }
 }
@@ -186,11 +194,35 @@ const Vector<T>& MLP<T>::forward_single(std::span<const U> x) {
   for (Index l = 0; l < num_layers(); ++l) {
     const Vector<T>& a = l == 0 ? x1_ : acts1_[static_cast<std::size_t>(l - 1)];
     Vector<T>& y = acts1_[static_cast<std::size_t>(l)];
-    y.noalias() = cweight(l) * a;
-    y += cbias(l);
+    // the batch kernel with one column: the same bits as that column of forward()
+    kernel::gemm(y.size(), 1, a.size(), cweight(l).data(), y.size(), a.data(), 1, a.size(),
+                 y.data(), y.size(), kernel::GemmInit::bias, cbias(l).data());
     if (l + 1 < num_layers()) activate(y);
   }
   return acts1_.back();
+}
+
+template <class T>
+void MLP<T>::infer(const T* x, Index n, T* out) {
+  if (n <= 0) return;
+  Index widest = 0;
+  for (Index l = 1; l + 1 < static_cast<Index>(dims_.size()); ++l) widest = std::max(widest, dims_[l]);
+  const auto need = static_cast<std::size_t>(widest * n);
+  if (infer_a_.size() < need) infer_a_.resize(need);
+  if (infer_b_.size() < need) infer_b_.resize(need);
+  const T* src = x;
+  for (Index l = 0; l < num_layers(); ++l) {
+    const bool last = l + 1 == num_layers();
+    T* dst = last ? out : (l % 2 == 0 ? infer_a_.data() : infer_b_.data());
+    const Index rows = dims_[l + 1];
+    kernel::gemm(rows, n, dims_[l], cweight(l).data(), rows, src, 1, dims_[l], dst, rows,
+                 kernel::GemmInit::bias, cbias(l).data());
+    if (!last) {
+      MatMap<T> y(dst, rows, n);
+      activate(y);
+    }
+    src = dst;
+  }
 }
 
 template <class T>

@@ -1,0 +1,254 @@
+// The affine kernels' contract (components/nn/kernels.hpp): every element is init + the k
+// products summed left to right with one rounding per multiply and per add, whatever the
+// instruction set, the batch size or the column's place in the batch. Checked bit for bit
+// against a scalar loop written here, for every ISA this CPU supports (SSE2 always; AVX2 and
+// AVX-512 where present), float and double, shapes with and without vector remainders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "components/nn/adam.hpp"
+#include "components/nn/kernels.hpp"
+#include "components/nn/mlp.hpp"
+#include "envs/rng/generator.hpp"
+
+namespace {
+using namespace erts::nn;
+using kernel::GemmInit;
+using kernel::Idx;
+using kernel::Isa;
+
+// volatile keeps the compiler from contracting or reordering the reference's arithmetic
+template <class T>
+T mul_add(T acc, T a, T b) {
+  volatile T prod = a * b;
+  volatile T sum = acc + prod;
+  return sum;
+}
+
+template <class T>
+std::vector<T> reference(Idx m, Idx n, Idx k, const std::vector<T>& a, Idx lda,
+                         const std::vector<T>& b, Idx b_rs, Idx b_cs, std::vector<T> c, Idx ldc,
+                         GemmInit init, const std::vector<T>& bias) {
+  for (Idx j = 0; j < n; ++j)
+    for (Idx i = 0; i < m; ++i) {
+      T acc = init == GemmInit::zero ? T(0) : init == GemmInit::bias ? bias[i] : c[i + j * ldc];
+      for (Idx p = 0; p < k; ++p) acc = mul_add(acc, a[i + p * lda], b[p * b_rs + j * b_cs]);
+      c[i + j * ldc] = acc;
+    }
+  return c;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& x, const std::vector<T>& y) {
+  return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(T)) == 0;
+}
+
+std::vector<Isa> supported_isas() {
+  std::vector<Isa> out;
+  for (Isa isa : {Isa::sse2, Isa::avx2, Isa::avx512})
+    if (kernel::isa_supported(isa)) out.push_back(isa);
+  return out;
+}
+
+struct IsaGuard {
+  Isa saved = kernel::active_isa();
+  ~IsaGuard() { kernel::set_isa(saved); }
+};
+
+template <class T>
+void check_all_shapes() {
+  IsaGuard guard;
+  std::mt19937_64 gen(12345);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  auto fill = [&](std::size_t n) {
+    std::vector<T> v(n);
+    for (T& x : v) x = static_cast<T>(nd(gen));
+    return v;
+  };
+  int cases = 0;
+  for (Idx m : {1, 2, 3, 5, 8, 16, 17, 31, 64, 65, 130})
+    for (Idx n : {1, 3, 4, 5, 9, 64})
+      for (Idx k : {0, 1, 4, 7, 64})
+        for (bool transposed_b : {false, true})
+          for (GemmInit init : {GemmInit::zero, GemmInit::accumulate, GemmInit::bias}) {
+            const Idx lda = m + 3, ldc = m + 1;
+            // B(p, j): k x n stored column-major (b_rs 1) or as its transpose (b_cs 1)
+            const Idx ldb = transposed_b ? n + 2 : k + 2;
+            const Idx b_rs = transposed_b ? ldb : 1, b_cs = transposed_b ? 1 : ldb;
+            const auto a = fill(static_cast<std::size_t>(lda * std::max<Idx>(k, 1)));
+            const auto b = fill(static_cast<std::size_t>(transposed_b ? ldb * std::max<Idx>(k, 1)
+                                                                      : ldb * n));
+            const auto c0 = fill(static_cast<std::size_t>(ldc * n));
+            const auto bias = fill(static_cast<std::size_t>(m));
+            const auto want = reference<T>(m, n, k, a, lda, b, b_rs, b_cs, c0, ldc, init, bias);
+            for (Isa isa : supported_isas()) {
+              kernel::set_isa(isa);
+              std::vector<T> c = c0;
+              kernel::gemm(m, n, k, a.data(), lda, b.data(), b_rs, b_cs, c.data(), ldc, init,
+                           bias.data());
+              ASSERT_TRUE(same_bits(c, want))
+                  << kernel::isa_name(isa) << " m=" << m << " n=" << n << " k=" << k
+                  << " transposed_b=" << transposed_b << " init=" << static_cast<int>(init);
+            }
+            ++cases;
+          }
+  EXPECT_EQ(cases, 11 * 6 * 5 * 2 * 3);
+}
+
+TEST(Gemm, FloatEveryIsaEqualsTheScalarOrderBitForBit) { check_all_shapes<float>(); }
+TEST(Gemm, DoubleEveryIsaEqualsTheScalarOrderBitForBit) { check_all_shapes<double>(); }
+
+TEST(Gemm, ReportsWhichIsaItUses) {
+  const auto isas = supported_isas();
+  ASSERT_FALSE(isas.empty());
+  EXPECT_EQ(isas.front(), Isa::sse2);
+  EXPECT_EQ(kernel::active_isa(), isas.back()) << "the widest supported ISA is the default";
+  std::printf("gemm kernel in use: %s\n", std::string(kernel::isa_name(kernel::active_isa())).c_str());
+}
+
+// A network's output for one observation is the same bits alone (forward_single, as when
+// acting), in a batch at any position (forward, as in an update) and on any ISA.
+TEST(Gemm, MlpColumnIsTheSameAloneInAnyBatchAndOnAnyIsa) {
+  IsaGuard guard;
+  erts::rng::Generator init(7);
+  MLPConfig cfg{.in = 5, .out = 3, .width = 37, .depth = 2, .activation = Activation::tanh};
+  MLP<float> net(cfg, init);
+  std::mt19937_64 gen(3);
+  std::normal_distribution<float> nd(0.0f, 1.0f);
+  Matrix<float> x(5, 13);
+  for (Idx i = 0; i < x.size(); ++i) x.data()[i] = nd(gen);
+
+  std::vector<std::vector<float>> first;  // per column, from the first ISA
+  for (Isa isa : supported_isas()) {
+    kernel::set_isa(isa);
+    const Matrix<float> batch = net.forward(x);
+    for (Idx j = 0; j < x.cols(); ++j) {
+      const std::vector<float> obs(x.col(j).data(), x.col(j).data() + 5);
+      const Vector<float>& single = net.forward_single(std::span<const float>(obs));
+      const std::vector<float> s(single.data(), single.data() + 3);
+      const std::vector<float> bcol(batch.col(j).data(), batch.col(j).data() + 3);
+      EXPECT_TRUE(same_bits(s, bcol)) << kernel::isa_name(isa) << " column " << j;
+      const Matrix<float> alone = net.forward(x.col(j));
+      const std::vector<float> acol(alone.data(), alone.data() + 3);
+      EXPECT_TRUE(same_bits(acol, bcol)) << kernel::isa_name(isa) << " column " << j;
+      if (first.size() < static_cast<std::size_t>(x.cols())) {
+        first.push_back(bcol);
+      } else {
+        EXPECT_TRUE(same_bits(first[static_cast<std::size_t>(j)], bcol))
+            << kernel::isa_name(isa) << " differs from sse2 at column " << j;
+      }
+    }
+  }
+}
+
+TEST(Gemm, RefusesAnIsaTheCpuLacks) {
+  IsaGuard guard;
+  for (Isa isa : {Isa::sse2, Isa::avx2, Isa::avx512})
+    if (!kernel::isa_supported(isa)) {
+      EXPECT_THROW(kernel::set_isa(isa), std::invalid_argument);
+    }
+  EXPECT_NO_THROW(kernel::set_isa(Isa::sse2));
+}
+
+}  // namespace
+
+namespace {
+
+// infer() (the target network's path) gives forward()'s bits, for any n, both activations.
+TEST(Kernels, MlpInferEqualsForwardColumns) {
+  for (Activation act : {Activation::relu, Activation::tanh}) {
+    erts::rng::Generator init(11);
+    MLPConfig cfg{.in = 4, .out = 2, .width = 64, .depth = 2, .activation = act};
+    MLP<float> net(cfg, init);
+    std::mt19937_64 gen(5);
+    std::normal_distribution<float> nd(0.0f, 1.0f);
+    for (Idx n : {1, 3, 17, 64}) {
+      Matrix<float> x(4, n);
+      for (Idx i = 0; i < x.size(); ++i) x.data()[i] = nd(gen);
+      const Matrix<float> want = net.forward(x);
+      std::vector<float> got(static_cast<std::size_t>(2 * n));
+      net.infer(x.data(), n, got.data());
+      EXPECT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(float)), 0)
+          << "n=" << n << " activation=" << static_cast<int>(act);
+    }
+  }
+}
+
+// Adam's update, the gradient norm and its clipping: the same bits on every ISA, and the norm
+// is the documented eight-partial-sum order.
+TEST(Kernels, AdamAndGradientNormAreTheSameBitsOnEveryIsa) {
+  IsaGuard guard;
+  std::mt19937_64 gen(9);
+  std::normal_distribution<float> nd(0.0f, 1.0f);
+  const std::size_t n = 4482;  // the CartPole Q-network's size: not a multiple of 16
+  std::vector<float> p0(n), g0(n);
+  for (std::size_t i = 0; i < n; ++i) p0[i] = nd(gen), g0[i] = 3.0f * nd(gen);
+
+  // the norm's documented order, by hand
+  double lanes[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = g0[i];
+    lanes[i % 8] = lanes[i % 8] + v * v;
+  }
+  const double want_norm =
+      std::sqrt(((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7])));
+
+  std::vector<float> first_p;
+  for (Isa isa : supported_isas()) {
+    kernel::set_isa(isa);
+    std::vector<float> p = p0, g = g0;
+    Adam<float> adam(static_cast<Index>(n), AdamConfig{.lr = 1e-3});
+    double norm = 0;
+    for (int step = 0; step < 5; ++step) {
+      g = g0;
+      norm = clip_grad_norm<float>(std::span<float>(g), 10.0);
+      adam.step(std::span<float>(p), std::span<const float>(g));
+    }
+    EXPECT_EQ(norm, want_norm) << kernel::isa_name(isa);
+    if (first_p.empty())
+      first_p = p;
+    else
+      EXPECT_EQ(std::memcmp(p.data(), first_p.data(), n * sizeof(float)), 0) << kernel::isa_name(isa);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// A whole ReLU MLP backward (the dW, db, dX products, the transpose, ReLU's mask): the same
+// gradient bits on every ISA.
+TEST(Kernels, MlpBackwardIsTheSameBitsOnEveryIsa) {
+  IsaGuard guard;
+  std::mt19937_64 gen(21);
+  std::normal_distribution<float> nd(0.0f, 1.0f);
+  Matrix<float> x(4, 64), dy(2, 64);
+  for (Idx i = 0; i < x.size(); ++i) x.data()[i] = nd(gen);
+  for (Idx i = 0; i < dy.size(); ++i) dy.data()[i] = nd(gen);
+  std::vector<float> first;
+  for (Isa isa : supported_isas()) {
+    kernel::set_isa(isa);
+    erts::rng::Generator init(2);
+    MLP<float> net(MLPConfig{.in = 4, .out = 2, .width = 64, .depth = 2,
+                             .activation = Activation::relu},
+                   init);
+    net.forward(x);
+    net.zero_grad();
+    Matrix<float> dx;
+    net.backward(dy, &dx);
+    std::vector<float> g(net.grads().begin(), net.grads().end());
+    g.insert(g.end(), dx.data(), dx.data() + dx.size());
+    if (first.empty())
+      first = g;
+    else
+      EXPECT_EQ(std::memcmp(g.data(), first.data(), g.size() * sizeof(float)), 0)
+          << kernel::isa_name(isa);
+  }
+}
+
+}  // namespace
