@@ -84,11 +84,9 @@ target_link_options(erts_box2d INTERFACE
   "LINKER:-u,_Z23b2CollideEdgeAndPolygonP10b2ManifoldPK11b2EdgeShapeRK11b2TransformPK14b2PolygonShapeS6_"
   "LINKER:-u,_ZN15b2RevoluteJoint13SetMotorSpeedEf")
 erts_module(erts_nn DIRS components/nn DEPS erts_rng Eigen3::Eigen)
-# Adam's element-wise loop vectorises only when sqrt need not set errno; results are unchanged
-# (IEEE sqrt is correctly rounded in either form, and no input is negative).
 # kernels.cpp's results must not depend on the instruction set it dispatches to: no contraction
 # of a multiply and an add into one FMA; and sqrt without errno, so that Adam's loop vectorises
-# (kernels.hpp).
+# (IEEE sqrt is correctly rounded in either form, and no input is negative; kernels.hpp).
 set_source_files_properties(components/nn/kernels.cpp PROPERTIES COMPILE_OPTIONS
   "-ffp-contract=off;-fno-math-errno")
 erts_module(erts_components

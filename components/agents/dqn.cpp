@@ -56,6 +56,49 @@ void DqnAgent::build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Gen
   temperature_ = std::move(temperature);
   dq_ = nn::Matrix<float>::Zero(n_actions, c_.batch);
   abs_td_.assign(static_cast<std::size_t>(c_.batch), 0.0);
+  const auto cap = static_cast<std::size_t>(replay_->capacity());
+  next_max_.assign(cap, 0.0f);
+  next_version_.assign(cap, -1);
+  next_serial_.assign(cap, -1);
+  stale_.reserve(static_cast<std::size_t>(c_.batch));
+  stale_obs_ = nn::Matrix<float>::Zero(obs_dim, c_.batch);
+  stale_q_ = nn::Matrix<float>::Zero(n_actions, c_.batch);
+  batch_max_.assign(static_cast<std::size_t>(c_.batch), 0.0f);
+}
+
+void DqnAgent::target_max(const ReplayBatch& b) {
+  const auto B = static_cast<std::size_t>(b.obs.cols());
+  if (batch_max_.size() != B) batch_max_.assign(B, 0.0f);
+  const bool cached = b.source == replay_.get() && !next_version_.empty();
+  if (!cached) {  // a hand-made batch: its indices name no replay slot
+    const nn::Matrix<float>& next_q = target_->forward(b.next_obs);
+    target_columns_ += static_cast<std::int64_t>(B);
+    for (std::size_t j = 0; j < B; ++j)
+      batch_max_[j] = next_q.col(static_cast<nn::Index>(j)).maxCoeff();
+    return;
+  }
+  stale_.clear();
+  for (std::size_t j = 0; j < B; ++j) {
+    const auto slot = static_cast<std::size_t>(b.index[j]);
+    if (next_version_[slot] != target_version_ || next_serial_[slot] != b.serial[j]) {
+      next_version_[slot] = target_version_;  // a slot drawn twice is computed once
+      next_serial_[slot] = b.serial[j];
+      stale_.push_back(static_cast<int>(j));
+    }
+  }
+  if (!stale_.empty()) {
+    const auto n = static_cast<nn::Index>(stale_.size());
+    if (stale_obs_.cols() < n || stale_obs_.rows() != b.next_obs.rows())
+      stale_obs_.resize(b.next_obs.rows(), n);
+    if (stale_q_.cols() < n || stale_q_.rows() != n_actions_) stale_q_.resize(n_actions_, n);
+    for (nn::Index k = 0; k < n; ++k) stale_obs_.col(k) = b.next_obs.col(stale_[static_cast<std::size_t>(k)]);
+    target_->infer(stale_obs_.data(), n, stale_q_.data());
+    target_columns_ += n;
+    for (nn::Index k = 0; k < n; ++k)
+      next_max_[static_cast<std::size_t>(b.index[static_cast<std::size_t>(stale_[static_cast<std::size_t>(k)])])] =
+          stale_q_.col(k).maxCoeff();
+  }
+  for (std::size_t j = 0; j < B; ++j) batch_max_[j] = next_max_[static_cast<std::size_t>(b.index[j])];
 }
 
 double DqnAgent::tau() const {
@@ -73,7 +116,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   const auto delta = static_cast<float>(c_.huber_delta);
 
   // Targets y = r + gamma (1 - terminated) max_a' Q_target(s', a'), no gradient.
-  const nn::Matrix<float>& next_q = target_->forward(b.next_obs);
+  target_max(b);
   // Q(s, .) of the online network, kept for backward.
   const nn::Matrix<float>& q = q_->forward(b.obs);
 
@@ -82,7 +125,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   const float inv_b = 1.0f / static_cast<float>(B);
   for (int j = 0; j < B; ++j) {
     const auto u = static_cast<std::size_t>(j);
-    const float y = b.reward[u] + gamma * (1.0f - b.terminated[u]) * next_q.col(j).maxCoeff();
+    const float y = b.reward[u] + gamma * (1.0f - b.terminated[u]) * batch_max_[u];
     const int a = b.action[u];
     const float td = q(a, j) - y;
     const float abs_td = std::abs(td);
@@ -113,6 +156,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
 }
 
 void DqnAgent::update_target() {
+  ++target_version_;
   if (c_.tau_polyak > 0.0)
     target_->polyak_update(*q_, c_.tau_polyak);
   else

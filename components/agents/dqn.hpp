@@ -79,9 +79,17 @@ class DqnAgent final : public Agent {
   void update_target();
   double tau() const;  // the temperature's tau, checked finite and positive
 
+  // Columns (transitions) put through the target network so far: with the cache, fewer
+  // than updates x batch.
+  std::int64_t target_columns() const { return target_columns_; }
+
   const Config& config() const { return c_; }
   nn::MLP<float>& q_network() { return *q_; }
-  nn::MLP<float>& target_network() { return *target_; }
+  // Write access to the target network drops the target-value cache (update()).
+  nn::MLP<float>& target_network() {
+    ++target_version_;
+    return *target_;
+  }
   Replay& replay() { return *replay_; }
   Temperature& temperature() { return *temperature_; }
 
@@ -97,6 +105,21 @@ class DqnAgent final : public Agent {
   // update() scratch, sized once by build()
   nn::Matrix<float> dq_;
   std::vector<double> abs_td_;
+  // The target-value cache: next_max_[slot] = max_a' Q_target(s', a') of the transition
+  // next_serial_[slot], valid while next_version_[slot] == target_version_. The target
+  // network changes only at update_target() (or through target_network()), so a transition
+  // sampled k times between two target updates costs one target forward instead of k.
+  // Bit-identical to no cache: a column's forward is the same bits in any batch
+  // (nn/kernels.hpp). Batches not sampled from this agent's replay bypass it.
+  std::vector<float> next_max_;
+  std::vector<std::int64_t> next_serial_, next_version_;
+  std::int64_t target_version_ = 0;
+  std::int64_t target_columns_ = 0;
+  std::vector<int> stale_;          // batch columns whose slot needs a target forward
+  nn::Matrix<float> stale_obs_;     // their s', obs_dim x batch (the first stale_.size() used)
+  nn::Matrix<float> stale_q_;       // the target network's outputs for them
+  std::vector<float> batch_max_;    // max_a' Q_target(s', a') per batch column
+  void target_max(const ReplayBatch& b);
 };
 
 }  // namespace erts

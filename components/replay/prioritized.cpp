@@ -28,6 +28,7 @@ std::int64_t PrioritizedReplay::add(std::span<const float> obs, int action, doub
 void PrioritizedReplay::sample(int batch, rng::Generator& g, ReplayBatch& out) {
   if (ring_.size() == 0) throw std::logic_error("replay: sample from an empty buffer");
   out.resize(ring_.obs_dim(), batch);
+  out.source = this;
   const double total = tree_.total();
   const double segment = total / batch;
   const auto n = static_cast<double>(ring_.size());

@@ -15,6 +15,7 @@ void ReplayBatch::resize(int obs_dim, int batch) {
   terminated.resize(b);
   weight.resize(b);
   index.resize(b);
+  serial.resize(b);
 }
 
 TransitionRing::TransitionRing(int obs_dim, std::int64_t capacity)
@@ -24,7 +25,8 @@ TransitionRing::TransitionRing(int obs_dim, std::int64_t capacity)
       next_obs_(obs_dim, capacity),
       action_(static_cast<std::size_t>(capacity)),
       reward_(static_cast<std::size_t>(capacity)),
-      terminated_(static_cast<std::size_t>(capacity)) {
+      terminated_(static_cast<std::size_t>(capacity)),
+      serial_(static_cast<std::size_t>(capacity), -1) {
   if (obs_dim <= 0 || capacity <= 0)
     throw std::invalid_argument("replay: obs_dim and capacity must be positive");
 }
@@ -42,6 +44,7 @@ std::int64_t TransitionRing::add(std::span<const float> obs, int action, double 
   action_[u] = action;
   reward_[u] = static_cast<float>(reward);
   terminated_[u] = terminated ? 1.0f : 0.0f;
+  serial_[u] = added_++;
   next_ = (next_ + 1) % capacity_;
   if (size_ < capacity_) ++size_;
   return i;
@@ -54,6 +57,7 @@ void TransitionRing::gather(std::int64_t i, int j, ReplayBatch& out) const {
   out.action[v] = action_[u];
   out.reward[v] = reward_[u];
   out.terminated[v] = terminated_[u];
+  out.serial[v] = serial_[u];
 }
 
 }  // namespace erts

@@ -6,7 +6,9 @@
 //    full) and returns the slot it used;
 //  - sample() fills a ReplayBatch of `batch` transitions drawn with the given generator (the
 //    trial's Stream::replay) and must not allocate once `out` has been used at that size;
-//    out.weight holds importance weights (all 1 for uniform sampling), out.index the slots;
+//    out.weight holds importance weights (all 1 for uniform sampling), out.index the slots,
+//    out.serial which add() stored each, out.source the replay itself (TransitionRing::gather
+//    fills serial);
 //  - update_priorities() takes |TD error| per sampled slot (ignored by uniform replay);
 //  - set_progress(p), p in [0, 1] through the budget, drives schedules (prioritized: beta).
 // `terminated` is Gymnasium's terminated (a true end), never `truncated`: a time-limit cut
@@ -21,6 +23,8 @@
 
 namespace erts {
 
+class Replay;
+
 struct ReplayBatch {
   nn::Matrix<float> obs, next_obs;  // obs_dim x B, one column per transition
   std::vector<int> action;
@@ -28,6 +32,9 @@ struct ReplayBatch {
   std::vector<float> terminated;    // 1 where the episode truly ended at s'
   std::vector<float> weight;        // importance-sampling weights (uniform: 1)
   std::vector<std::int64_t> index;  // the slots sampled (for update_priorities)
+  std::vector<std::int64_t> serial; // which add() stored each one (0, 1, ...): a slot's
+                                    // transition changes when add() overwrites it
+  const Replay* source = nullptr;   // the replay that filled it (null: built by hand)
   void resize(int obs_dim, int batch);
 };
 
@@ -63,6 +70,8 @@ class TransitionRing {
   nn::Matrix<float> obs_, next_obs_;
   std::vector<int> action_;
   std::vector<float> reward_, terminated_;
+  std::vector<std::int64_t> serial_;  // per slot: the add() count that stored it
+  std::int64_t added_ = 0;
 };
 
 }  // namespace erts

@@ -13,6 +13,7 @@ UniformReplay::Config UniformReplay::Config::from(const ParamSet& p) {
 void UniformReplay::sample(int batch, rng::Generator& g, ReplayBatch& out) {
   if (ring_.size() == 0) throw std::logic_error("replay: sample from an empty buffer");
   out.resize(ring_.obs_dim(), batch);
+  out.source = this;
   for (int j = 0; j < batch; ++j) {
     const std::int64_t i = g.integers(0, ring_.size());
     ring_.gather(i, j, out);

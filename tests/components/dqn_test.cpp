@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 #include "components/agents/boltzmann.hpp"
 #include "components/agents/dqn.hpp"
@@ -143,6 +144,56 @@ TEST(DqnUpdate, LossSignalAndHuberGradientMatchFiniteDifferences) {
     gnorm2 += static_cast<double>(grads[i]) * grads[i];
   }
   EXPECT_NEAR(s.grad_norm, std::sqrt(gnorm2), 1e-5);
+}
+
+// The target-value cache (a transition's max_a' Q_target(s', a') kept until the target
+// network or the slot changes) gives exactly the bits of recomputing it every update: agent A
+// samples from its replay (cached), agent B gets the same batches marked as hand-made
+// (uncached). The ring is small, so slots are overwritten while cached; target updates and a
+// direct write to the target network come in between.
+TEST(DqnUpdate, TargetValueCacheGivesTheUncachedBits) {
+  auto make = [] {
+    auto agent = std::make_unique<DqnAgent>(small_config());
+    rng::Generator init(3);
+    agent->build(kObs, kAct, small_torso(), init,
+                 std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 9}, kObs),
+                 erts_w1());
+    return agent;
+  };
+  const auto a = make(), b = make();
+  rng::Generator data(8), sampler(4);
+  std::vector<float> s(kObs), s2(kObs);
+  ReplayBatch batch;
+  for (int step = 0; step < 300; ++step) {
+    for (int k = 0; k < kObs; ++k)
+      s[static_cast<std::size_t>(k)] = static_cast<float>(data.uniform(-1, 1)),
+      s2[static_cast<std::size_t>(k)] = static_cast<float>(data.uniform(-1, 1));
+    a->replay().add(s, step % kAct, data.uniform(-1, 1), s2, step % 11 == 0);
+    if (a->replay().size() < kB) continue;
+    a->replay().sample(kB, sampler, batch);
+    ASSERT_EQ(batch.source, &a->replay());
+    ReplayBatch by_hand = batch;
+    by_hand.source = nullptr;
+    const auto sa = a->update(batch);
+    const auto sb = b->update(by_hand);
+    ASSERT_EQ(sa.loss, sb.loss) << "step " << step;
+    if (step % 17 == 0) a->update_target(), b->update_target();
+    if (step == 150) {  // a write through target_network() drops the cache too
+      rng::Generator other(77);
+      const nn::MLP<float> t(small_torso().network(kObs, kAct), other);
+      a->target_network().copy_params_from(t);
+      b->target_network().copy_params_from(t);
+    }
+  }
+  const auto pa = a->parameters(), pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(double)), 0);
+  // and the cache was used: far fewer target forwards than B's one per sampled transition
+  EXPECT_EQ(b->target_columns(), 295 * kB);
+  EXPECT_LT(a->target_columns(), b->target_columns() / 2);
+  std::printf("target columns: cached %lld, uncached %lld\n",
+              static_cast<long long>(a->target_columns()),
+              static_cast<long long>(b->target_columns()));
 }
 
 TEST(DqnUpdate, TerminalTransitionsDoNotBootstrap) {
