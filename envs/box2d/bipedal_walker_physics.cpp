@@ -21,14 +21,22 @@ double np_sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
 // HULL_POLY (line 42), in pixels.
 constexpr double kHullPoly[5][2] = {{-30, +9}, {+6, +9}, {+34, +1}, {+34, -8}, {-30, -8}};
 
-// LidarCallback (lines 510-516): ground fixtures only (category bit 1), keep the closest hit.
-class LidarCallback final : public b2RayCastCallback {
- public:
+// world.RayCast(LidarCallback, ...) (lines 510-516, 556-563): ground fixtures only (category
+// bit 1), each hit clipping the ray, the last (closest) hit kept. As b2World::RayCast's wrapper
+// callback on the broad phase's tree, with one shortcut: a fixture that is not the ground's is
+// skipped before its shape is ray cast (LidarCallback would ignore its hit, returning -1; a miss
+// returns the current clip, which re-clips the ray to where it is).
+struct LidarTreeCallback {
+  const b2BroadPhase* broad_phase;
   float fraction = 1.0f;
-  float ReportFixture(b2Fixture* fixture, const b2Vec2&, const b2Vec2&, float f) override {
-    if ((fixture->GetFilterData().categoryBits & 1) == 0) return -1;
-    fraction = f;
-    return f;
+  float RayCastCallback(const b2RayCastInput& input, int32 proxy_id) {
+    const auto* proxy = static_cast<const b2FixtureProxy*>(broad_phase->GetUserData(proxy_id));
+    const b2Fixture* fixture = proxy->fixture;
+    if ((fixture->GetFilterData().categoryBits & 1) == 0) return -1.0f;
+    b2RayCastOutput output;
+    if (!fixture->RayCast(&output, input, proxy->childIndex)) return input.maxFraction;
+    fraction = output.fraction;
+    return fraction;
   }
 };
 
@@ -83,6 +91,8 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
   terrain_ = generate_walker_terrain(np_random, hardcore_);
 
   // Obstacles: fd_polygon (lines 188-191), created during the terrain loop.
+  ground_edges_.clear();
+  obstacle_boxes_.clear();
   for (const auto& q : terrain_.polygons) {
     b2BodyDef bd;  // static
     b2Body* body = world_->CreateBody(&bd);
@@ -94,8 +104,13 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.friction = static_cast<float>(kFriction);
-    body->CreateFixture(&fd);
+    obstacle_boxes_.push_back(body->CreateFixture(&fd)->GetAABB(0));
   }
+  std::sort(obstacle_boxes_.begin(), obstacle_boxes_.end(),
+            [](const b2AABB& a, const b2AABB& b) { return a.lowerBound.x < b.lowerBound.x; });
+  obstacle_width_ = 0.0f;
+  for (const b2AABB& o : obstacle_boxes_)
+    obstacle_width_ = std::max(obstacle_width_, o.upperBound.x - o.lowerBound.x);
   // Ground edges: fd_edge (lines 193-197, 394-404); two-sided as in Box2D 2.3.
   for (int i = 0; i + 1 < kTerrainLength; ++i) {
     b2BodyDef bd;
@@ -106,7 +121,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     fd.shape = &shape;
     fd.friction = static_cast<float>(kFriction);
     fd.filter.categoryBits = 0x0001;
-    body->CreateFixture(&fd);
+    ground_edges_.push_back(body->CreateFixture(&fd));
   }
 
   // Hull (lines 449-458, HULL_FD lines 56-63) and its random push.
@@ -196,6 +211,71 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
   }
 }
 
+// True if the segment p1 p2 passes at least 0.01 away from `box` (by the bounding boxes or by
+// the separating axis normal to the segment, in double): then no float ray cast of a shape
+// inside the box can report a hit on it, whatever the clip.
+bool segment_misses_box(const b2Vec2& p1, const b2Vec2& p2, const b2AABB& box) {
+  constexpr double kMargin = 0.01;
+  const double lx = double(box.lowerBound.x) - kMargin, ly = double(box.lowerBound.y) - kMargin;
+  const double ux = double(box.upperBound.x) + kMargin, uy = double(box.upperBound.y) + kMargin;
+  if (std::max(p1.x, p2.x) < lx || std::min(p1.x, p2.x) > ux) return true;
+  if (std::max(p1.y, p2.y) < ly || std::min(p1.y, p2.y) > uy) return true;
+  const double dx = double(p2.x) - p1.x, dy = double(p2.y) - p1.y;
+  const double len = std::sqrt(dx * dx + dy * dy);
+  const double vx = -dy / len, vy = dx / len;  // unit normal of the segment
+  const double cx = 0.5 * (lx + ux), cy = 0.5 * (ly + uy), hx = 0.5 * (ux - lx), hy = 0.5 * (uy - ly);
+  return std::abs(vx * (p1.x - cx) + vy * (p1.y - cy)) > std::abs(vx) * hx + std::abs(vy) * hy;
+}
+
+// Gymnasium's lidar ray: world.RayCast with LidarCallback, which ignores every fixture but the
+// ground's (category bit 1) and clips the ray at each ground hit (LidarTreeCallback). The
+// result is the smallest
+// fraction at which any ground fixture reports a hit: a later-visited fixture is tested against
+// the clipped ray, which for an edge (b2EdgeShape::RayCast computes its fraction regardless of
+// the clip and only compares it with it) accepts exactly the fractions up to the clip; Box2D's
+// tree visits every fixture the ray hits (the hit point lies inside the fixture's AABB, which the
+// tree fattens by 0.1). So when no obstacle polygon can be on the ray, the ray's result is the
+// smallest fraction over the few edges spanning its x range, computed here by the same
+// b2EdgeShape::RayCast, without walking the tree or testing the walker's own polygons: the same
+// float. A ray that passes near an obstacle polygon walks the tree as world.RayCast does (a
+// polygon's ray cast depends on the clip it is given, so the visiting order matters).
+float BipedalWalkerPhysics::lidar_fraction(const b2Vec2& p1, const b2Vec2& p2) const {
+  b2AABB box;
+  box.lowerBound = b2Min(p1, p2);
+  box.upperBound = b2Max(p1, p2);
+  // Obstacles sorted by lower x; none is wider than obstacle_width_.
+  auto it = std::upper_bound(obstacle_boxes_.begin(), obstacle_boxes_.end(), box.upperBound.x + 0.02f,
+                             [](float x, const b2AABB& o) { return x < o.lowerBound.x; });
+  while (it != obstacle_boxes_.begin()) {
+    const b2AABB& o = *--it;
+    if (o.lowerBound.x < box.lowerBound.x - obstacle_width_ - 0.02f) break;
+    if (!segment_misses_box(p1, p2, o)) {
+      const b2BroadPhase& broad_phase = world_->GetContactManager().m_broadPhase;
+      LidarTreeCallback cb{&broad_phase};
+      b2RayCastInput input;
+      input.maxFraction = 1.0f;
+      input.p1 = p1;
+      input.p2 = p2;
+      broad_phase.RayCast(&cb, input);
+      return cb.fraction;
+    }
+  }
+  // Edge i spans x in [i, i + 1] * kTerrainStep; one more edge on each side for rounding.
+  const int last = static_cast<int>(ground_edges_.size()) - 1;
+  const int lo = std::clamp(static_cast<int>(std::floor(box.lowerBound.x / kTerrainStep)) - 1, 0, last);
+  const int hi = std::clamp(static_cast<int>(std::floor(box.upperBound.x / kTerrainStep)) + 1, 0, last);
+  b2RayCastInput input;
+  input.p1 = p1;
+  input.p2 = p2;
+  input.maxFraction = 1.0f;
+  float fraction = 1.0f;
+  for (int e = lo; e <= hi; ++e) {
+    b2RayCastOutput out;
+    if (ground_edges_[e]->RayCast(&out, input, 0) && out.fraction < fraction) fraction = out.fraction;
+  }
+  return fraction;
+}
+
 void BipedalWalkerPhysics::sort_contacts(bool world_list) {
   const std::array<b2Body*, 5> bodies{hull_, legs_[0], legs_[1], legs_[2], legs_[3]};
   order_->sort_lists(*world_, bodies, world_list);
@@ -229,14 +309,15 @@ BipedalWalkerPhysics::Outcome BipedalWalkerPhysics::step(std::span<const double,
   const b2Vec2 vel = hull_->GetLinearVelocity();
 
   // Lidar (lines 556-563): 10 rays from the hull centre, fanning from straight down forward.
+  static const std::array<std::array<double, 2>, 10> ray = [] {
+    std::array<std::array<double, 2>, 10> r;
+    for (int i = 0; i < 10; ++i)
+      r[i] = {std::sin(1.5 * i / 10.0) * kLidarRange, std::cos(1.5 * i / 10.0) * kLidarRange};
+    return r;
+  }();
   double lidar[10];
-  for (int i = 0; i < 10; ++i) {
-    LidarCallback cb;
-    const b2Vec2 p2 = vec(pos.x + std::sin(1.5 * i / 10.0) * kLidarRange,
-                          pos.y - std::cos(1.5 * i / 10.0) * kLidarRange);
-    world_->RayCast(&cb, pos, p2);
-    lidar[i] = cb.fraction;
-  }
+  for (int i = 0; i < 10; ++i)
+    lidar[i] = lidar_fraction(pos, vec(pos.x + ray[i][0], pos.y - ray[i][1]));
 
   // State (lines 565-582), computed in float64 as Python does, then rounded to float32.
   double s[kObsDim];

@@ -16,12 +16,16 @@
 #include <array>
 #include <memory>
 #include <span>
+#include <vector>
+
+#include <box2d/b2_collision.h>
 
 #include "envs/box2d/bipedal_walker_terrain.hpp"
 #include "envs/rng/generator.hpp"
 
 class b2World;
 class b2Body;
+class b2Fixture;
 class b2RevoluteJoint;
 
 namespace erts::envs::box2d {
@@ -57,12 +61,18 @@ class BipedalWalkerPhysics {
   class ContactDetector;
   void build_world(rng::Generator& np_random);
   void sort_contacts(bool world_list);
+  float lidar_fraction(const b2Vec2& p1, const b2Vec2& p2) const;
 
   bool hardcore_;
   WalkerTerrain terrain_;
   std::unique_ptr<b2World> world_;
   std::unique_ptr<ContactDetector> contacts_;
   std::unique_ptr<ContactOrder23> order_;
+  // The lidar's ground: the edges in x order (edge i joins terrain points i and i + 1) and the
+  // obstacle polygons' AABBs (see lidar_fraction).
+  std::vector<b2Fixture*> ground_edges_;
+  std::vector<b2AABB> obstacle_boxes_;  // sorted by lowerBound.x
+  float obstacle_width_ = 0.0f;          // the widest box's
   b2Body* hull_ = nullptr;
   std::array<b2Body*, 4> legs_{};            // upper0, lower0, upper1, lower1 (Gymnasium order)
   std::array<b2RevoluteJoint*, 4> joints_{};  // hip0, knee0, hip1, knee1

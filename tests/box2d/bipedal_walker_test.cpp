@@ -1,8 +1,12 @@
 // BipedalWalker-v3 / BipedalWalkerHardcore-v3 against Gymnasium's own recordings
 // (../shared/testdata/gymnasium/): rollout replay, random-action and heuristic statistics over
 // 100 seeds, and EnvPool's checks (same seed same trajectory, bounds).
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <optional>
+
+#include <box2d/box2d.h>
 
 #include "envs/box2d/bipedal_walker_env.hpp"
 #include "gymnasium_data.hpp"
@@ -143,6 +147,53 @@ TEST(BipedalWalker, HeuristicReturnsMatchGymnasium) {
                 kIds[k], same.same, same.max_gap);
     EXPECT_EQ(same.same, 100) << kIds[k];
   }
+}
+
+// The lidar (BipedalWalkerPhysics::lidar_fraction) ray casts only the edges under each ray
+// unless an obstacle is near it; its fractions must be world.RayCast's with Gymnasium's
+// LidarCallback, bit for bit. The heuristic walks the whole course, over every kind of obstacle.
+TEST(BipedalWalker, LidarEqualsWorldRayCast) {
+  struct GymLidarCallback final : b2RayCastCallback {
+    float fraction = 1.0f;
+    float ReportFixture(b2Fixture* f, const b2Vec2&, const b2Vec2&, float x) override {
+      if ((f->GetFilterData().categoryBits & 1) == 0) return -1;
+      fraction = x;
+      return x;
+    }
+  };
+  std::int64_t rays = 0;
+  for (int k = 0; k < 2; ++k) {
+    BipedalWalkerPhysics phys(k == 1);
+    for (int seed = 0; seed < 10; ++seed) {
+      rng::Generator np_random(static_cast<std::uint64_t>(seed));
+      std::vector<float> s(24);
+      phys.reset(np_random, std::span<float, 24>(s));
+      WalkerHeuristic h;
+      std::array<double, 4> a{};
+      for (int t = 0; t < 2000; ++t) {
+        const auto out = phys.step(a, std::span<float, 24>(s));
+        // The hull: the first dynamic body created (Box2D lists bodies newest first).
+        const b2Body* hull = nullptr;
+        for (const b2Body* b = phys.world().GetBodyList(); b; b = b->GetNext())
+          if (b->GetType() == b2_dynamicBody) hull = b;
+        ASSERT_NE(hull, nullptr);
+        const b2Vec2 pos = hull->GetPosition();
+        for (int i = 0; i < 10; ++i) {
+          GymLidarCallback cb;
+          const double range = box2d::walker::kLidarRange;
+          const b2Vec2 p2(static_cast<float>(pos.x + std::sin(1.5 * i / 10.0) * range),
+                          static_cast<float>(pos.y - std::cos(1.5 * i / 10.0) * range));
+          phys.world().RayCast(&cb, pos, p2);
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(s[14 + i]), std::bit_cast<std::uint32_t>(cb.fraction))
+              << kIds[k] << " seed " << seed << " step " << t << " ray " << i;
+          ++rays;
+        }
+        if (out.terminated) break;
+        a = h.step(s);
+      }
+    }
+  }
+  std::printf("lidar: %lld rays equal world.RayCast's\n", static_cast<long long>(rays));
 }
 
 TEST(BipedalWalker, RandomEpisodesMatchGymnasium) {
