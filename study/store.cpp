@@ -1,5 +1,7 @@
 #include "study/store.hpp"
 
+#include "components/nn/kernels.hpp"
+
 #include <fcntl.h>
 #include <sqlite3.h>
 #include <sys/file.h>
@@ -157,6 +159,9 @@ std::map<std::string, std::string> collect_provenance() {
 #endif
   if (!flags.empty()) flags.pop_back();
   p["flags"] = flags;
+  // The instruction set nn's kernels dispatched to; results are the same bits on every one
+  // (components/nn/kernels.hpp), so this is for the speed figures, not for reproducibility.
+  p["nn_kernels"] = std::string(nn::kernel::isa_name(nn::kernel::active_isa()));
   p["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
                "." + std::to_string(EIGEN_MINOR_VERSION);
   p["sqlite"] = sqlite3_libversion();
