@@ -92,6 +92,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
 
   // Obstacles: fd_polygon (lines 188-191), created during the terrain loop.
   ground_edges_.clear();
+  ground_edge_x_.clear();
   obstacle_boxes_.clear();
   for (const auto& q : terrain_.polygons) {
     b2BodyDef bd;  // static
@@ -122,6 +123,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     fd.friction = static_cast<float>(kFriction);
     fd.filter.categoryBits = 0x0001;
     ground_edges_.push_back(body->CreateFixture(&fd));
+    ground_edge_x_.push_back(shape.m_vertex1.x);
   }
 
   // Hull (lines 449-458, HULL_FD lines 56-63) and its random push.
@@ -269,7 +271,11 @@ float BipedalWalkerPhysics::lidar_fraction(const b2Vec2& p1, const b2Vec2& p2) c
   input.p2 = p2;
   input.maxFraction = 1.0f;
   float fraction = 1.0f;
+  const double dx = double(p2.x) - double(p1.x);  // >= 0: the rays fan forward
   for (int e = lo; e <= hi; ++e) {
+    // Edges lie left to right: a hit on this one or a later one is at fraction >=
+    // (its left end - p1.x) / dx, short of 0.01; once that exceeds the closest hit, stop.
+    if (double(ground_edge_x_[e]) - double(p1.x) - 0.01 > double(fraction) * dx) break;
     b2RayCastOutput out;
     if (ground_edges_[e]->RayCast(&out, input, 0) && out.fraction < fraction) fraction = out.fraction;
   }

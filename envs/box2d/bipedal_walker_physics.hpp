@@ -71,6 +71,7 @@ class BipedalWalkerPhysics {
   // The lidar's ground: the edges in x order (edge i joins terrain points i and i + 1) and the
   // obstacle polygons' AABBs (see lidar_fraction).
   std::vector<b2Fixture*> ground_edges_;
+  std::vector<float> ground_edge_x_;  // each edge's left end
   std::vector<b2AABB> obstacle_boxes_;  // sorted by lowerBound.x
   float obstacle_width_ = 0.0f;          // the widest box's
   b2Body* hull_ = nullptr;
