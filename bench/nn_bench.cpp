@@ -1,12 +1,16 @@
 // components/nn: forward+backward time per sample for the MLP 64x64 (batch 64, CartPole
 // input 4, output 2) and an LSTM 128 (input 4, batch 16 x 32 steps), each beside the same-
-// shaped Eigen GEMMs alone (issue 2 section 6: MLP within 1.5x of its GEMMs), in float and
-// double; plus the per-step single-observation forward.
+// shaped GEMMs alone (issue 2 section 6: MLP within 1.5x of its GEMMs), in float and double;
+// plus the per-step single-observation forward. The MLP runs on erts's kernels
+// (nn/kernels.hpp) at each instruction set this CPU has (argument 0 sse2, 1 avx2, 2 avx512f:
+// the same bits, different speed), beside the same products through the kernel and through
+// Eigen's GEMM (which the LSTM still uses).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
 
 #include "components/nn/categorical.hpp"
+#include "components/nn/kernels.hpp"
 #include "components/nn/lstm.hpp"
 #include "components/nn/mlp.hpp"
 
@@ -30,8 +34,29 @@ Matrix<T> rand_mat(Index r, Index c) {
   return m;
 }
 
+namespace kernel = erts::nn::kernel;
+
+// Runs the benchmark at ISA state.range(0) (skipped where the CPU lacks it); restores after.
+struct UseIsa {
+  kernel::Isa saved = kernel::active_isa();
+  bool ok;
+  explicit UseIsa(benchmark::State& state) {
+    const auto isa = static_cast<kernel::Isa>(state.range(0));
+    ok = kernel::isa_supported(isa);
+    if (ok) {
+      kernel::set_isa(isa);
+      state.SetLabel(std::string(kernel::isa_name(isa)));
+    } else {
+      state.SkipWithError("ISA not supported by this CPU");
+    }
+  }
+  ~UseIsa() { kernel::set_isa(saved); }
+};
+
 template <class T, Activation A>
 void BM_MlpForwardBackward(benchmark::State& state) {
+  UseIsa use(state);
+  if (!use.ok) return;
   erts::rng::Generator g(1);
   MLP<T> net(MLPConfig{.in = kIn, .out = kOut, .width = kWidth, .depth = 2, .activation = A}, g);
   const Matrix<T> x = rand_mat<T>(kIn, kBatch), dy = rand_mat<T>(kOut, kBatch);
@@ -45,10 +70,38 @@ void BM_MlpForwardBackward(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kBatch);
 }
 
-// The eight GEMMs of one forward+backward: three forward products, three weight gradients,
-// two input gradients (none into the observation).
+// The eight products of one forward+backward through erts's kernel: three forward products,
+// three weight gradients, two input gradients (none into the observation), as MLP does them.
 template <class T>
-void BM_MlpGemmsAlone(benchmark::State& state) {
+void BM_MlpKernelGemmsAlone(benchmark::State& state) {
+  UseIsa use(state);
+  if (!use.ok) return;
+  const Matrix<T> w0 = rand_mat<T>(kWidth, kIn), w1 = rand_mat<T>(kWidth, kWidth),
+                  w2 = rand_mat<T>(kOut, kWidth), x = rand_mat<T>(kIn, kBatch),
+                  dy = rand_mat<T>(kOut, kBatch), w1t = w1.transpose(), w2t = w2.transpose();
+  Matrix<T> a1(kWidth, kBatch), a2(kWidth, kBatch), y(kOut, kBatch), d2(kWidth, kBatch),
+      d1(kWidth, kBatch), g0(kWidth, kIn), g1(kWidth, kWidth), g2(kOut, kWidth);
+  const erts::nn::Vector<T> b = erts::nn::Vector<T>::Zero(kWidth);
+  using kernel::GemmInit;
+  for (auto _ : state) {
+    kernel::gemm(kWidth, kBatch, kIn, w0.data(), kWidth, x.data(), 1, kIn, a1.data(), kWidth, GemmInit::bias, b.data());
+    kernel::gemm(kWidth, kBatch, kWidth, w1.data(), kWidth, a1.data(), 1, kWidth, a2.data(), kWidth, GemmInit::bias, b.data());
+    kernel::gemm(kOut, kBatch, kWidth, w2.data(), kOut, a2.data(), 1, kWidth, y.data(), kOut, GemmInit::bias, b.data());
+    kernel::gemm(kOut, kWidth, kBatch, dy.data(), kOut, a2.data(), kWidth, 1, g2.data(), kOut, GemmInit::accumulate);
+    kernel::gemm(kWidth, kBatch, kOut, w2t.data(), kWidth, dy.data(), 1, kOut, d2.data(), kWidth, GemmInit::zero);
+    kernel::gemm(kWidth, kWidth, kBatch, d2.data(), kWidth, a1.data(), kWidth, 1, g1.data(), kWidth, GemmInit::accumulate);
+    kernel::gemm(kWidth, kBatch, kWidth, w1t.data(), kWidth, d2.data(), 1, kWidth, d1.data(), kWidth, GemmInit::zero);
+    kernel::gemm(kWidth, kIn, kBatch, d1.data(), kWidth, x.data(), kIn, 1, g0.data(), kWidth, GemmInit::accumulate);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::DoNotOptimize(g0.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+}
+
+// The same eight products through Eigen's GEMM (SSE2 in the default build).
+template <class T>
+void BM_MlpEigenGemmsAlone(benchmark::State& state) {
   const Matrix<T> w0 = rand_mat<T>(kWidth, kIn), w1 = rand_mat<T>(kWidth, kWidth),
                   w2 = rand_mat<T>(kOut, kWidth), x = rand_mat<T>(kIn, kBatch),
                   dy = rand_mat<T>(kOut, kBatch);
@@ -135,12 +188,14 @@ void BM_LstmStepSingle(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
-BENCHMARK(BM_MlpForwardBackward<float, Activation::relu>);
-BENCHMARK(BM_MlpForwardBackward<float, Activation::tanh>);
-BENCHMARK(BM_MlpGemmsAlone<float>);
-BENCHMARK(BM_MlpForwardBackward<double, Activation::relu>);
-BENCHMARK(BM_MlpForwardBackward<double, Activation::tanh>);
-BENCHMARK(BM_MlpGemmsAlone<double>);
+BENCHMARK(BM_MlpForwardBackward<float, Activation::relu>)->DenseRange(0, 2);
+BENCHMARK(BM_MlpForwardBackward<float, Activation::tanh>)->DenseRange(0, 2);
+BENCHMARK(BM_MlpKernelGemmsAlone<float>)->DenseRange(0, 2);
+BENCHMARK(BM_MlpEigenGemmsAlone<float>);
+BENCHMARK(BM_MlpForwardBackward<double, Activation::relu>)->DenseRange(0, 2);
+BENCHMARK(BM_MlpForwardBackward<double, Activation::tanh>)->DenseRange(0, 2);
+BENCHMARK(BM_MlpKernelGemmsAlone<double>)->DenseRange(0, 2);
+BENCHMARK(BM_MlpEigenGemmsAlone<double>);
 BENCHMARK(BM_MlpForwardSingle<float>);
 BENCHMARK(BM_MlpForwardSingle<double>);
 BENCHMARK(BM_LstmForwardBackward<float>);

@@ -61,13 +61,19 @@ ERTS_INLINE void rows_scalar(Idx i0, Idx m, Idx j, Idx k, const T* a, Idx lda, c
   }
 }
 
+// Row vectors per register block: MR x NC accumulators plus MR loaded vectors must fit the
+// register file (32 vector registers with AVX-512, 16 below it) or the block spills.
+template <int VB>
+constexpr int kRowVectors = VB == 64 ? 4 : 2;
+
 template <class T, int VB, int NC>
 ERTS_INLINE void panel(Idx m, Idx j, Idx k, const T* a, Idx lda, const T* b, Idx b_rs, Idx b_cs,
                        T* c, Idx ldc, GemmInit init, const T* bias) {
   constexpr Idx L = VB / static_cast<int>(sizeof(T));
+  constexpr int MR = kRowVectors<VB>;
   Idx i = 0;
-  for (; i + 4 * L <= m; i += 4 * L)
-    block<T, VB, 4, NC>(i, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
+  for (; i + MR * L <= m; i += MR * L)
+    block<T, VB, MR, NC>(i, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
   for (; i + L <= m; i += L) block<T, VB, 1, NC>(i, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
   if constexpr (VB > 16) {
     // the last rows of a wide build: one SSE-width vector at a time before scalars
