@@ -4,6 +4,37 @@
 
 namespace erts {
 
+std::string describe_list(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s.empty() ? "nothing" : s;
+}
+
+std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts) {
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const ComposedPart& c = parts[i];
+    if (!c.info || !c.info->needs) continue;
+    for (const auto& need : c.info->needs(*c.params)) {
+      std::vector<std::string> providers;
+      bool ok = false;
+      for (std::size_t j = 0; j < parts.size(); ++j) {
+        const ComposedPart& o = parts[j];
+        if (j == i || !o.info || !o.info->provides) continue;
+        const auto p = o.info->provides(*o.params);
+        if (std::find(p.begin(), p.end(), need) != p.end()) ok = true;
+        if (!p.empty()) providers.push_back(o.owner + " provides " + describe_list(p));
+      }
+      if (!ok)
+        return UnmetNeed{i, c.owner + " needs '" + need +
+                                "', which no component of this configuration provides (" +
+                                (providers.empty() ? std::string("none provides anything")
+                                                   : describe_list(providers)) +
+                                ")"};
+    }
+  }
+  return std::nullopt;
+}
+
 bool ComponentRegistry::has(const std::string& role, const std::string& name) const {
   return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) {
     return e.info.role == role && e.info.name == name;

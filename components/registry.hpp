@@ -14,6 +14,7 @@
 #pragma once
 #include <any>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -50,6 +51,24 @@ struct ComponentInfo {
   // validate() and make(), so a bad combination is rejected before any training starts.
   std::function<void(const ParamSet&)> check;
 };
+
+// "a, b, c", or "nothing" for an empty list (for messages).
+std::string describe_list(const std::vector<std::string>& v);
+
+// The composition rule, in one place for the manifest loader (which reports it at the
+// component's file:line before anything runs) and for agents building a trial from a stored
+// configuration (erts verify, tests calling run_trial): every need of a part must be provided
+// by another part of the same configuration.
+struct ComposedPart {
+  std::string owner;  // e.g. "temperature erts"
+  const ComponentInfo* info = nullptr;
+  const ParamSet* params = nullptr;
+};
+struct UnmetNeed {
+  std::size_t part;     // index of the part whose need is unmet
+  std::string message;  // "<owner> needs '<signal>', which no component ... provides (...)"
+};
+std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts);
 
 class ComponentRegistry {
  public:

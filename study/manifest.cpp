@@ -376,12 +376,6 @@ std::string short_number(double v) {
   return buf;
 }
 
-std::string describe_list(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s.empty() ? "nothing" : s;
-}
-
 Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
                         const envs::EnvRegistry& envs) {
   Validated out;
@@ -444,23 +438,10 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     if (!base.find(r)) fail(where, std::string("the configuration has no ") + r);
 
   // Composition: every need of a component is provided by another.
-  for (const auto& c : checked) {
-    if (!c.info || !c.info->needs) continue;
-    for (const auto& need : c.info->needs(c.params)) {
-      std::vector<std::string> providers;
-      bool ok = false;
-      for (const auto& o : checked) {
-        if (&o == &c || !o.info || !o.info->provides) continue;
-        auto p = o.info->provides(o.params);
-        if (std::find(p.begin(), p.end(), need) != p.end()) ok = true;
-        if (!p.empty()) providers.push_back(o.owner + " provides " + describe_list(p));
-      }
-      if (!ok)
-        fail(out.config.at(c.role).where,
-             c.owner + " needs '" + need + "', which no component of this configuration provides (" +
-                 (providers.empty() ? std::string("none provides anything") : describe_list(providers)) + ")");
-    }
-  }
+  std::vector<ComposedPart> parts;
+  for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params});
+  if (const auto unmet = unmet_need(parts))
+    fail(out.config.at(checked[unmet->part].role).where, unmet->message);
   // Cross-field: an X_min / X_max pair is an interval.
   for (const auto& c : checked) {
     const auto& can = c.params.canonical();

@@ -197,14 +197,18 @@ void DqnAgent::train(TrialContext& ctx) {
   bc.n_actions = n_actions;
   bc.config = &config;
   const ComponentConfig& temp_cfg = role(config, "temperature");
-  // Composition rule (also checked before the study starts): the temperature's signal must
-  // be one dqn provides.
-  const ComponentInfo& temp_info = reg.info("temperature", temp_cfg.type, temp_cfg.where);
-  if (temp_info.needs)
-    for (const auto& need : temp_info.needs(reg.validate("temperature", temp_cfg)))
-      if (std::find(kProvides.begin(), kProvides.end(), need) == kProvides.end())
-        throw BadInput(temp_cfg.where + ": temperature " + temp_cfg.type + " needs signal '" +
-                       need + "', which dqn does not provide (dqn provides td_error)");
+  // The composition rule, as the manifest loader checks it before a study starts (this path
+  // also serves stored configurations: erts verify, run_trial in tests).
+  {
+    const ComponentConfig& agent_cfg = role(config, "agent");
+    const ParamSet agent_params = reg.validate("agent", agent_cfg);
+    const ParamSet temp_params = reg.validate("temperature", temp_cfg);
+    const std::vector<ComposedPart> parts = {
+        {"agent " + agent_cfg.type, &reg.info("agent", agent_cfg.type, agent_cfg.where), &agent_params},
+        {"temperature " + temp_cfg.type, &reg.info("temperature", temp_cfg.type, temp_cfg.where),
+         &temp_params}};
+    if (const auto unmet = unmet_need(parts)) throw BadInput(temp_cfg.where + ": " + unmet->message);
+  }
   auto torso = reg.make<MlpTorso>("torso", role(config, "torso"), bc);
   rng::Generator init = ctx.stream(Stream::init);
   build(obs_dim, n_actions, *torso, init, reg.make<Replay>("replay", role(config, "replay"), bc),

@@ -416,6 +416,26 @@ TEST(DqnTrain, VariantsOfASeedShareTheInitialNetworkAndStarts) {
   EXPECT_NE(a, run(cartpole_dqn(300), 4, 300));
 }
 
+// A stored configuration that bypasses the manifest loader (erts verify, run_trial) meets the
+// same composition rule, through the same registry function, before anything is built.
+TEST(DqnTrain, ATemperatureWhoseSignalDqnLacksIsRefusedBeforeTraining) {
+  TestContext ctx(cartpole_dqn(1000, {{"temperature.type", "erts"},
+                                      {"temperature.signal", "reward_std"}}),
+                  0, 1000);
+  DqnAgent agent{DqnAgent::Config{}};
+  try {
+    agent.train(ctx);
+    FAIL() << "trained with a temperature whose signal dqn does not provide";
+  } catch (const BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("temperature erts needs 'reward_std', which no component "
+                                         "of this configuration provides (agent dqn provides "
+                                         "td_error)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(ctx.calls().empty()) << "no env step may run";
+}
+
 TEST(DqnTrain, NoHeapAllocationPerStep) {
   TestContext ctx(cartpole_dqn(4000, {{"replay.type", "prioritized"}}), 0, 4000);
   long at1000 = 0, at4000 = 0;
