@@ -17,6 +17,8 @@ struct ContactSolver23::Constraint {
   b2Mat22 normalMass;
   b2Mat22 K;
   int32 indexA, indexB;
+  b2Velocity* velA;  // &velocities[indexA], &velocities[indexB]
+  b2Velocity* velB;
   float invMassA, invMassB;
   float invIA, invIB;
   float friction, restitution, threshold, tangentSpeed;
@@ -92,6 +94,8 @@ ContactSolver23::ContactSolver23(const ContactSolverInput23& in)
     k.tangentSpeed = contact->GetTangentSpeed();
     k.indexA = a;
     k.indexB = b;
+    k.velA = &velocities_[a];
+    k.velB = &velocities_[b];
     k.invMassA = in.invMass[a];
     k.invMassB = in.invMass[b];
     k.invIA = in.invI[a];
@@ -254,18 +258,18 @@ void ContactSolver23::WarmStart() {
 void ContactSolver23::SolveVelocityConstraints() {
   for (int32 i = 0; i < count_; ++i) {
     Constraint& vc = constraints_[i];
-    const int32 indexA = vc.indexA;
-    const int32 indexB = vc.indexB;
+    b2Velocity* const velA = vc.velA;
+    b2Velocity* const velB = vc.velB;
     const float mA = vc.invMassA;
     const float iA = vc.invIA;
     const float mB = vc.invMassB;
     const float iB = vc.invIB;
     const int32 pointCount = vc.pointCount;
 
-    b2Vec2 vA = velocities_[indexA].v;
-    float wA = velocities_[indexA].w;
-    b2Vec2 vB = velocities_[indexB].v;
-    float wB = velocities_[indexB].w;
+    b2Vec2 vA = velA->v;
+    float wA = velA->w;
+    b2Vec2 vB = velB->v;
+    float wB = velB->w;
 
     const b2Vec2 normal = vc.normal;
     const b2Vec2 tangent = b2Cross(normal, 1.0f);
@@ -348,10 +352,10 @@ void ContactSolver23::SolveVelocityConstraints() {
       // Otherwise no solution: give up (as Box2D does).
     }
 
-    velocities_[indexA].v = vA;
-    velocities_[indexA].w = wA;
-    velocities_[indexB].v = vB;
-    velocities_[indexB].w = wB;
+    velA->v = vA;
+    velA->w = wA;
+    velB->v = vB;
+    velB->w = wB;
   }
 }
 

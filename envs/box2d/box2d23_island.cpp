@@ -136,7 +136,7 @@ void b2World::Solve(const b2TimeStep& step) {
         if (jointRows[j].generic)
           islandJoints[j]->SolveVelocityConstraints(solverData);
         else
-          erts::envs::box2d::solve_revolute_row23(jointRows[j].row, velocities);
+          erts::envs::box2d::solve_revolute_row23(jointRows[j].row);
       }
       contactSolver.SolveVelocityConstraints();
     }

@@ -145,11 +145,11 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
   }
 
   // The velocity-iteration state, for solve_revolute_row23 (box2d23_revolute_joint.hpp).
-  // Valid after InitVelocityConstraints; `dt` is the step's.
-  RevoluteRow23 row(float dt) const {
+  // Valid after InitVelocityConstraints.
+  RevoluteRow23 row(const b2SolverData& data) const {
     RevoluteRow23 r;
-    r.indexA = m_indexA;
-    r.indexB = m_indexB;
+    r.velA = &data.velocities[m_indexA];
+    r.velB = &data.velocities[m_indexB];
     r.mA = m_invMassA;
     r.mB = m_invMassB;
     r.iA = m_invIA;
@@ -162,7 +162,7 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
     r.limit = m_enableLimit && r.state != kInactiveLimit && fixed_rotation == false;
     r.motorSpeed = m_motorSpeed;
     r.axialMass = m_axialMass;
-    r.maxImpulse = dt * m_maxMotorTorque;
+    r.maxImpulse = data.step.dt * m_maxMotorTorque;
     r.mass = mass33();
     r.factors33 = factors33();
     r.invDet22 = inv_det22();
@@ -181,12 +181,12 @@ class Box2D23RevoluteJoint final : public b2RevoluteJoint {
 
   void InitVelocityConstraints(const b2SolverData& data, RevoluteRow23& r) {
     InitVelocityConstraints(data);
-    r = row(data.step.dt);
+    r = row(data);
   }
 
   void SolveVelocityConstraints(const b2SolverData& data) override {
-    RevoluteRow23 r = row(data.step.dt);
-    solve_revolute_row23(r, data.velocities);
+    RevoluteRow23 r = row(data);
+    solve_revolute_row23(r);
     store(r);
   }
 

@@ -94,7 +94,8 @@ b2RevoluteJoint* make_box2d23_revolute_joint(b2World& world, const b2RevoluteJoi
 // (which calls it too), the same operations in the same order, so bit-identical.
 enum class RevoluteLimit23 : int32 { kInactive = 0, kAtLower = 1, kAtUpper = 2, kEqual = 3 };
 struct RevoluteRow23 {
-  int32 indexA, indexB;
+  b2Velocity* velA;  // the island's velocities of body A and body B
+  b2Velocity* velB;
   float mA, mB, iA, iB;
   b2Vec2 rA, rB;
   bool motor;  // the motor is solved (enabled, not equal limits, not fixed rotation)
@@ -118,11 +119,11 @@ void store_revolute_row23(b2Joint* joint, const RevoluteRow23& row);
 bool solve_revolute_position23(b2Joint* joint, const b2SolverData& data);
 
 // Box2D 2.3.10's b2RevoluteJoint::SolveVelocityConstraints on a row.
-inline void solve_revolute_row23(RevoluteRow23& r, b2Velocity* velocities) {
-  b2Vec2 vA = velocities[r.indexA].v;
-  float wA = velocities[r.indexA].w;
-  b2Vec2 vB = velocities[r.indexB].v;
-  float wB = velocities[r.indexB].w;
+[[gnu::always_inline]] inline void solve_revolute_row23(RevoluteRow23& r) {
+  b2Vec2 vA = r.velA->v;
+  float wA = r.velA->w;
+  b2Vec2 vB = r.velB->v;
+  float wB = r.velB->w;
   const float mA = r.mA, mB = r.mB, iA = r.iA, iB = r.iB;
 
   // Motor.
@@ -188,10 +189,10 @@ inline void solve_revolute_row23(RevoluteRow23& r, b2Velocity* velocities) {
     wB += iB * b2Cross(r.rB, impulse);
   }
 
-  velocities[r.indexA].v = vA;
-  velocities[r.indexA].w = wA;
-  velocities[r.indexB].v = vB;
-  velocities[r.indexB].w = wB;
+  r.velA->v = vA;
+  r.velA->w = wA;
+  r.velB->v = vB;
+  r.velB->w = wB;
 }
 
 }  // namespace erts::envs::box2d
