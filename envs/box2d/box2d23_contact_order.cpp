@@ -39,8 +39,38 @@ bool ContactOrder23::ShouldCollide(b2Fixture* fixture_a, b2Fixture* fixture_b) {
   if (!b2ContactFilter::ShouldCollide(fixture_a, fixture_b)) return false;
   // b2ContactManager::AddPair creates the contact right after this returns true.
   const std::int32_t a = proxy_id(fixture_a), b = proxy_id(fixture_b);
-  keys_[pair_of(fixture_a, fixture_b)] = Key{batch_, std::min(a, b), std::max(a, b)};
+  if (2 * (used_ + 1) > slots_.size()) grow();
+  const Pair p = pair_of(fixture_a, fixture_b);
+  Slot& slot = slots_[slot_of(p)];
+  if (slot.pair.first == nullptr) {
+    slot.pair = p;
+    ++used_;
+  }
+  slot.key = Key{batch_, std::min(a, b), std::max(a, b)};
   return true;
+}
+
+void ContactOrder23::clear() {
+  for (Slot& s : slots_) s = Slot{};
+  used_ = 0;
+  batch_ = 0;
+}
+
+std::size_t ContactOrder23::slot_of(const Pair& p) const {
+  const auto a = reinterpret_cast<std::uintptr_t>(p.first);
+  const auto b = reinterpret_cast<std::uintptr_t>(p.second);
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t i = static_cast<std::size_t>((a * 0x9E3779B97F4A7C15ull) ^ (b * 0xC2B2AE3D27D4EB4Full)) >> 17;
+  for (i &= mask; slots_[i].pair.first != nullptr && slots_[i].pair != p; i = (i + 1) & mask) {
+  }
+  return i;
+}
+
+void ContactOrder23::grow() {
+  std::vector<Slot> old(slots_.empty() ? 64 : 2 * slots_.size());
+  old.swap(slots_);
+  for (const Slot& s : old)
+    if (s.pair.first != nullptr) slots_[slot_of(s.pair)] = s;
 }
 
 ContactOrder23::Pair ContactOrder23::pair_of(const b2Fixture* a, const b2Fixture* b) {
@@ -48,8 +78,10 @@ ContactOrder23::Pair ContactOrder23::pair_of(const b2Fixture* a, const b2Fixture
 }
 
 ContactOrder23::Key ContactOrder23::key_of(const b2Fixture* a, const b2Fixture* b) const {
-  const auto it = keys_.find(pair_of(a, b));
-  if (it != keys_.end()) return it->second;
+  if (!slots_.empty()) {
+    const Slot& s = slots_[slot_of(pair_of(a, b))];
+    if (s.pair.first != nullptr) return s.key;
+  }
   const std::int32_t pa = proxy_id(a), pb = proxy_id(b);
   return Key{batch_ + 1, std::min(pa, pb), std::max(pa, pb)};  // not seen: treat as newest
 }
@@ -66,7 +98,7 @@ bool before(const Key& x, const Key& y) {
 }  // namespace
 
 void ContactOrder23::sort_lists(b2World& world, std::span<b2Body* const> bodies, bool world_list) {
-  std::vector<std::pair<Key, b2ContactEdge*>> edges;
+  auto& edges = edges_;
   for (b2Body* body : bodies) {
     edges.clear();
     for (b2ContactEdge* e = body->GetContactList(); e; e = e->next)
@@ -82,7 +114,8 @@ void ContactOrder23::sort_lists(b2World& world, std::span<b2Body* const> bodies,
   }
   if (!world_list) return;
   auto& manager = const_cast<b2ContactManager&>(world.GetContactManager());
-  std::vector<std::pair<Key, b2Contact*>> contacts;
+  auto& contacts = contacts_;
+  contacts.clear();
   for (b2Contact* c = manager.m_contactList; c; c = c->GetNext())
     contacts.emplace_back(key_of(c->GetFixtureA(), c->GetFixtureB()), c);
   auto cmp = [](const auto& x, const auto& y) { return before(x.first, y.first); };

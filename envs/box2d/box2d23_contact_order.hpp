@@ -22,16 +22,19 @@
 // b2World::Step (and inside it only where Box2D does not iterate the world's contact list: not
 // from a listener called by b2ContactManager::Collide).
 #pragma once
+#include <cstddef>
 #include <cstdint>
-#include <map>
 #include <span>
 #include <utility>
+#include <vector>
 
 #include <box2d/b2_world_callbacks.h>
 
 class b2World;
 class b2Body;
 class b2Fixture;
+class b2Contact;
+struct b2ContactEdge;
 
 namespace erts::envs::box2d {
 
@@ -42,10 +45,7 @@ class ContactOrder23 final : public b2ContactFilter {
   // Relinks the contact-edge lists of `bodies` (and, if world_list, the world's contact list)
   // into Box2D 2.3's order; writes nothing if they already are.
   void sort_lists(b2World& world, std::span<b2Body* const> bodies, bool world_list);
-  void clear() {
-    keys_.clear();
-    batch_ = 0;
-  }
+  void clear();
 
  private:
   struct Key {
@@ -55,8 +55,20 @@ class ContactOrder23 final : public b2ContactFilter {
   using Pair = std::pair<const b2Fixture*, const b2Fixture*>;
   static Pair pair_of(const b2Fixture* a, const b2Fixture* b);
   Key key_of(const b2Fixture* a, const b2Fixture* b) const;
-  std::map<Pair, Key> keys_;  // the latest contact of each fixture pair
+  // The latest contact of each fixture pair: an open-addressing hash table (linear probing,
+  // power-of-two size, at most half full; entries are only added or overwritten).
+  struct Slot {
+    Pair pair{nullptr, nullptr};  // first == nullptr: empty
+    Key key{};
+  };
+  std::size_t slot_of(const Pair& p) const;  // its slot, or the empty one where it would go
+  void grow();
+  std::vector<Slot> slots_;
+  std::size_t used_ = 0;
   std::uint64_t batch_ = 0;
+  // sort_lists's scratch lists, kept to avoid allocating on every call.
+  std::vector<std::pair<Key, b2ContactEdge*>> edges_;
+  std::vector<std::pair<Key, b2Contact*>> contacts_;
 };
 
 }  // namespace erts::envs::box2d
