@@ -52,5 +52,5 @@ report:
         - {metric: "mean_last(5, signal)", label: "typical d", digits: 3, better: none}
   plots:
     - {type: sweep, metric: peak(eval_return), param: temperature.kappa, log_x: true, split: env.id, marker: "mean_last(5, signal)", name: kappa_peak}
-    - {type: sweep, metric: "steps_to(eval_return > 200)", param: temperature.kappa, log_x: true, split: env.id, marker: "mean_last(5, signal)", name: kappa_steps_cartpole}
-    - {type: sweep, metric: "steps_to(eval_return > -100)", param: temperature.kappa, log_x: true, split: env.id, marker: "mean_last(5, signal)", name: kappa_steps_mountaincar}
+    - {type: sweep, metric: "steps_to(eval_return > 200)", param: temperature.kappa, log_x: true, where: {env: CartPole-v1}, split: env.id, marker: "mean_last(5, signal)", name: kappa_steps_cartpole}
+    - {type: sweep, metric: "steps_to(eval_return > -100)", param: temperature.kappa, log_x: true, where: {env: MountainCar-v0}, split: env.id, marker: "mean_last(5, signal)", name: kappa_steps_mountaincar}

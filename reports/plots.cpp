@@ -157,6 +157,14 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
       out.error = "no trials for this sweep";
       return out;
     }
+    const bool drawable = std::any_of(pts.begin(), pts.end(), [](const SweepPoint& s) {
+      return std::isfinite(s.mean) || (s.reached < s.n && std::isfinite(s.median));
+    });
+    if (!drawable) {
+      out.error = p.metric->text() + " has no finite value at any " + p.param +
+                  " level (no seed reached it, or no median did): nothing to plot";
+      return out;
+    }
     dat << "# " << p.param << " mean ci_lo ci_hi median(where some seeds never reached) n reached\n";
     for (const SweepPoint& s : pts)
       dat << num(s.x) << ' ' << num(s.mean) << ' ' << num(s.lo) << ' ' << num(s.hi) << ' '
@@ -239,9 +247,11 @@ bool gnuplot_available() {
 std::vector<PlotOutput> write_plot(const StudyResults& r, const PlotSpec& p, const std::string& dir) {
   fs::create_directories(dir);
   std::vector<const TrialResult*> trials;
-  for (const TrialResult* t : trials_in_design_order(r))
-    if (p.cells.empty() || std::find(p.cells.begin(), p.cells.end(), t->cell) != p.cells.end())
-      trials.push_back(t);
+  for (const TrialResult* t : trials_in_design_order(r)) {
+    bool keep = p.cells.empty() || std::find(p.cells.begin(), p.cells.end(), t->cell) != p.cells.end();
+    for (const auto& [k, level] : p.where) keep = keep && level_of(*t, k) == level;
+    if (keep) trials.push_back(t);
+  }
   std::vector<PlotOutput> out;
   if (p.split.empty()) {
     out.push_back(draw(trials, r, p, dir, p.name, ""));

@@ -152,6 +152,20 @@ json paper_at(const json& v, const std::string& path, bool grouped,
   return out;
 }
 
+// `where: {factor or config path: level}` of a table or a plot: keep only those trials.
+std::map<std::string, std::string> where_at(const json& v, const std::string& path) {
+  std::map<std::string, std::string> out;
+  if (!v.contains("where")) return out;
+  const json& w = v.at("where");
+  if (!w.is_object()) throw BadSpec(at(path, "where"), "expected a map {factor: level}");
+  for (auto it = w.begin(); it != w.end(); ++it) {
+    if (it->is_string()) out[it.key()] = it->get<std::string>();
+    else if (it->is_number()) out[it.key()] = it->dump();
+    else throw BadSpec(at(at(path, "where"), it.key()), "expected a level (string or number)");
+  }
+  return out;
+}
+
 TableSpec table_at(const json& v, const std::string& path, std::size_t index,
                    const std::vector<Metric>& metrics, const json* report_paper) {
   if (!v.is_object()) throw BadSpec(path, "expected a table {name, title, rows, columns, ...}");
@@ -167,15 +181,7 @@ TableSpec table_at(const json& v, const std::string& path, std::size_t index,
   t.row_header = get_string(v, "row_header", path, t.rows == "cell" ? "Cell" : t.rows);
   t.cells = get_strings(v, "cells", path);
   t.baseline = get_string(v, "baseline", path);
-  if (v.contains("where")) {
-    const json& w = v.at("where");
-    if (!w.is_object()) throw BadSpec(at(path, "where"), "expected a map {factor: level}");
-    for (auto it = w.begin(); it != w.end(); ++it) {
-      if (it->is_string()) t.where[it.key()] = it->get<std::string>();
-      else if (it->is_number()) t.where[it.key()] = it->dump();
-      else throw BadSpec(at(at(path, "where"), it.key()), "expected a level (string or number)");
-    }
-  }
+  t.where = where_at(v, path);
   if (v.contains("columns")) {
     const json& cols = v.at("columns");
     if (!cols.is_array() || cols.empty())
@@ -226,7 +232,7 @@ PlotSpec plot_at(const json& v, const std::string& path) {
     }
   } else if (v.is_object()) {
     only_keys(v, path, {"type", "name", "title", "curve", "beside", "xlabel", "ylabel", "split",
-                        "cells", "metric", "param", "log_x", "marker"});
+                        "cells", "where", "metric", "param", "log_x", "marker"});
     type = get_string(v, "type", path);
     obj = v;
   } else {
@@ -242,6 +248,7 @@ PlotSpec plot_at(const json& v, const std::string& path) {
   p.ylabel = get_string(obj, "ylabel", path);
   p.split = get_string(obj, "split", path);
   p.cells = get_strings(obj, "cells", path);
+  p.where = where_at(obj, path);
   if (p.kind == PlotSpec::Kind::sweep) {
     if (!obj.contains("metric")) throw BadSpec(path, "a sweep plot needs `metric`");
     p.metric = metric_at(obj.at("metric"), v.is_object() ? at(path, "metric") : path);

@@ -54,6 +54,7 @@ struct PlotSpec {
   std::string ylabel;    // default: the curve name
   std::string split;     // one PNG per level of this factor / config path ("" = one PNG)
   std::vector<std::string> cells;  // learning_curve, trace: only these cells (default all)
+  std::map<std::string, std::string> where;  // only trials whose factor/config path == level
   // sweep: metric (per trial) against a numeric factor / config path
   std::optional<Metric> metric;
   std::string param;

@@ -137,5 +137,38 @@ TEST_F(Plots, SweepWithMarkerAndSplit) {
   fs::remove_all(d);
 }
 
+// `where` keeps only the trials at a level (as a table's where does); a sweep whose metric no
+// seed ever reached at any level is reported as not drawn, with the reason, not handed to
+// gnuplot (which fails on an all-undefined plot).
+TEST_F(Plots, SweepWhereFiltersAndANeverReachedMetricIsNotDrawn) {
+  const StudyResults r = testing::sweep_study();
+  const fs::path d = fresh_dir("sweep_where");
+  PlotSpec p;
+  p.kind = PlotSpec::Kind::sweep;
+  p.metric = parse_metric("peak(eval_return)");
+  p.param = "kappa";
+  p.name = "sweep_where";
+  p.where = {{"kappa", "2"}};
+  auto out = write_plot(r, p, d.string());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].error, "");
+  std::ifstream dat(d / "sweep_where.dat");
+  std::string line;
+  int rows = 0;
+  while (std::getline(dat, line))
+    if (!line.empty() && line[0] != '#') ++rows;
+  EXPECT_EQ(rows, 1) << "only the kappa = 2 level is kept";
+
+  p.where.clear();
+  p.metric = parse_metric("steps_to(eval_return > 100000)");
+  p.name = "sweep_never";
+  out = write_plot(r, p, d.string());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NE(out[0].error.find("no finite value at any kappa level"), std::string::npos)
+      << out[0].error;
+  EXPECT_FALSE(fs::exists(d / "sweep_never.png"));
+  fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace erts::reports
