@@ -47,6 +47,7 @@ bool ContactOrder23::ShouldCollide(b2Fixture* fixture_a, b2Fixture* fixture_b) {
     ++used_;
   }
   slot.key = Key{batch_, std::min(a, b), std::max(a, b)};
+  ++admitted_;
   return true;
 }
 
@@ -54,6 +55,7 @@ void ContactOrder23::clear() {
   for (Slot& s : slots_) s = Slot{};
   used_ = 0;
   batch_ = 0;
+  bodies_in_order_ = world_in_order_ = false;
 }
 
 std::size_t ContactOrder23::slot_of(const Pair& p) const {
@@ -98,6 +100,16 @@ bool before(const Key& x, const Key& y) {
 }  // namespace
 
 void ContactOrder23::sort_lists(b2World& world, std::span<b2Body* const> bodies, bool world_list) {
+  const bool bodies_in_order = bodies_in_order_ && bodies_checked_at_ == admitted_ &&
+                               std::equal(bodies.begin(), bodies.end(), checked_bodies_.begin(),
+                                          checked_bodies_.end());
+  if (!bodies_in_order) sort_body_lists(bodies);
+  if (!world_list) return;
+  if (world_in_order_ && world_checked_at_ == admitted_ && checked_world_ == &world) return;
+  sort_world_list(world);
+}
+
+void ContactOrder23::sort_body_lists(std::span<b2Body* const> bodies) {
   auto& edges = edges_;
   for (b2Body* body : bodies) {
     edges.clear();
@@ -112,7 +124,15 @@ void ContactOrder23::sort_lists(b2World& world, std::span<b2Body* const> bodies,
     }
     body->*body_contact_list(BodyContactListTag{}) = edges.front().second;
   }
-  if (!world_list) return;
+  bodies_in_order_ = true;
+  bodies_checked_at_ = admitted_;
+  checked_bodies_.assign(bodies.begin(), bodies.end());
+}
+
+void ContactOrder23::sort_world_list(b2World& world) {
+  world_in_order_ = true;
+  world_checked_at_ = admitted_;
+  checked_world_ = &world;
   auto& manager = const_cast<b2ContactManager&>(world.GetContactManager());
   auto& contacts = contacts_;
   contacts.clear();

@@ -63,9 +63,19 @@ class ContactOrder23 final : public b2ContactFilter {
   };
   std::size_t slot_of(const Pair& p) const;  // its slot, or the empty one where it would go
   void grow();
+  void sort_body_lists(std::span<b2Body* const> bodies);
+  void sort_world_list(b2World& world);
   std::vector<Slot> slots_;
   std::size_t used_ = 0;
   std::uint64_t batch_ = 0;
+  // Contacts admitted so far, and its value when sort_lists last left the lists of these bodies
+  // (and of this world) in order: removing contacts keeps a list in order, only new ones
+  // (prepended) can break it, so until the next one sort_lists need not look again.
+  std::uint64_t admitted_ = 0;
+  bool bodies_in_order_ = false, world_in_order_ = false;
+  std::uint64_t bodies_checked_at_ = 0, world_checked_at_ = 0;
+  std::vector<b2Body*> checked_bodies_;
+  const b2World* checked_world_ = nullptr;
   // sort_lists's scratch lists, kept to avoid allocating on every call.
   std::vector<std::pair<Key, b2ContactEdge*>> edges_;
   std::vector<std::pair<Key, b2Contact*>> contacts_;
