@@ -1,5 +1,10 @@
 // Box2D 2.3.10's b2ContactSolver (see box2d23_contact_solver.hpp), from pybox2d 2.3.10
 // Box2D/Dynamics/Contacts/b2ContactSolver.cpp.
+// The velocity iterations are a chain of dependent float operations; GCC's SLP vectoriser packs
+// b2Vec2 component pairs into SSE registers with shuffles and stack round trips that lengthen
+// that chain (callgrind counts fewer instructions with it, the steps are 5% slower: measured).
+// Without it the same IEEE operations are issued one by one in the same order: bit-identical.
+#pragma GCC optimize("no-tree-slp-vectorize")
 #include "envs/box2d/box2d23_contact_solver.hpp"
 
 namespace erts::envs::box2d {

@@ -2,6 +2,11 @@
 // box2d23_island.hpp). Sources followed: pybox2d 2.3.10 Box2D/Dynamics/b2World.cpp (Solve),
 // b2Island.cpp (the constructor's arrays, Solve, Report) and b2Body.h (SetAwake); the contact
 // solver is box2d23_contact_solver's.
+// The velocity iterations are a chain of dependent float operations; GCC's SLP vectoriser packs
+// b2Vec2 component pairs into SSE registers with shuffles and stack round trips that lengthen
+// that chain (callgrind counts fewer instructions with it, the steps are 5% slower: measured).
+// Without it the same IEEE operations are issued one by one in the same order: bit-identical.
+#pragma GCC optimize("no-tree-slp-vectorize")
 #include "envs/box2d/box2d23_island.hpp"
 
 #include <box2d/b2_timer.h>
