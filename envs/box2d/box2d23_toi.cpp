@@ -10,6 +10,7 @@
 #include <box2d/b2_time_of_impact.h>
 
 #include <atomic>
+#include <cmath>
 
 namespace erts::envs::box2d {
 
@@ -26,6 +27,42 @@ void advance_sweep_23(b2Sweep& s, float alpha) {
 }
 
 }  // namespace
+
+// toi_surely_apart (box2d23_toi.hpp): b2TimeOfImpact cannot report e_touching for a static
+// fixture (its AABB, `still`) and a moving proxy when their core shapes stay farther apart, along
+// x or along y, than the TOI's target separation plus tolerance (and 0.01 more, far above float
+// rounding) over the whole sweep: e_touching needs b2Distance's distance at some time of the
+// sweeps, or the separation along the closest features' axis there (no smaller), to fall under
+// target + tolerance. Where the moving proxy can be: its centre moves along the segment c0 c, and
+// a vertex at q from the centre turns by at most |a - a0| about it, so it stays within
+// |q| |a - a0| of c(t) + R(a0) q (and always within |q| of c(t)).
+bool toi_surely_apart(const b2AABB& still, const b2DistanceProxy& proxy, const b2Sweep& s,
+                      float radii) {
+  const float target = b2Max(b2_linearSlop, radii - 3.0f * b2_linearSlop);
+  const float gap = target + 0.25f * b2_linearSlop + 0.01f;
+  const auto apart = [&](const b2Vec2& lo, const b2Vec2& hi) {
+    return still.lowerBound.x - hi.x > gap || lo.x - still.upperBound.x > gap ||
+           still.lowerBound.y - hi.y > gap || lo.y - still.upperBound.y > gap;
+  };
+  float r2 = 0.0f;
+  for (int32 i = 0; i < proxy.m_count; ++i) {
+    const b2Vec2 q = proxy.m_vertices[i] - s.localCenter;
+    r2 = b2Max(r2, b2Dot(q, q));
+  }
+  const float r = std::sqrt(r2);
+  const b2Vec2 cmin = b2Min(s.c0, s.c), cmax = b2Max(s.c0, s.c);
+  // First without the rotation: every vertex stays within r of the centre.
+  if (apart(cmin - b2Vec2(r, r), cmax + b2Vec2(r, r))) return true;
+  const b2Rot r0(s.a0);
+  b2Vec2 lo(b2_maxFloat, b2_maxFloat), hi(-b2_maxFloat, -b2_maxFloat);
+  for (int32 i = 0; i < proxy.m_count; ++i) {
+    const b2Vec2 p = b2Mul(r0, proxy.m_vertices[i] - s.localCenter);
+    lo = b2Min(lo, p);
+    hi = b2Max(hi, p);
+  }
+  const float bulge = r * b2Abs(s.a - s.a0);
+  return apart(cmin + lo - b2Vec2(bulge, bulge), cmax + hi + b2Vec2(bulge, bulge));
+}
 
 std::uint64_t box2d23_solve_toi_calls() { return g_solve_toi_calls.load(std::memory_order_relaxed); }
 
@@ -133,15 +170,31 @@ void b2World::SolveTOI(const b2TimeStep& step) {
         input.sweepB = bB->m_sweep;
         input.tMax = 1.0f;
 
-        b2TOIOutput output;
-        b2TimeOfImpact(&output, &input);
-
-        // Beta is the fraction of the remaining portion of the step.
-        const float beta = output.t;
-        if (output.state == b2TOIOutput::e_touching) {
-          alpha = b2Min(alpha0 + (1.0f - alpha0) * beta, 1.0f);
-        } else {
+        // Shortcut: a moving shape that surely stays away from a static one gives a state
+        // other than e_touching, that is alpha 1, without b2TimeOfImpact (which would change
+        // nothing else than libbox2d's TOI statistics and timers).
+        const float radii = input.proxyA.m_radius + input.proxyB.m_radius;
+        const bool apart =
+            typeA == b2_staticBody && typeB != b2_staticBody
+                ? erts::envs::box2d::toi_surely_apart(fA->GetAABB(c->GetChildIndexA()), input.proxyB,
+                                                  input.sweepB, radii)
+            : typeB == b2_staticBody && typeA != b2_staticBody
+                ? erts::envs::box2d::toi_surely_apart(fB->GetAABB(c->GetChildIndexB()), input.proxyA,
+                                                  input.sweepA, radii)
+                : false;
+        if (apart) {
           alpha = 1.0f;
+        } else {
+          b2TOIOutput output;
+          b2TimeOfImpact(&output, &input);
+
+          // Beta is the fraction of the remaining portion of the step.
+          const float beta = output.t;
+          if (output.state == b2TOIOutput::e_touching) {
+            alpha = b2Min(alpha0 + (1.0f - alpha0) * beta, 1.0f);
+          } else {
+            alpha = 1.0f;
+          }
         }
         c->m_toi = alpha;
         c->m_flags |= b2Contact::e_toiFlag;

@@ -34,10 +34,26 @@
 // binding, in the test binary (box2d23_solve_toi_calls counts every call; a TOI scenario computes
 // Box2D 2.3's numbers) and in build/erts (the dynamic linker's binding of libbox2d's SolveTOI
 // reference to the erts executable).
+//
+// Speed: b2TimeOfImpact runs for each contact of a moving body with a static one, about 14 a
+// walker step, most of them with shapes that only share fat AABBs. For a static fixture and a
+// moving one, toi_surely_apart first bounds where the moving shape can be during the sweep; when
+// that keeps it clear of the static fixture's AABB, b2TimeOfImpact could only report a state
+// other than e_touching, whose alpha is 1, and is not called (a third of the calls).
 #pragma once
 #include <cstdint>
 
+struct b2AABB;
+struct b2DistanceProxy;
+struct b2Sweep;
+
 namespace erts::envs::box2d {
+
+// True if b2TimeOfImpact of a static fixture whose AABB is `still` and of `proxy` swept by
+// `sweep`, with the two proxies' radii summing to `radii`, surely reports a state other than
+// e_touching (tests/box2d/box2d23_solver_test.cpp checks it against b2TimeOfImpact).
+bool toi_surely_apart(const b2AABB& still, const b2DistanceProxy& proxy, const b2Sweep& sweep,
+                      float radii);
 
 // How many times b2World::SolveTOI has run erts's Box2D 2.3 port in this process (all threads).
 // b2World::Step calls it once per step with continuous physics on and dt > 0.

@@ -1,13 +1,16 @@
 // The revolute joint's inlined, split 3x3 / 2x2 solves (envs/box2d/box2d23_revolute_joint.hpp) are
-// bit-identical to libbox2d's own b2Mat33::Solve33 / Solve22, which they replace for speed.
+// bit-identical to libbox2d's own b2Mat33::Solve33 / Solve22, which they replace for speed; the
+// TOI solver skips b2TimeOfImpact only where it could not have reported e_touching.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <random>
 
-#include <box2d/b2_math.h>
+#include <box2d/box2d.h>
+#include <box2d/b2_time_of_impact.h>
 
 #include "envs/box2d/box2d23_revolute_joint.hpp"
+#include "envs/box2d/box2d23_toi.hpp"
 
 namespace {
 
@@ -55,6 +58,58 @@ TEST(Box2D23Solver, Solve33AndSolve22AreBitIdenticalToLibbox2d) {
     ++compared;
   }
   EXPECT_EQ(compared, 200000);
+}
+
+// Random boxes swept past a static edge (as the walker's legs past the ground): wherever
+// toi_surely_apart lets SolveTOI skip b2TimeOfImpact, b2TimeOfImpact reports no touching.
+TEST(Box2D23Solver, TimeOfImpactIsSkippedOnlyWhereItCannotTouch) {
+  std::mt19937 g(777);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto in = [&](float lo, float hi) { return lo + (hi - lo) * u(g); };
+  int skipped = 0, touching = 0, near_not_skipped = 0;
+  for (int i = 0; i < 100000; ++i) {
+    b2EdgeShape edge;
+    const b2Vec2 e1(in(-1.0f, 0.0f), in(-0.3f, 0.3f)), e2(in(0.1f, 1.0f), in(-0.3f, 0.3f));
+    edge.SetTwoSided(e1, e2);
+    b2AABB still;
+    b2Transform identity;
+    identity.SetIdentity();
+    edge.ComputeAABB(&still, identity, 0);
+    b2PolygonShape box;
+    box.SetAsBox(in(0.02f, 0.6f), in(0.02f, 0.6f));
+    b2Sweep moving;
+    moving.localCenter.Set(in(-0.05f, 0.05f), in(-0.05f, 0.05f));
+    moving.c0.Set(in(-1.8f, 1.8f), in(-0.4f, 1.0f));
+    moving.c = moving.c0 + b2Vec2(in(-0.4f, 0.4f), in(-0.4f, 0.4f));
+    moving.a0 = in(-3.0f, 3.0f);
+    moving.a = moving.a0 + in(-0.6f, 0.6f);
+    moving.alpha0 = 0.0f;
+    b2TOIInput input;
+    input.proxyA.Set(&edge, 0);
+    input.proxyB.Set(&box, 0);
+    input.sweepA.localCenter.SetZero();
+    input.sweepA.c0.SetZero();
+    input.sweepA.c.SetZero();
+    input.sweepA.a0 = input.sweepA.a = 0.0f;
+    input.sweepA.alpha0 = 0.0f;
+    input.sweepB = moving;
+    input.tMax = 1.0f;
+    b2TOIOutput output;
+    b2TimeOfImpact(&output, &input);
+    const bool skip = erts::envs::box2d::toi_surely_apart(
+        still, input.proxyB, moving, input.proxyA.m_radius + input.proxyB.m_radius);
+    if (output.state == b2TOIOutput::e_touching) ++touching;
+    if (skip) {
+      ++skipped;
+      ASSERT_NE(output.state, b2TOIOutput::e_touching) << "case " << i;
+    } else if (output.state != b2TOIOutput::e_touching) {
+      ++near_not_skipped;
+    }
+  }
+  std::printf("TOI shortcut: %d of 100000 skipped, %d touching, %d neither\n", skipped, touching,
+              near_not_skipped);
+  EXPECT_GT(skipped, 20000);
+  EXPECT_GT(touching, 5000);
 }
 
 }  // namespace
