@@ -4,6 +4,7 @@
 
 #include <new>
 #include <stdexcept>
+#include <typeinfo>
 
 namespace erts::envs::box2d {
 
@@ -271,9 +272,9 @@ b2RevoluteJoint* make_box2d23_revolute_joint(b2World& world, const b2RevoluteJoi
 }
 
 bool init_revolute_row23(b2Joint* joint, const b2SolverData& data, RevoluteRow23& row) {
-  auto* j = dynamic_cast<Box2D23RevoluteJoint*>(joint);
-  if (j == nullptr) return false;
-  j->InitVelocityConstraints(data, row);
+  // The class is final: an exact type test is the dynamic_cast, without its hierarchy walk.
+  if (typeid(*joint) != typeid(Box2D23RevoluteJoint)) return false;
+  static_cast<Box2D23RevoluteJoint*>(joint)->InitVelocityConstraints(data, row);
   return true;
 }
 
