@@ -42,15 +42,22 @@ double mean(const std::vector<double>& v) {
   return s / static_cast<double>(v.size());
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
+namespace {
+// percentile() of an already sorted, non-empty v.
+double percentile_of_sorted(const std::vector<double>& v, double q) {
   const double pos = q / 100.0 * static_cast<double>(v.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
   const double frac = pos - static_cast<double>(lo);
   if (frac == 0 || v[lo] == v[hi]) return v[lo];  // also keeps +inf out of inf - inf
   return v[lo] + (v[hi] - v[lo]) * frac;
+}
+}  // namespace
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  return percentile_of_sorted(v, q);
 }
 
 double median(std::vector<double> v) { return percentile(std::move(v), 50); }
@@ -76,7 +83,8 @@ Interval bootstrap_ci(const std::vector<double>& v, double level, int resamples,
     m = s / static_cast<double>(n);
   }
   const double tail = (1 - level) / 2 * 100;
-  return {percentile(means, tail), percentile(means, 100 - tail)};
+  std::sort(means.begin(), means.end());  // once for both ends
+  return {percentile_of_sorted(means, tail), percentile_of_sorted(means, 100 - tail)};
 }
 
 Summary summarize(const std::vector<double>& values) {

@@ -158,6 +158,9 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
     running.push_back({i, pid, fds[0], Clock::now(), {}, {}});
   };
 
+  // A finished worker's result, decoded; handed to on_result only after the free slots have
+  // been refilled, so that storing it (an SQLite commit) does not hold up the next trial.
+  std::vector<std::pair<std::size_t, TrialResult>> finished;
   auto finish = [&](std::size_t k) {
     Running r = std::move(running[k]);
     running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
@@ -176,7 +179,7 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
       }
     }
     if (!ok) result = jobs[r.job].failed(r.killed.empty() ? describe_exit(status) : r.killed);
-    on_result(r.job, std::move(result));
+    finished.emplace_back(r.job, std::move(result));
   };
 
   while (next < jobs.size() || !running.empty()) {
@@ -206,6 +209,11 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
                               format_double(std::round(s * 100) / 100) + " s";
         }
       }
+    }
+    if (!finished.empty()) {
+      while (running.size() < n_workers && next < jobs.size()) spawn(next++);
+      for (auto& [job, result] : finished) on_result(job, std::move(result));
+      finished.clear();
     }
     if (on_tick) on_tick(running.size());
   }
