@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -166,11 +168,49 @@ ERTS_ELEMENTWISE_VARIANTS(avx2, __attribute__((target("avx2"))))
 ERTS_ELEMENTWISE_VARIANTS(avx512, __attribute__((target("avx512f,prefer-vector-width=512"))))
 #undef ERTS_ELEMENTWISE_VARIANTS
 
-Isa best_isa() {
+Isa widest_isa() {
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f")) return Isa::avx512;
   if (__builtin_cpu_supports("avx2")) return Isa::avx2;
   return Isa::sse2;
+}
+
+bool supported(Isa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case Isa::sse2: return true;
+    case Isa::avx2: return __builtin_cpu_supports("avx2");
+    case Isa::avx512: return __builtin_cpu_supports("avx512f");
+  }
+  return false;
+}
+
+std::string_view name_of(Isa isa) {
+  switch (isa) {
+    case Isa::sse2: return "sse2";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512f";
+  }
+  return "?";
+}
+
+// The widest ISA, or the one ERTS_NN_ISA names (sse2, avx2, avx512f) when this CPU has it: to
+// time the variants, or to show that a machine without AVX-512 gets the same digests. A name
+// that is unknown or unsupported is reported once on stderr and the widest is used.
+Isa best_isa() {
+  const Isa widest = widest_isa();
+  const char* env = std::getenv("ERTS_NN_ISA");
+  if (!env || !*env) return widest;
+  for (Isa isa : {Isa::sse2, Isa::avx2, Isa::avx512})
+    if (name_of(isa) == env) {
+      if (supported(isa)) return isa;
+      std::fprintf(stderr, "erts: ERTS_NN_ISA=%s: this CPU does not support it; using %s\n", env,
+                   std::string(name_of(widest)).c_str());
+      return widest;
+    }
+  std::fprintf(stderr, "erts: ERTS_NN_ISA=%s: expected sse2, avx2 or avx512f; using %s\n", env,
+               std::string(name_of(widest)).c_str());
+  return widest;
 }
 
 std::atomic<Isa>& isa_slot() {
@@ -266,24 +306,9 @@ void gemm(Idx m, Idx n, Idx k, const double* a, Idx lda, const double* b, Idx b_
   dispatch<double>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
 }
 
-std::string_view isa_name(Isa isa) {
-  switch (isa) {
-    case Isa::sse2: return "sse2";
-    case Isa::avx2: return "avx2";
-    case Isa::avx512: return "avx512f";
-  }
-  return "?";
-}
+std::string_view isa_name(Isa isa) { return name_of(isa); }
 
-bool isa_supported(Isa isa) {
-  __builtin_cpu_init();
-  switch (isa) {
-    case Isa::sse2: return true;
-    case Isa::avx2: return __builtin_cpu_supports("avx2");
-    case Isa::avx512: return __builtin_cpu_supports("avx512f");
-  }
-  return false;
-}
+bool isa_supported(Isa isa) { return supported(isa); }
 
 Isa active_isa() { return isa_slot().load(std::memory_order_relaxed); }
 

@@ -75,7 +75,10 @@ void adam_update(Idx n, float* p, const float* g, float* m, float* v, const Adam
 void adam_update(Idx n, double* p, const double* g, double* m, double* v,
                  const AdamScalars<double>& c);
 
-// The instruction sets the kernel is built for, widest last. `active` is the one in use.
+// The instruction sets the kernel is built for, widest last. `active` is the one in use: the
+// widest this CPU has, or the one the environment variable ERTS_NN_ISA names (sse2, avx2,
+// avx512f), e.g. `ERTS_NN_ISA=sse2 erts run ...` to see a machine without AVX-512's speed (the
+// results are the same bits).
 enum class Isa { sse2, avx2, avx512 };
 std::string_view isa_name(Isa isa);
 bool isa_supported(Isa isa);  // by this CPU

@@ -54,16 +54,20 @@ inline std::string fresh_dir(const std::string& tag) {
   return p.string();
 }
 
-// Runs build/erts with `args` (shell words) and `input` on stdin; captures stdout and stderr.
-inline ProcessOut run_erts(const std::string& args, const std::string& input = "") {
+// Runs build/erts with `args` (shell words) and `input` on stdin, with `env` added to its
+// environment; captures stdout and stderr.
+inline ProcessOut run_erts(const std::string& args, const std::string& input = "",
+                           const std::vector<std::pair<std::string, std::string>>& env = {}) {
   static int n = 0;
   const fs::path base = fs::temp_directory_path() /
                         ("erts_io_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
   const std::string in = base.string() + ".in", out = base.string() + ".out",
                     err = base.string() + ".err";
   std::ofstream(in, std::ios::binary) << input;
-  const std::string cmd =
-      q(ERTS_BINARY) + " " + args + " <" + q(in) + " >" + q(out) + " 2>" + q(err);
+  std::string prefix;
+  for (const auto& [k, v] : env) prefix += k + "=" + q(v) + " ";
+  const std::string cmd = (prefix.empty() ? "" : "env " + prefix) + q(ERTS_BINARY) + " " + args +
+                          " <" + q(in) + " >" + q(out) + " 2>" + q(err);
   const int st = std::system(cmd.c_str());
   ProcessOut o;
   o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;

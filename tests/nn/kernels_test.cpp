@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -107,7 +108,9 @@ TEST(Gemm, ReportsWhichIsaItUses) {
   const auto isas = supported_isas();
   ASSERT_FALSE(isas.empty());
   EXPECT_EQ(isas.front(), Isa::sse2);
-  EXPECT_EQ(kernel::active_isa(), isas.back()) << "the widest supported ISA is the default";
+  if (std::getenv("ERTS_NN_ISA") == nullptr) {
+    EXPECT_EQ(kernel::active_isa(), isas.back()) << "the widest supported ISA is the default";
+  }
   std::printf("gemm kernel in use: %s\n", std::string(kernel::isa_name(kernel::active_isa())).c_str());
 }
 

@@ -76,6 +76,26 @@ TEST(SchedulerSmoke, DigestsMatchGoldensWithOneAndTwoJobs) {
   ERTS_EXPECT_GOLDEN_DIGESTS(a, kGoldens, "smoke.yaml");
 }
 
+// The determinism contract across machines: nn's kernels forced to SSE2 (what a CPU without
+// AVX2 or AVX-512 runs; ERTS_NN_ISA) give the same trial digests as the goldens, which this
+// machine records with its widest ISA; AVX2 too where the CPU has it.
+TEST(SchedulerSmoke, DigestsMatchGoldensOnEveryNnKernelIsa) {
+  for (const char* isa : {"sse2", "avx2"}) {
+    if (std::string(isa) == "avx2" && !__builtin_cpu_supports("avx2")) continue;
+    auto d = fresh_dir(std::string("isa_") + isa);
+    auto r = run_erts("run " + q(kManifest) + " --out " + q(d) + " --jobs 2", "",
+                      {{"ERTS_NN_ISA", isa}});
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err.find("ERTS_NN_ISA"), std::string::npos) << r.err;
+    const auto prov = erts_test::slurp(fs::path(d) / "report.md");
+    EXPECT_NE(prov.find(std::string("| nn_kernels | ") + (std::string(isa) == "sse2" ? "sse2" : "avx2") + " |"),
+              std::string::npos)
+        << "the report's provenance names the ISA used";
+    if (std::getenv("ERTS_UPDATE_GOLDENS")) continue;
+    ERTS_EXPECT_GOLDEN_DIGESTS(digests(d), kGoldens, "smoke.yaml");
+  }
+}
+
 TEST(SchedulerSmoke, VerifyPassesThenFailsOnAnAlteredDigest) {
   auto dir = fresh_dir("verify");
   auto r = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --jobs 2 --seeds 1");
