@@ -94,16 +94,6 @@ ERTS_INLINE void gemm_impl(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b,
   for (; j < n; ++j) panel<T, VB, 1>(m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
 }
 
-#define ERTS_GEMM_VARIANT(NAME, ATTR, VB)                                                     \
-  template <class T>                                                                        \
-  ATTR void NAME(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b, Idx b_rs, Idx b_cs,  \
-                 T* c, Idx ldc, GemmInit init, const T* bias) {                             \
-    gemm_impl<T, VB>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);                   \
-  }
-ERTS_GEMM_VARIANT(gemm_sse2, , 16)
-ERTS_GEMM_VARIANT(gemm_avx2, __attribute__((target("avx2"))), 32)
-ERTS_GEMM_VARIANT(gemm_avx512, __attribute__((target("avx512f"))), 64)
-#undef ERTS_GEMM_VARIANT
 
 // The element-wise kernels: plain loops, vectorised by the compiler at each variant's width.
 // Lanes run over independent elements, so each element's arithmetic is the scalar loop's.
@@ -146,7 +136,14 @@ ERTS_INLINE void adam_impl(Idx n, T* __restrict p, const T* __restrict g, T* __r
   }
 }
 
-#define ERTS_ELEMENTWISE_VARIANTS(SUFFIX, ATTR)                                              \
+// Each kernel built three times: for SSE2 (the baseline), AVX2 and AVX-512; VB is the width in
+// bytes of the gemm's explicit vectors, the element-wise loops are vectorised by the compiler.
+#define ERTS_VARIANTS(SUFFIX, ATTR, VB)                                                       \
+  template <class T>                                                                        \
+  ATTR void gemm_##SUFFIX(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b, Idx b_rs,   \
+                          Idx b_cs, T* c, Idx ldc, GemmInit init, const T* bias) {          \
+    gemm_impl<T, VB>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);                   \
+  }                                                                                         \
   template <class T>                                                                        \
   ATTR void relu_backward_##SUFFIX(Idx n, T* d, const T* a) {                               \
     relu_backward_impl<T>(n, d, a);                                                         \
@@ -163,35 +160,15 @@ ERTS_INLINE void adam_impl(Idx n, T* __restrict p, const T* __restrict g, T* __r
   ATTR void adam_##SUFFIX(Idx n, T* p, const T* g, T* m, T* v, const AdamScalars<T>& c) {   \
     adam_impl<T>(n, p, g, m, v, c);                                                         \
   }
-ERTS_ELEMENTWISE_VARIANTS(sse2, )
-ERTS_ELEMENTWISE_VARIANTS(avx2, __attribute__((target("avx2"))))
-ERTS_ELEMENTWISE_VARIANTS(avx512, __attribute__((target("avx512f,prefer-vector-width=512"))))
-#undef ERTS_ELEMENTWISE_VARIANTS
+ERTS_VARIANTS(sse2, , 16)
+ERTS_VARIANTS(avx2, __attribute__((target("avx2"))), 32)
+ERTS_VARIANTS(avx512, __attribute__((target("avx512f,prefer-vector-width=512"))), 64)
+#undef ERTS_VARIANTS
 
 Isa widest_isa() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return Isa::avx512;
-  if (__builtin_cpu_supports("avx2")) return Isa::avx2;
+  for (Isa isa : {Isa::avx512, Isa::avx2})
+    if (isa_supported(isa)) return isa;
   return Isa::sse2;
-}
-
-bool supported(Isa isa) {
-  __builtin_cpu_init();
-  switch (isa) {
-    case Isa::sse2: return true;
-    case Isa::avx2: return __builtin_cpu_supports("avx2");
-    case Isa::avx512: return __builtin_cpu_supports("avx512f");
-  }
-  return false;
-}
-
-std::string_view name_of(Isa isa) {
-  switch (isa) {
-    case Isa::sse2: return "sse2";
-    case Isa::avx2: return "avx2";
-    case Isa::avx512: return "avx512f";
-  }
-  return "?";
 }
 
 // The widest ISA, or the one ERTS_NN_ISA names (sse2, avx2, avx512f) when this CPU has it: to
@@ -202,31 +179,20 @@ Isa best_isa() {
   const char* env = std::getenv("ERTS_NN_ISA");
   if (!env || !*env) return widest;
   for (Isa isa : {Isa::sse2, Isa::avx2, Isa::avx512})
-    if (name_of(isa) == env) {
-      if (supported(isa)) return isa;
+    if (isa_name(isa) == env) {
+      if (isa_supported(isa)) return isa;
       std::fprintf(stderr, "erts: ERTS_NN_ISA=%s: this CPU does not support it; using %s\n", env,
-                   std::string(name_of(widest)).c_str());
+                   std::string(isa_name(widest)).c_str());
       return widest;
     }
   std::fprintf(stderr, "erts: ERTS_NN_ISA=%s: expected sse2, avx2 or avx512f; using %s\n", env,
-               std::string(name_of(widest)).c_str());
+               std::string(isa_name(widest)).c_str());
   return widest;
 }
 
 std::atomic<Isa>& isa_slot() {
   static std::atomic<Isa> isa{best_isa()};
   return isa;
-}
-
-template <class T>
-void dispatch(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b, Idx b_rs, Idx b_cs, T* c,
-              Idx ldc, GemmInit init, const T* bias) {
-  if (m <= 0 || n <= 0) return;
-  switch (isa_slot().load(std::memory_order_relaxed)) {
-    case Isa::avx512: return gemm_avx512<T>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
-    case Isa::avx2: return gemm_avx2<T>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
-    case Isa::sse2: return gemm_sse2<T>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
-  }
 }
 
 // Blocks of 8 x 8 so that both sides stay in L1 lines.
@@ -248,6 +214,12 @@ void transpose_impl(Idx rows, Idx cols, const T* a, Idx lda, T* out) {
     case Isa::sse2: return FN##_sse2<T>(__VA_ARGS__);              \
   }
 
+template <class T>
+void gemm_d(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b, Idx b_rs, Idx b_cs, T* c,
+            Idx ldc, GemmInit init, const T* bias) {
+  if (m <= 0 || n <= 0) return;
+  ERTS_DISPATCH(gemm, m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias)
+}
 template <class T>
 void relu_backward_d(Idx n, T* d, const T* a) { ERTS_DISPATCH(relu_backward, n, d, a) }
 template <class T>
@@ -299,16 +271,31 @@ template const double* ones<double>(Idx);
 
 void gemm(Idx m, Idx n, Idx k, const float* a, Idx lda, const float* b, Idx b_rs, Idx b_cs,
           float* c, Idx ldc, GemmInit init, const float* bias) {
-  dispatch<float>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
+  gemm_d<float>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
 }
 void gemm(Idx m, Idx n, Idx k, const double* a, Idx lda, const double* b, Idx b_rs, Idx b_cs,
           double* c, Idx ldc, GemmInit init, const double* bias) {
-  dispatch<double>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
+  gemm_d<double>(m, n, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
 }
 
-std::string_view isa_name(Isa isa) { return name_of(isa); }
+std::string_view isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::sse2: return "sse2";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512f";
+  }
+  return "?";
+}
 
-bool isa_supported(Isa isa) { return supported(isa); }
+bool isa_supported(Isa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case Isa::sse2: return true;
+    case Isa::avx2: return __builtin_cpu_supports("avx2");
+    case Isa::avx512: return __builtin_cpu_supports("avx512f");
+  }
+  return false;
+}
 
 Isa active_isa() { return isa_slot().load(std::memory_order_relaxed); }
 

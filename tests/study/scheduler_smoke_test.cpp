@@ -7,6 +7,8 @@
 // purpose (a new agent default, a fixed bug): regenerate them with scripts/update-goldens
 // (runs this test with ERTS_UPDATE_GOLDENS=1) and commit them with the change that moved them.
 #include <gtest/gtest.h>
+
+#include "components/nn/kernels.hpp"
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -81,7 +83,7 @@ TEST(SchedulerSmoke, DigestsMatchGoldensWithOneAndTwoJobs) {
 // machine records with its widest ISA; AVX2 too where the CPU has it.
 TEST(SchedulerSmoke, DigestsMatchGoldensOnEveryNnKernelIsa) {
   for (const char* isa : {"sse2", "avx2"}) {
-    if (std::string(isa) == "avx2" && !__builtin_cpu_supports("avx2")) continue;
+    if (std::string(isa) == "avx2" && !erts::nn::kernel::isa_supported(erts::nn::kernel::Isa::avx2)) continue;
     auto d = fresh_dir(std::string("isa_") + isa);
     auto r = run_erts("run " + q(kManifest) + " --out " + q(d) + " --jobs 2", "",
                       {{"ERTS_NN_ISA", isa}});
