@@ -64,7 +64,11 @@ class ContactSolver23 {
 // b2Island's position integration of one body over h, with 2.3's clamps of large velocities
 // (b2_maxTranslation, b2_maxRotation per step), shared by Solve and SolveTOI. Writes the clamped
 // velocity back.
-inline void integrate_position23(float h, b2Vec2& c, float& a, b2Vec2& v, float& w) {
+inline void integrate_position23(float h, b2Position& p, b2Velocity& vel) {
+  b2Vec2& c = p.c;
+  float& a = p.a;
+  b2Vec2& v = vel.v;
+  float& w = vel.w;
   // Check for large velocities.
   const b2Vec2 translation = h * v;
   if (b2Dot(translation, translation) > b2_maxTranslationSquared) {

@@ -153,19 +153,7 @@ void b2World::Solve(const b2TimeStep& step) {
     profile->solveVelocity = timer.GetMilliseconds();
 
     // Integrate positions
-    for (int32 i = 0; i < bodyCount; ++i) {
-      b2Vec2 c = positions[i].c;
-      float a = positions[i].a;
-      b2Vec2 v = velocities[i].v;
-      float w = velocities[i].w;
-
-      integrate_position23(h, c, a, v, w);
-
-      positions[i].c = c;
-      positions[i].a = a;
-      velocities[i].v = v;
-      velocities[i].w = w;
-    }
+    for (int32 i = 0; i < bodyCount; ++i) integrate_position23(h, positions[i], velocities[i]);
 
     // Solve position constraints
     timer.Reset();

@@ -353,19 +353,14 @@ void b2World::SolveTOI(const b2TimeStep& step) {
       const float h = subStep.dt;
       // Integrate positions.
       for (int32 i = 0; i < bodyCount; ++i) {
-        b2Vec2 c = positions[i].c;
-        float a = positions[i].a;
-        b2Vec2 v = velocities[i].v;
-        float w = velocities[i].w;
-
-        integrate_position23(h, c, a, v, w);
+        integrate_position23(h, positions[i], velocities[i]);
 
         // Sync bodies.
         b2Body* body = islandBodies[i];
-        body->m_sweep.c = c;
-        body->m_sweep.a = a;
-        body->m_linearVelocity = v;
-        body->m_angularVelocity = w;
+        body->m_sweep.c = positions[i].c;
+        body->m_sweep.a = positions[i].a;
+        body->m_linearVelocity = velocities[i].v;
+        body->m_angularVelocity = velocities[i].w;
         body->SynchronizeTransform();
       }
 
