@@ -1,7 +1,12 @@
 // Every component, registered explicitly (STYLE.md: an explicit register_all, no static
 // initialisers). One line per family; each family's function lives beside its classes.
 #include "components/agents/agents.hpp"
+#include "components/advantage/advantage.hpp"
 #include "components/agents/grpo.hpp"
+#include "components/agents/ppo.hpp"
+#include "components/entropy/entropy.hpp"
+#include "components/normalize/running.hpp"
+#include "components/objective/objective.hpp"
 #include "components/torso/mlp_torso.hpp"
 #include "components/registry.hpp"
 #include "components/replay/replays.hpp"
@@ -12,6 +17,11 @@ namespace erts {
 void register_all_components(ComponentRegistry& reg) {
   register_agents(reg);        // components/agents
   register_grpo(reg);          // components/agents/grpo
+  register_ppo(reg);           // components/agents/ppo
+  register_objectives(reg);    // components/objective
+  register_advantages(reg);    // components/advantage
+  register_entropies(reg);     // components/entropy
+  register_normalizers(reg);   // components/normalize
   register_torsos(reg);        // components/torso/mlp_torso
   register_replays(reg);       // components/replay
   register_temperatures(reg);  // components/temperature

@@ -35,6 +35,32 @@ std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts) {
   return std::nullopt;
 }
 
+std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet& agent_params,
+                                      const std::vector<RoleChoice>& roles_present) {
+  auto has = [](const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+  };
+  for (const auto& [r, type] : roles_present) {
+    if (r == "env" || r == "agent" || r == "budget") continue;
+    if (!agent.uses.empty() && !has(agent.uses, r))
+      return RoleMisuse{r, "role '" + r + "' is not used by agent " + agent.name +
+                               ", so it would change nothing (agent " + agent.name +
+                               " uses: " + describe_list(agent.uses) + "); remove it", ""};
+    const auto t = agent.role_types.find(r);
+    if (t != agent.role_types.end() && !has(t->second, type))
+      return RoleMisuse{r, "agent " + agent.name + " cannot take " + r + " " + type +
+                               " (it takes " + r + ": " + describe_list(t->second) + ")", ""};
+  }
+  std::vector<std::string> present;
+  for (const auto& c : roles_present) present.push_back(c.role);
+  for (const auto& r : agent.required_roles)
+    if (!has(present, r))
+      return RoleMisuse{"agent", "agent " + agent.name + " needs a '" + r +
+                                     "' role (its components: erts list components)", ""};
+  if (agent.check_roles) return agent.check_roles(agent_params, roles_present);
+  return std::nullopt;
+}
+
 bool ComponentRegistry::has(const std::string& role, const std::string& name) const {
   return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) {
     return e.info.role == role && e.info.name == name;

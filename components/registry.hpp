@@ -14,6 +14,7 @@
 #pragma once
 #include <any>
 #include <functional>
+#include <map>
 #include <optional>
 #include <memory>
 #include <stdexcept>
@@ -35,6 +36,16 @@ struct BuildContext {
   const TrialConfig* config = nullptr;
 };
 
+// A role of a configuration and its component type (for the agents' role rules).
+struct RoleChoice {
+  std::string role, type;
+};
+struct RoleMisuse {
+  std::string role;     // the offending role ("agent" for a missing required one)
+  std::string message;
+  std::string where;    // a more precise place than the role's, when known (file:line:col)
+};
+
 struct ComponentInfo {
   std::string role;
   std::string name;
@@ -50,6 +61,18 @@ struct ComponentInfo {
   // whose message starts with the place of the offending key (ParamSet::where). Run by
   // validate() and make(), so a bad combination is rejected before any training starts.
   std::function<void(const ParamSet&)> check;
+  // Agents only: the roles the agent reads besides env, agent and budget (`uses`), and those
+  // of them it cannot run without (`required_roles`). A role in a configuration that its agent
+  // does not use would change nothing (two cells with identical digests): an error. An agent
+  // that declares no `uses` (a test's probe) takes any role.
+  std::vector<std::string> uses, required_roles;
+  // Agents only: for a role, the component types the agent can take (a role not listed takes
+  // any), e.g. dqn: torso {mlp} (no recurrent path), replay {uniform, prioritized}.
+  std::map<std::string, std::vector<std::string>> role_types;
+  // Agents only: rules across the agent's parameters and the other roles' types (ppo with an
+  // lstm torso: num_envs a multiple of num_minibatches).
+  std::function<std::optional<RoleMisuse>(const ParamSet&, const std::vector<RoleChoice>&)>
+      check_roles;
 };
 
 // "a, b, c", or "nothing" for an empty list (for messages).
@@ -69,6 +92,13 @@ struct UnmetNeed {
   std::string message;  // "<owner> needs '<signal>', which no component ... provides (...)"
 };
 std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts);
+
+// The role rule, in one place for the loader and for run_trial: every role of a configuration
+// (but env, agent, budget) is one its agent uses, of a type it can take, every role it
+// requires is present, and the agent's own check_roles passes. Returns the offending role and
+// the message, or nothing.
+std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet& agent_params,
+                                      const std::vector<RoleChoice>& roles_present);
 
 class ComponentRegistry {
  public:

@@ -14,6 +14,7 @@ std::string Digest::hex() const {
 std::string trial_digest(const TrialLog& log, std::span<const double> params) {
   Digest d;
   for (const auto& [name, s] : log.curves()) {
+    if (is_wall_clock_curve(name)) continue;
     d.add(name);
     d.add(std::span<const double>(s.x));
     d.add(std::span<const double>(s.y));

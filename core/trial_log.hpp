@@ -63,7 +63,15 @@ class Digest {
   std::uint64_t h_ = 0xcbf29ce484222325ULL;
 };
 
-// Digest of a log's curves (names, x, y) followed by `params` (the agent's final parameters).
+// Wall-clock curves (`sps`, and any named `wall_...`) measure the machine, not the trial: they
+// are stored and plotted but kept out of the digest, so that verify compares what is
+// reproducible.
+inline bool is_wall_clock_curve(const std::string& name) {
+  return name == "sps" || name.rfind("wall_", 0) == 0;
+}
+
+// Digest of a log's curves (names, x, y; wall-clock curves excluded) followed by `params` (the
+// agent's final parameters).
 std::string trial_digest(const TrialLog& log, std::span<const double> params);
 
 // First non-finite value in the log, as "curve[i]" (empty when all are finite).

@@ -442,6 +442,14 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
   for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params});
   if (const auto unmet = unmet_need(parts))
     fail(out.config.at(checked[unmet->part].role).where, unmet->message);
+  // Roles: each one the agent uses, each one it needs present, each of a type it can take.
+  for (const auto& c : checked) {
+    if (c.role != "agent" || !c.info) continue;
+    std::vector<RoleChoice> present;
+    for (const auto& [role, cc] : out.config) present.push_back({role, cc.type});
+    if (const auto bad = role_misuse(*c.info, c.params, present))
+      fail(bad->where.empty() ? out.config.at(bad->role).where : bad->where, bad->message);
+  }
   // Cross-field: an X_min / X_max pair is an interval.
   for (const auto& c : checked) {
     const auto& can = c.params.canonical();

@@ -85,9 +85,11 @@ class RunnerContext final : public TrialContext {
       eval_env_ = make_env();
       eval_gen_.emplace(stream(Stream::eval));
       eval_obs_.assign(static_cast<std::size_t>(eval_env_->observation_space().flat_size()), 0.f);
-      if (!eval_env_->action_space().discrete)
-        throw TrialFailure("evaluation needs a discrete action space (Agent::act returns int)");
+      eval_act_.assign(static_cast<std::size_t>(
+                           eval_env_->action_space().discrete ? 0 : eval_env_->action_space().flat_size()),
+                       0.f);
     }
+    const bool discrete = eval_env_->action_space().discrete;
     double sum_return = 0, sum_length = 0;
     for (int ep = 0; ep < eval_.episodes; ++ep) {
       std::optional<std::uint64_t> seed;
@@ -97,12 +99,19 @@ class RunnerContext final : public TrialContext {
         eval_seeded_ = true;
       }
       eval_env_->reset(seed, eval_obs_);
+      agent.begin_episode();
       double ret = 0;
       std::int64_t len = 0;
       for (;;) {
-        int a = agent.act(eval_obs_, eval_.greedy, *eval_gen_);
-        // The true (unshaped) reward: evaluation reports the env's own return.
-        envs::StepResult r = eval_env_->step(a, eval_obs_);
+        envs::StepResult r;
+        if (discrete) {
+          int a = agent.act(eval_obs_, eval_.greedy, *eval_gen_);
+          // The true (unshaped) reward: evaluation reports the env's own return.
+          r = eval_env_->step(a, eval_obs_);
+        } else {
+          agent.act_continuous(eval_obs_, eval_.greedy, *eval_gen_, eval_act_);
+          r = eval_env_->step(std::span<const float>(eval_act_), eval_obs_);
+        }
         ret += r.true_reward;
         ++len;
         if (r.terminated || r.truncated) break;
@@ -127,7 +136,7 @@ class RunnerContext final : public TrialContext {
   std::int64_t env_steps_ = 0;
   std::unique_ptr<envs::Env> eval_env_;
   std::optional<rng::Generator> eval_gen_;
-  std::vector<float> eval_obs_;
+  std::vector<float> eval_obs_, eval_act_;
   bool eval_seeded_ = false;
 };
 
@@ -168,6 +177,14 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     bc.action_dim = act.discrete ? 0 : act.flat_size();
     bc.config = &cell.config;
     probe.reset();
+    {
+      const ComponentConfig& ac = cell.config.at("agent");
+      std::vector<RoleChoice> present;
+      for (const auto& [role, cc] : cell.config) present.push_back({role, cc.type});
+      if (auto bad = role_misuse(reg.components->info("agent", ac.type, ac.where),
+                                 reg.components->validate("agent", ac), present))
+        throw BadInput(bad->message);
+    }
     agent = reg.components->make<Agent>("agent", cell.config.at("agent"), bc);
     agent->train(*ctx);
     params = agent->parameters();

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "components/registry.hpp"
@@ -56,6 +57,14 @@ class Agent {
   // One action for evaluation: greedy (argmax) or the behaviour policy (e.g. softmax(Q/tau)
   // at the current tau), sampling from `g` (the eval stream).
   virtual int act(std::span<const float> obs, bool greedy, rng::Generator& g) = 0;
+  // The same for a Box action space: writes the action the env receives (greedy: the policy's
+  // mean; otherwise a sample of the behaviour policy, clipped to the bounds by the env).
+  virtual void act_continuous(std::span<const float> /*obs*/, bool /*greedy*/,
+                              rng::Generator& /*g*/, std::span<float> /*action*/) {
+    throw std::logic_error("this agent has no continuous-action policy");
+  }
+  // Called before each evaluation episode (a recurrent policy resets its evaluation state).
+  virtual void begin_episode() {}
   // Every trainable parameter, flattened in a fixed order (for the digest and verify).
   virtual std::vector<double> parameters() const = 0;
 };

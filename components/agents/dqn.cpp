@@ -328,6 +328,9 @@ ComponentInfo DqnAgent::info() {
                                         "paper's 500-step evaluation grid")
           .at_least(1)};
   i.provides = [](const ParamSet&) { return kProvides; };
+  i.uses = {"torso", "replay", "temperature"};
+  i.required_roles = {"torso", "replay", "temperature"};
+  i.role_types = {{"torso", {"mlp"}}, {"replay", {"uniform", "prioritized"}}};
   return i;
 }
 

@@ -85,6 +85,9 @@ ComponentInfo GrpoAgent::info() {
   i.provides = [](const ParamSet&) {
     return std::vector<std::string>{"reward_std", "mean_abs_advantage"};
   };
+  i.uses = {"torso", "temperature"};
+  i.required_roles = {"temperature"};
+  i.role_types = {{"torso", {"mlp"}}};
   return i;
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 #include <cmath>
 #include <limits>
+#include <span>
 
 namespace erts {
 
@@ -23,6 +24,11 @@ class Temperature {
   virtual void set_progress(double /*progress*/) {}
   // One observation of the error signal (one update, or one group).
   virtual void observe(double /*d*/) {}
+  // The tau for one (normalised) observation, as an agent that acts per state asks for it
+  // (ppo). A scalar temperature answers every state with tau(); a per-state one
+  // (erts_per_state) overrides both.
+  virtual bool per_state() const { return false; }
+  virtual double tau_at(std::span<const float> /*obs*/) { return tau(); }
 };
 
 }  // namespace erts

@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "components/torso/lstm_torso.hpp"
 #include "core/spec_builders.hpp"
 
 namespace erts {
@@ -40,9 +41,37 @@ ComponentInfo MlpTorso::info() {
   return i;
 }
 
+LstmTorso::Config LstmTorso::Config::from(const ParamSet& p) {
+  Config c;
+  c.hidden = static_cast<int>(p.get_int("hidden"));
+  c.bptt = static_cast<int>(p.get_int("bptt"));
+  c.shared_critic = p.get_bool("shared_critic");
+  return c;
+}
+
+ComponentInfo LstmTorso::info() {
+  ComponentInfo i;
+  i.role = "torso";
+  i.name = "lstm";
+  i.doc = "one LSTM layer (recurrent PPO as CleanRL's ppo_atari_lstm.py); linear heads on top";
+  i.schema = {
+      spec::integer("hidden", "128", "LSTM units; default: CleanRL ppo_atari_lstm.py (128)")
+          .at_least(1),
+      spec::integer("bptt", "0",
+                    "truncated BPTT length in steps (0: the whole rollout, as CleanRL)")
+          .at_least(0),
+      spec::boolean("shared_critic", "true",
+                    "actor and critic share the LSTM (CleanRL); false gives the critic its own"),
+  };
+  return i;
+}
+
 void register_torsos(ComponentRegistry& reg) {
   reg.add<MlpTorso>(MlpTorso::info(), [](const ParamSet& p, const BuildContext&) {
     return std::make_unique<MlpTorso>(MlpTorso{MlpTorso::Config::from(p)});
+  });
+  reg.add<LstmTorso>(LstmTorso::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<LstmTorso>(LstmTorso{LstmTorso::Config::from(p)});
   });
 }
 

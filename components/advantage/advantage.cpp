@@ -1,0 +1,72 @@
+#include "components/advantage/advantage.hpp"
+
+#include <memory>
+#include <stdexcept>
+
+#include "core/spec_builders.hpp"
+
+namespace erts {
+
+void Advantage::compute(const RolloutView& r, std::span<float> adv, std::span<float> ret) const {
+  const auto T = static_cast<std::size_t>(r.steps), N = static_cast<std::size_t>(r.envs);
+  if (r.rewards.size() != T * N || r.values.size() != T * N || r.done.size() != T * N ||
+      r.last_values.size() != N || adv.size() != T * N || ret.size() != T * N)
+    throw std::invalid_argument("Advantage::compute: spans must hold steps x envs entries");
+  const double g = gamma(), gl = gamma() * lambda();
+  for (std::size_t e = 0; e < N; ++e) {
+    double a_next = 0;
+    double v_next = r.last_values[e];
+    for (std::size_t t = T; t-- > 0;) {
+      const std::size_t i = t * N + e;
+      const double live = r.done[i] ? 0.0 : 1.0;
+      const double v = r.values[i];
+      const double delta = static_cast<double>(r.rewards[i]) + g * v_next * live - v;
+      const double a = delta + gl * live * a_next;
+      adv[i] = static_cast<float>(a);
+      ret[i] = static_cast<float>(a + v);
+      a_next = a;
+      v_next = v;
+    }
+  }
+}
+
+GaeAdvantage::Config GaeAdvantage::Config::from(const ParamSet& p) {
+  return {.gamma = p.get_double("gamma"), .lambda = p.get_double("lambda")};
+}
+
+ComponentInfo GaeAdvantage::info() {
+  ComponentInfo i;
+  i.role = "advantage";
+  i.name = "gae";
+  i.doc = "generalized advantage estimation (Schulman et al. 2016)";
+  i.schema = {
+      spec::real("gamma", "0.99", "discount; default: CleanRL ppo_continuous_action.py").at_least(0.0).at_most(1.0),
+      spec::real("lambda", "0.95", "GAE lambda; default: CleanRL gae_lambda").at_least(0.0).at_most(1.0),
+  };
+  return i;
+}
+
+MonteCarloAdvantage::Config MonteCarloAdvantage::Config::from(const ParamSet& p) {
+  return {.gamma = p.get_double("gamma")};
+}
+
+ComponentInfo MonteCarloAdvantage::info() {
+  ComponentInfo i;
+  i.role = "advantage";
+  i.name = "monte_carlo";
+  i.doc = "discounted return minus V(s), bootstrapped at rollout cuts and truncations "
+          "(= GAE with lambda 1; the paper's \"No GAE\")";
+  i.schema = {spec::real("gamma", "0.99", "discount; default: CleanRL").at_least(0.0).at_most(1.0)};
+  return i;
+}
+
+void register_advantages(ComponentRegistry& reg) {
+  reg.add<Advantage>(GaeAdvantage::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<GaeAdvantage>(GaeAdvantage::Config::from(p));
+  });
+  reg.add<Advantage>(MonteCarloAdvantage::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<MonteCarloAdvantage>(MonteCarloAdvantage::Config::from(p));
+  });
+}
+
+}  // namespace erts

@@ -1,0 +1,788 @@
+#include "components/agents/ppo.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "components/nn/categorical.hpp"
+#include "components/nn/gaussian.hpp"
+#include "components/torso/lstm_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
+#include "core/budget.hpp"
+#include "core/error.hpp"
+#include "core/spec_builders.hpp"
+
+namespace erts {
+namespace {
+
+using Cat = nn::Categorical<float>;
+using Gau = nn::Gaussian<float>;
+using Mat = nn::Matrix<float>;
+using Vec = nn::Vector<float>;
+
+const ComponentConfig* find_role(const TrialConfig& c, const char* role) {
+  auto it = c.find(role);
+  return it == c.end() ? nullptr : &it->second;
+}
+
+// One rollout of T steps x N envs; sample i = t * N + e.
+struct Rollout {
+  Mat obs;                  // obs_dim x T*N, normalised as the networks saw them
+  std::vector<int> act_d;   // discrete actions
+  Mat act_c;                // act_dim x T*N, the unclipped sampled actions
+  std::vector<float> logp, value, reward, tau, adv, ret;
+  std::vector<std::uint8_t> done, start;  // done: episode ended after step t; start: obs t begins one
+  Mat h0, c0, h0c, c0c;     // LSTM states entering step 0 (H x N); *c: the critic's own LSTM
+  bool filled = false;
+};
+
+void check_finite(double v, const char* what, std::int64_t iter) {
+  if (!std::isfinite(v))
+    throw TrialFailure(std::string("ppo: non-finite ") + what + " at iteration " +
+                       std::to_string(iter));
+}
+
+}  // namespace
+
+struct PpoAgent::Impl {
+  // Parts.
+  std::unique_ptr<Objective> objective;
+  std::unique_ptr<Advantage> advantage;
+  std::unique_ptr<EntropyBonus> entropy;
+  std::unique_ptr<Temperature> temperature;  // null: tau = 1
+  Normalizer norm;
+  bool prioritized = false;
+  double alpha = 0.6, beta0 = 0.4, prio_eps = 1e-6;
+
+  // Shapes.
+  bool discrete = true;
+  int obs_dim = 0, out_dim = 0, act_dim = 0;
+  std::vector<float> act_low, act_high;
+
+  // Networks.
+  bool recurrent = false, shared = true;
+  std::optional<nn::MLP<float>> actor, critic;
+  std::optional<nn::LSTM<float>> lstm, lstm_c;
+  std::vector<float> log_std, log_std_grad;
+  std::vector<std::unique_ptr<nn::Adam<float>>> adams;  // actor, critic, log_std, lstm, lstm_c
+
+  // Evaluation scratch.
+  std::vector<float> eval_obs;
+  Vec eval_h, eval_c, eval_hc, eval_cc;
+  Vec eval_lse, eval_act;
+
+  double tau_at(std::span<const float> obs) {
+    const double t = temperature ? temperature->tau_at(obs) : 1.0;
+    if (!(t > 0) || !std::isfinite(t))
+      throw TrialFailure("ppo: the temperature gave tau = " + std::to_string(t));
+    return t;
+  }
+
+  // Policy outputs of one normalised observation for evaluation (advances the eval LSTM state).
+  const Vec& eval_outputs(std::span<const float> raw) {
+    eval_obs.resize(raw.size());
+    norm.apply_obs(raw, eval_obs);
+    if (!recurrent) return actor->forward_single(std::span<const float>(eval_obs));
+    lstm->step_single(std::span<const float>(eval_obs), eval_h, eval_c);
+    return actor->forward_single(std::span<const float>(eval_h.data(), eval_h.size()));
+  }
+
+  std::vector<std::span<float>> param_groups() {
+    std::vector<std::span<float>> g = {actor->params(), critic->params(),
+                                       std::span<float>(log_std)};
+    if (lstm) g.push_back(lstm->params());
+    if (lstm_c) g.push_back(lstm_c->params());
+    return g;
+  }
+  std::vector<std::span<float>> grad_groups() {
+    std::vector<std::span<float>> g = {actor->grads(), critic->grads(),
+                                       std::span<float>(log_std_grad)};
+    if (lstm) g.push_back(lstm->grads());
+    if (lstm_c) g.push_back(lstm_c->grads());
+    return g;
+  }
+  void zero_grad() {
+    actor->zero_grad();
+    critic->zero_grad();
+    std::fill(log_std_grad.begin(), log_std_grad.end(), 0.f);
+    if (lstm) lstm->zero_grad();
+    if (lstm_c) lstm_c->zero_grad();
+  }
+  double clip_and_step(double max_norm, double lr) {
+    auto g = grad_groups();
+    // Up to five groups; empty spans for the missing ones keep one call shape.
+    std::span<float> e;
+    const double norm = nn::clip_grad_norm<float>(
+        {g[0], g[1], g[2], g.size() > 3 ? g[3] : e, g.size() > 4 ? g[4] : e}, max_norm);
+    auto p = param_groups();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      adams[i]->set_lr(lr);
+      adams[i]->step(p[i], g[i]);
+    }
+    return norm;
+  }
+
+  // Minibatch scratch.
+  Mat mb_obs, mb_act_c, lse, dout, dmean, dlse, dv, dhs_a, dhs_c, dcol, h0, c0, h0c, c0c;
+  std::vector<int> mb_act_d;
+  std::vector<float> mb_logp_old, mb_adv, mb_ret, mb_vold, mb_tau, mb_w, logp, ent, dlogp, dent;
+  std::vector<std::uint8_t> mb_resets;
+
+  struct Stats {
+    double kl = 0, clip = 0, ent = 0, pg = 0, vl = 0, n = 0, grad_norm = 0, updates = 0;
+  };
+
+  // The loss of one gathered minibatch given the heads' outputs `out` (out_dim x m) and
+  // values `v` (1 x m): fills dout and dv (dL/d outputs) and log_std_grad, adds to stats.
+  void loss_grads(const Mat& out, const Mat& v, double vf_coef, bool norm_adv, Stats& st) {
+    const Eigen::Index m = out.cols();
+    const auto M = static_cast<std::size_t>(m);
+    // Per-minibatch advantage normalisation (CleanRL: mean, unbiased std, + 1e-8).
+    std::vector<float>& adv = mb_adv;
+    if (norm_adv && M > 1) {
+      double mean = 0, var = 0;
+      for (float a : adv) mean += a;
+      mean /= static_cast<double>(M);
+      for (float a : adv) var += (a - mean) * (a - mean);
+      const double sd = std::sqrt(var / static_cast<double>(M - 1));
+      for (float& a : adv) a = static_cast<float>((a - mean) / (sd + 1e-8));
+    }
+    logp.resize(M);
+    ent.resize(M);
+    dlogp.resize(M);
+    dent.resize(M);
+    if (discrete) {
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const auto col = out.middleCols(j, 1);
+        const std::size_t u = static_cast<std::size_t>(j);
+        Cat::log_prob(col, std::span<const int>(&mb_act_d[u], 1), mb_tau[u],
+                      std::span<float>(&logp[u], 1));
+        Cat::entropy(col, mb_tau[u], std::span<float>(&ent[u], 1));
+      }
+    } else {
+      lse.resize(act_dim, m);
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const float lt = std::log(mb_tau[static_cast<std::size_t>(j)]);
+        for (int d = 0; d < act_dim; ++d) lse(d, j) = log_std[static_cast<std::size_t>(d)] + lt;
+      }
+      Gau::log_prob(out, lse, mb_act_c, logp);
+      Gau::entropy(lse, ent);
+    }
+    const double inv_m = 1.0 / static_cast<double>(m);
+    const auto vclip = objective->value_clip();
+    const double clip = objective->clip();
+    dv.resize(1, m);
+    for (std::size_t j = 0; j < M; ++j) {
+      double g = 0, gv = 0;
+      const double pg = objective->loss(logp[j], mb_logp_old[j], adv[j], &g);
+      const double vl = value_loss(v(0, static_cast<Eigen::Index>(j)), mb_vold[j], mb_ret[j], vclip, &gv);
+      const double coef = entropy->coef(mb_tau[j]);
+      const double w = mb_w[j];
+      dlogp[j] = static_cast<float>(w * g * inv_m);
+      dent[j] = static_cast<float>(-w * coef * inv_m);
+      dv(0, static_cast<Eigen::Index>(j)) = static_cast<float>(w * vf_coef * gv * inv_m);
+      const double logratio = static_cast<double>(logp[j]) - mb_logp_old[j];
+      const double ratio = std::exp(logratio);
+      st.kl += (ratio - 1.0) - logratio;  // CleanRL's approx_kl (Schulman's k3)
+      st.clip += clip > 0 && std::abs(ratio - 1.0) > clip ? 1.0 : 0.0;
+      st.ent += ent[j];
+      st.pg += pg;
+      st.vl += vl;
+      st.n += 1;
+    }
+    if (discrete) {
+      dout.resize(out_dim, m);
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const std::size_t u = static_cast<std::size_t>(j);
+        Cat::backward(out.middleCols(j, 1), std::span<const int>(&mb_act_d[u], 1), mb_tau[u],
+                      std::span<const float>(&dlogp[u], 1), std::span<const float>(&dent[u], 1),
+                      dcol);
+        dout.col(j) = dcol.col(0);
+      }
+    } else {
+      Gau::backward(out, lse, mb_act_c, dlogp, dent, dout, dlse);
+      for (int d = 0; d < act_dim; ++d) {
+        double s = 0;
+        for (Eigen::Index j = 0; j < m; ++j) s += dlse(d, j);
+        log_std_grad[static_cast<std::size_t>(d)] += static_cast<float>(s);
+      }
+    }
+  }
+};
+
+PpoAgent::Config PpoAgent::Config::from(const ParamSet& p) {
+  Config c;
+  c.num_envs = static_cast<int>(p.get_int("num_envs"));
+  c.num_steps = static_cast<int>(p.get_int("num_steps"));
+  c.num_minibatches = static_cast<int>(p.get_int("num_minibatches"));
+  c.update_epochs = static_cast<int>(p.get_int("update_epochs"));
+  c.lr = p.get_double("lr");
+  c.anneal_lr = p.get_bool("anneal_lr");
+  c.adam_eps = p.get_double("adam_eps");
+  c.max_grad_norm = p.get_double("max_grad_norm");
+  c.norm_adv = p.get_bool("norm_adv");
+  c.vf_coef = p.get_double("vf_coef");
+  c.bootstrap_truncation = p.get_bool("bootstrap_truncation");
+  c.replay_rollouts = static_cast<int>(p.get_int("replay_rollouts"));
+  return c;
+}
+
+ComponentInfo PpoAgent::info() {
+  ComponentInfo i;
+  i.role = "agent";
+  i.name = "ppo";
+  i.doc = "PPO (Schulman et al. 2017), CleanRL-style, composed from torso, objective, "
+          "advantage, entropy, replay, normalize and temperature; discrete or continuous";
+  i.schema = {
+      spec::integer("num_envs", "1", "envs stepped in turn in the trial's one thread; default: "
+                                     "CleanRL ppo_continuous_action.py")
+          .at_least(1),
+      spec::integer("num_steps", "2048", "steps per env per rollout; default: CleanRL").at_least(1),
+      spec::integer("num_minibatches", "32", "minibatches per epoch; default: CleanRL").at_least(1),
+      spec::integer("update_epochs", "10", "epochs per rollout (vanilla_pg sets its own); "
+                                           "default: CleanRL")
+          .at_least(1),
+      spec::real("lr", "3e-4", "Adam learning rate; default: CleanRL").above(0.0),
+      spec::boolean("anneal_lr", "true", "anneal lr linearly to 0 over the budget; default: CleanRL"),
+      spec::real("adam_eps", "1e-5", "Adam epsilon; default: CleanRL (torch's is 1e-8)").above(0.0),
+      spec::real("max_grad_norm", "0.5", "global gradient-norm clip; default: CleanRL").above(0.0),
+      spec::boolean("norm_adv", "true", "normalise advantages per minibatch; default: CleanRL"),
+      spec::real("vf_coef", "0.5", "value-loss coefficient; default: CleanRL").at_least(0.0),
+      spec::boolean("bootstrap_truncation", "true",
+                    "a time-limit truncation bootstraps from V(final observation) instead of "
+                    "ending the return (SB3; CleanRL treats it as terminal)"),
+      spec::integer("replay_rollouts", "1",
+                    "K: rollouts kept for replay prioritized (1: the current one only)")
+          .at_least(1),
+  };
+  i.provides = [](const ParamSet&) {
+    return std::vector<std::string>{"td_error", "mean_abs_advantage"};
+  };
+  i.uses = {"torso", "objective", "advantage", "entropy", "replay", "normalize", "temperature"};
+  i.role_types = {{"torso", {"mlp", "lstm"}}, {"replay", {"none", "prioritized"}}};
+  i.check_roles = [](const ParamSet& p, const std::vector<RoleChoice>& roles)
+      -> std::optional<RoleMisuse> {
+    const std::int64_t n = p.get_int("num_envs"), t = p.get_int("num_steps"),
+                       mb = p.get_int("num_minibatches");
+    bool lstm = false;
+    for (const auto& r : roles) lstm = lstm || (r.role == "torso" && r.type == "lstm");
+    if (lstm && n % mb != 0)
+      return RoleMisuse{"agent",
+                        "agent ppo with torso lstm: num_envs (" + std::to_string(n) +
+                            ") must be a multiple of num_minibatches (" + std::to_string(mb) +
+                            "): a minibatch is a group of whole env rollouts",
+                        p.where("num_minibatches")};
+    if (!lstm && (n * t) % mb != 0)
+      return RoleMisuse{"agent",
+                        "agent ppo: num_envs x num_steps (" + std::to_string(n * t) +
+                            ") must be a multiple of num_minibatches (" + std::to_string(mb) + ")",
+                        p.where("num_minibatches")};
+    return std::nullopt;
+  };
+  return i;
+}
+
+PpoAgent::PpoAgent(const Config& c, const BuildContext& b) : c_(c), b_(b) {}
+PpoAgent::~PpoAgent() = default;
+
+void PpoAgent::begin_episode() {
+  if (!m_ || !m_->recurrent) return;
+  m_->eval_h.setZero();
+  m_->eval_c.setZero();
+}
+
+int PpoAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
+  if (!m_->discrete) throw std::logic_error("ppo: act() on a continuous action space");
+  const Vec& logits = m_->eval_outputs(obs);
+  if (greedy) return Cat::argmax(logits);
+  return Cat::sample(logits, static_cast<float>(m_->tau_at(m_->eval_obs)), g);
+}
+
+void PpoAgent::act_continuous(std::span<const float> obs, bool greedy, rng::Generator& g,
+                              std::span<float> action) {
+  Impl& m = *m_;
+  if (m.discrete) throw std::logic_error("ppo: act_continuous() on a discrete action space");
+  const Vec& mean = m.eval_outputs(obs);
+  m.eval_act.resize(m.act_dim);
+  if (greedy) {
+    m.eval_act = mean;
+  } else {
+    const float lt = std::log(static_cast<float>(m.tau_at(m.eval_obs)));
+    m.eval_lse.resize(m.act_dim);
+    for (int d = 0; d < m.act_dim; ++d) m.eval_lse[d] = m.log_std[static_cast<std::size_t>(d)] + lt;
+    Gau::sample(mean, m.eval_lse, g, m.eval_act);
+  }
+  for (int d = 0; d < m.act_dim; ++d)
+    action[static_cast<std::size_t>(d)] = std::clamp(m.eval_act[d], m.act_low[static_cast<std::size_t>(d)],
+                                                     m.act_high[static_cast<std::size_t>(d)]);
+}
+
+std::vector<double> PpoAgent::parameters() const {
+  std::vector<double> out;
+  if (!m_) return out;
+  auto add = [&](std::span<const float> s) { out.insert(out.end(), s.begin(), s.end()); };
+  if (m_->lstm) add(m_->lstm->params());
+  if (m_->lstm_c) add(m_->lstm_c->params());
+  add(m_->actor->params());
+  add(m_->critic->params());
+  add(m_->log_std);
+  return out;
+}
+
+void PpoAgent::train(TrialContext& ctx) {
+  m_ = std::make_unique<Impl>();
+  Impl& m = *m_;
+  const TrialConfig& cfg = ctx.config();
+  const ComponentRegistry& reg = ctx.registry();
+  const Budget budget = parse_budget(cfg);
+  const std::int64_t per_iter = static_cast<std::int64_t>(c_.num_envs) * c_.num_steps;
+  if (budget.env_steps <= 0)
+    throw BadInput("agent ppo needs budget.env_steps > 0");
+  const std::int64_t n_iter = budget.env_steps / per_iter;
+  if (n_iter <= 0)
+    throw BadInput("agent ppo: budget.env_steps (" + std::to_string(budget.env_steps) +
+                   ") is less than one rollout (num_envs x num_steps = " + std::to_string(per_iter) + ")");
+
+  // Parts (defaults where a role is absent: ppo_clip, gae, no entropy bonus, no replay, no
+  // normalisation, tau = 1).
+  const int N = c_.num_envs, T = c_.num_steps;
+  std::vector<std::unique_ptr<envs::Env>> envs;
+  for (int e = 0; e < N; ++e) envs.push_back(ctx.make_env());
+  const envs::Space& as = envs[0]->action_space();
+  m.discrete = as.discrete;
+  m.obs_dim = envs[0]->observation_space().flat_size();
+  m.act_dim = m.discrete ? 0 : as.flat_size();
+  m.out_dim = m.discrete ? as.n : m.act_dim;
+  for (int d = 0; d < m.act_dim; ++d) {
+    m.act_low.push_back(static_cast<float>(as.low[static_cast<std::size_t>(d)]));
+    m.act_high.push_back(static_cast<float>(as.high[static_cast<std::size_t>(d)]));
+  }
+  BuildContext bctx{.obs_dim = m.obs_dim, .n_actions = m.discrete ? as.n : 0,
+                    .action_dim = m.act_dim, .config = &cfg};
+  if (const auto* o = find_role(cfg, "objective"))
+    m.objective = reg.make<Objective>("objective", *o, bctx);
+  else
+    m.objective = std::make_unique<PpoClipObjective>(PpoClipObjective::Config{});
+  if (const auto* a = find_role(cfg, "advantage"))
+    m.advantage = reg.make<Advantage>("advantage", *a, bctx);
+  else
+    m.advantage = std::make_unique<GaeAdvantage>(GaeAdvantage::Config{});
+  if (const auto* e = find_role(cfg, "entropy"))
+    m.entropy = reg.make<EntropyBonus>("entropy", *e, bctx);
+  else
+    m.entropy = std::make_unique<EntropyBonus>(EntropyBonus::Kind::none, EntropyBonus::Config{});
+  std::string signal;
+  if (const auto* t = find_role(cfg, "temperature")) {
+    m.temperature = reg.make<Temperature>("temperature", *t, bctx);
+    const ComponentInfo& ti = reg.info("temperature", t->type, t->where);
+    const ParamSet tp = reg.validate("temperature", *t);
+    const auto needs = ti.needs ? ti.needs(tp) : std::vector<std::string>{};
+    for (const auto& n : needs)
+      if (n == "td_error" || n == "mean_abs_advantage") signal = n;
+  }
+  if (const auto* r = find_role(cfg, "replay"); r && r->type == "prioritized") {
+    const ParamSet rp = reg.validate("replay", *r);
+    m.prioritized = true;
+    m.alpha = rp.get_double("alpha");
+    m.beta0 = rp.get_double("beta0");
+    m.prio_eps = rp.get_double("eps");
+  }
+  if (const auto* n = find_role(cfg, "normalize")) {
+    const auto nc = reg.make<Normalizer::Config>("normalize", *n, bctx);
+    m.norm = Normalizer(*nc, m.obs_dim, N, m.advantage->gamma());
+  }
+  const double gamma = m.advantage->gamma();
+
+  // Networks, from the init stream: the LSTM(s) first, then the actor, then the critic.
+  {
+    rng::Generator init = ctx.stream(Stream::init);
+    const ComponentConfig* tc = find_role(cfg, "torso");
+    if (tc && tc->type == "lstm") {
+      const auto lt = reg.make<LstmTorso>("torso", *tc, bctx);
+      m.recurrent = true;
+      m.shared = lt->config.shared_critic;
+      m.lstm.emplace(lt->network(m.obs_dim), init);
+      if (!m.shared) m.lstm_c.emplace(lt->network(m.obs_dim), init);
+      const int H = lt->config.hidden;
+      nn::MLPConfig head{.in = H, .out = m.out_dim, .width = 0, .depth = 0,
+                         .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
+                         .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
+      m.actor.emplace(head, init);
+      head.out = 1;
+      head.output_gain = 1.0;
+      m.critic.emplace(head, init);
+      m.eval_h = Vec::Zero(H);
+      m.eval_c = Vec::Zero(H);
+    } else {
+      MlpTorso torso;
+      torso.config.activation = nn::Activation::tanh;  // CleanRL's PPO networks
+      if (tc) {
+        torso = *reg.make<MlpTorso>("torso", *tc, bctx);
+        const ParamSet tp = reg.validate("torso", *tc);
+        if (!tp.was_given("activation")) torso.config.activation = nn::Activation::tanh;
+      }
+      nn::MLPConfig a = torso.network(m.obs_dim, m.out_dim);
+      a.output_gain = 0.01;  // CleanRL: actor head layer_init(std=0.01)
+      m.actor.emplace(a, init);
+      nn::MLPConfig v = torso.network(m.obs_dim, 1);
+      v.output_gain = 1.0;  // CleanRL: critic head layer_init(std=1.0)
+      m.critic.emplace(v, init);
+    }
+    m.log_std.assign(static_cast<std::size_t>(m.act_dim), 0.f);  // CleanRL: zeros
+    m.log_std_grad.assign(m.log_std.size(), 0.f);
+  }
+  for (auto p : m.param_groups())
+    m.adams.push_back(std::make_unique<nn::Adam<float>>(
+        static_cast<nn::Index>(p.size()), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps}));
+
+  rng::Generator env_rng = ctx.stream(Stream::env);
+  rng::Generator explore = ctx.stream(Stream::explore);
+  rng::Generator replay_rng = ctx.stream(Stream::replay);
+  rng::Generator mb_rng = ctx.stream(Stream::minibatch);
+
+  TrialLog& log = ctx.log();
+  Series& s_ret = log.series("return");
+  Series& s_true = log.series("true_return");
+  Series& s_len = log.series("length");
+  Series& s_ep = log.series("episode");
+
+  // Rollout storage: K rollouts in a ring.
+  const int K = m.prioritized ? c_.replay_rollouts : 1;
+  std::vector<Rollout> ring(static_cast<std::size_t>(K));
+  const int H = m.recurrent ? static_cast<int>(m.lstm->hidden()) : 0;
+  for (auto& r : ring) {
+    const auto n = static_cast<std::size_t>(T * N);
+    r.obs.resize(m.obs_dim, T * N);
+    if (m.discrete) r.act_d.resize(n); else r.act_c.resize(m.act_dim, T * N);
+    for (auto* v : {&r.logp, &r.value, &r.reward, &r.tau, &r.adv, &r.ret}) v->resize(n);
+    r.done.resize(n);
+    r.start.resize(n);
+  }
+
+  // Env state.
+  Mat cur(m.obs_dim, N);            // normalised current observations
+  std::vector<float> raw(static_cast<std::size_t>(m.obs_dim)), tmp(raw.size());
+  Mat h = Mat::Zero(H, N), c = Mat::Zero(H, N), hc = Mat::Zero(H, N), cc = Mat::Zero(H, N);
+  std::vector<std::uint8_t> next_start(static_cast<std::size_t>(N), 1);
+  std::vector<double> ep_ret(static_cast<std::size_t>(N), 0), ep_true(ep_ret), ep_len(ep_ret);
+  const std::uint64_t base_seed = static_cast<std::uint64_t>(env_rng.integers(0, 1LL << 31));
+  for (int e = 0; e < N; ++e) {
+    envs[static_cast<std::size_t>(e)]->reset(base_seed + static_cast<std::uint64_t>(e), raw);
+    m.norm.observe_obs(raw, std::span<float>(cur.col(e).data(), raw.size()));
+  }
+  Mat out(m.out_dim, N), vals(1, N);
+  Vec lp(std::max(m.out_dim, 1)), act(std::max(m.act_dim, 1)), lse(std::max(m.act_dim, 1));
+  std::vector<float> env_act(static_cast<std::size_t>(m.act_dim));
+  Vec th(H), tc2(H);
+  std::vector<float> last_v(static_cast<std::size_t>(N));
+
+  // Value of one normalised observation for env e from its current recurrent state (not
+  // advanced): the truncation bootstrap and the rollout's last values.
+  auto value_of = [&](std::span<const float> obs_n, int e) -> float {
+    if (!m.recurrent) return m.critic->forward_single(obs_n)[0];
+    if (m.shared) {
+      th = h.col(e);
+      tc2 = c.col(e);
+      m.lstm->step_single(obs_n, th, tc2);
+    } else {
+      th = hc.col(e);
+      tc2 = cc.col(e);
+      m.lstm_c->step_single(obs_n, th, tc2);
+    }
+    return m.critic->forward_single(std::span<const float>(th.data(), th.size()))[0];
+  };
+
+  SumTree tree(m.prioritized ? static_cast<std::int64_t>(K) * (m.recurrent ? N : T * N) : 1);
+  std::int64_t env_steps = 0, episodes = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  int slot = 0;
+  for (std::int64_t iter = 0; iter < n_iter; ++iter) {
+    const double progress = static_cast<double>(env_steps) / static_cast<double>(budget.env_steps);
+    const double lr = c_.anneal_lr ? (1.0 - static_cast<double>(iter) / static_cast<double>(n_iter)) * c_.lr
+                                   : c_.lr;
+    if (m.temperature) m.temperature->set_progress(progress);
+    Rollout& ro = ring[static_cast<std::size_t>(slot)];
+    if (m.recurrent) {
+      ro.h0 = h;
+      ro.c0 = c;
+      if (!m.shared) {
+        ro.h0c = hc;
+        ro.c0c = cc;
+      }
+    }
+    // --- Rollout. ---
+    for (int t = 0; t < T; ++t) {
+      if (m.recurrent) {
+        for (int e = 0; e < N; ++e) {
+          if (next_start[static_cast<std::size_t>(e)]) {
+            h.col(e).setZero();
+            c.col(e).setZero();
+            hc.col(e).setZero();
+            cc.col(e).setZero();
+          }
+          const std::span<const float> o(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
+          m.lstm->step_single(o, h.col(e), c.col(e));
+          if (!m.shared) m.lstm_c->step_single(o, hc.col(e), cc.col(e));
+        }
+        m.actor->infer(h.data(), N, out.data());
+        m.critic->infer(m.shared ? h.data() : hc.data(), N, vals.data());
+      } else {
+        m.actor->infer(cur.data(), N, out.data());
+        m.critic->infer(cur.data(), N, vals.data());
+      }
+      for (int e = 0; e < N; ++e) {
+        const std::size_t i = static_cast<std::size_t>(t * N + e);
+        const std::size_t ue = static_cast<std::size_t>(e);
+        const std::span<const float> o(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
+        const double tau = m.tau_at(o);
+        const float ftau = static_cast<float>(tau);
+        ro.obs.col(static_cast<Eigen::Index>(i)) = cur.col(e);
+        ro.start[i] = next_start[ue];
+        ro.value[i] = vals(0, e);
+        ro.tau[i] = ftau;
+        envs::Env& env = *envs[ue];
+        envs::StepResult r;
+        if (m.discrete) {
+          const int a = Cat::sample(out.col(e), ftau, explore);
+          Cat::log_probs(out.col(e), ftau, lp);
+          ro.act_d[i] = a;
+          ro.logp[i] = lp[a];
+          r = env.step(a, raw);
+        } else {
+          const float lt = std::log(ftau);
+          for (int d = 0; d < m.act_dim; ++d) lse[d] = m.log_std[static_cast<std::size_t>(d)] + lt;
+          Gau::sample(out.col(e), lse, explore, act);
+          ro.act_c.col(static_cast<Eigen::Index>(i)) = act;
+          float lpv = 0;
+          Gau::log_prob(out.col(e), lse, act, std::span<float>(&lpv, 1));
+          ro.logp[i] = lpv;
+          for (int d = 0; d < m.act_dim; ++d) {
+            const auto ud = static_cast<std::size_t>(d);
+            env_act[ud] = std::clamp(act[d], m.act_low[ud], m.act_high[ud]);  // ClipAction
+          }
+          r = env.step(std::span<const float>(env_act), raw);
+        }
+        ++env_steps;
+        ep_ret[ue] += r.reward;
+        ep_true[ue] += r.true_reward;
+        ep_len[ue] += 1;
+        double rew = m.norm.reward(e, r.reward, r.terminated);
+        const bool done = r.terminated || r.truncated;
+        if (r.truncated && !r.terminated && c_.bootstrap_truncation) {
+          m.norm.apply_obs(raw, tmp);
+          rew += gamma * static_cast<double>(value_of(tmp, e));
+        }
+        ro.reward[i] = static_cast<float>(rew);
+        ro.done[i] = done ? 1 : 0;
+        next_start[ue] = done ? 1 : 0;
+        if (done) {
+          const double x = static_cast<double>(env_steps);
+          s_ret.add(x, ep_ret[ue]);
+          s_true.add(x, ep_true[ue]);
+          s_len.add(x, ep_len[ue]);
+          s_ep.add(static_cast<double>(episodes++), x);
+          ep_ret[ue] = ep_true[ue] = ep_len[ue] = 0;
+          env.reset(std::nullopt, raw);
+        }
+        m.norm.observe_obs(raw, std::span<float>(cur.col(e).data(), raw.size()));
+        ctx.on_env_steps(env_steps, *this);
+      }
+    }
+    // --- Advantages and signals. ---
+    for (int e = 0; e < N; ++e) {
+      if (m.recurrent && next_start[static_cast<std::size_t>(e)]) {
+        // The next observation begins an episode: its value comes from a zero state.
+        h.col(e).setZero();
+        c.col(e).setZero();
+        hc.col(e).setZero();
+        cc.col(e).setZero();
+      }
+      last_v[static_cast<std::size_t>(e)] =
+          value_of(std::span<const float>(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim)), e);
+    }
+    RolloutView view{T, N, ro.reward, ro.value, ro.done, last_v};
+    m.advantage->compute(view, ro.adv, ro.ret);
+    ro.filled = true;
+    double abs_td = 0, abs_adv = 0, tau_sum = 0, tau_sq = 0, var_ret = 0, var_res = 0, mean_ret = 0,
+           mean_res = 0;
+    const std::size_t n = ro.adv.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t e = i % static_cast<std::size_t>(N);
+      const double v_next = i + static_cast<std::size_t>(N) < n ? ro.value[i + static_cast<std::size_t>(N)]
+                                                                : last_v[e];
+      abs_td += std::abs(ro.reward[i] + gamma * v_next * (ro.done[i] ? 0.0 : 1.0) - ro.value[i]);
+      abs_adv += std::abs(ro.adv[i]);
+      tau_sum += ro.tau[i];
+      tau_sq += static_cast<double>(ro.tau[i]) * ro.tau[i];
+      mean_ret += ro.ret[i];
+      mean_res += ro.ret[i] - ro.value[i];
+    }
+    const double dn = static_cast<double>(n);
+    abs_td /= dn;
+    abs_adv /= dn;
+    mean_ret /= dn;
+    mean_res /= dn;
+    for (std::size_t i = 0; i < n; ++i) {
+      var_ret += (ro.ret[i] - mean_ret) * (ro.ret[i] - mean_ret);
+      const double res = ro.ret[i] - ro.value[i];
+      var_res += (res - mean_res) * (res - mean_res);
+    }
+    const double explained = var_ret == 0 ? std::numeric_limits<double>::quiet_NaN() : 1.0 - var_res / var_ret;
+    check_finite(abs_adv, "advantage", iter);
+
+    // --- Priorities of the new rollout's units. ---
+    const int units_per = m.recurrent ? N : T * N;
+    if (m.prioritized) {
+      for (int u = 0; u < units_per; ++u) {
+        double a = 0;
+        if (m.recurrent) {
+          for (int t = 0; t < T; ++t) a += std::abs(ro.adv[static_cast<std::size_t>(t * N + u)]);
+          a /= T;
+        } else {
+          a = std::abs(ro.adv[static_cast<std::size_t>(u)]);
+        }
+        tree.set(static_cast<std::int64_t>(slot) * units_per + u, std::pow(a + m.prio_eps, m.alpha));
+      }
+    }
+
+    // --- Update. ---
+    const int epochs = m.objective->epochs().value_or(c_.update_epochs);
+    const int units_mb = units_per / c_.num_minibatches;
+    const double beta = m.beta0 + (1.0 - m.beta0) * std::clamp(progress, 0.0, 1.0);
+    int filled = 0;
+    for (const auto& r : ring) filled += r.filled ? 1 : 0;
+    std::vector<std::pair<int, int>> order(static_cast<std::size_t>(units_per));  // (slot, unit)
+    std::vector<std::pair<int, int>> mb_units;
+    std::vector<float> unit_w;
+    Impl::Stats st;
+    for (int epoch = 0; epoch < epochs; ++epoch) {
+      if (!m.prioritized) {
+        for (int u = 0; u < units_per; ++u) order[static_cast<std::size_t>(u)] = {slot, u};
+        for (std::size_t i = order.size(); i > 1; --i) {
+          const auto k = static_cast<std::size_t>(mb_rng.integers(0, static_cast<std::int64_t>(i)));
+          std::swap(order[i - 1], order[k]);
+        }
+      }
+      for (int b = 0; b < c_.num_minibatches; ++b) {
+        mb_units.clear();
+        unit_w.clear();
+        if (m.prioritized) {
+          double wmax = 0;
+          for (int k = 0; k < units_mb; ++k) {
+            const std::int64_t leaf = tree.find(replay_rng.random() * tree.total());
+            const double p = tree.get(leaf) / tree.total();
+            const double w = std::pow(static_cast<double>(filled * units_per) * p, -beta);
+            wmax = std::max(wmax, w);
+            mb_units.push_back({static_cast<int>(leaf / units_per), static_cast<int>(leaf % units_per)});
+            unit_w.push_back(static_cast<float>(w));
+          }
+          for (float& w : unit_w) w = static_cast<float>(w / wmax);
+        } else {
+          for (int k = 0; k < units_mb; ++k) {
+            mb_units.push_back(order[static_cast<std::size_t>(b * units_mb + k)]);
+            unit_w.push_back(1.f);
+          }
+        }
+        // Gather. mlp: one column per sample unit; lstm: time-major, column t * E + j.
+        const int E = static_cast<int>(mb_units.size());
+        const int msz = m.recurrent ? E * T : E;
+        const auto M = static_cast<std::size_t>(msz);
+        m.mb_obs.resize(m.obs_dim, msz);
+        if (m.discrete) m.mb_act_d.resize(M); else m.mb_act_c.resize(m.act_dim, msz);
+        for (auto* v : {&m.mb_logp_old, &m.mb_adv, &m.mb_ret, &m.mb_vold, &m.mb_tau, &m.mb_w}) v->resize(M);
+        m.mb_resets.resize(M);
+        for (int col = 0; col < msz; ++col) {
+          const int j = m.recurrent ? col % E : col;
+          const int t = m.recurrent ? col / E : 0;
+          const Rollout& src = ring[static_cast<std::size_t>(mb_units[static_cast<std::size_t>(j)].first)];
+          const int unit = mb_units[static_cast<std::size_t>(j)].second;
+          const std::size_t i = static_cast<std::size_t>(m.recurrent ? t * N + unit : unit);
+          const auto uc = static_cast<std::size_t>(col);
+          m.mb_obs.col(col) = src.obs.col(static_cast<Eigen::Index>(i));
+          if (m.discrete) m.mb_act_d[uc] = src.act_d[i]; else m.mb_act_c.col(col) = src.act_c.col(static_cast<Eigen::Index>(i));
+          m.mb_logp_old[uc] = src.logp[i];
+          m.mb_adv[uc] = src.adv[i];
+          m.mb_ret[uc] = src.ret[i];
+          m.mb_vold[uc] = src.value[i];
+          m.mb_tau[uc] = src.tau[i];
+          m.mb_w[uc] = unit_w[static_cast<std::size_t>(j)];
+          m.mb_resets[uc] = src.start[i];
+        }
+        m.zero_grad();
+        if (m.recurrent) {
+          m.h0.resize(H, E);
+          m.c0.resize(H, E);
+          m.h0c.resize(H, E);
+          m.c0c.resize(H, E);
+          for (int j = 0; j < E; ++j) {
+            const Rollout& src = ring[static_cast<std::size_t>(mb_units[static_cast<std::size_t>(j)].first)];
+            const int u = mb_units[static_cast<std::size_t>(j)].second;
+            m.h0.col(j) = src.h0.col(u);
+            m.c0.col(j) = src.c0.col(u);
+            if (!m.shared) {
+              m.h0c.col(j) = src.h0c.col(u);
+              m.c0c.col(j) = src.c0c.col(u);
+            }
+          }
+          const Mat& hs = m.lstm->forward(m.mb_obs, E, m.h0, m.c0, m.mb_resets);
+          const Mat& o = m.actor->forward(hs);
+          const Mat& v = m.shared ? m.critic->forward(hs)
+                                  : m.critic->forward(m.lstm_c->forward(m.mb_obs, E, m.h0c, m.c0c, m.mb_resets));
+          m.loss_grads(o, v, c_.vf_coef, c_.norm_adv, st);
+          m.actor->backward(m.dout, &m.dhs_a);
+          m.critic->backward(m.dv, &m.dhs_c);
+          if (m.shared) {
+            m.dhs_a += m.dhs_c;
+            m.lstm->backward(m.dhs_a);
+          } else {
+            m.lstm->backward(m.dhs_a);
+            m.lstm_c->backward(m.dhs_c);
+          }
+        } else {
+          const Mat& o = m.actor->forward(m.mb_obs);
+          const Mat& v = m.critic->forward(m.mb_obs);
+          m.loss_grads(o, v, c_.vf_coef, c_.norm_adv, st);
+          m.actor->backward(m.dout);
+          m.critic->backward(m.dv);
+        }
+        st.grad_norm += m.clip_and_step(c_.max_grad_norm, lr);
+        st.updates += 1;
+      }
+    }
+    check_finite(st.pg + st.vl, "loss", iter);
+    const double x = static_cast<double>(env_steps);
+    const double cnt = std::max(st.n, 1.0);
+    log.series("approx_kl").add(x, st.kl / cnt);
+    log.series("clip_frac").add(x, st.clip / cnt);
+    log.series("entropy").add(x, st.ent / cnt);
+    log.series("policy_loss").add(x, st.pg / cnt);
+    log.series("value_loss").add(x, st.vl / cnt);
+    log.series("grad_norm").add(x, st.grad_norm / std::max(st.updates, 1.0));
+    if (std::isfinite(explained)) log.series("explained_variance").add(x, explained);
+    log.series("lr").add(x, lr);
+    const double tau_mean = tau_sum / dn;
+    log.series("tau").add(x, tau_mean);
+    log.series("tau_std").add(x, std::sqrt(std::max(0.0, tau_sq / dn - tau_mean * tau_mean)));
+    log.series("td_error").add(x, abs_td);
+    log.series("mean_abs_adv").add(x, abs_adv);
+    if (m.temperature && !signal.empty()) {
+      m.temperature->observe(signal == "td_error" ? abs_td : abs_adv);
+      log.series("signal").add(x, m.temperature->signal());
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    log.series("sps").add(x, wall > 0 ? x / wall : 0.0);
+    slot = (slot + 1) % K;
+  }
+  for (double p : parameters())
+    if (!std::isfinite(p)) throw TrialFailure("ppo: non-finite parameter after training");
+}
+
+void register_ppo(ComponentRegistry& reg) {
+  reg.add<Agent>(PpoAgent::info(), [](const ParamSet& p, const BuildContext& b) {
+    return std::make_unique<PpoAgent>(PpoAgent::Config::from(p), b);
+  });
+}
+
+}  // namespace erts
