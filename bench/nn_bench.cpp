@@ -188,6 +188,67 @@ void BM_LstmStepSingle(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// MAC rates (multiply-accumulates per second) of the MLP 64x64 and an LSTM-128 in the same run,
+// per ISA (argument as above). MLP, per sample: forward 4*64 + 64*64 + 64*2, weight gradients
+// the same, input gradients 64*2 + 64*64 (none into the observation), bias gradients 64 + 64 + 2.
+constexpr double kMlpMacsPerSample = 3 * (kIn * kWidth + kWidth * kWidth + kWidth * kOut) -
+                                     kIn * kWidth + 2 * kWidth + kOut;
+
+template <class T>
+void BM_MlpMacRate(benchmark::State& state) {
+  UseIsa use(state);
+  if (!use.ok) return;
+  erts::rng::Generator g(1);
+  MLP<T> net(MLPConfig{.in = kIn, .out = kOut, .width = kWidth, .depth = 2,
+                       .activation = Activation::relu}, g);
+  const Matrix<T> x = rand_mat<T>(kIn, kBatch), dy = rand_mat<T>(kOut, kBatch);
+  for (auto _ : state) {
+    net.zero_grad();
+    benchmark::DoNotOptimize(net.forward(x).data());
+    net.backward(dy);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+  state.counters["MAC/s"] = benchmark::Counter(
+      kMlpMacsPerSample * kBatch * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
+}
+
+// LSTM-128 with BipedalWalker's input (24), 16 sequences x 128 steps, full BPTT, forward and
+// backward with dL/dX. MACs per sample-step: W_x x and W_h h forward (4H (in + H)), dW_x, dW_h
+// (4H (in + H)), db (4H), dX (4H in), and W_h^T dz on every step but the first (4H H).
+constexpr Index kLIn = 24, kLB2 = 16, kLT2 = 128;
+constexpr double kLstmMacs =
+    double(kLB2) * (kLT2 * (2.0 * 4 * kHidden * (kLIn + kHidden) + 4 * kHidden + 4.0 * kHidden * kLIn) +
+                    (kLT2 - 1) * 4.0 * kHidden * kHidden);
+
+template <class T>
+void BM_Lstm128MacRate(benchmark::State& state) {
+  UseIsa use(state);
+  if (!use.ok) return;
+  erts::rng::Generator g(1);
+  LSTM<T> net(LSTMConfig{.in = kLIn, .hidden = kHidden, .bptt_length = 0}, g);
+  const Matrix<T> x = rand_mat<T>(kLIn, kLB2 * kLT2), dh = rand_mat<T>(kHidden, kLB2 * kLT2);
+  const Matrix<T> h0 = Matrix<T>::Zero(kHidden, kLB2);
+  Matrix<T> dx;
+  for (auto _ : state) {
+    net.zero_grad();
+    benchmark::DoNotOptimize(net.forward(x, kLB2, h0, h0).data());
+    net.backward(dh, &dx);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::DoNotOptimize(dx.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kLB2 * kLT2);  // items: sample-steps
+  state.counters["MAC/s"] =
+      benchmark::Counter(kLstmMacs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_MlpMacRate<float>)->DenseRange(0, 2);
+BENCHMARK(BM_Lstm128MacRate<float>)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MlpMacRate<double>)->DenseRange(0, 2);
+BENCHMARK(BM_Lstm128MacRate<double>)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MlpForwardBackward<float, Activation::relu>)->DenseRange(0, 2);
 BENCHMARK(BM_MlpForwardBackward<float, Activation::tanh>)->DenseRange(0, 2);
 BENCHMARK(BM_MlpKernelGemmsAlone<float>)->DenseRange(0, 2);

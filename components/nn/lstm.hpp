@@ -4,6 +4,14 @@
 //   z_t = W_x x_t + W_h h_{t-1} + b;  i, f, o = sigmoid(z), g = tanh(z)
 //   c_t = f * c_{t-1} + i * g;        h_t = o * tanh(c_t)
 //
+// Every product (W_x X, W_h h_{t-1}, step_single's, and backward's dW_x, dW_h, db, dX and
+// W_h^T dz) runs on nn/kernels.hpp's gemm: each element summed left to right, lanes over
+// independent output elements, so the bits do not depend on the instruction set dispatched to,
+// the batch size or the column (step_single is forward's column bit for bit). The gate
+// nonlinearities are Eigen's logistic / tanh (float) evaluated on whole packets only (see
+// GateMath below), compiled once for the build's baseline ISA, so runtime dispatch cannot
+// change them either.
+//
 // Sequences are time-major column blocks: column t * B + b of X (in x T*B) is sample b at
 // step t, and forward() returns every h_t in the same layout (hidden x T*B).
 // Truncated BPTT with length K: the sequence is cut into chunks [0, K), [K, 2K), ...; the
@@ -18,11 +26,15 @@
 //   const auto& hs = lstm.forward(x, B, h0, c0, resets);   // training: hidden x T*B
 //   lstm.backward(dloss_dhs, &dx);                         // grads accumulate
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
+#include <type_traits>
+#include <vector>
 
 #include "components/nn/init.hpp"
+#include "components/nn/kernels.hpp"
 #include "components/nn/tensor.hpp"
 
 namespace erts::nn {
@@ -34,6 +46,58 @@ struct LSTMConfig {
   Init init = Init::orthogonal;  // W_x and W_h each initialised whole (CleanRL), biases zero
   double gain = 1.0;
   double forget_bias = 0.0;  // initial b_f; Jozefowicz et al. (2015) recommend 1
+};
+
+// Eigen's logistic and tanh on n contiguous values, through Eigen's packet code only. An Eigen
+// loop sends its unaligned head and its tail through the scalar path, whose bits differ from
+// the packet path's (40 of 2000 floats in a check), so where a value sat in memory would change
+// its result; here the values are copied into an aligned scratch padded to whole packets
+// (16 values, any packet width), evaluated there, and copied back. Eigen is compiled for the
+// build's baseline ISA (no -march: SSE2, no FMA), and the kernels' runtime dispatch does not
+// reach it: the same bits on every x86-64 CPU. (A build with -mfma or -march=native changes
+// Eigen's bits: checked, the float logistic and tanh of 2^20 inputs differ; -mavx2 alone does
+// not.) float: Eigen's logistic and its rational tanh. double: Eigen 3.4 has no packet tanh
+// (it would call glibc's, whose expm1 is chosen per CPU by ifunc), so tanh is built from the
+// packet exp: tanh x = sign(x) (1 - e) / (1 + e), e = exp(-2|x|), and for |x| < 1/8 the odd
+// Taylor series through x^15 (truncation error below 1e-17 relative).
+template <class T>
+struct GateMath {
+  using Arr = Eigen::Array<T, Eigen::Dynamic, 1>;
+  using Buf = Eigen::Map<Arr, Eigen::Aligned16>;
+  static void sigmoid(T* p, Index n, Vector<T>& scratch) {
+    Buf s = load(p, n, scratch);
+    s = s.logistic();
+    store(s, p, n);
+  }
+  static void tanh(T* p, Index n, Vector<T>& scratch) {
+    Buf s = load(p, n, scratch);
+    if constexpr (std::is_same_v<T, float>) {
+      s = s.tanh();
+    } else {
+      const auto x2 = s * s;
+      const auto series =
+          s * (T(1) + x2 * (T(-1) / 3 + x2 * (T(2) / 15 + x2 * (T(-17) / 315 +
+          x2 * (T(62) / 2835 + x2 * (T(-1382) / 155925 + x2 * (T(21844) / 6081075 +
+          x2 * (T(-929569) / 638512875))))))));
+      const auto e = (T(-2) * s.abs()).exp();
+      const auto big = (T(1) - e) / (T(1) + e);
+      s = (s.abs() < T(0.125)).select(series, (s < T(0)).select(-big, big));
+    }
+    store(s, p, n);
+  }
+
+ private:
+  static Buf load(const T* p, Index n, Vector<T>& scratch) {
+    const Index m = (n + 15) / 16 * 16;
+    if (scratch.size() < m) scratch.resize(m);
+    Buf s(scratch.data(), m);
+    for (Index i = 0; i < n; ++i) s[i] = p[i];
+    for (Index i = n; i < m; ++i) s[i] = T(0);
+    return s;
+  }
+  static void store(const Buf& s, T* p, Index n) {
+    for (Index i = 0; i < n; ++i) p[i] = s[i];
+  }
 };
 
 template <class T>
@@ -86,14 +150,19 @@ class LSTM {
     return ConstMatMap<T>(params_.data() + wh_off_, 4 * cfg_.hidden, cfg_.hidden);
   }
   ConstVecMap<T> cb() const { return ConstVecMap<T>(params_.data() + b_off_, 4 * cfg_.hidden); }
-  // Pre-activations (4H x n) -> gates in place: sigmoid on i, f, o and tanh on g.
-  template <class M>
-  void gates(M&& z) const {
+  // Pre-activations (4H x n, contiguous columns) -> gates in place: sigmoid on i, f, o and
+  // tanh on g, column by column (a column's bits do not depend on n).
+  void gates(T* z, Index n, Vector<T>& scratch) const {
     const Index h = cfg_.hidden;
-    z.topRows(2 * h).array() = z.topRows(2 * h).array().logistic();
-    z.middleRows(2 * h, h).array() = z.middleRows(2 * h, h).array().tanh();
-    z.bottomRows(h).array() = z.bottomRows(h).array().logistic();
+    for (Index j = 0; j < n; ++j) {
+      T* col = z + j * 4 * h;
+      GateMath<T>::sigmoid(col, 2 * h, scratch);
+      GateMath<T>::tanh(col + 2 * h, h, scratch);
+      GateMath<T>::sigmoid(col + 3 * h, h, scratch);
+    }
   }
+  // Scratch for GateMath: room for n values padded to whole packets.
+  static Index padded(Index n) { return (n + 15) / 16 * 16; }
 
   LSTMConfig cfg_;
   Index wh_off_ = 0, b_off_ = 0;
@@ -106,8 +175,10 @@ class LSTM {
   Matrix<T> h_cur_, c_cur_;
   // Backward scratch.
   Matrix<T> dz_, dh_next_, dc_next_, dh_prev_, dc_;
-  // step_single scratch.
-  Vector<T> x1_, z1_;
+  // step_single scratch (and forward's gate scratch).
+  Vector<T> x1_, z1_, act1_, act_;
+  // Backward: W_x^T and W_h^T for the input and recurrent gradients.
+  std::vector<T> wxt_, wht_;
 };
 
 template <class T>
@@ -121,6 +192,7 @@ LSTM<T>::LSTM(const LSTMConfig& cfg) : cfg_(cfg) {
   grads_ = Vector<T>::Zero(params_.size());
   x1_ = Vector<T>::Zero(cfg.in);
   z1_ = Vector<T>::Zero(g);
+  act1_ = Vector<T>::Zero(padded(g));
 }
 
 template <class T>
@@ -155,10 +227,12 @@ const Matrix<T>& LSTM<T>::forward(const MatIn<T>& x, Index batch, const MatIn<T>
   keep_.resize(n);
   for (Index j = 0; j < n; ++j)
     keep_[j] = resets.empty() || resets[static_cast<std::size_t>(j)] == 0 ? T(1) : T(0);
-  // Input projections of every step in one GEMM; the recurrence adds W_h h_{t-1} per step.
-  gates_.resize(4 * H, n);
-  gates_.noalias() = cw_x() * x_;
-  gates_.colwise() += cb();
+  // Input projections of every step in one product, z = b + W_x x (bias first, then the terms
+  // in order); the recurrence adds the W_h h_{t-1} terms per step.
+  const Index G = 4 * H;
+  gates_.resize(G, n);
+  kernel::gemm(G, n, cfg_.in, params_.data(), G, x_.data(), 1, cfg_.in, gates_.data(), G,
+               kernel::GemmInit::bias, params_.data() + b_off_);
   h_prev_.resize(H, n);
   c_prev_.resize(H, n);
   c_.resize(H, n);
@@ -172,11 +246,13 @@ const Matrix<T>& LSTM<T>::forward(const MatIn<T>& x, Index batch, const MatIn<T>
     h_prev_.middleCols(j, B) = (h_cur_.array().rowwise() * keep.array()).matrix();
     c_prev_.middleCols(j, B) = (c_cur_.array().rowwise() * keep.array()).matrix();
     auto z = gates_.middleCols(j, B);
-    z.noalias() += cw_h() * h_prev_.middleCols(j, B);
-    gates(z);
+    kernel::gemm(G, B, H, params_.data() + wh_off_, G, h_prev_.data() + j * H, 1, H,
+                 gates_.data() + j * G, G, kernel::GemmInit::accumulate);
+    gates(gates_.data() + j * G, B, act_);
     c_.middleCols(j, B) = z.middleRows(H, H).cwiseProduct(c_prev_.middleCols(j, B)) +
                           z.topRows(H).cwiseProduct(z.middleRows(2 * H, H));
-    tanh_c_.middleCols(j, B) = c_.middleCols(j, B).array().tanh().matrix();
+    tanh_c_.middleCols(j, B) = c_.middleCols(j, B);
+    GateMath<T>::tanh(tanh_c_.data() + j * H, H * B, act_);
     h_.middleCols(j, B) = z.bottomRows(H).cwiseProduct(tanh_c_.middleCols(j, B));
     h_cur_ = h_.middleCols(j, B);
     c_cur_ = c_.middleCols(j, B);
@@ -189,7 +265,11 @@ void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix
   const Index H = cfg_.hidden, B = batch_, K = cfg_.bptt_length;
   if (dh.rows() != H || dh.cols() != steps_ * B)
     throw std::invalid_argument("LSTM::backward: dH shape does not match the last forward");
-  dz_.resize(4 * H, steps_ * B);
+  const Index G = 4 * H, N = steps_ * B;
+  dz_.resize(G, N);
+  wht_.resize(static_cast<std::size_t>(H * G));
+  kernel::transpose(G, H, params_.data() + wh_off_, G, wht_.data());  // W_h^T, H x 4H
+  dh_prev_.resize(H, B);
   dh_next_.setZero(H, B);
   dc_next_.setZero(H, B);
   for (Index t = steps_ - 1; t >= 0; --t) {
@@ -214,8 +294,8 @@ void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix
     }
     // Gradient into the state entering step t; zero where that state was reset.
     auto keep = keep_.segment(j, B).transpose();
-    dh_prev_.resize(H, B);
-    dh_prev_.noalias() = cw_h().transpose() * dz;
+    kernel::gemm(H, B, G, wht_.data(), H, dz_.data() + j * G, 1, G, dh_prev_.data(), H,
+                 kernel::GemmInit::zero);
     dh_next_ = (dh_prev_.array().rowwise() * keep.array()).matrix();
     dc_next_ = ((dc_.array() * gf).rowwise() * keep.array()).matrix();
     if (t == 0) {
@@ -223,15 +303,30 @@ void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix
       if (dc0) *dc0 = dc_next_;
     }
   }
-  MatMap<T> dwx(grads_.data(), 4 * H, cfg_.in);
-  MatMap<T> dwh(grads_.data() + wh_off_, 4 * H, H);
-  VecMap<T> db(grads_.data() + b_off_, 4 * H);
-  dwx.noalias() += dz_ * x_.transpose();
-  dwh.noalias() += dz_ * h_prev_.transpose();
-  db += dz_.rowwise().sum();
+  // dW_x += dz X^T, dW_h += dz H_prev^T, db += row sums of dz: each element summed over the
+  // columns (time-major) in order. The sum is cut into chunks of columns, each accumulating
+  // onto the last (the same additions in the same order: storing and reloading a partial sum
+  // is exact), so that a chunk of dz stays in cache across the output columns.
+  constexpr Index kChunk = 64;
+  T* dwx = grads_.data();
+  T* dwh = grads_.data() + wh_off_;
+  T* db = grads_.data() + b_off_;
+  const T* ones = kernel::ones<T>(kChunk);
+  for (Index p0 = 0; p0 < N; p0 += kChunk) {
+    const Index kc = std::min(kChunk, N - p0);
+    const T* dzc = dz_.data() + p0 * G;
+    kernel::gemm(G, cfg_.in, kc, dzc, G, x_.data() + p0 * cfg_.in, cfg_.in, 1, dwx, G,
+                 kernel::GemmInit::accumulate);
+    kernel::gemm(G, H, kc, dzc, G, h_prev_.data() + p0 * H, H, 1, dwh, G,
+                 kernel::GemmInit::accumulate);
+    kernel::gemm(G, 1, kc, dzc, G, ones, 1, kc, db, G, kernel::GemmInit::accumulate);
+  }
   if (dx) {
-    dx->resize(cfg_.in, steps_ * B);
-    dx->noalias() = cw_x().transpose() * dz_;
+    wxt_.resize(static_cast<std::size_t>(cfg_.in * G));
+    kernel::transpose(G, cfg_.in, params_.data(), G, wxt_.data());  // W_x^T, in x 4H
+    dx->resize(cfg_.in, N);
+    kernel::gemm(cfg_.in, N, G, wxt_.data(), cfg_.in, dz_.data(), 1, G, dx->data(), cfg_.in,
+                 kernel::GemmInit::zero);
   }
 }
 
@@ -242,12 +337,18 @@ void LSTM<T>::step_single(std::span<const U> x, Eigen::Ref<Vector<T>> h, Eigen::
   if (static_cast<Index>(x.size()) != cfg_.in || h.size() != H || c.size() != H)
     throw std::invalid_argument("LSTM::step_single: wrong input or state size");
   for (Index i = 0; i < cfg_.in; ++i) x1_[i] = static_cast<T>(x[static_cast<std::size_t>(i)]);
-  z1_.noalias() = cw_x() * x1_;
-  z1_.noalias() += cw_h() * h;
-  z1_ += cb();
-  gates(z1_);
+  // forward()'s arithmetic for one column: b + W_x x, then the W_h h terms, then the gates.
+  const Index G = 4 * H;
+  kernel::gemm(G, 1, cfg_.in, params_.data(), G, x1_.data(), 1, cfg_.in, z1_.data(), G,
+               kernel::GemmInit::bias, params_.data() + b_off_);
+  kernel::gemm(G, 1, H, params_.data() + wh_off_, G, h.data(), 1, H, z1_.data(), G,
+               kernel::GemmInit::accumulate);
+  gates(z1_.data(), 1, act1_);
   c = z1_.segment(H, H).cwiseProduct(c) + z1_.head(H).cwiseProduct(z1_.segment(2 * H, H));
-  h = z1_.tail(H).cwiseProduct(c.array().tanh().matrix());
+  // tanh(c) into x1_'s place would need H <= in; z1_'s i rows are no longer needed.
+  z1_.head(H) = c;
+  GateMath<T>::tanh(z1_.data(), H, act1_);
+  h = z1_.tail(H).cwiseProduct(z1_.head(H));
 }
 
 extern template class LSTM<float>;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "components/nn/kernels.hpp"
 #include "components/nn/lstm.hpp"
 #include "tests/nn/gradcheck.hpp"
 
@@ -128,9 +129,9 @@ TEST(LSTM, StepSingleEqualsSequenceForward) {
   for (Index t = 0; t < 6; ++t) {
     std::vector<float> obs(x.col(t).data(), x.col(t).data() + 4);
     net.step_single(std::span<const float>(obs), h, c);
-    for (Index i = 0; i < 16; ++i) EXPECT_NEAR(h[i], hs(i, t), 1e-6f);
+    for (Index i = 0; i < 16; ++i) EXPECT_EQ(h[i], hs(i, t));  // bit for bit
   }
-  for (Index i = 0; i < 16; ++i) EXPECT_NEAR(c[i], net.final_c()(i, 0), 1e-6f);
+  for (Index i = 0; i < 16; ++i) EXPECT_EQ(c[i], net.final_c()(i, 0));
 }
 
 TEST(LSTM, ResetZeroesCarriedState) {
@@ -143,6 +144,111 @@ TEST(LSTM, ResetZeroesCarriedState) {
   const Matrix<double> zero = Matrix<double>::Zero(3, 1);
   const Matrix<double> fresh = net.forward(x.rightCols(1), 1, zero, zero);
   EXPECT_TRUE(with_reset.col(1).isApprox(fresh.col(0), 1e-15));
+}
+
+// Every product on nn/kernels.hpp and the gates on whole packets: forward (all h_t, final c),
+// backward (every gradient, dX, dh0, dc0) and step_single are the same bits on every ISA this
+// CPU supports, in float and double, with odd sizes (hidden 13: rows not a multiple of any
+// vector width), a batch of 3, truncation and resets; and step_single is forward's column.
+template <class T>
+struct IsaRun {
+  std::vector<T> hs, c, grads, dx, dh0, dc0, single_h, single_c;
+};
+
+template <class T>
+IsaRun<T> run_lstm(Index in, Index hidden, Index batch, Index steps, Index bptt) {
+  rng::Generator g(77);
+  LSTM<T> net(LSTMConfig{.in = in, .hidden = hidden, .bptt_length = bptt, .forget_bias = 1.0}, g);
+  for (auto& v : net.b()) v = static_cast<T>(0.3 * g.standard_normal());
+  const Matrix<T> x = random_matrix(in, steps * batch, g, 2.0).cast<T>();
+  const Matrix<T> h0 = random_matrix(hidden, batch, g, 0.5).cast<T>();
+  const Matrix<T> c0 = random_matrix(hidden, batch, g, 3.0).cast<T>();
+  const Matrix<T> dh = random_matrix(hidden, steps * batch, g).cast<T>();
+  std::vector<std::uint8_t> resets(static_cast<std::size_t>(steps * batch), 0);
+  resets[static_cast<std::size_t>(2 * batch + 1)] = 1;
+  IsaRun<T> r;
+  net.zero_grad();
+  const Matrix<T> hs = net.forward(x, batch, h0, c0, resets);
+  r.hs.assign(hs.data(), hs.data() + hs.size());
+  r.c.assign(net.final_c().data(), net.final_c().data() + net.final_c().size());
+  Matrix<T> dx, dh0, dc0;
+  net.backward(dh, &dx, &dh0, &dc0);
+  r.grads.assign(net.grads().begin(), net.grads().end());
+  r.dx.assign(dx.data(), dx.data() + dx.size());
+  r.dh0.assign(dh0.data(), dh0.data() + dh0.size());
+  r.dc0.assign(dc0.data(), dc0.data() + dc0.size());
+  // step_single through sample 0's sequence (no reset in it) equals forward's columns.
+  Vector<T> h = h0.col(0), c = c0.col(0);
+  for (Index t = 0; t < steps; ++t) {
+    std::vector<T> obs(x.col(t * batch).data(), x.col(t * batch).data() + in);
+    net.step_single(std::span<const T>(obs), h, c);
+    for (Index i = 0; i < hidden; ++i) EXPECT_EQ(h[i], hs(i, t * batch)) << "t " << t << " i " << i;
+    r.single_h.insert(r.single_h.end(), h.data(), h.data() + hidden);
+  }
+  r.single_c.assign(c.data(), c.data() + hidden);
+  return r;
+}
+
+template <class T>
+void expect_same_on_every_isa() {
+  const kernel::Isa saved = kernel::active_isa();
+  std::vector<IsaRun<T>> runs;
+  std::vector<kernel::Isa> isas;
+  for (kernel::Isa isa : {kernel::Isa::sse2, kernel::Isa::avx2, kernel::Isa::avx512}) {
+    if (!kernel::isa_supported(isa)) continue;
+    kernel::set_isa(isa);
+    isas.push_back(isa);
+    runs.push_back(run_lstm<T>(5, 13, 3, 7, 3));
+  }
+  kernel::set_isa(saved);
+  ASSERT_FALSE(runs.empty());
+  std::printf("LSTM compared on %zu ISAs\n", runs.size());
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    SCOPED_TRACE(std::string(kernel::isa_name(isas[k])) + " vs sse2");
+    EXPECT_EQ(runs[k].hs, runs[0].hs);
+    EXPECT_EQ(runs[k].c, runs[0].c);
+    EXPECT_EQ(runs[k].grads, runs[0].grads);
+    EXPECT_EQ(runs[k].dx, runs[0].dx);
+    EXPECT_EQ(runs[k].dh0, runs[0].dh0);
+    EXPECT_EQ(runs[k].dc0, runs[0].dc0);
+    EXPECT_EQ(runs[k].single_h, runs[0].single_h);
+    EXPECT_EQ(runs[k].single_c, runs[0].single_c);
+  }
+}
+
+TEST(LSTM, FloatSameBitsOnEveryIsaAndStepSingleIsForwardsColumn) { expect_same_on_every_isa<float>(); }
+TEST(LSTM, DoubleSameBitsOnEveryIsaAndStepSingleIsForwardsColumn) { expect_same_on_every_isa<double>(); }
+
+// The double tanh built from the packet exp (lstm.hpp GateMath) against std::tanh, and the
+// gates' values do not depend on where in memory or in a run they sit.
+TEST(LSTM, GateMathAccurateAndPositionIndependent) {
+  std::vector<double> xs;
+  for (int i = -4000; i <= 4000; ++i) xs.push_back(i * 0.005 + 1e-4);
+  xs.push_back(0.0);
+  xs.push_back(0.125);
+  xs.push_back(-0.125);
+  xs.push_back(1e-300);
+  xs.push_back(40.0);
+  xs.push_back(-800.0);
+  std::vector<double> t = xs;
+  Vector<double> scratch;
+  GateMath<double>::tanh(t.data(), static_cast<Index>(t.size()), scratch);
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    EXPECT_NEAR(t[i], std::tanh(xs[i]), 4e-16 * std::max(1.0, std::abs(std::tanh(xs[i])) * 4) +
+                                            std::abs(std::tanh(xs[i])) * 1e-15)
+        << xs[i];
+  for (std::size_t off = 1; off < 5; ++off) {  // the same values at other offsets and lengths
+    std::vector<float> a(xs.begin(), xs.end()), b(a.begin() + off, a.end());
+    std::vector<float> sa = a, sb = b;
+    Vector<float> sf;
+    GateMath<float>::sigmoid(sa.data(), static_cast<Index>(sa.size()), sf);
+    GateMath<float>::sigmoid(sb.data(), static_cast<Index>(sb.size()), sf);
+    for (std::size_t i = 0; i < sb.size(); ++i) ASSERT_EQ(sb[i], sa[i + off]);
+    sa = a, sb = b;
+    GateMath<float>::tanh(sa.data(), static_cast<Index>(sa.size()), sf);
+    GateMath<float>::tanh(sb.data(), static_cast<Index>(sb.size()), sf);
+    for (std::size_t i = 0; i < sb.size(); ++i) ASSERT_EQ(sb[i], sa[i + off]);
+  }
 }
 
 }  // namespace
