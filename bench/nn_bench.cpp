@@ -4,7 +4,7 @@
 // plus the per-step single-observation forward. The MLP runs on erts's kernels
 // (nn/kernels.hpp) at each instruction set this CPU has (argument 0 sse2, 1 avx2, 2 avx512f:
 // the same bits, different speed), beside the same products through the kernel and through
-// Eigen's GEMM (which the LSTM still uses).
+// Eigen's GEMM.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
