@@ -1,0 +1,60 @@
+// The role rules, through the real binary and registries (`erts explain`): a role the agent
+// does not use, a component type the agent cannot take, and ppo's lstm minibatch rule are
+// load-time errors at the offending key (exit 2), before anything runs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "tests/common/erts_process.hpp"
+
+namespace {
+
+struct Case {
+  const char* name;
+  const char* base;      // the manifest's base mapping, indented by two
+  const char* expected;  // "<line>:<col>: <message start>"
+};
+
+const Case kCases[] = {
+    {"grpo_with_replay",
+     "  env: {id: CartPole-v1}\n  agent: {type: grpo}\n  temperature: {type: fixed}\n"
+     "  replay: {type: uniform}\n  budget: {iterations: 2}\n",
+     "6:12: role 'replay' is not used by agent grpo, so it would change nothing"},
+    {"dqn_with_lstm",
+     "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
+     "  replay: {type: uniform}\n  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
+     "7:11: agent dqn cannot take torso lstm (it takes torso: mlp)"},
+    {"dqn_without_replay",
+     "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
+     "  torso: {type: mlp}\n  budget: {env_steps: 100}\n",
+     "4:11: agent dqn needs a 'replay' role"},
+    {"ppo_with_uniform_replay",
+     "  env: {id: CartPole-v1}\n  agent: {type: ppo}\n  replay: {type: uniform}\n"
+     "  budget: {env_steps: 100}\n",
+     "5:12: agent ppo cannot take replay uniform (it takes replay: none, prioritized)"},
+    {"ppo_lstm_minibatches",
+     "  env: {id: CartPole-v1}\n  agent: {type: ppo, num_envs: 3, num_minibatches: 2}\n"
+     "  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
+     "4:35: agent ppo with torso lstm: num_envs (3) must be a multiple of num_minibatches (2)"},
+};
+
+TEST(RoleRules, LoadTimeErrorsAtTheOffendingKey) {
+  const std::filesystem::path dir = erts_test::fresh_dir("role_rules");
+  std::filesystem::create_directories(dir);
+  for (const Case& c : kCases) {
+    const auto path = dir / (std::string(c.name) + ".yaml");
+    {
+      std::ofstream f(path);
+      f << "study: " << c.name << "\nbase:\n"
+        << c.base << "design: {type: variants, variants: {a: {}}}\nseeds: 1\n";
+    }
+    const auto o = erts_test::run_erts("explain " + erts_test::q(path.string()));
+    EXPECT_EQ(o.rc, 2) << c.name << ": " << o.err;
+    EXPECT_NE(o.err.find(path.string() + ":" + c.expected), std::string::npos)
+        << c.name << ": got " << o.err;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
