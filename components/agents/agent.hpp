@@ -26,6 +26,7 @@ enum class Stream : std::uint32_t {
   replay = 3,     // replay sampling
   minibatch = 4,  // minibatch shuffles
   eval = 5,       // evaluation env resets and evaluation action sampling
+  model = 6,      // a learning temperature's own networks (world model, uncertainty net)
 };
 
 class Agent;

@@ -30,6 +30,8 @@ const ComponentConfig* find_role(const TrialConfig& c, const char* role) {
 // One rollout of T steps x N envs; sample i = t * N + e.
 struct Rollout {
   Mat obs;                  // obs_dim x T*N, normalised as the networks saw them
+  Mat next_obs;             // obs_dim x T*N: s_{t+1} (the final observation at an episode end)
+  Mat env_act;              // the action sent to the env (Box: clipped; Discrete: one-hot)
   std::vector<int> act_d;   // discrete actions
   Mat act_c;                // act_dim x T*N, the unclipped sampled actions
   std::vector<float> logp, value, reward, tau, adv, ret;
@@ -258,9 +260,10 @@ ComponentInfo PpoAgent::info() {
           .at_least(1),
   };
   i.provides = [](const ParamSet&) {
-    return std::vector<std::string>{"td_error", "mean_abs_advantage"};
+    return std::vector<std::string>{"td_error", "mean_abs_advantage", "per_state"};
   };
-  i.uses = {"torso", "objective", "advantage", "entropy", "replay", "normalize", "temperature"};
+  i.uses = {"torso",     "objective",   "advantage",   "entropy",    "replay",
+            "normalize", "temperature", "world_model", "uncertainty"};
   i.role_types = {{"torso", {"mlp", "lstm"}}, {"replay", {"none", "prioritized"}}};
   i.check_roles = [](const ParamSet& p, const std::vector<RoleChoice>& roles)
       -> std::optional<RoleMisuse> {
@@ -328,6 +331,10 @@ std::vector<double> PpoAgent::parameters() const {
   add(m_->actor->params());
   add(m_->critic->params());
   add(m_->log_std);
+  if (m_->temperature) {
+    const auto t = m_->temperature->parameters();
+    out.insert(out.end(), t.begin(), t.end());
+  }
   return out;
 }
 
@@ -441,6 +448,9 @@ void PpoAgent::train(TrialContext& ctx) {
   rng::Generator explore = ctx.stream(Stream::explore);
   rng::Generator replay_rng = ctx.stream(Stream::replay);
   rng::Generator mb_rng = ctx.stream(Stream::minibatch);
+  rng::Generator model_rng = ctx.stream(Stream::model);
+  if (m.temperature) m.temperature->init(model_rng);
+  std::vector<float> abs_adv_buf;
 
   TrialLog& log = ctx.log();
   Series& s_ret = log.series("return");
@@ -455,6 +465,8 @@ void PpoAgent::train(TrialContext& ctx) {
   for (auto& r : ring) {
     const auto n = static_cast<std::size_t>(T * N);
     r.obs.resize(m.obs_dim, T * N);
+    r.next_obs.resize(m.obs_dim, T * N);
+    r.env_act.setZero(m.discrete ? m.out_dim : m.act_dim, T * N);
     if (m.discrete) r.act_d.resize(n); else r.act_c.resize(m.act_dim, T * N);
     for (auto* v : {&r.logp, &r.value, &r.reward, &r.tau, &r.adv, &r.ret}) v->resize(n);
     r.done.resize(n);
@@ -549,6 +561,8 @@ void PpoAgent::train(TrialContext& ctx) {
           Cat::log_probs(out.col(e), ftau, lp);
           ro.act_d[i] = a;
           ro.logp[i] = lp[a];
+          ro.env_act.col(static_cast<Eigen::Index>(i)).setZero();
+          ro.env_act(a, static_cast<Eigen::Index>(i)) = 1.f;
           r = env.step(a, raw);
         } else {
           const float lt = std::log(ftau);
@@ -562,6 +576,8 @@ void PpoAgent::train(TrialContext& ctx) {
             const auto ud = static_cast<std::size_t>(d);
             env_act[ud] = std::clamp(act[d], m.act_low[ud], m.act_high[ud]);  // ClipAction
           }
+          for (int d = 0; d < m.act_dim; ++d)
+            ro.env_act(d, static_cast<Eigen::Index>(i)) = env_act[static_cast<std::size_t>(d)];
           r = env.step(std::span<const float>(env_act), raw);
         }
         ++env_steps;
@@ -570,10 +586,13 @@ void PpoAgent::train(TrialContext& ctx) {
         ep_len[ue] += 1;
         double rew = m.norm.reward(e, r.reward, r.terminated);
         const bool done = r.terminated || r.truncated;
-        if (r.truncated && !r.terminated && c_.bootstrap_truncation) {
+        if (done) {
           m.norm.apply_obs(raw, tmp);
-          rew += gamma * static_cast<double>(value_of(tmp, e));
+          ro.next_obs.col(static_cast<Eigen::Index>(i)) =
+              Eigen::Map<const Vec>(tmp.data(), static_cast<Eigen::Index>(tmp.size()));
         }
+        if (r.truncated && !r.terminated && c_.bootstrap_truncation)
+          rew += gamma * static_cast<double>(value_of(tmp, e));
         ro.reward[i] = static_cast<float>(rew);
         ro.done[i] = done ? 1 : 0;
         next_start[ue] = done ? 1 : 0;
@@ -587,6 +606,7 @@ void PpoAgent::train(TrialContext& ctx) {
           env.reset(std::nullopt, raw);
         }
         m.norm.observe_obs(raw, std::span<float>(cur.col(e).data(), raw.size()));
+        if (!done) ro.next_obs.col(static_cast<Eigen::Index>(i)) = cur.col(e);
         ctx.on_env_steps(env_steps, *this);
       }
     }
@@ -628,6 +648,22 @@ void PpoAgent::train(TrialContext& ctx) {
       var_ret += (ro.ret[i] - mean_ret) * (ro.ret[i] - mean_ret);
       const double res = ro.ret[i] - ro.value[i];
       var_res += (res - mean_res) * (res - mean_res);
+    }
+    // A learning temperature sees the rollout (erts_per_state trains its models on it).
+    if (m.temperature) {
+      abs_adv_buf.resize(n);
+      for (std::size_t i = 0; i < n; ++i) abs_adv_buf[i] = std::abs(ro.adv[i]);
+      RolloutTransitions tr;
+      tr.steps = T;
+      tr.envs = N;
+      tr.obs_dim = m.obs_dim;
+      tr.act_dim = static_cast<int>(ro.env_act.rows());
+      tr.obs = std::span<const float>(ro.obs.data(), static_cast<std::size_t>(ro.obs.size()));
+      tr.next_obs = std::span<const float>(ro.next_obs.data(), static_cast<std::size_t>(ro.next_obs.size()));
+      tr.actions = std::span<const float>(ro.env_act.data(), static_cast<std::size_t>(ro.env_act.size()));
+      tr.done = ro.done;
+      tr.abs_advantage = abs_adv_buf;
+      m.temperature->observe_rollout(tr, model_rng);
     }
     const double explained = var_ret == 0 ? std::numeric_limits<double>::quiet_NaN() : 1.0 - var_res / var_ret;
     check_finite(abs_adv, "advantage", iter);
@@ -771,6 +807,7 @@ void PpoAgent::train(TrialContext& ctx) {
       m.temperature->observe(signal == "td_error" ? abs_td : abs_adv);
       log.series("signal").add(x, m.temperature->signal());
     }
+    if (m.temperature) m.temperature->log(log, x);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     log.series("sps").add(x, wall > 0 ? x / wall : 0.0);
     slot = (slot + 1) % K;
