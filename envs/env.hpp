@@ -78,6 +78,19 @@ class Env {
 
   void set_max_episode_steps(int n) { max_episode_steps_ = n; }
 
+  // Checkpoint support (an env's physics cannot be serialised; an agent restores an episode by
+  // replaying its actions from its reset): the generator as it is now, which the next unseeded
+  // reset() consumes, and a reset that starts from such a saved generator. reset(seed) equals
+  // reset_from(rng::Generator(seed)).
+  const rng::Generator& generator() const { return np_random_; }
+  void reset_from(const rng::Generator& g, std::span<float> obs) {
+    np_random_ = g;
+    seeded_ = true;
+    elapsed_ = 0;
+    needs_reset_ = false;
+    do_reset(np_random_, obs);
+  }
+
  protected:
   virtual void do_reset(rng::Generator& np_random, std::span<float> obs) = 0;
   virtual StepResult do_step_discrete(int, std::span<float>) {

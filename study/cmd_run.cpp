@@ -25,6 +25,7 @@ struct RunArgs {
   int jobs = 0;
   std::vector<std::string> sets;
   int seeds = 0;
+  double checkpoint_every = 60;
 };
 
 // Run one study into `out` and write its report; the exit code of `erts run` for it.
@@ -32,6 +33,7 @@ int run_one(const study::StudySpec& spec, const std::string& manifest, const std
             const RunArgs& a, std::optional<int> n) {
   study::SchedulerOptions opts;
   opts.jobs = a.jobs > 0 ? a.jobs : study::default_jobs();
+  opts.checkpoint_every_s = a.checkpoint_every;
   opts.argv = "erts run " + manifest + " --out " + out + " --jobs " + std::to_string(opts.jobs);
   for (const auto& s : a.sets) opts.argv += " --set " + s;
   if (n) opts.argv += " --seeds " + std::to_string(*n);
@@ -68,6 +70,11 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--set", a->sets, "override a path of the base: key.path=value (repeatable)");
   auto* seeds = sub->add_option("--seeds", a->seeds, "use seeds 0..N-1 instead of the manifest's")
                     ->check(CLI::PositiveNumber);
+  sub->add_option("--checkpoint-every", a->checkpoint_every,
+                  "seconds between a long trial's checkpoints (ppo; DIR/checkpoints/<trial>/; "
+                  "0: every iteration). A rerun resumes each unfinished trial from its latest "
+                  "checkpoint, with the same digest as an unbroken run (default: 60)")
+      ->check(CLI::NonNegativeNumber);
   return {sub, [a, seeds] {
             std::optional<int> n;
             if (seeds->count() > 0) n = a->seeds;

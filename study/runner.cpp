@@ -1,6 +1,7 @@
 #include "study/runner.hpp"
 
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -19,8 +20,9 @@ using Clock = std::chrono::steady_clock;
 class RunnerContext final : public TrialContext {
  public:
   RunnerContext(const Trial& trial, const EvalSpec& eval, const Registries& reg, Budget budget,
-                Clock::time_point start)
-      : trial_(trial), eval_(eval), reg_(reg), budget_(budget), start_(start),
+                Clock::time_point start, const RunTrialOptions& opts)
+      : trial_(trial), eval_(eval), reg_(reg), budget_(budget), start_(start), opts_(opts),
+        last_checkpoint_(start),
         root_(trial.seed), next_eval_(eval.every > 0 ? eval.every
                                                       : std::numeric_limits<std::int64_t>::max()) {}
 
@@ -56,6 +58,69 @@ class RunnerContext final : public TrialContext {
 
   std::int64_t env_steps() const { return env_steps_; }
 
+  std::string checkpoint_path() const override {
+    return opts_.checkpoint_dir.empty() ? "" : opts_.checkpoint_dir + "/latest.ckpt";
+  }
+  std::string best_checkpoint_path() const override {
+    return opts_.checkpoint_dir.empty() ? "" : opts_.checkpoint_dir + "/best.ckpt";
+  }
+  bool checkpoint_due() override {
+    if (opts_.checkpoint_dir.empty()) return false;
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_checkpoint_).count() < opts_.checkpoint_every_s)
+      return false;
+    std::filesystem::create_directories(opts_.checkpoint_dir);
+    last_checkpoint_ = now;
+    return true;
+  }
+  void save_state(nn::CheckpointWriter& w) const override {
+    w.add_int("runner/trial_seed", static_cast<std::int64_t>(trial_.seed));
+    w.add_int("runner/next_eval", next_eval_);
+    w.add_int("runner/env_steps", env_steps_);
+    w.add_int("runner/eval_seeded", eval_seeded_ ? 1 : 0);
+    if (eval_gen_) w.add("runner/eval_gen", std::span<const std::int64_t>(eval_gen_->save()));
+    if (eval_env_)
+      w.add("runner/eval_env_gen", std::span<const std::int64_t>(eval_env_->generator().save()));
+    for (const auto& [name, c] : log_.curves()) {
+      w.add("log/" + name + "/x", std::span<const double>(c.x));
+      w.add("log/" + name + "/y", std::span<const double>(c.y));
+    }
+  }
+  void restore_state(const nn::CheckpointReader& r) override {
+    if (r.read_int("runner/trial_seed") != static_cast<std::int64_t>(trial_.seed))
+      throw TrialFailure("checkpoint of another trial (seed differs)");
+    next_eval_ = r.read_int("runner/next_eval");
+    env_steps_ = r.read_int("runner/env_steps");
+    eval_seeded_ = r.read_int("runner/eval_seeded") != 0;
+    auto words = [&](const std::string& n) {
+      std::vector<std::int64_t> v(r.size(n));
+      r.read(n, std::span<std::int64_t>(v));
+      return v;
+    };
+    if (r.has("runner/eval_gen")) {
+      eval_gen_.emplace(stream(Stream::eval));
+      eval_gen_->load(words("runner/eval_gen"));
+    }
+    if (r.has("runner/eval_env_gen")) {
+      restored_eval_env_gen_.emplace(0);
+      restored_eval_env_gen_->load(words("runner/eval_env_gen"));
+    }
+    // In place: an agent holds references to its series (std::map nodes stay put).
+    for (auto& [name, sr] : log_.curves()) {
+      sr.x.clear();
+      sr.y.clear();
+    }
+    for (const auto& n : r.names()) {
+      if (n.rfind("log/", 0) != 0 || n.size() < 6 || n.compare(n.size() - 2, 2, "/x") != 0) continue;
+      const std::string name = n.substr(4, n.size() - 6);
+      Series& sr = log_.series(name);
+      sr.x.resize(r.size(n));
+      r.read(n, std::span<double>(sr.x));
+      sr.y.resize(r.size("log/" + name + "/y"));
+      r.read("log/" + name + "/y", std::span<double>(sr.y));
+    }
+  }
+
   void check_wall() const {
     if (budget_.wall_s <= 0) return;
     double s = std::chrono::duration<double>(Clock::now() - start_).count();
@@ -83,7 +148,7 @@ class RunnerContext final : public TrialContext {
   void evaluate(std::int64_t total, Agent& agent) {
     if (!eval_env_) {
       eval_env_ = make_env();
-      eval_gen_.emplace(stream(Stream::eval));
+      if (!eval_gen_) eval_gen_.emplace(stream(Stream::eval));
       eval_obs_.assign(static_cast<std::size_t>(eval_env_->observation_space().flat_size()), 0.f);
       eval_act_.assign(static_cast<std::size_t>(
                            eval_env_->action_space().discrete ? 0 : eval_env_->action_space().flat_size()),
@@ -98,7 +163,13 @@ class RunnerContext final : public TrialContext {
         seed = static_cast<std::uint64_t>(eval_gen_->integers(0, std::int64_t{1} << 31));
         eval_seeded_ = true;
       }
-      eval_env_->reset(seed, eval_obs_);
+      if (restored_eval_env_gen_ && !seed) {
+        // The first evaluation after a resume continues the eval env's saved generator.
+        eval_env_->reset_from(*restored_eval_env_gen_, eval_obs_);
+        restored_eval_env_gen_.reset();
+      } else {
+        eval_env_->reset(seed, eval_obs_);
+      }
       agent.begin_episode();
       double ret = 0;
       std::int64_t len = 0;
@@ -130,6 +201,9 @@ class RunnerContext final : public TrialContext {
   const Registries& reg_;
   Budget budget_;
   Clock::time_point start_;
+  const RunTrialOptions& opts_;
+  Clock::time_point last_checkpoint_;
+  std::optional<rng::Generator> restored_eval_env_gen_;
   rng::SeedSequence root_;
   TrialLog log_;
   std::int64_t next_eval_;
@@ -167,7 +241,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
   try {
     Budget budget = parse_budget(cell.config);
     if (opts.wall_s) budget.wall_s = *opts.wall_s;
-    ctx = std::make_unique<RunnerContext>(trial, eval, reg, budget, start);
+    ctx = std::make_unique<RunnerContext>(trial, eval, reg, budget, start, opts);
     auto probe = ctx->make_env();
     const envs::Space& obs = probe->observation_space();
     const envs::Space& act = probe->action_space();
@@ -220,6 +294,10 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     }
   }
   r.digest = trial_digest(r.log, params);
+  if (!opts.checkpoint_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(opts.checkpoint_dir + "/latest.ckpt", ec);  // the trial is over
+  }
   return r;
 }
 

@@ -30,6 +30,12 @@ inline Registries default_registries() { return {&component_registry(), &envs::e
 struct RunTrialOptions {
   // Overrides the cell's budget.wall_s (verify re-runs finished trials without the limit).
   std::optional<double> wall_s;
+  // Where the trial keeps its checkpoints (latest.ckpt, best.ckpt; "" = none) and how often
+  // an agent that checkpoints (ppo) writes the latest one, in wall-clock seconds (0: at every
+  // iteration). A trial that finds a latest checkpoint resumes from it; a finished trial's
+  // latest checkpoint is removed (best.ckpt, the best policy, stays).
+  std::string checkpoint_dir;
+  double checkpoint_every_s = 60;
 };
 
 // Run one trial to completion. Never throws for a trial that fails: a thrown exception

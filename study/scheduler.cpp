@@ -261,7 +261,10 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   for (std::size_t i : pending) {
     const Trial& t = trials[i];
     const EvalSpec& eval = spec.eval;
-    jobs.push_back({[&t, &eval, &reg] { return run_trial(t, eval, reg); },
+    RunTrialOptions ro;
+    ro.checkpoint_dir = out_dir + "/checkpoints/" + t.id;
+    ro.checkpoint_every_s = opts.checkpoint_every_s;
+    jobs.push_back({[&t, &eval, &reg, ro] { return run_trial(t, eval, reg, ro); },
                     [&t](const std::string& why) { return failed_result(t, why); },
                     kill_after(*t.cell, std::nullopt)});
   }

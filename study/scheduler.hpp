@@ -50,6 +50,9 @@ struct SchedulerOptions {
   std::ostream* progress = nullptr;  // nullptr: std::cerr
   std::optional<bool> terminal;  // progress bar; default: stderr is a terminal
   std::string argv;              // recorded in the store's runs table
+  // Trials that checkpoint (ppo) write out_dir/checkpoints/<trial id>/latest.ckpt this often
+  // (wall-clock seconds; 0: every iteration) and resume from it when rerun.
+  double checkpoint_every_s = 60;
 };
 
 struct FailedTrial {

@@ -7,8 +7,10 @@
 #include <memory>
 #include <span>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "components/nn/checkpoint.hpp"
 #include "components/registry.hpp"
 #include "core/config.hpp"
 #include "core/trial_log.hpp"
@@ -48,6 +50,18 @@ class TrialContext {
   virtual bool on_env_steps(std::int64_t total_env_steps, Agent& agent) = 0;
   // For agents that count iterations (GRPO): call after each; returns false at the budget.
   virtual bool on_iteration(std::int64_t iteration, std::int64_t total_env_steps, Agent& agent) = 0;
+
+  // Checkpoints of long trials. checkpoint_path(): the file of this trial's latest checkpoint
+  // ("" when the runner keeps none); best_checkpoint_path(): the best policy so far.
+  // checkpoint_due(): whether to write one now (a wall-clock interval: resuming is exact, so
+  // when a checkpoint is taken cannot change results). save_state / restore_state: the
+  // runner's own part of the trial's state (the curves logged so far, the evaluation schedule,
+  // the evaluation env's generator), written into and read from the agent's checkpoint.
+  virtual std::string checkpoint_path() const { return ""; }
+  virtual std::string best_checkpoint_path() const { return ""; }
+  virtual bool checkpoint_due() { return false; }
+  virtual void save_state(nn::CheckpointWriter& /*w*/) const {}
+  virtual void restore_state(const nn::CheckpointReader& /*r*/) {}
 };
 
 class Agent {

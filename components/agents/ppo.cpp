@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -479,9 +480,18 @@ void PpoAgent::train(TrialContext& ctx) {
   Mat h = Mat::Zero(H, N), c = Mat::Zero(H, N), hc = Mat::Zero(H, N), cc = Mat::Zero(H, N);
   std::vector<std::uint8_t> next_start(static_cast<std::size_t>(N), 1);
   std::vector<double> ep_ret(static_cast<std::size_t>(N), 0), ep_true(ep_ret), ep_len(ep_ret);
+  // For checkpoints: each env's generator at its episode's reset and the actions since, so
+  // that a resumed trial rebuilds the env by replaying them (Box2D worlds cannot be saved).
+  std::vector<rng::Generator> reset_gen;
+  std::vector<std::vector<float>> ep_actions(static_cast<std::size_t>(N)), last_raw(ep_actions);
   const std::uint64_t base_seed = static_cast<std::uint64_t>(env_rng.integers(0, 1LL << 31));
   for (int e = 0; e < N; ++e) {
-    envs[static_cast<std::size_t>(e)]->reset(base_seed + static_cast<std::uint64_t>(e), raw);
+    const auto ue = static_cast<std::size_t>(e);
+    reset_gen.emplace_back(base_seed + static_cast<std::uint64_t>(e));  // = reset(seed)
+    envs[ue]->reset_from(reset_gen[ue], raw);
+    last_raw[ue] = raw;
+    const int cap = envs[ue]->max_episode_steps() > 0 ? envs[ue]->max_episode_steps() : 1000;
+    ep_actions[ue].reserve(static_cast<std::size_t>(cap * std::max(m.act_dim, 1)));
     m.norm.observe_obs(raw, std::span<float>(cur.col(e).data(), raw.size()));
   }
   Mat out(m.out_dim, N), vals(1, N);
@@ -507,10 +517,200 @@ void PpoAgent::train(TrialContext& ctx) {
   };
 
   SumTree tree(m.prioritized ? static_cast<std::int64_t>(K) * (m.recurrent ? N : T * N) : 1);
-  std::int64_t env_steps = 0, episodes = 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  std::int64_t env_steps = 0, episodes = 0, start_iter = 0;
   int slot = 0;
-  for (std::int64_t iter = 0; iter < n_iter; ++iter) {
+  double best_r50 = -std::numeric_limits<double>::infinity();
+
+  // --- Checkpoints (at iteration boundaries). ---
+  const std::string ckpt = ctx.checkpoint_path();
+  const bool can_ckpt = !ckpt.empty() && (!m.temperature || m.temperature->checkpointable());
+  auto put_mat = [](nn::CheckpointWriter& w, const std::string& n, const Mat& x) {
+    w.add(n, std::span<const float>(x.data(), static_cast<std::size_t>(x.size())));
+  };
+  auto get_mat = [](const nn::CheckpointReader& r, const std::string& n, Mat& x) {
+    r.read(n, std::span<float>(x.data(), static_cast<std::size_t>(x.size())));
+  };
+  auto put_bytes = [](nn::CheckpointWriter& w, const std::string& n, const std::vector<std::uint8_t>& v) {
+    std::vector<std::int64_t> t(v.begin(), v.end());
+    w.add(n, std::span<const std::int64_t>(t));
+  };
+  auto get_bytes = [](const nn::CheckpointReader& r, const std::string& n, std::vector<std::uint8_t>& v) {
+    std::vector<std::int64_t> t(v.size());
+    r.read(n, std::span<std::int64_t>(t));
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<std::uint8_t>(t[i]);
+  };
+  auto put_networks = [&](nn::CheckpointWriter& w) {
+    auto p = m.param_groups();
+    for (std::size_t g = 0; g < p.size(); ++g) w.add("net/" + std::to_string(g), std::span<const float>(p[g]));
+    w.add("norm", std::span<const double>(m.norm.state()));
+  };
+  auto gen_words = [](const nn::CheckpointReader& r, const std::string& n) {
+    std::vector<std::int64_t> v(r.size(n));
+    r.read(n, std::span<std::int64_t>(v));
+    return v;
+  };
+  auto save = [&](std::int64_t next_iter) {
+    nn::CheckpointWriter w;
+    w.add_int("ppo/iter", next_iter);
+    w.add_int("ppo/env_steps", env_steps);
+    w.add_int("ppo/episodes", episodes);
+    w.add_int("ppo/slot", slot);
+    w.add("ppo/best_r50", std::span<const double>(&best_r50, 1));
+    put_networks(w);
+    for (std::size_t g = 0; g < m.adams.size(); ++g) {
+      w.add("adam/" + std::to_string(g) + "/m", std::span<const float>(m.adams[g]->m()));
+      w.add("adam/" + std::to_string(g) + "/v", std::span<const float>(m.adams[g]->v()));
+      w.add_int("adam/" + std::to_string(g) + "/t", m.adams[g]->step_count());
+    }
+    const std::pair<const char*, rng::Generator*> gens[] = {
+        {"env", &env_rng}, {"explore", &explore}, {"replay", &replay_rng}, {"minibatch", &mb_rng},
+        {"model", &model_rng}};
+    for (const auto& [n, g] : gens) w.add(std::string("rng/") + n, std::span<const std::int64_t>(g->save()));
+    put_mat(w, "cur", cur);
+    put_mat(w, "h", h);
+    put_mat(w, "c", c);
+    put_mat(w, "hc", hc);
+    put_mat(w, "cc", cc);
+    put_bytes(w, "next_start", next_start);
+    w.add("ep_ret", std::span<const double>(ep_ret));
+    w.add("ep_true", std::span<const double>(ep_true));
+    w.add("ep_len", std::span<const double>(ep_len));
+    for (int e = 0; e < N; ++e) {
+      const std::string k = "env/" + std::to_string(e);
+      const auto ue = static_cast<std::size_t>(e);
+      w.add(k + "/reset_gen", std::span<const std::int64_t>(reset_gen[ue].save()));
+      w.add(k + "/actions", std::span<const float>(ep_actions[ue]));
+      w.add(k + "/last_raw", std::span<const float>(last_raw[ue]));
+    }
+    for (int k = 0; k < K; ++k) {
+      const Rollout& r = ring[static_cast<std::size_t>(k)];
+      const std::string p = "ring/" + std::to_string(k) + "/";
+      w.add_int(p + "filled", r.filled ? 1 : 0);
+      if (!r.filled || K == 1) continue;  // K = 1: the next rollout overwrites it before use
+      put_mat(w, p + "obs", r.obs);
+      put_mat(w, p + "next_obs", r.next_obs);
+      put_mat(w, p + "env_act", r.env_act);
+      put_mat(w, p + "act_c", r.act_c);
+      std::vector<std::int64_t> ad(r.act_d.begin(), r.act_d.end());
+      w.add(p + "act_d", std::span<const std::int64_t>(ad));
+      for (const auto& [n, v] : {std::pair{"logp", &r.logp}, {"value", &r.value}, {"reward", &r.reward},
+                                 {"tau", &r.tau}, {"adv", &r.adv}, {"ret", &r.ret}})
+        w.add(p + n, std::span<const float>(*v));
+      put_bytes(w, p + "done", r.done);
+      put_bytes(w, p + "start", r.start);
+      put_mat(w, p + "h0", r.h0);
+      put_mat(w, p + "c0", r.c0);
+      put_mat(w, p + "h0c", r.h0c);
+      put_mat(w, p + "c0c", r.c0c);
+    }
+    if (m.prioritized) {
+      std::vector<double> leaves(static_cast<std::size_t>(tree.size()));
+      for (std::int64_t l = 0; l < tree.size(); ++l) leaves[static_cast<std::size_t>(l)] = tree.get(l);
+      w.add("tree", std::span<const double>(leaves));
+    }
+    if (m.temperature) w.add("temperature", std::span<const double>(m.temperature->state()));
+    ctx.save_state(w);
+    w.write(ckpt);
+  };
+  auto restore = [&](const nn::CheckpointReader& r) {
+    start_iter = r.read_int("ppo/iter");
+    env_steps = r.read_int("ppo/env_steps");
+    episodes = r.read_int("ppo/episodes");
+    slot = static_cast<int>(r.read_int("ppo/slot"));
+    r.read("ppo/best_r50", std::span<double>(&best_r50, 1));
+    auto p = m.param_groups();
+    for (std::size_t g = 0; g < p.size(); ++g) r.read("net/" + std::to_string(g), p[g]);
+    {
+      std::vector<double> ns(r.size("norm"));
+      r.read("norm", std::span<double>(ns));
+      if (!ns.empty()) m.norm.set_state(ns);
+    }
+    for (std::size_t g = 0; g < m.adams.size(); ++g) {
+      r.read("adam/" + std::to_string(g) + "/m", m.adams[g]->m());
+      r.read("adam/" + std::to_string(g) + "/v", m.adams[g]->v());
+      m.adams[g]->set_step_count(r.read_int("adam/" + std::to_string(g) + "/t"));
+    }
+    const std::pair<const char*, rng::Generator*> gens[] = {
+        {"env", &env_rng}, {"explore", &explore}, {"replay", &replay_rng}, {"minibatch", &mb_rng},
+        {"model", &model_rng}};
+    for (const auto& [n, g] : gens) g->load(gen_words(r, std::string("rng/") + n));
+    get_mat(r, "cur", cur);
+    get_mat(r, "h", h);
+    get_mat(r, "c", c);
+    get_mat(r, "hc", hc);
+    get_mat(r, "cc", cc);
+    get_bytes(r, "next_start", next_start);
+    r.read("ep_ret", std::span<double>(ep_ret));
+    r.read("ep_true", std::span<double>(ep_true));
+    r.read("ep_len", std::span<double>(ep_len));
+    for (int e = 0; e < N; ++e) {
+      const std::string k = "env/" + std::to_string(e);
+      const auto ue = static_cast<std::size_t>(e);
+      reset_gen[ue].load(gen_words(r, k + "/reset_gen"));
+      ep_actions[ue].resize(r.size(k + "/actions"));
+      r.read(k + "/actions", std::span<float>(ep_actions[ue]));
+      std::vector<float> want(raw.size());
+      r.read(k + "/last_raw", std::span<float>(want));
+      // Rebuild the env: its episode's reset, then every action since.
+      envs::Env& env = *envs[ue];
+      env.reset_from(reset_gen[ue], raw);
+      const std::size_t step = m.discrete ? 1 : static_cast<std::size_t>(m.act_dim);
+      for (std::size_t a = 0; a < ep_actions[ue].size(); a += step) {
+        const envs::StepResult sr =
+            m.discrete ? env.step(static_cast<int>(ep_actions[ue][a]), raw)
+                       : env.step(std::span<const float>(ep_actions[ue].data() + a, step), raw);
+        if (sr.terminated || sr.truncated)
+          throw TrialFailure("ppo: checkpoint replay ended an episode early (env " + std::to_string(e) + ")");
+      }
+      if (want != raw)
+        throw TrialFailure("ppo: checkpoint replay of env " + std::to_string(e) +
+                           " does not reach the saved observation");
+      last_raw[ue] = raw;
+    }
+    for (int k = 0; k < K; ++k) {
+      Rollout& ro2 = ring[static_cast<std::size_t>(k)];
+      const std::string p2 = "ring/" + std::to_string(k) + "/";
+      ro2.filled = r.read_int(p2 + "filled") != 0;
+      if (!ro2.filled || K == 1) continue;
+      get_mat(r, p2 + "obs", ro2.obs);
+      get_mat(r, p2 + "next_obs", ro2.next_obs);
+      get_mat(r, p2 + "env_act", ro2.env_act);
+      get_mat(r, p2 + "act_c", ro2.act_c);
+      std::vector<std::int64_t> ad(ro2.act_d.size());
+      r.read(p2 + "act_d", std::span<std::int64_t>(ad));
+      for (std::size_t i = 0; i < ad.size(); ++i) ro2.act_d[i] = static_cast<int>(ad[i]);
+      for (const auto& [n, v] : {std::pair{"logp", &ro2.logp}, {"value", &ro2.value}, {"reward", &ro2.reward},
+                                 {"tau", &ro2.tau}, {"adv", &ro2.adv}, {"ret", &ro2.ret}})
+        r.read(p2 + n, std::span<float>(*v));
+      get_bytes(r, p2 + "done", ro2.done);
+      get_bytes(r, p2 + "start", ro2.start);
+      for (const auto& [n, mat] : {std::pair{"h0", &ro2.h0}, {"c0", &ro2.c0}, {"h0c", &ro2.h0c}, {"c0c", &ro2.c0c}}) {
+        mat->resize(H, static_cast<Eigen::Index>(r.size(p2 + n) / std::max<std::size_t>(1, static_cast<std::size_t>(H))));
+        get_mat(r, p2 + n, *mat);
+      }
+    }
+    if (m.prioritized) {
+      std::vector<double> leaves(static_cast<std::size_t>(tree.size()));
+      r.read("tree", std::span<double>(leaves));
+      for (std::int64_t l = 0; l < tree.size(); ++l) tree.set(l, leaves[static_cast<std::size_t>(l)]);
+    }
+    if (m.temperature) {
+      std::vector<double> ts(r.size("temperature"));
+      r.read("temperature", std::span<double>(ts));
+      m.temperature->set_state(ts);
+    }
+    ctx.restore_state(r);
+  };
+  if (can_ckpt && std::filesystem::exists(ckpt)) {
+    try {
+      restore(nn::CheckpointReader(ckpt));
+    } catch (const nn::CheckpointError& e) {
+      throw TrialFailure(std::string("ppo: cannot resume from ") + ckpt + ": " + e.what());
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t steps0 = env_steps;
+  for (std::int64_t iter = start_iter; iter < n_iter; ++iter) {
     const double progress = static_cast<double>(env_steps) / static_cast<double>(budget.env_steps);
     const double lr = c_.anneal_lr ? (1.0 - static_cast<double>(iter) / static_cast<double>(n_iter)) * c_.lr
                                    : c_.lr;
@@ -563,6 +763,7 @@ void PpoAgent::train(TrialContext& ctx) {
           ro.logp[i] = lp[a];
           ro.env_act.col(static_cast<Eigen::Index>(i)).setZero();
           ro.env_act(a, static_cast<Eigen::Index>(i)) = 1.f;
+          ep_actions[ue].push_back(static_cast<float>(a));
           r = env.step(a, raw);
         } else {
           const float lt = std::log(ftau);
@@ -578,6 +779,7 @@ void PpoAgent::train(TrialContext& ctx) {
           }
           for (int d = 0; d < m.act_dim; ++d)
             ro.env_act(d, static_cast<Eigen::Index>(i)) = env_act[static_cast<std::size_t>(d)];
+          ep_actions[ue].insert(ep_actions[ue].end(), env_act.begin(), env_act.end());
           r = env.step(std::span<const float>(env_act), raw);
         }
         ++env_steps;
@@ -603,8 +805,11 @@ void PpoAgent::train(TrialContext& ctx) {
           s_len.add(x, ep_len[ue]);
           s_ep.add(static_cast<double>(episodes++), x);
           ep_ret[ue] = ep_true[ue] = ep_len[ue] = 0;
+          reset_gen[ue] = env.generator();
+          ep_actions[ue].clear();
           env.reset(std::nullopt, raw);
         }
+        std::copy(raw.begin(), raw.end(), last_raw[ue].begin());
         m.norm.observe_obs(raw, std::span<float>(cur.col(e).data(), raw.size()));
         if (!done) ro.next_obs.col(static_cast<Eigen::Index>(i)) = cur.col(e);
         ctx.on_env_steps(env_steps, *this);
@@ -809,8 +1014,24 @@ void PpoAgent::train(TrialContext& ctx) {
     }
     if (m.temperature) m.temperature->log(log, x);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    log.series("sps").add(x, wall > 0 ? x / wall : 0.0);
+    log.series("sps").add(x, wall > 0 ? static_cast<double>(env_steps - steps0) / wall : 0.0);
     slot = (slot + 1) % K;
+    // The best policy by rolling-50 training return, and the latest state when one is due.
+    if (!ckpt.empty() && s_ret.y.size() >= 50) {
+      double r50 = 0;
+      for (std::size_t k = s_ret.y.size() - 50; k < s_ret.y.size(); ++k) r50 += s_ret.y[k];
+      r50 /= 50;
+      if (r50 > best_r50) {
+        best_r50 = r50;
+        std::filesystem::create_directories(std::filesystem::path(ckpt).parent_path());
+        nn::CheckpointWriter w;
+        put_networks(w);
+        w.add("best/rolling50_return", std::span<const double>(&r50, 1));
+        w.add_int("best/env_steps", env_steps);
+        w.write(ctx.best_checkpoint_path());
+      }
+    }
+    if (can_ckpt && iter + 1 < n_iter && ctx.checkpoint_due()) save(iter + 1);
   }
   for (double p : parameters())
     if (!std::isfinite(p)) throw TrialFailure("ppo: non-finite parameter after training");

@@ -40,6 +40,22 @@ class ErtsTemperature final : public Temperature {
   double tau() const override { return tau_; }
   double signal() const override { return d_; }  // the window mean d (NaN before any)
   void observe(double d) override;
+  bool checkpointable() const override { return true; }
+  std::vector<double> state() const override {
+    std::vector<double> s = ring_;
+    s.push_back(static_cast<double>(next_));
+    s.push_back(static_cast<double>(count_));
+    s.push_back(d_);
+    s.push_back(tau_);
+    return s;
+  }
+  void set_state(std::span<const double> s) override {
+    ring_.assign(s.begin(), s.end() - 4);
+    next_ = static_cast<std::size_t>(s[s.size() - 4]);
+    count_ = static_cast<std::size_t>(s[s.size() - 3]);
+    d_ = s[s.size() - 2];
+    tau_ = s[s.size() - 1];
+  }
 
   const Config& config() const { return c_; }
   // Eq. 1 for a given window mean d >= 0.

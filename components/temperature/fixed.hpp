@@ -15,6 +15,7 @@ class FixedTemperature final : public Temperature {
 
   explicit FixedTemperature(const Config& c) : c_(c) {}
   double tau() const override { return c_.tau; }
+  bool checkpointable() const override { return true; }  // stateless
 
  private:
   Config c_;

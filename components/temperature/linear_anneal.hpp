@@ -28,6 +28,9 @@ class LinearAnnealTemperature final : public Temperature {
 
   explicit LinearAnnealTemperature(const Config& c) : c_(c), tau_(c.tau_start) {}
   double tau() const override { return tau_; }
+  bool checkpointable() const override { return true; }
+  std::vector<double> state() const override { return {tau_}; }
+  void set_state(std::span<const double> s) override { tau_ = s[0]; }
   // progress outside [0, 1] is clamped.
   void set_progress(double progress) override;
 

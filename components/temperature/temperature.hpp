@@ -56,6 +56,12 @@ class Temperature {
   virtual void observe_rollout(const RolloutTransitions& /*r*/, rng::Generator& /*model_rng*/) {}
   virtual void log(TrialLog& /*log*/, double /*x*/) const {}
   virtual std::vector<double> parameters() const { return {}; }
+  // Checkpoints: a temperature that can be saved and restored exactly says so and gives its
+  // whole state as numbers. One that does not (the default) makes an agent skip checkpoints,
+  // rather than resume into a different run.
+  virtual bool checkpointable() const { return false; }
+  virtual std::vector<double> state() const { return {}; }
+  virtual void set_state(std::span<const double> /*s*/) {}
 };
 
 }  // namespace erts

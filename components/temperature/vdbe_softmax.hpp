@@ -29,6 +29,13 @@ class VdbeSoftmaxTemperature final : public Temperature {
   double tau() const override { return c_.tau_min + (c_.tau_max - c_.tau_min) * u_; }
   double signal() const override { return d_; }
   void observe(double d) override;
+  bool checkpointable() const override { return true; }
+  std::vector<double> state() const override { return {delta_, u_, d_}; }
+  void set_state(std::span<const double> s) override {
+    delta_ = s[0];
+    u_ = s[1];
+    d_ = s[2];
+  }
 
   double delta() const { return delta_; }
   double u() const { return u_; }

@@ -4,6 +4,10 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <span>
+#include <stdexcept>
+#include <vector>
 #include <limits>
 
 #include "envs/rng/seed_sequence.hpp"
@@ -71,6 +75,32 @@ class Generator {
   double normal(double mean, double stddev) { return mean + stddev * standard_normal(); }
 
   PCG64& bit_generator() { return bg_; }
+
+  // The whole state as 8 int64 words (checkpoints): PCG64's state and increment (hi, lo), its
+  // buffered 32-bit half, and the cached Gaussian; load() restores it exactly.
+  std::vector<std::int64_t> save() const {
+    const PCG64::State& s = bg_.state();
+    std::int64_t g = 0;
+    static_assert(sizeof g == sizeof gauss_);
+    std::memcpy(&g, &gauss_, sizeof g);
+    return {static_cast<std::int64_t>(static_cast<std::uint64_t>(s.state >> 64)),
+            static_cast<std::int64_t>(static_cast<std::uint64_t>(s.state)),
+            static_cast<std::int64_t>(static_cast<std::uint64_t>(s.inc >> 64)),
+            static_cast<std::int64_t>(static_cast<std::uint64_t>(s.inc)),
+            s.has_uint32 ? 1 : 0, static_cast<std::int64_t>(s.uinteger), has_gauss_ ? 1 : 0, g};
+  }
+  void load(std::span<const std::int64_t> w) {
+    if (w.size() != 8) throw std::invalid_argument("Generator::load: 8 words expected");
+    auto u = [&](std::size_t i) { return static_cast<u128>(static_cast<std::uint64_t>(w[i])); };
+    PCG64::State s;
+    s.state = (u(0) << 64) | u(1);
+    s.inc = (u(2) << 64) | u(3);
+    s.has_uint32 = w[4] != 0;
+    s.uinteger = static_cast<std::uint32_t>(w[5]);
+    bg_.set_state(s);
+    has_gauss_ = w[6] != 0;
+    std::memcpy(&gauss_, &w[7], sizeof gauss_);
+  }
 
  private:
   PCG64 bg_;

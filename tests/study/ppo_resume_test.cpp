@@ -1,0 +1,73 @@
+// A long ppo trial killed mid-way (SIGKILL, several times) resumes from its latest checkpoint
+// and ends with the same digest as an unbroken run: networks, Adam, normaliser, every random
+// stream, the rollout ring and sum tree (prioritized, K = 2), the LSTM states, the curves and
+// the evaluation schedule are saved, and each env is rebuilt by replaying its episode's
+// actions from its reset generator (BipedalWalker-v3: a Box2D world cannot be saved).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "tests/common/erts_process.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+const char* kManifest = R"(study: ppo-resume
+base:
+  env: {id: CartPole-v1}
+  agent: {type: ppo, num_envs: 2, num_steps: 64, num_minibatches: 2, update_epochs: 2}
+  budget: {env_steps: 40960}
+design:
+  type: variants
+  variants:
+    "lstm prioritized K=2 cartpole":
+      {torso: {type: lstm, hidden: 16}, replay: {type: prioritized}, agent.replay_rollouts: 2,
+       entropy: {type: tau_coupled}, temperature: {type: erts, signal: td_error, window: 5}}
+    "mlp normalized walker":
+      {env: {id: BipedalWalker-v3}, normalize: {type: running}, budget.env_steps: 20480,
+       agent.num_steps: 256}
+seeds: 1
+eval: {every: 4096, episodes: 1, policy: behaviour}
+metrics: [peak(eval_return)]
+)";
+
+TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
+  const fs::path dir = erts_test::fresh_dir("ppo_resume");
+  fs::create_directories(dir);
+  const fs::path manifest = dir / "m.yaml";
+  std::ofstream(manifest) << kManifest;
+  const std::string a = (dir / "unbroken").string(), b = (dir / "killed").string();
+  const auto whole = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
+                                         erts_test::q(a) + " --jobs 2 --checkpoint-every 1000");
+  ASSERT_EQ(whole.rc, 0) << whole.err;
+
+  // Kill the same study at growing delays, resuming each time, checkpointing every iteration.
+  int resumed_from_checkpoint = 0;
+  const std::string run_b = "run " + erts_test::q(manifest.string()) + " --out " + erts_test::q(b) +
+                            " --jobs 2 --checkpoint-every 0";
+  for (const double delay : {0.7, 1.3, 2.1, 3.0}) {
+    char cmd[64];
+    std::snprintf(cmd, sizeof cmd, "timeout -s KILL %.1f ", delay);
+    const std::string line = std::string(cmd) + erts_test::q(ERTS_BINARY) + " " + run_b +
+                             " >/dev/null 2>&1";
+    std::system(line.c_str());
+    for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
+      if (e.path().filename() == "latest.ckpt") ++resumed_from_checkpoint;
+  }
+  const auto rest = erts_test::run_erts(run_b);
+  ASSERT_EQ(rest.rc, 0) << rest.err;
+  EXPECT_GT(resumed_from_checkpoint, 0) << "no kill landed while a checkpoint existed";
+  const auto da = erts_test::digests(a), db = erts_test::digests(b);
+  EXPECT_EQ(da.size(), 2u);
+  EXPECT_EQ(da, db);
+  // A finished trial leaves no latest checkpoint, and keeps its best policy.
+  for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
+    EXPECT_NE(e.path().filename(), "latest.ckpt") << e.path();
+  fs::remove_all(dir);
+}
+
+}  // namespace
