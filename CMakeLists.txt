@@ -44,6 +44,17 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
+# SuiteSparseQR (reports/effects: the factorial effects model). Debian 12's libsuitesparse-dev
+# ships neither a CMake config nor a pkg-config file, so the headers and libraries are found by
+# name (no network); Eigen's <Eigen/SPQRSupport> includes SuiteSparseQR.hpp.
+find_path(SUITESPARSE_INCLUDE_DIR SuiteSparseQR.hpp PATH_SUFFIXES suitesparse REQUIRED)
+find_library(SPQR_LIBRARY spqr REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(erts_suitesparse INTERFACE)
+target_include_directories(erts_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(erts_suitesparse INTERFACE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+
 set(ERTS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the clone (test data)")
 
 # One library per folder; a folder's .cpp files are globbed so that a new component touches
@@ -92,7 +103,7 @@ set_source_files_properties(components/nn/kernels.cpp PROPERTIES COMPILE_OPTIONS
 erts_module(erts_components
   DIRS components components/temperature components/replay components/torso components/agents
   DEPS erts_nn erts_envs)
-erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json)
+erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json Eigen3::Eigen erts_suitesparse)
 erts_module(erts_study DIRS study
   DEPS erts_components erts_box2d erts_reports yaml-cpp SQLite::SQLite3 Threads::Threads CLI11::CLI11)
 

@@ -86,6 +86,10 @@ void print_explain(const study::LoadedStudy& loaded, std::ostream& out) {
   out << "eval     every " << s.eval.every << " env steps, " << s.eval.episodes << " episodes, "
       << (s.eval.greedy ? "greedy" : "behaviour") << " policy\n";
   if (s.wall_s > 0) out << "limit    " << s.wall_s << " s wall per trial\n";
+  if (!s.design_notes.empty()) {
+    out << "\n";
+    for (const auto& l : s.design_notes) out << l << "\n";
+  }
 
   // The settings in which the cells differ, so that each cell reads as its difference.
   std::vector<std::map<std::string, std::string>> flat;

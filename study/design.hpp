@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "study/manifest.hpp"
 
 namespace erts::study {
@@ -20,6 +22,19 @@ struct DesignCell {
 // Throws BadInput (file:line:col) for an unknown or missing type, an empty design, a factor
 // without levels, duplicate levels, keys that do not belong to the design's type.
 std::vector<DesignCell> expand_design(const Node& design);
+
+// What a design can estimate, for `erts explain` (lines printed before anything runs):
+// fractional_factorial: the factor letters, generators, defining relation, resolution and the
+// complete alias chains of every main effect and two-way interaction; full_factorial: its
+// levels (every effect estimable); leave_one_out: main effects against the base only.
+// The design is checked against `report.effects` (order 1, 2 or 3, default 2): when the
+// fraction aliases two effects of that order or lower with each other, that is a BadInput
+// naming them, or a warning (in `warnings`) with `accept_aliasing: true` in the design.
+struct DesignNotes {
+  std::vector<std::string> lines;
+  std::vector<std::string> warnings;
+};
+DesignNotes design_notes(const Node& design, const nlohmann::json& report);
 
 // Stable ids: 16 hex digits, FNV-1a 64 (core/trial_log.hpp's Digest) with MurmurHash3's fmix64
 // finaliser. Changing either changes every id and orphans stored results.

@@ -668,8 +668,13 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   }
 
   const Node* design = top.find("design");
-  if (!design) fail(file_where, "the manifest needs 'design:' (variants, full_factorial, leave_one_out or grid)");
+  if (!design) fail(file_where, "the manifest needs 'design:' (variants, full_factorial, fractional_factorial, leave_one_out or grid)");
   std::vector<DesignCell> cells = expand_design(*design);
+  {
+    DesignNotes notes = design_notes(*design, spec.report);
+    spec.design_notes = std::move(notes.lines);
+    spec.design_warnings = std::move(notes.warnings);
+  }
 
   std::map<std::string, std::string> seen;  // cell id -> label
   for (auto& dc : cells) {

@@ -1,6 +1,7 @@
-// Design expansion (variants, grid, full_factorial, leave_one_out) and stable ids.
+// Design expansion (variants, grid, full_factorial, fractional_factorial, leave_one_out) and stable ids.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "core/error.hpp"
@@ -161,11 +162,105 @@ TEST(ManifestDesign, ExpansionErrors) {
   EXPECT_EQ(msg("type: variants\nfactors: {a: [1]}\n"),
             "d.yaml:2:1: design type variants takes 'type' and 'variants', not 'factors'");
   EXPECT_EQ(msg("variants: {a: {}}\n"),
-            "d.yaml:1:1: design needs a type: variants | full_factorial | leave_one_out | grid");
+            "d.yaml:1:1: design needs a type: variants | full_factorial | fractional_factorial | leave_one_out | grid");
   EXPECT_EQ(msg("type: grid\nfactors: {a: 3}\n"),
             "d.yaml:2:14: factor 'a': expected a list of values or {levels: {label: override}}, got '3'");
   EXPECT_EQ(msg("type: variants\nvariants: {a: 3}\n"),
             "d.yaml:2:15: variant 'a': expected a mapping of overrides (path: value), got '3'");
+}
+
+TEST(ManifestDesign, FractionalFactorialRunsTheGeneratedHalf) {
+  TempDir d;
+  // 2^(4-1), D = ABC (letters in listed order): 8 runs, D's level the +-1 product of A, B, C.
+  StudySpec s = load(d.write("m.yaml", manifest(R"Y(design:
+  type: fractional_factorial
+  factors:
+    agent.lr: [1e-3, 3e-4]
+    torso.width: [32, 64]
+    agent.batch: [32, 64]
+    agent.target_update: [100, 500]
+  generators: {D: ABC}
+report:
+  effects: {metrics: [peak(eval_return)], order: 1}
+)Y")));
+  ASSERT_EQ(s.cells.size(), 8u);
+  EXPECT_EQ(s.cells.front().label, "agent.lr=1e-3,torso.width=32,agent.batch=32,agent.target_update=100");
+  for (const Cell& c : s.cells) {
+    const int sa = c.factors.at("agent.lr") == "3e-4" ? 1 : -1;
+    const int sb = c.factors.at("torso.width") == "64" ? 1 : -1;
+    const int sc = c.factors.at("agent.batch") == "64" ? 1 : -1;
+    const int sd = c.factors.at("agent.target_update") == "500" ? 1 : -1;
+    EXPECT_EQ(sd, sa * sb * sc) << c.label;
+  }
+  auto has = [&](const std::string& line) {
+    return std::find(s.design_notes.begin(), s.design_notes.end(), line) != s.design_notes.end();
+  };
+  EXPECT_TRUE(has("design   fractional_factorial 2^(4-1) = 8 runs, resolution IV"));
+  EXPECT_TRUE(has("generators D = ABC"));
+  EXPECT_TRUE(has("defining relation I = ABCD"));
+  EXPECT_TRUE(has("  A = BCD"));
+  EXPECT_TRUE(has("  AB = CD"));
+  EXPECT_TRUE(s.design_warnings.empty());
+  // Factor names work in generators as well as letters.
+  StudySpec named = load(d.write("n.yaml", manifest(R"Y(design:
+  type: fractional_factorial
+  factors:
+    agent.lr: [1e-3, 3e-4]
+    torso.width: [32, 64]
+    agent.batch: [32, 64]
+    agent.target_update: [100, 500]
+  generators: {agent.target_update: [agent.lr, B, agent.batch]}
+)Y")));
+  ASSERT_EQ(named.cells.size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) EXPECT_EQ(named.cells[i].id, s.cells[i].id);
+}
+
+TEST(ManifestDesign, FractionalAliasingTheReportNeedsIsAnErrorOrAWarning) {
+  TempDir d;
+  const std::string design = R"Y(design:
+  type: fractional_factorial
+  factors:
+    agent.lr: [1e-3, 3e-4]
+    torso.width: [32, 64]
+    agent.batch: [32, 64]
+    agent.target_update: [100, 500]
+  generators: {D: ABC}
+)Y";
+  const std::string report = "report:\n  effects: {metrics: [peak(eval_return)], order: 2}\n";
+  try {
+    load(d.write("m.yaml", manifest(design + report)));
+    ADD_FAILURE() << "expected an aliasing error";
+  } catch (const BadInput& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("AB (agent.lr x torso.width) = CD (agent.batch x agent.target_update)"), std::string::npos) << m;
+    EXPECT_NE(m.find("AC (agent.lr x agent.batch) = BD (torso.width x agent.target_update)"), std::string::npos) << m;
+    EXPECT_NE(m.find("accept_aliasing"), std::string::npos) << m;
+  }
+  StudySpec s = load(d.write("a.yaml", manifest(design + "  accept_aliasing: true\n" + report)));
+  ASSERT_EQ(s.design_warnings.size(), 1u);
+  EXPECT_NE(s.design_warnings[0].find("BC (torso.width x agent.batch) = AD (agent.lr x agent.target_update)"), std::string::npos)
+      << s.design_warnings[0];
+}
+
+TEST(ManifestDesign, FractionalErrors) {
+  auto msg = [](const std::string& yaml) {
+    try {
+      study::expand_design(study::parse_yaml(yaml, "d.yaml"));
+    } catch (const BadInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(msg("type: fractional_factorial\nfactors: {a: [1, 2, 3], b: [1, 2], c: [1, 2]}\ngenerators: {C: AB}\n")
+                .find("needs exactly 2 levels"), std::string::npos);
+  EXPECT_NE(msg("type: fractional_factorial\nfactors: {a: [1, 2], b: [1, 2], c: [1, 2]}\n").find("needs generators"),
+            std::string::npos);
+  EXPECT_NE(msg("type: fractional_factorial\nfactors: {a: [1, 2], b: [1, 2], c: [1, 2]}\ngenerators: {C: AZ}\n")
+                .find("'Z' is neither a factor name nor a factor letter"), std::string::npos);
+  EXPECT_EQ(msg("type: fractional_factorial\nfactors: {a: [1, 2], b: [1, 2], c: [1, 2], d: [1, 2]}\n"
+                "generators: {D: ABC}\n"), "(no error)");
+  EXPECT_NE(msg("type: fractional_factorial\nfactors: {a: [1, 2], b: [1, 2], c: [1, 2], d: [1, 2]}\n"
+                "generators: {C: AB, D: AC, B: AD}\n").find("itself a generated factor"), std::string::npos);
 }
 
 }  // namespace
