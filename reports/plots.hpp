@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/results.hpp"
+#include "reports/effects.hpp"
 #include "reports/spec.hpp"
 
 namespace erts::reports {
@@ -29,5 +30,14 @@ bool gnuplot_available();
 // Writes plots/<name>[_<level>].{dat,gp,png}. Never throws for a missing curve or a gnuplot
 // failure: the output carries the reason, and the report shows it.
 std::vector<PlotOutput> write_plot(const StudyResults& r, const PlotSpec& p, const std::string& dir);
+
+// The effects figures of one metric (reports/effects.hpp), stem "effects_<metric slug>":
+//   <stem>_pareto      estimable effects sorted by |estimate|, bars with their 95% CI
+//   <stem>_halfnormal  |estimate| against half-normal quantiles (Daniel 1959): effects far
+//                      above the line through the small ones stand out from noise
+//   <stem>_interaction_<AB>  the observed mean at each level pair of the `interactions`
+//                      strongest estimable two-way interactions (one line per level of B)
+std::vector<PlotOutput> write_effects_plots(const EffectsResult& e, const EffectsProblem& p, int interactions,
+                                            const std::string& dir, const std::string& stem);
 
 }  // namespace erts::reports

@@ -1,11 +1,13 @@
 #include "reports/report.hpp"
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "reports/csv.hpp"
+#include "reports/effects.hpp"
 #include "reports/format.hpp"
 #include "reports/latex.hpp"
 #include "reports/markdown.hpp"
@@ -31,6 +33,16 @@ std::string md_escape(const std::string& s) {
     else o += c;
   }
   return o;
+}
+
+std::string file_slug(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (std::isalnum(static_cast<unsigned char>(c))) out += c;
+    else if (!out.empty() && out.back() != '_') out += '_';
+  }
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out;
 }
 
 }  // namespace
@@ -84,6 +96,26 @@ void write_report(const StudyResults& r, const std::string& dir) {
     }
   write_file(tables_dir / "trials.csv", trials_csv(r.study, trial_metrics(r, all_metrics)));
   md << "Per-trial metric values: [tables/trials.csv](tables/trials.csv).\n\n";
+
+  if (spec.effects) {
+    md << "## Effects\n\n";
+    const std::vector<EffectsResult> effects = analyse_study_effects(r, *spec.effects);
+    write_file(tables_dir / "effects.csv", effects_csv(effects));
+    for (std::size_t i = 0; i < effects.size(); ++i) {
+      const EffectsResult& e = effects[i];
+      const std::string stem = "effects_" + file_slug(e.metric);
+      md << markdown_effects(e) << "\n";
+      if (e.effects.empty()) continue;
+      write_file(tables_dir / (stem + ".tex"), latex_effects(e));
+      md << "Files: [tables/" << stem << ".tex](tables/" << stem << ".tex) (LaTeX, booktabs), "
+         << "[tables/effects.csv](tables/effects.csv) (every metric's effects, exact).\n\n";
+      const EffectsProblem p = effects_problem(r, spec.effects->metrics[i], nullptr, nullptr);
+      for (const PlotOutput& o : write_effects_plots(e, p, spec.effects->interaction_plots, plots_dir.string(), stem)) {
+        if (o.error.empty()) md << "![" << md_escape(o.title) << "](plots/" << o.png << ")\n\n";
+        else md << "Plot `" << o.png << "` was not drawn: " << md_escape(o.error) << "\n\n";
+      }
+    }
+  }
 
   if (!spec.plots.empty()) {
     md << "## Plots\n\n";

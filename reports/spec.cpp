@@ -277,6 +277,42 @@ PlotSpec plot_at(const json& v, const std::string& path) {
   return p;
 }
 
+EffectsSpec effects_at(const json& v, const std::vector<Metric>& metrics, const std::string& path) {
+  EffectsSpec e;
+  if (!v.is_object()) throw BadSpec(path, "expected {metrics, order, ci, resamples, interaction_plots}");
+  only_keys(v, path, {"metrics", "order", "ci", "resamples", "interaction_plots"});
+  if (v.contains("metrics")) {
+    const json& ms = v.at("metrics");
+    if (!ms.is_array() || ms.empty()) throw BadSpec(at(path, "metrics"), "expected a non-empty list of metrics");
+    for (std::size_t i = 0; i < ms.size(); ++i) e.metrics.push_back(metric_at(ms[i], at(at(path, "metrics"), i)));
+  } else {
+    if (metrics.empty()) throw BadSpec(path, "no `metrics` and no manifest `metrics:` to default to");
+    e.metrics = metrics;
+  }
+  auto integer = [&](const char* key, int lo, int hi, int def) {
+    if (!v.contains(key)) return def;
+    const json& x = v.at(key);
+    int n = 0;
+    if (x.is_number_integer()) n = x.get<int>();
+    else if (x.is_string() && !x.get<std::string>().empty() &&
+             x.get<std::string>().find_first_not_of("0123456789") == std::string::npos)
+      n = std::stoi(x.get<std::string>());
+    else throw BadSpec(at(path, key), "expected an integer");
+    if (n < lo || n > hi)
+      throw BadSpec(at(path, key), "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return n;
+  };
+  e.order = integer("order", 1, 3, 2);
+  e.resamples = integer("resamples", 100, 100000, 1000);
+  e.interaction_plots = integer("interaction_plots", 0, 20, 3);
+  const std::string ci = get_string(v, "ci", path, "auto");
+  if (ci == "auto") e.ci = EffectsSpec::Ci::automatic;
+  else if (ci == "t") e.ci = EffectsSpec::Ci::t;
+  else if (ci == "bootstrap") e.ci = EffectsSpec::Ci::bootstrap;
+  else throw BadSpec(at(path, "ci"), "expected auto, t or bootstrap");
+  return e;
+}
+
 }  // namespace
 
 ReportSpec parse_report_spec(const json& metrics, const json& report) {
@@ -293,7 +329,8 @@ ReportSpec parse_report_spec(const json& metrics, const json& report) {
   if (!report.is_null() && !report.is_object())
     throw BadSpec("report", "expected a map {baseline, tables, paper, plots}");
   const json r = report.is_null() ? json::object() : report;
-  only_keys(r, "report", {"baseline", "tables", "paper", "plots"});
+  only_keys(r, "report", {"baseline", "tables", "paper", "plots", "effects"});
+  if (r.contains("effects")) spec.effects = effects_at(r.at("effects"), spec.metrics, "report.effects");
   spec.baseline = get_string(r, "baseline", "report");
 
   json report_paper;

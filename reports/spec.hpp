@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "reports/effects.hpp"
 #include "reports/metrics.hpp"
 
 namespace erts::reports {
@@ -68,6 +69,7 @@ struct ReportSpec {
   std::string baseline;         // report-level default for every table
   std::vector<TableSpec> tables;
   std::vector<PlotSpec> plots;
+  std::optional<EffectsSpec> effects;  // `report: effects:` (reports/effects.hpp)
 };
 
 // Throws BadSpec. `metrics` is a list of strings (or null); `report` an object (or null).
