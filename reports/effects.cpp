@@ -196,21 +196,22 @@ Estimate contrast(const Fit& f, const Eigen::VectorXd& c) {
 }
 
 // RSS of the model restricted to `keep` columns, from the full fit: the residual outside the
-// full column space plus the reduced fit of z on the kept columns of R P'.
+// full column space plus the reduced fit of z on the kept columns of R P'. That reduced
+// problem is small (rank x kept) and dense (R has filled in), so it is a dense column-pivoted
+// QR, not another sparse factorisation.
 double rss_subset(const Fit& f, const std::vector<int>& keep) {
   const int r = f.rank;
   std::vector<int> where(static_cast<std::size_t>(f.cols), -1);  // original col -> pivoted
   for (int j = 0; j < f.cols; ++j) where[static_cast<std::size_t>(f.piv[static_cast<std::size_t>(j)])] = j;
-  std::vector<Eigen::Triplet<double, SuiteSparse_long>> trip;
-  for (std::size_t k = 0; k < keep.size(); ++k) {
-    const int pj = where[static_cast<std::size_t>(keep[k])];
-    for (int i = 0; i < r; ++i)
-      if (f.R(i, pj) != 0) trip.emplace_back(i, static_cast<SuiteSparse_long>(k), f.R(i, pj));
-  }
-  SpMat S(r, static_cast<Eigen::Index>(keep.size()));
-  S.setFromTriplets(trip.begin(), trip.end());
-  const Fit g = fit_ls(S, f.z, Solver::spqr);
-  return f.rss + g.rss;
+  Eigen::MatrixXd S(r, static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t k = 0; k < keep.size(); ++k) S.col(static_cast<Eigen::Index>(k)) = f.R.col(where[static_cast<std::size_t>(keep[k])]);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(S.rows(), S.cols());
+  qr.setThreshold(20.0 * static_cast<double>(S.rows() + S.cols()) * std::numeric_limits<double>::epsilon());
+  qr.compute(S);
+  // The residual of z is the part of Q'z below the numerical rank (solve() would use every
+  // pivot above Eigen's own eps-level cut, not this threshold).
+  const Eigen::VectorXd qz = qr.householderQ().transpose() * f.z;
+  return f.rss + qz.tail(qz.size() - qr.rank()).squaredNorm();
 }
 
 // The contrast vector of effect (factors fs at non-base levels ls) over the model's columns.
@@ -448,6 +449,10 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
               with += (with.empty() ? "" : ", ") + letters_of(w);
         }
         e.status = with.empty() ? "not estimable from this design" : "aliased with " + with;
+        // The aliases column keeps what the status does not name: higher-order words.
+        e.aliases.erase(std::remove_if(e.aliases.begin(), e.aliases.end(),
+                                       [&](const std::string& w) { return static_cast<int>(w.size()) <= out.order; }),
+                        e.aliases.end());
       }
       cvecs.push_back(c);
       out.effects.push_back(e);

@@ -49,7 +49,7 @@ std::string model_text(const EffectsResult& r) {
                       : r.order == 2 ? "main effects and two-way interactions"
                                      : "main effects";
   o << "Linear model over the finished trials: intercept, " << terms
-    << " and a block per seed, indicator (one-hot) coding, solved by SuiteSparseQR: " << r.n << " trials, "
+    << ", and a block per seed, indicator (one-hot) coding, solved by SuiteSparseQR: " << r.n << " trials, "
     << r.columns << " columns, numerical rank " << r.rank << ", " << r.df << " residual df, sigma = "
     << fixed(r.sigma, digits_of(r) + 1) << "; " << r.cells_run << " of the " << r.cells_full
     << " cells of the full grid ran. An effect is a difference between level means: a main effect is the "
@@ -72,9 +72,11 @@ std::string markdown_effects(const EffectsResult& r) {
     o << ".\n";
     return o.str();
   }
-  o << model_text(r) << "\n\nFactors: " << md(join(r.letters_legend, ", ")) << ".\n\n";
+  o << model_text(r) << "\n\nFactors: " << md(join(r.letters_legend, ", "))
+    << ". Higher-order aliases: interactions of up to three factors whose +-1 column over the cells that ran "
+       "equals this effect's (two-level designs); the estimate assumes they are negligible.\n\n";
   const int d = digits_of(r);
-  o << "| effect | word | contrast | estimate | 95% CI | share of variance | aliased with |\n"
+  o << "| effect | word | contrast | estimate | 95% CI | share of variance | higher-order aliases |\n"
     << "|:--|:--|:--|--:|:--|--:|:--|\n";
   for (const Effect& e : r.effects) {
     o << "| " << md(e.name) << " | " << e.word << " | " << md(e.contrast) << " | ";
@@ -104,7 +106,7 @@ std::string latex_effects(const EffectsResult& r) {
     << ": differences between level means with 95\\% CI ("
     << latex_escape(r.ci_method.substr(0, r.ci_method.find(':'))) << "), share of variance (Type II SS)}\n"
     << "  \\begin{tabular}{lllrlrl}\n    \\toprule\n"
-    << "    Effect & Word & Contrast & Estimate & 95\\% CI & Share & Aliased with \\\\\n    \\midrule\n";
+    << "    Effect & Word & Contrast & Estimate & 95\\% CI & Share & Higher-order aliases \\\\\n    \\midrule\n";
   for (const Effect& e : r.effects) {
     o << "    " << latex_escape(e.name) << " & " << e.word << " & " << latex_escape(e.contrast) << " & ";
     if (e.estimable)

@@ -30,6 +30,7 @@ struct RunArgs {
 // Run one study into `out` and write its report; the exit code of `erts run` for it.
 int run_one(const study::StudySpec& spec, const std::string& manifest, const std::string& out,
             const RunArgs& a, std::optional<int> n) {
+  for (const auto& w : spec.design_warnings) std::cerr << "erts: warning: " << w << "\n";
   study::SchedulerOptions opts;
   opts.jobs = a.jobs > 0 ? a.jobs : study::default_jobs();
   opts.argv = "erts run " + manifest + " --out " + out + " --jobs " + std::to_string(opts.jobs);

@@ -13,9 +13,12 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <unistd.h>
 
 #include "reports/alias.hpp"
 #include "reports/effects.hpp"
+#include "reports/plots.hpp"
+#include "reports/report.hpp"
 #include "reports/spec.hpp"
 
 namespace erts::reports {
@@ -404,11 +407,14 @@ TEST(Effects, TQuantileMatchesTables) {
   EXPECT_NEAR(normal_quantile(0.975), 1.95996, 1e-5);
 }
 
-// A small study for the goldens: 2^(4-1) D = ABC, 3 seeds, one trial failed, known effects.
-StudyResults golden_study() {
+// A small study for the goldens: 2^(4-1) D = ABC (or the full 2^4), 3 seeds, one trial
+// failed, known effects; two-way interactions asked for, so the half fraction shows its
+// aliased pairs.
+StudyResults golden_study(bool half = true) {
   StudyResults r;
   r.study = "effects-golden";
-  const auto runs = fraction_runs(4, {{3, parse_word("ABC", 4)}});
+  r.title = "Effects golden study";
+  const auto runs = half ? fraction_runs(4, {{3, parse_word("ABC", 4)}}) : fraction_runs(4, {});
   const char* names[] = {"agent.lr", "torso.width", "agent.train_freq", "agent.huber_delta"};
   const char* lv[4][2] = {{"3e-4", "1e-3"}, {"32", "64"}, {"1", "4"}, {"0", "1"}};
   std::mt19937_64 rng(6);
@@ -437,7 +443,7 @@ StudyResults golden_study() {
     }
   }
   r.metrics = {"final(tau)"};
-  r.report = {{"effects", {{"order", 1}}}};
+  r.report = {{"effects", {{"order", 2}, {"interaction_plots", 1}}}, {"plots", nlohmann::json::array()}};
   return r;
 }
 
@@ -454,9 +460,57 @@ TEST(Effects, EmitterGoldens) {
                               "analysed (missing seed 2)");
   EXPECT_NEAR(find(e, "A").estimate, 0.6, 0.05);
   EXPECT_NEAR(find(e, "D").estimate, -0.2, 0.05);
+  EXPECT_EQ(find(e, "AB").status, "aliased with CD");
   check_golden("effects.md", markdown_effects(e));
   check_golden("effects.tex", latex_effects(e));
   check_golden("effects.csv", effects_csv(all));
+}
+
+TEST(Effects, LatexCompilesInAMinimalDocument) {
+  ASSERT_EQ(std::system("pdflatex --version >/dev/null 2>&1"), 0) << "pdflatex not installed: scripts/install-deps";
+  const fs::path tmp = fs::temp_directory_path() / ("erts_effects_latex_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const StudyResults r = golden_study();
+  const auto all = analyse_study_effects(r, *parse_report_spec(r.metrics, r.report).effects);
+  std::ofstream(tmp / "effects.tex") << latex_effects(all[0]);
+  std::ofstream(tmp / "doc.tex") << "\\documentclass{article}\n\\usepackage{booktabs}\n\\begin{document}\n"
+                                    "\\input{effects.tex}\n\\end{document}\n";
+  const std::string cmd = "cd " + tmp.string() + " && pdflatex -interaction=nonstopmode -halt-on-error doc.tex >/dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::exists(tmp / "doc.pdf"));
+  fs::remove_all(tmp);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(Effects, ReportWritesTablesAndPlotsByteIdentically) {
+  const StudyResults r = golden_study(false);
+  const fs::path dir = fs::temp_directory_path() / ("erts-effects-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  write_report(r, (dir / "a").string());
+  write_report(r, (dir / "b").string());
+  for (const char* f : {"report.md", "tables/effects.csv", "tables/effects_final_tau.tex",
+                        "plots/effects_final_tau_pareto.dat", "plots/effects_final_tau_pareto.gp",
+                        "plots/effects_final_tau_halfnormal.dat", "plots/effects_final_tau_interaction_AB.dat"}) {
+    ASSERT_TRUE(fs::exists(dir / "a" / f)) << f;
+    EXPECT_EQ(slurp(dir / "a" / f), slurp(dir / "b" / f)) << f;
+  }
+  const std::string md = slurp(dir / "a" / "report.md");
+  EXPECT_NE(md.find("## Effects"), std::string::npos);
+  EXPECT_NE(md.find("### Effects on final(tau)"), std::string::npos);
+  if (gnuplot_available()) {
+    EXPECT_TRUE(fs::exists(dir / "a" / "plots/effects_final_tau_pareto.png"));
+    EXPECT_TRUE(fs::exists(dir / "a" / "plots/effects_final_tau_halfnormal.png"));
+    EXPECT_TRUE(fs::exists(dir / "a" / "plots/effects_final_tau_interaction_AB.png"));
+  }
+  check_golden("effects_pareto.dat", slurp(dir / "a" / "plots/effects_final_tau_pareto.dat"));
+  check_golden("effects_interaction_AB.dat", slurp(dir / "a" / "plots/effects_final_tau_interaction_AB.dat"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
