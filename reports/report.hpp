@@ -36,6 +36,9 @@
 //       - sweep(peak(eval_return), kappa)
 //       - {type: sweep, metric: "steps_to(eval_return > 200)", param: temperature.kappa,
 //          log_x: true, split: env.id, marker: "mean_last(10, signal)", name: kappa_steps}
+//     effects: {metrics: [final(tau)], order: 2, ci: auto}   # optional: factorial effects,
+//                                   # interactions and aliasing (format: reports/effects.hpp);
+//                                   # tables/effects.csv, tables/effects_<metric>.tex, plots
 //     (every plot object takes: type, name, title, curve, beside, xlabel, ylabel, split,
 //      cells; sweep: metric, param, log_x, marker — a number or a metric whose median over
 //      the plotted trials is marked)

@@ -36,6 +36,14 @@
 //
 //   design: {type: full_factorial, factors: ...}   # as grid; every factor needs >= 2 levels
 //                                                  # (a factorial experiment: main effects)
+//   design:                               # fractional_factorial: two-level factors (low, high:
+//     type: fractional_factorial          # first, second level), lettered A, B, ... in listed
+//     factors: {agent.lr: [1e-3, 3e-4], torso.width: [64, 128], ...}   # order; the basic
+//     generators: {F: ABCDE}              # factors run their full factorial, a generated one
+//     accept_aliasing: false              # is the +-1 product of its word (letters or a list of
+//                                         # names). `erts explain` prints the defining relation,
+//   # resolution and alias chains (study/design.hpp); aliasing two effects report.effects asks
+//   # for is an error, a warning with accept_aliasing: true.
 //   design:                               # leave_one_out (the paper's Table 4): the full base
 //     type: leave_one_out                 # (label "full", every factor "on"), then one cell per
 //     factors:                            # factor with only that factor at its off level
