@@ -383,6 +383,30 @@ TEST(Effects, NinetyFivePercentIntervalsCoverTheTrueEffects) {
   EXPECT_LE(rate, 0.97);
 }
 
+// The seed bootstrap's coverage (not run by default: 300 studies x 300 refits; run with
+// --gtest_also_run_disabled_tests). 2^3 full factorial, 20 seeds (the fewest `ci: auto`
+// bootstraps), heavy seed blocks, Gaussian noise.
+TEST(Effects, DISABLED_SeedBootstrapCoverage) {
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> n01(0, 1);
+  int covered = 0, total = 0;
+  for (int inst = 0; inst < 300; ++inst) {
+    auto p = two_level_problem(3, fraction_runs(3, {}), 20);
+    std::map<std::string, double> truth = {{"A", n01(rng)}, {"B", n01(rng)}, {"C", n01(rng)},
+                                           {"AB", n01(rng)}, {"AC", n01(rng)}, {"BC", n01(rng)}};
+    std::vector<double> block(20);
+    for (double& b : block) b = 3 * n01(rng);
+    fill(p, truth, block, 1.0, rng);
+    const EffectsResult r = analyse_effects(p, 2, EffectsSpec::Ci::bootstrap, 300);
+    for (const Effect& e : r.effects) {
+      covered += e.ci_lo <= truth.at(e.word) && truth.at(e.word) <= e.ci_hi;
+      ++total;
+    }
+  }
+  std::printf("coverage of the 95%% seed-bootstrap intervals (20 seeds): %d / %d = %.4f\n", covered, total,
+              static_cast<double>(covered) / total);
+}
+
 TEST(Effects, BootstrapIsDeterministicAndSaysSo) {
   auto p = two_level_problem(3, fraction_runs(3, {}), 20);
   std::mt19937_64 rng(5);
