@@ -72,9 +72,11 @@ std::string markdown_effects(const EffectsResult& r) {
     o << ".\n";
     return o.str();
   }
-  o << model_text(r) << "\n\nFactors: " << md(join(r.letters_legend, ", "))
-    << ". Higher-order aliases: interactions of up to three factors whose +-1 column over the cells that ran "
-       "equals this effect's (two-level designs); the estimate assumes they are negligible.\n\n";
+  o << model_text(r) << "\n\nFactors: " << md(join(r.letters_legend, ", ")) << ".";
+  if (std::any_of(r.effects.begin(), r.effects.end(), [](const Effect& e) { return !e.aliases.empty(); }))
+    o << " Higher-order aliases: interactions of up to three factors whose +-1 column over the cells that ran "
+         "equals this effect's (two-level designs); the estimate assumes they are negligible.";
+  o << "\n\n";
   const int d = digits_of(r);
   o << "| effect | word | contrast | estimate | 95% CI | share of variance | higher-order aliases |\n"
     << "|:--|:--|:--|--:|:--|--:|:--|\n";

@@ -290,7 +290,18 @@ std::vector<PlotOutput> write_effects_plots(const EffectsResult& e, const Effect
     else o.error = run_gnuplot(dir, name);
     out.push_back(o);
   };
-  auto label = [](const Effect* x) { return x->word + (x->contrast.find(" x ") == std::string::npos && x->levels.size() == 1 && x->levels[0] > 1 ? ":" + std::to_string(x->levels[0]) : ""); };
+  // An effect's label: its word, plus the compared levels when a factor has more than two
+  // ("A:128" is width 128 - 32), so that every bar has its own.
+  auto label = [&](const Effect* x) {
+    bool multi = false;
+    for (int f : x->factors) multi = multi || p.levels[static_cast<std::size_t>(f)].size() > 2;
+    if (!multi) return x->word;
+    std::string l = x->word + ":";
+    for (std::size_t q = 0; q < x->factors.size(); ++q)
+      l += (q ? "/" : "") + p.levels[static_cast<std::size_t>(x->factors[q])][static_cast<std::size_t>(x->levels[q])];
+    std::replace(l.begin(), l.end(), ' ', '_');
+    return l;
+  };
   if (est.empty()) {
     out.push_back({stem + "_pareto.png", "effects on " + e.metric, "no estimable effect to plot"});
     return out;
