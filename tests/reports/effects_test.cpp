@@ -350,6 +350,47 @@ TEST(Effects, LeaveOneOutGivesMainEffectsAgainstTheBaseOnly) {
   EXPECT_NE(r.notes.back().find("interactions are not estimable from this design"), std::string::npos);
 }
 
+TEST(Effects, LeaveOneOutStudyFromTheStore) {
+  // A leave-one-out study as the store holds it: cell "full" (every factor on) and one cell per
+  // factor off, 3 seeds, one cell's seed failed.
+  StudyResults r;
+  r.study = "loo";
+  r.cells = {"full", "lstm=off", "per=off"};
+  const std::map<std::string, std::map<std::string, std::string>> levels = {
+      {"full", {{"lstm", "on"}, {"per", "on"}}}, {"lstm=off", {{"lstm", "off"}, {"per", "on"}}},
+      {"per=off", {{"lstm", "on"}, {"per", "off"}}}};
+  const std::map<std::string, double> value = {{"full", 100}, {"lstm=off", 80}, {"per=off", 95}};
+  for (const std::string& c : r.cells)
+    for (std::uint64_t s = 0; s < 3; ++s) {
+      TrialResult t;
+      t.cell = c;
+      t.cell_id = c;
+      t.trial_id = c + std::to_string(s);
+      t.seed = s;
+      t.factors = levels.at(c);
+      t.status = c == "per=off" && s == 1 ? "failed" : "done";
+      t.log.series("eval_return").add(500, value.at(c) + static_cast<double>(s));
+      r.trials.push_back(t);
+    }
+  EffectsSpec spec;
+  spec.metrics = {parse_metric("peak(eval_return)")};
+  const auto all = analyse_study_effects(r, spec);
+  ASSERT_EQ(all.size(), 1u);
+  const EffectsResult& e = all[0];
+  EXPECT_TRUE(e.one_factor_at_a_time);
+  ASSERT_EQ(e.effects.size(), 3u);
+  EXPECT_EQ(e.effects[0].name, "lstm");
+  EXPECT_EQ(e.effects[0].contrast, "off - on");
+  EXPECT_NEAR(e.effects[0].estimate, -20, 1e-9);
+  EXPECT_NEAR(e.effects[1].estimate, -5, 1e-9);
+  EXPECT_EQ(e.effects[2].status, "not estimable from this design (one factor at a time)");
+  EXPECT_EQ(e.short_cells, (std::vector<std::string>{"per=off: 2/3 seeds analysed (missing seed 1)"}));
+  const std::string md = markdown_effects(e);
+  EXPECT_NE(md.find("interactions are not estimable from this design"), std::string::npos);
+  EXPECT_EQ(md.find("| lstm x per | AB | (off - on) x (off - on) | not estimable from this design (one factor at a time) |") !=
+                std::string::npos, true) << md;
+}
+
 TEST(Effects, NinetyFivePercentIntervalsCoverTheTrueEffects) {
   // 1,000 synthetic studies: 2^(5-1) resolution V (E = ABCD), 4 seeds, random main effects,
   // two-way interactions and seed blocks, Gaussian noise; 15 effects each.
