@@ -44,7 +44,8 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
-set(ERTS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the clone (test data)")
+# The tests' data (Gymnasium recordings, numpy generator outputs) is carried in the repository.
+set(ERTS_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/tests/data")
 
 # One library per folder; a folder's .cpp files are globbed so that a new component touches
 # only its own files, one registration line and its test.
@@ -119,7 +120,7 @@ foreach(folder rng envs box2d nn components reports study cli learn)
     add_executable(${tn} ${t})
     target_link_libraries(${tn} PRIVATE ${_test_deps_${folder}} GTest::gtest GTest::gtest_main GTest::gmock)
     target_compile_definitions(${tn} PRIVATE
-      ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_SHARED_DIR="${ERTS_SHARED_DIR}"
+      ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_TESTDATA_DIR="${ERTS_TESTDATA_DIR}"
       ERTS_BINARY="$<TARGET_FILE:erts>")
     if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn")
       add_dependencies(${tn} erts)
@@ -143,7 +144,7 @@ foreach(b ${_benches})
   get_filename_component(bn ${b} NAME_WE)
   add_executable(${bn} ${b})
   target_link_libraries(${bn} PRIVATE erts_study benchmark::benchmark)
-  target_compile_definitions(${bn} PRIVATE ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_SHARED_DIR="${ERTS_SHARED_DIR}")
+  target_compile_definitions(${bn} PRIVATE ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_TESTDATA_DIR="${ERTS_TESTDATA_DIR}")
   set_target_properties(${bn} PROPERTIES EXCLUDE_FROM_ALL ON)
   list(APPEND ERTS_BENCHES ${bn})
 endforeach()

@@ -1,7 +1,7 @@
 // Steps per second of each classic-control env on one core: random actions (pre-drawn from the
 // project's numpy-compatible Generator, so drawing costs nothing in the loop), auto-reset on
 // terminated/truncated as Gymnasium's throughput reference does
-// (../shared/testdata/gymnasium/throughput.json). The loop calls Env::step through the base
+// (tests/data/gymnasium/throughput.json). The loop calls Env::step through the base
 // class, as the study's runner does: one virtual call per step.
 #include <benchmark/benchmark.h>
 
@@ -83,7 +83,7 @@ void register_all() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  register_all();  // explicit registration (STYLE.md), not static initialisers
+  register_all();  // explicit registration (docs/architecture.md), not static initialisers
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -208,7 +208,7 @@ BENCHMARK(BM_LstmStepSingle<double>);
 }  // namespace
 
 int main(int argc, char** argv) {
-  // As build/erts: fixed GEMM blocking (DESIGN.md Determinism), so figures match training.
+  // As build/erts: fixed GEMM blocking (docs/architecture.md, Determinism rules), so figures match training.
   Eigen::setCpuCacheSizes(32 * 1024, 512 * 1024, 8 * 1024 * 1024);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -1,4 +1,4 @@
-// Every component, registered explicitly (STYLE.md: an explicit register_all, no static
+// Every component, registered explicitly (docs/architecture.md: an explicit register_all, no static
 // initialisers). One line per family; each family's function lives beside its classes.
 #include "components/agents/agents.hpp"
 #include "components/agents/grpo.hpp"

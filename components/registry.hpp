@@ -3,7 +3,7 @@
 // needs and what it provides (composition rules, checked before any training starts), and a
 // typed factory.
 //
-// A new component touches three places (STYLE.md): its files, one registration line in
+// A new component touches three places (docs/architecture.md, Components and the registry): its files, one registration line in
 // components/register_all.cpp (register_all_components), its test.
 //
 //   reg.add<Temperature>({.role = "temperature", .name = "fixed", .doc = "...",

@@ -1,5 +1,5 @@
 // Statistics across seeds, computed once per (cell, metric) and handed to emitters that only
-// format them (STYLE.md: data -> statistics -> reporter).
+// format them (docs/architecture.md, data flow: data -> statistics -> emitter).
 //
 // Conventions:
 // - Undefined values (NaN: the trial failed or never logged the curve) are dropped; n counts

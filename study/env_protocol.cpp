@@ -1,4 +1,4 @@
-// The JSON-lines env protocol (DESIGN.md "Env protocol (contract)"). Every request is validated
+// The JSON-lines env protocol (docs/architecture.md, The env protocol). Every request is validated
 // completely before the env is touched, so an answer of {"error": ...} leaves its state as it
 // was. Answers are written by hand, not by nlohmann's serialiser, so that numbers are printed
 // exactly as the contract says (%.17g; float32 observations converted exactly to double first).

@@ -1,5 +1,5 @@
-// `erts env ENV_ID [--set key=value]...`: the JSON-lines env protocol of DESIGN.md
-// ("Env protocol (contract)"). One JSON object per input line, exactly one JSON line answered.
+// `erts env ENV_ID [--set key=value]...`: the JSON-lines env protocol of docs/architecture.md
+// ("The env protocol"). One JSON object per input line, exactly one JSON line answered.
 #pragma once
 #include <iosfwd>
 #include <string>

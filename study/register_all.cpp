@@ -1,4 +1,4 @@
-// Explicit registration of every env family and component (STYLE.md: no static initialisers).
+// Explicit registration of every env family and component (docs/architecture.md: no static initialisers).
 #include "envs/registry.hpp"
 
 namespace erts::envs {

@@ -2,7 +2,7 @@
 // agent trains through (random streams, evaluation schedule, wall-time limit, budget), and turns
 // the run into a TrialResult (curves, digest, wall time, env steps, status and reason).
 //
-// A trial is a pure function of (resolved config, seed, build) (DESIGN.md Determinism): the
+// A trial is a pure function of (resolved config, seed, build) (docs/architecture.md, Determinism rules): the
 // runner keeps no state between trials, and everything random comes from SeedSequence(seed).
 #pragma once
 #include <cstdint>

@@ -16,7 +16,7 @@
 
 namespace erts {
 
-// Random streams of a trial: child i of SeedSequence(trial seed) (DESIGN.md Determinism).
+// Random streams of a trial: child i of SeedSequence(trial seed) (docs/architecture.md, Determinism rules).
 // env and init depend on the seed alone, so variants with the same seed are paired.
 enum class Stream : std::uint32_t {
   env = 0,        // training env resets

@@ -1,4 +1,4 @@
-// Weight initialisers. All randomness comes from the caller's stream (DESIGN.md Determinism:
+// Weight initialisers. All randomness comes from the caller's stream (docs/architecture.md, Determinism rules:
 // the initial-parameter stream depends on the trial seed alone), drawn in a fixed order.
 #pragma once
 #include "components/nn/tensor.hpp"

@@ -1,5 +1,5 @@
 // BipedalWalker-v3 / BipedalWalkerHardcore-v3 against Gymnasium's own recordings
-// (../shared/testdata/gymnasium/): rollout replay, random-action and heuristic statistics over
+// (tests/data/gymnasium/): rollout replay, random-action and heuristic statistics over
 // 100 seeds, and EnvPool's checks (same seed same trajectory, bounds).
 #include <bit>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Shared helpers of the Box2D tests: loading the Gymnasium recordings of
-// ../shared/testdata/gymnasium/ and replaying them through an Env.
+// tests/data/gymnasium/ (see tests/data/README.md) and replaying them through an Env.
 #pragma once
 #include <gtest/gtest.h>
 
@@ -13,26 +13,14 @@
 
 #include "envs/env.hpp"
 #include "envs/registry.hpp"
+#include "tests/common/testdata.hpp"
 
 namespace erts::envs::box2d_test {
 
-inline std::string data_path(const std::string& file) {
-  return std::string(ERTS_SHARED_DIR) + "/testdata/gymnasium/" + file;
-}
-
-inline nlohmann::json load_json(const std::string& file) {
-  std::ifstream in(data_path(file));
-  if (!in) throw std::runtime_error("cannot open " + data_path(file));
-  return nlohmann::json::parse(in);
-}
-
+inline std::string data_path(const std::string& file) { return erts_test::gym_path(file); }
+inline nlohmann::json load_json(const std::string& file) { return erts_test::load_gym_json(file); }
 inline std::vector<nlohmann::json> load_jsonl(const std::string& file) {
-  std::ifstream in(data_path(file));
-  if (!in) throw std::runtime_error("cannot open " + data_path(file));
-  std::vector<nlohmann::json> out;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) out.push_back(nlohmann::json::parse(line));
-  return out;
+  return erts_test::load_gym_jsonl(file);
 }
 
 inline std::unique_ptr<Env> make_env(const std::string& id) {

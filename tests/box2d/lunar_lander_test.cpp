@@ -1,5 +1,5 @@
 // LunarLander-v3 / LunarLanderContinuous-v3 against Gymnasium's own recordings
-// (../shared/testdata/gymnasium/): rollout replay, random-action and heuristic statistics over
+// (tests/data/gymnasium/): rollout replay, random-action and heuristic statistics over
 // 100 seeds, and EnvPool's checks (same seed same trajectory, bounds).
 #include <cmath>
 

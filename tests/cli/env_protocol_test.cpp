@@ -1,5 +1,5 @@
 // `erts env` as a user drives it: the built binary (ERTS_BINARY) with piped input, checked
-// against DESIGN.md's env-protocol contract and Gymnasium's own recordings.
+// against the env protocol of docs/architecture.md and Gymnasium's own recordings.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tests/common/erts_process.hpp"
+#include "tests/common/testdata.hpp"
 
 namespace {
 using nlohmann::json;
@@ -36,13 +37,7 @@ json parse(const std::string& line) {
   return j;
 }
 
-std::vector<json> load_jsonl(const std::string& name) {
-  std::ifstream f(std::string(ERTS_SHARED_DIR) + "/testdata/gymnasium/" + name);
-  std::vector<json> v;
-  for (std::string l; std::getline(f, l);)
-    if (!l.empty()) v.push_back(json::parse(l));
-  return v;
-}
+std::vector<json> load_jsonl(const std::string& name) { return erts_test::load_gym_jsonl(name); }
 
 void expect_error(const std::string& line, const std::string& what) {
   json j = parse(line);
@@ -51,8 +46,19 @@ void expect_error(const std::string& line, const std::string& what) {
   EXPECT_TRUE(j["error"].is_string());
 }
 
+// A missing recording is a failure that names the file, not a crash (the replays index into it).
+TEST(EnvProtocol, MissingRecordingIsAnErrorNamingThePath) {
+  try {
+    load_jsonl("NoSuchEnv-v0.jsonl");
+    ADD_FAILURE() << "no error for a missing recording";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(erts_test::gym_path("NoSuchEnv-v0.jsonl")), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(EnvProtocol, SpacesMatchGymnasium) {
-  const json sp = json::parse(erts_test::slurp(std::string(ERTS_SHARED_DIR) + "/testdata/gymnasium/spaces.json"));
+  const json sp = erts_test::load_gym_json("spaces.json");
   for (const char* id : {"CartPole-v1", "Pendulum-v1", "Acrobot-v1"}) {
     EnvRun r = erts_env(id, "{\"cmd\":\"spaces\"}\n");
     ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -1,4 +1,5 @@
-// Readers for ../shared/testdata/gymnasium (recorded from Gymnasium 3f0476a8c, numpy 1.24).
+// Readers for tests/data/gymnasium (recorded from Gymnasium 3f0476a8c, numpy 1.24; see
+// tests/data/README.md).
 #pragma once
 #include <cmath>
 #include <fstream>
@@ -8,27 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/testdata.hpp"
+
 namespace erts::testdata {
 
-inline std::string gym_path(const std::string& file) {
-  return std::string(ERTS_SHARED_DIR) + "/testdata/gymnasium/" + file;
-}
-
-inline nlohmann::json load_json(const std::string& file) {
-  std::ifstream f(gym_path(file));
-  if (!f) throw std::runtime_error("cannot open " + gym_path(file));
-  return nlohmann::json::parse(f);
-}
-
+inline std::string gym_path(const std::string& file) { return erts_test::gym_path(file); }
+inline nlohmann::json load_json(const std::string& file) { return erts_test::load_gym_json(file); }
 // One rollout per line.
 inline std::vector<nlohmann::json> load_jsonl(const std::string& file) {
-  std::ifstream f(gym_path(file));
-  if (!f) throw std::runtime_error("cannot open " + gym_path(file));
-  std::vector<nlohmann::json> out;
-  std::string line;
-  while (std::getline(f, line))
-    if (!line.empty()) out.push_back(nlohmann::json::parse(line));
-  return out;
+  return erts_test::load_gym_jsonl(file);
 }
 
 // A bound: a number or the strings "inf" / "-inf".

@@ -1,5 +1,5 @@
 // Bit-exact checks of envs/rng against numpy 1.24's own outputs
-// (../shared/testdata/numpy_rng.json, recorded with np.random.default_rng / SeedSequence).
+// (tests/data/numpy_rng.json, recorded with np.random.default_rng / SeedSequence).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -9,6 +9,7 @@
 
 #include "envs/rng/generator.hpp"
 #include "envs/rng/seed_sequence.hpp"
+#include "tests/common/testdata.hpp"
 
 namespace {
 using erts::rng::Generator;
@@ -18,11 +19,7 @@ using erts::rng::u128;
 using nlohmann::json;
 
 const json& data() {
-  static const json j = [] {
-    std::ifstream f(std::string(ERTS_SHARED_DIR) + "/testdata/numpy_rng.json");
-    if (!f) throw std::runtime_error("cannot open numpy_rng.json under " ERTS_SHARED_DIR);
-    return json::parse(f);
-  }();
+  static const json j = erts_test::load_json_file(erts_test::testdata_path("numpy_rng.json"));
   return j;
 }
 
