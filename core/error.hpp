@@ -16,4 +16,11 @@ struct TrialFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A study run stopped by SIGINT or SIGTERM: everything finished is stored. main prints the
+// message and ends by the same signal (so a shell sees the interruption).
+struct Interrupted : std::runtime_error {
+  int signal = 0;
+  Interrupted(int sig, const std::string& what) : std::runtime_error(what), signal(sig) {}
+};
+
 }  // namespace erts

@@ -113,7 +113,16 @@ ParamSet ParamSet::parse(const Schema& schema, const RawParams& raw, std::string
   for (const auto& [key, rv] : raw) {
     if (std::find(names.begin(), names.end(), key) == names.end()) {
       std::string msg = rv.where + ": unknown key '" + key + "' for " + std::string(owner);
-      if (auto s = did_you_mean(key, names)) msg += " (did you mean '" + *s + "'?)";
+      // The component's name key is not a parameter, but a misspelt `type` (`typ`) must be
+      // suggested as one rather than the nearest parameter (`tau`). Owners are "<role> <name>"
+      // (the env's key is `id`), "budget" or "eval".
+      std::vector<std::string> hint = names;
+      const std::string own(owner);
+      if (own.rfind("env ", 0) == 0)
+        hint.push_back("id");
+      else if (own.find(' ') != std::string::npos)
+        hint.push_back("type");
+      if (auto s = did_you_mean(key, hint)) msg += " (did you mean '" + *s + "'?)";
       msg += "; known keys:";
       for (const auto& n : names) msg += " " + n;
       throw BadInput(msg);

@@ -25,6 +25,11 @@ struct TrialResult {
   std::int64_t env_steps = 0;
   nlohmann::json config;  // the resolved, canonical configuration
   TrialLog log;
+  // The agent's final parameters, as the digest covers them (empty for a trial that failed
+  // before it had an agent). params_stored is false for a trial loaded from a store written
+  // before parameters were stored: its digest cannot be recomputed without re-running it.
+  std::vector<double> params;
+  bool params_stored = true;
 };
 
 struct StudyResults {

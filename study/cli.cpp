@@ -1,5 +1,8 @@
 #include "study/cli.hpp"
 
+#include <cerrno>
+#include <cstdlib>
+
 namespace erts::cli {
 namespace {
 std::vector<Command>& commands() {
@@ -7,6 +10,19 @@ std::vector<Command>& commands() {
   return c;
 }
 }  // namespace
+
+CLI::Validator at_least_one() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        long long n = std::strtoll(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || errno == ERANGE) return "expected a whole number, got '" + v + "'";
+        if (n < 1) return "must be at least 1, got " + v;
+        return {};
+      },
+      "N >= 1");
+}
 
 void add_commands(CLI::App& app) {
   commands() = {

@@ -1,4 +1,4 @@
-// Subcommands of build/erts (DESIGN.md "Commands (contract)"). Exit codes: 0 success, 1 a check
+// Subcommands of build/erts (docs/architecture.md, Commands and exit codes). Exit codes: 0 success, 1 a check
 // or trials failed, 2 bad input (main turns a BadInput into exit 2 with its message on stderr).
 //
 // Adding a subcommand (e.g. `run`) touches one file of its own and two lines here:
@@ -38,6 +38,9 @@ Command add_verify_command(CLI::App& app);   // study/cmd_verify.cpp
 void print_schema_table(const Schema& schema, std::ostream& out, const std::string& indent);
 void print_component_list(const ComponentRegistry& reg, std::ostream& out);
 void print_explain(const study::LoadedStudy& loaded, std::ostream& out);  // study/cmd_explain.cpp
+
+// A count option's check: an integer >= 1 ("must be at least 1", not CLI11's range text).
+CLI::Validator at_least_one();
 
 void add_commands(CLI::App& app);
 int run_selected(CLI::App& app);

@@ -140,7 +140,8 @@ Command add_explain_command(CLI::App& app) {
       "explain", "Print the resolved trial table (cells, factor levels, seeds, ids); trains and writes nothing");
   sub->add_option("MANIFEST", a->manifest, "the study manifest (YAML)")->required();
   sub->add_option("--set", a->sets, "override a path of the base: key.path=value (repeatable)");
-  auto* seeds = sub->add_option("--seeds", a->seeds, "use seeds 0..N-1 instead of the manifest's");
+  auto* seeds = sub->add_option("--seeds", a->seeds, "use seeds 0..N-1 instead of the manifest's")
+                    ->check(at_least_one());
   return {sub, [a, seeds] {
             std::optional<int> n;
             if (seeds->count() > 0) n = a->seeds;

@@ -64,10 +64,10 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("MANIFEST", a->manifest, "the study manifest (YAML)")->required();
   sub->add_option("--out", a->out, "output directory (default: out/<study name>)");
   sub->add_option("--jobs", a->jobs, "parallel worker processes (default: the machine's cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least_one());
   sub->add_option("--set", a->sets, "override a path of the base: key.path=value (repeatable)");
   auto* seeds = sub->add_option("--seeds", a->seeds, "use seeds 0..N-1 instead of the manifest's")
-                    ->check(CLI::PositiveNumber);
+                    ->check(at_least_one());
   return {sub, [a, seeds] {
             std::optional<int> n;
             if (seeds->count() > 0) n = a->seeds;
@@ -82,6 +82,10 @@ Command add_run_command(CLI::App& app) {
               if (auto bad = reports::validate_report_spec(specs.back().metrics, specs.back().report))
                 throw BadInput(m + ": " + *bad);
             }
+            // More workers than cores is allowed (and recorded as what ran), but said once.
+            if (a->jobs > study::default_jobs())
+              std::cerr << "erts: warning: --jobs " << a->jobs << " is more than this machine's "
+                        << study::default_jobs() << " core(s); the trials will share them\n";
             const std::string root =
                 a->out.empty() ? "out/" + (suite ? suite->name : specs[0].name) : a->out;
             int rc = 0;

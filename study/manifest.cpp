@@ -205,7 +205,9 @@ std::vector<fs::path> include_candidates(const fs::path& including, const std::s
   if (p.is_absolute()) return {p};
   fs::path dir = including.parent_path();
   c.push_back(dir / p);
-  for (fs::path d = fs::absolute(dir); !d.empty(); d = d.parent_path()) {
+  // A bare file name (`erts run smoke.yaml` inside manifests/) has an empty parent: the walk
+  // starts at the working directory (fs::absolute("") throws).
+  for (fs::path d = fs::absolute(dir.empty() ? fs::path(".") : dir); !d.empty(); d = d.parent_path()) {
     if (d.filename() == "manifests") {
       c.push_back(d / p);
       break;
@@ -376,8 +378,11 @@ std::string short_number(double v) {
   return buf;
 }
 
+// partial: the manifest's base, which cells complete: every role present is checked (known role,
+// known type, every parameter's name, type and range), but not that the configuration is whole
+// nor how its parts compose (a cell may add or replace a role).
 Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
-                        const envs::EnvRegistry& envs) {
+                        const envs::EnvRegistry& envs, bool partial = false) {
   Validated out;
   std::vector<std::string> roles = reg.roles();
   roles.push_back("env");
@@ -434,6 +439,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     out.config[role] = std::move(cc);
     checked.push_back(std::move(c));
   }
+  if (partial) return out;
   for (const char* r : {"env", "agent", "budget"})
     if (!base.find(r)) fail(where, std::string("the configuration has no ") + r);
 
@@ -643,6 +649,8 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   if (!base) fail(file_where, "the manifest needs 'base:' (role -> component)");
   out.base = *base;
   for (const auto& ov : set_overrides) apply_override(out.base, ov);
+  // The base is a configuration too: a value every cell overrides (kappa: -1) is still an error.
+  validate_cell(out.base, base->key_where, components, envs, /*partial=*/true);
 
   if (seeds_override) {
     for (int s = 0; s < *seeds_override; ++s) spec.seeds.push_back(static_cast<std::uint64_t>(s));

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
+#include <sys/ioctl.h>
+#include <unistd.h>
 
 namespace erts::study {
 namespace {
@@ -57,6 +60,7 @@ void Progress::tick(std::size_t running) {
 
 void Progress::finished(const TrialResult& r) {
   ++done_;
+  env_steps_ += r.env_steps;
   if (running_ > 0) --running_;
   std::string what = r.cell + " seed " + std::to_string(r.seed);
   if (r.status == "done")
@@ -79,22 +83,91 @@ void Progress::finished(const TrialResult& r) {
   out_.flush();
 }
 
+std::size_t Progress::width() const {
+  winsize ws{};
+  if (::ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
+  if (const char* c = std::getenv("COLUMNS")) {
+    long v = std::strtol(c, nullptr, 10);
+    if (v > 0) return static_cast<std::size_t>(v);
+  }
+  return 80;
+}
+
+std::string Progress::line(std::size_t running, std::size_t width) const {
+  double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+  double eta = done_ ? elapsed / double(done_) * double(total_ - done_) : NAN;
+  char rate[48] = "";
+  if (elapsed > 0 && env_steps_ > 0) {
+    double r = double(env_steps_) / elapsed;
+    if (r >= 1e6)
+      std::snprintf(rate, sizeof rate, "%.1fM steps/s", r / 1e6);
+    else if (r >= 1e4)
+      std::snprintf(rate, sizeof rate, "%.0fk steps/s", r / 1e3);
+    else
+      std::snprintf(rate, sizeof rate, "%.0f steps/s", r);
+  }
+  // The bar shrinks first, then the latest trial is cut; the counts and the ETA stay.
+  // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, a false positive) on
+  // `" " + std::to_string(n)`.
+  std::string counts(1, ' ');
+  counts += std::to_string(done_);
+  counts += '/';
+  counts += std::to_string(total_);
+  counts += " trials, ";
+  counts += std::to_string(running);
+  counts += " running, ";
+  counts += clock_text(elapsed);
+  counts += " elapsed, ETA ";
+  counts += clock_text(eta);
+  if (*rate) counts += ", " + std::string(rate);
+  const std::size_t usable = width > 1 ? width - 1 : 1;  // the last column would wrap
+  if (counts.size() > usable) {  // a narrow terminal: the essentials only
+    counts = " ";
+    counts += std::to_string(done_);
+    counts += '/';
+    counts += std::to_string(total_);
+    counts += ", ETA ";
+    counts += clock_text(eta);
+    if (*rate) counts += ", " + std::string(rate);
+  }
+  int bar_w = static_cast<int>(std::min<std::size_t>(24, usable > counts.size() + 12
+                                                             ? usable - counts.size() - 2
+                                                             : 0));
+  if (bar_w < 6) bar_w = 0;
+  std::string out;
+  if (bar_w > 0) {
+    int filled = total_ ? static_cast<int>(std::size_t(bar_w) * done_ / total_) : bar_w;
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(static_cast<std::size_t>(bar_w), '.');
+    out.push_back('[');
+    out += bar;
+    out.push_back(']');
+  }
+  out += counts;
+  if (!last_.empty()) out += " | " + last_;
+  // Cut to `usable` columns, counting UTF-8 code points (a label may hold a tau) and never
+  // splitting one.
+  std::size_t cols = 0, i = 0;
+  for (; i < out.size(); ++i) {
+    if ((static_cast<unsigned char>(out[i]) & 0xC0) == 0x80) continue;
+    if (cols == usable) break;
+    ++cols;
+  }
+  out.resize(i);
+  return out;
+}
+
 void Progress::draw(std::size_t running) {
   last_draw_ = Clock::now();
-  double elapsed = std::chrono::duration<double>(last_draw_ - start_).count();
-  double eta = done_ ? elapsed / double(done_) * double(total_ - done_) : NAN;
-  constexpr int kWidth = 24;
-  int filled = total_ ? static_cast<int>(kWidth * done_ / total_) : kWidth;
-  std::string bar(static_cast<std::size_t>(filled), '#');
-  bar.resize(kWidth, '.');
-  std::string line = "[" + bar + "] " + std::to_string(done_) + "/" + std::to_string(total_) +
-                     " trials, " + std::to_string(running) + " running, " +
-                     clock_text(elapsed) + " elapsed, ETA " + clock_text(eta);
-  if (!last_.empty()) line += " | " + last_;
-  if (line.size() > 160) line.resize(160);
-  out_ << "\r\033[K" << line;
+  out_ << "\r\033[K" << line(running, width());
   out_.flush();
   drawn_ = true;
+}
+
+void Progress::interrupted() {
+  if (terminal_ && drawn_) out_ << "\n";
+  out_.flush();
+  drawn_ = false;
 }
 
 void Progress::close(std::size_t failed) {

@@ -1,6 +1,7 @@
 // Progress of `erts run` on stderr. On a terminal: one bar redrawn in place (trials done /
-// total, running, elapsed, ETA, the latest finished trial and its headline metric, the best
-// eval_return). Otherwise (CI logs, pipes): one plain line per finished trial.
+// total, running, elapsed, ETA, env steps/s, the latest finished trial and its headline
+// metric), cut to the terminal's width (TIOCGWINSZ, else $COLUMNS, else 80) so that it never
+// wraps. Otherwise (CI logs, pipes): one plain line per finished trial.
 #pragma once
 #include <chrono>
 #include <cstdint>
@@ -25,13 +26,19 @@ class Progress {
   void finished(const TrialResult& r);
   // Ends the bar with a newline and a summary line.
   void close(std::size_t failed);
+  // Ends the bar (SIGINT/SIGTERM): the caller prints what was stored.
+  void interrupted();
+  // The bar's line for `width` columns (exposed for tests).
+  std::string line(std::size_t running, std::size_t width) const;
 
  private:
   void draw(std::size_t running);
+  std::size_t width() const;
   using Clock = std::chrono::steady_clock;
   std::ostream& out_;
   bool terminal_;
   std::size_t total_, skipped_, done_ = 0, running_ = 0;
+  std::int64_t env_steps_ = 0;  // of the trials finished in this run
   Clock::time_point start_, last_draw_;
   std::string last_;
   bool drawn_ = false;

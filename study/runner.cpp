@@ -203,6 +203,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     }
   }
   r.digest = trial_digest(r.log, params);
+  r.params = std::move(params);
   return r;
 }
 

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -27,6 +28,30 @@ namespace erts::study {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// SIGINT / SIGTERM during `erts run`: the handler only records the signal; the pool sees it
+// within its 100 ms poll and stops (workers killed, everything finished already stored).
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Installs on_stop_signal for SIGINT and SIGTERM for its lifetime (run_study only: verify and
+// tests keep the default actions).
+struct StopSignals {
+  struct sigaction old_int{}, old_term{};
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa{};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;  // no SA_RESTART: poll() returns at once
+    ::sigaction(SIGINT, &sa, &old_int);
+    ::sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals() {
+    ::sigaction(SIGINT, &old_int, nullptr);
+    ::sigaction(SIGTERM, &old_term, nullptr);
+  }
+};
 
 bool write_all(int fd, const std::uint8_t* p, std::size_t n) {
   while (n > 0) {
@@ -88,6 +113,10 @@ std::vector<std::uint8_t> encode_result(const TrialResult& r) {
                       {"factors", r.factors},   {"seed", r.seed},         {"status", r.status},
                       {"error", r.error},       {"digest", r.digest},     {"wall_s", r.wall_s},
                       {"env_steps", r.env_steps}, {"config", r.config},   {"curves", curves}};
+  // The parameters as their raw bytes (CBOR would spend a type byte per number).
+  std::vector<std::uint8_t> pb(r.params.size() * sizeof(double));
+  if (!pb.empty()) std::memcpy(pb.data(), r.params.data(), pb.size());
+  j["params"] = nlohmann::json::binary(std::move(pb));
   return nlohmann::json::to_cbor(j);
 }
 
@@ -110,6 +139,9 @@ TrialResult decode_result(const std::vector<std::uint8_t>& bytes) {
     s.x = c.at("x").get<std::vector<double>>();
     s.y = c.at("y").get<std::vector<double>>();
   }
+  const auto& pb = j.at("params").get_binary();
+  r.params.resize(pb.size() / sizeof(double));
+  if (!r.params.empty()) std::memcpy(r.params.data(), pb.data(), r.params.size() * sizeof(double));
   return r;
 }
 
@@ -135,6 +167,10 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
       throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
     }
     if (pid == 0) {
+      // A worker leaves SIGINT / SIGTERM to its parent (a terminal's Ctrl-C reaches the whole
+      // process group): the parent stops the pool and kills its workers.
+      ::signal(SIGINT, SIG_IGN);
+      ::signal(SIGTERM, SIG_IGN);
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(3);  // the parent died before prctl
       ::close(fds[0]);
@@ -183,6 +219,7 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
   };
 
   while (next < jobs.size() || !running.empty()) {
+    if (g_stop_signal) throw Interrupted(g_stop_signal, "interrupted");
     while (running.size() < n_workers && next < jobs.size()) spawn(next++);
     std::vector<pollfd> pfds;
     for (const auto& r : running) pfds.push_back({r.fd, POLLIN, 0});
@@ -269,6 +306,8 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   const std::int64_t run_id = store.begin_run(workers, opts.argv);
   Progress progress(err, opts.terminal.value_or(::isatty(2) == 1), pending.size(), sum.skipped);
   std::vector<std::pair<std::size_t, FailedTrial>> failed;
+  StopSignals stop_signals;
+  try {
   run_pool(
       jobs, workers,
       [&](std::size_t j, TrialResult r) {
@@ -280,6 +319,12 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
       },
       [&](std::size_t running) { progress.tick(running); },
       [&] { store.forget_in_child(); });
+  } catch (const Interrupted& e) {
+    progress.interrupted();
+    throw Interrupted(e.signal, "interrupted: " + std::to_string(sum.skipped + sum.ran) + " of " +
+                                    std::to_string(sum.total) +
+                                    " trials stored; rerun the same command to resume");
+  }
   store.end_run(run_id);
   std::sort(failed.begin(), failed.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -335,62 +380,83 @@ VerifySummary verify_study(const std::string& dir, std::size_t k, const Registri
   VerifySummary sum;
   sum.stored = stored.trials.size();
 
-  std::vector<const TrialResult*> done;
-  for (const auto& t : stored.trials) {
-    if (t.status == "done")
-      done.push_back(&t);
+  std::vector<std::size_t> done;  // indices into stored.trials (design order)
+  for (std::size_t i = 0; i < stored.trials.size(); ++i) {
+    if (stored.trials[i].status == "done")
+      done.push_back(i);
     else
       ++sum.skipped_failed;
   }
-  std::vector<const TrialResult*> pick;
+  std::vector<std::size_t> pick;
   if (k == 0 || k >= done.size()) {
     pick = done;
   } else {
     for (std::size_t i = 0; i < k; ++i) pick.push_back(done[i * done.size() / k]);
   }
 
-  // Cells and trials rebuilt from the store alone.
-  std::map<std::string, Cell> cells;
-  for (const auto* t : pick) {
-    auto [it, fresh] = cells.try_emplace(t->cell_id);
-    if (fresh) {
-      it->second.id = t->cell_id;
-      it->second.label = t->cell;
-      it->second.factors = t->factors;
-      it->second.canonical = t->config;
-      it->second.config = config_from_canonical(t->config);
-    }
-  }
-  std::vector<Trial> trials;
-  for (const auto* t : pick) trials.push_back({t->trial_id, &cells.at(t->cell_id), t->seed});
+  // Per stored trial, what is wrong with it (empty: nothing).
+  std::vector<std::string> wrong(stored.trials.size());
+  auto what = [&](const TrialResult& s) {
+    return s.cell + " seed " + std::to_string(s.seed) + " (" + s.trial_id + ")";
+  };
 
+  // First the store against itself: every digest recomputed from the stored curves and
+  // parameters. An edited or corrupted curve shows only here: a re-run reproduces the
+  // original numbers, hence the stored digest.
+  for (std::size_t i = 0; i < stored.trials.size(); ++i) {
+    const TrialResult& s = stored.trials[i];
+    if (!s.params_stored) {
+      ++sum.unchecked;
+      continue;
+    }
+    const std::string from_store = trial_digest(s.log, s.params);
+    if (from_store != s.digest)
+      wrong[i] = "stored digest " + s.digest + ", but its stored curves and parameters give " +
+                 from_store + " (the store was edited or corrupted)";
+  }
+
+  // Then each picked trial re-run from its own stored configuration (not its cell's first
+  // trial's: one edited row must not make its siblings fail).
+  std::vector<Cell> cells(pick.size());
+  std::vector<Trial> trials;
+  for (std::size_t j = 0; j < pick.size(); ++j) {
+    const TrialResult& t = stored.trials[pick[j]];
+    cells[j].id = t.cell_id;
+    cells[j].label = t.cell;
+    cells[j].factors = t.factors;
+    cells[j].canonical = t.config;
+    cells[j].config = config_from_canonical(t.config);
+    trials.push_back({t.trial_id, &cells[j], t.seed});
+  }
   std::vector<PoolJob> pool;
   RunTrialOptions no_limit;
   no_limit.wall_s = 0;  // a finished trial is re-run however loaded the machine is
   for (const auto& t : trials)
     pool.push_back({[&t, &eval, &reg, no_limit] { return run_trial(t, eval, reg, no_limit); },
                     [&t](const std::string& why) { return failed_result(t, why); }, 0.0});
-  std::vector<std::pair<std::size_t, std::string>> bad;
   run_pool(
       pool, jobs > 0 ? jobs : default_jobs(),
       [&](std::size_t j, TrialResult r) {
-        const TrialResult& s = *pick[j];
+        const std::size_t i = pick[j];
+        const TrialResult& s = stored.trials[i];
         ++sum.checked;
-        std::string what = s.cell + " seed " + std::to_string(s.seed) + " (" + s.trial_id + ")";
-        if (r.status != "done") {
-          bad.push_back({j, what + ": stored done " + s.digest + ", now failed: " + r.error});
-          out << "DIFFERS " << bad.back().second << "\n";
-        } else if (r.digest != s.digest) {
-          bad.push_back({j, what + ": stored " + s.digest + ", now " + r.digest});
-          out << "DIFFERS " << bad.back().second << "\n";
-        } else {
-          out << "ok      " << what << " " << r.digest << "\n";
-        }
+        std::string rerun;
+        if (r.status != "done")
+          rerun = "stored done " + s.digest + ", now failed: " + r.error;
+        else if (r.digest != s.digest)
+          rerun = "stored " + s.digest + ", now " + r.digest;
+        if (!rerun.empty()) wrong[i] = wrong[i].empty() ? rerun : rerun + "; " + wrong[i];
+        out << (wrong[i].empty() ? "ok      " + what(s) + " " + r.digest
+                                 : "DIFFERS " + what(s) + ": " + wrong[i])
+            << "\n";
         out.flush();
       },
       nullptr, nullptr);
-  std::sort(bad.begin(), bad.end());
-  for (auto& b : bad) sum.mismatches.push_back(std::move(b.second));
+  for (std::size_t i = 0; i < stored.trials.size(); ++i) {
+    if (wrong[i].empty()) continue;
+    ++sum.differing;
+    sum.mismatches.push_back(what(stored.trials[i]) + ": " + wrong[i]);
+  }
   return sum;
 }
 

@@ -79,11 +79,18 @@ struct VerifySummary {
   std::size_t stored = 0;     // trials in the store
   std::size_t checked = 0;
   std::size_t skipped_failed = 0;  // failed trials are not re-run
-  std::vector<std::string> mismatches;  // "cell seed S (trial id): stored X, now Y"
+  std::size_t unchecked = 0;  // trials without stored parameters (older store): not recomputed
+  std::size_t differing = 0;  // trials with a mismatch (= mismatches.size())
+  // One line per such trial, in design order: "cell seed S (trial id): stored X, now Y" for a
+  // re-run that differs, and/or "stored digest X, but its stored curves and parameters give Z
+  // (the store was edited or corrupted)".
+  std::vector<std::string> mismatches;
 };
 
-// `erts verify`: re-runs `k` stored trials (0: all; otherwise k spread evenly over the design
-// order) with the stored evaluation protocol and no wall-time limit, and compares digests.
+// `erts verify`: recomputes every stored digest from the stored curves and parameters, then
+// re-runs `k` stored trials (0: all; otherwise k spread evenly over the design order), each
+// from its own stored configuration, with the stored evaluation protocol and no wall-time
+// limit, and compares digests.
 VerifySummary verify_study(const std::string& dir, std::size_t k, const Registries& reg,
                            int jobs, std::ostream& out);
 

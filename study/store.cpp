@@ -5,6 +5,8 @@
 #include <fcntl.h>
 #include <sqlite3.h>
 #include <sys/file.h>
+#include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -32,6 +34,11 @@ namespace {
 constexpr const char* kSchemaVersion = "1";
 constexpr const char* kDbName = "results.sqlite";
 constexpr const char* kLockName = "erts.lock";
+
+// The OS error (errno) behind the last failed SQLite call, taken at the failure: finalising a
+// statement or rolling back afterwards resets SQLite's own record of it.
+int g_last_sys_errno = 0;
+int g_last_code = 0;
 
 struct Stmt {
   sqlite3_stmt* s = nullptr;
@@ -63,6 +70,8 @@ struct Stmt {
     int rc = sqlite3_step(s);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
+    g_last_sys_errno = sqlite3_system_errno(sqlite3_db_handle(s));
+    g_last_code = rc;
     throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(sqlite3_db_handle(s)));
   }
   std::string col_text(int i) const {
@@ -216,6 +225,26 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
     }
   }
   int flags = mode == Mode::read ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  if (mode == Mode::read && (::access(dir.c_str(), W_OK) != 0 || ::access(db_path.c_str(), W_OK) != 0)) {
+    // A WAL reader needs to write the -shm file beside the store; where it cannot, no writer
+    // can be running either, so the file is read as immutable.
+    std::string uri = "file:";
+    for (char ch : fs::absolute(db_path).string()) {
+      if (ch == '?' || ch == '#' || ch == '%') {
+        char hex[4];
+        std::snprintf(hex, sizeof hex, "%%%02X", static_cast<unsigned char>(ch));
+        uri += hex;
+      } else {
+        uri += ch;
+      }
+    }
+    uri += "?immutable=1";
+    if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) ==
+        SQLITE_OK)
+      return;
+    sqlite3_close(db_);
+    db_ = nullptr;
+  }
   if (sqlite3_open_v2(db_path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
@@ -224,7 +253,7 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
     throw BadInput(db_path.string() + ": " + msg);
   }
   sqlite3_busy_timeout(db_, 10000);
-  if (mode == Mode::write) {
+  if (mode == Mode::write) try {
     exec("PRAGMA journal_mode=WAL");
     // WAL + NORMAL survives a killed process (a power loss may lose the last commits).
     exec("PRAGMA synchronous=NORMAL");
@@ -237,7 +266,8 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
         " digest TEXT, wall_s REAL, env_steps INTEGER, config TEXT, run_id INTEGER,"
         " finished_at TEXT);"
         "CREATE TABLE IF NOT EXISTS curves(trial_id TEXT, name TEXT, n INTEGER, x BLOB,"
-        " y BLOB, PRIMARY KEY(trial_id, name));");
+        " y BLOB, PRIMARY KEY(trial_id, name));"
+        "CREATE TABLE IF NOT EXISTS params(trial_id TEXT PRIMARY KEY, n INTEGER, data BLOB);");
     auto v = meta("schema_version");
     if (!v) {
       set_meta("schema_version", kSchemaVersion);
@@ -249,6 +279,10 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
       throw BadInput(db_path.string() + ": store schema version " + *v + ", this erts writes " +
                      kSchemaVersion);
     }
+  } catch (const BadInput&) {
+    throw;
+  } catch (const std::exception& e) {
+    write_failed("open it for writing", e);
   }
 }
 
@@ -263,9 +297,61 @@ void Store::forget_in_child() {
   db_ = nullptr;  // never closed here: the connection belongs to the parent
 }
 
+void Store::write_failed(const std::string& what, const std::exception& e) {
+  const fs::path db_path = fs::path(dir_) / kDbName;
+  std::string why = e.what();
+  if (db_) {
+    const int ext = g_last_code ? g_last_code : sqlite3_extended_errcode(db_);
+    const int code = ext & 0xff;
+    const int sys = g_last_sys_errno ? g_last_sys_errno : sqlite3_system_errno(db_);
+    g_last_code = g_last_sys_errno = 0;
+    // SQLite reports a write past RLIMIT_FSIZE (EFBIG) as a plain write I/O error, and its
+    // errno record is not reliable by then: look at the limit and the free space instead.
+    bool out_of_room = code == SQLITE_FULL || sys == ENOSPC || sys == EFBIG || sys == EDQUOT;
+    if (!out_of_room && ext == SQLITE_IOERR_WRITE) {
+      rlimit lim{};
+      struct statvfs fsinfo{};
+      const bool limited = ::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY;
+      const bool nearly_full = ::statvfs(dir_.c_str(), &fsinfo) == 0 &&
+                               double(fsinfo.f_bavail) * double(fsinfo.f_frsize) < 16e6;
+      out_of_room = limited || nearly_full;
+    }
+    if (out_of_room)
+      why = "the disk is full (or the file size limit is reached)";
+    else if (code == SQLITE_READONLY || code == SQLITE_PERM || code == SQLITE_CANTOPEN ||
+             sys == EROFS || sys == EACCES)
+      why = "the store is read-only (no write permission, or a read-only file system)";
+    else if (code == SQLITE_IOERR)
+      why = "an I/O error (" + std::string(sqlite3_errmsg(db_)) +
+            (sys ? std::string(": ") + std::strerror(sys) : std::string()) + ")";
+    // What was open is given up; SQLite may have rolled it back already (SQLITE_FULL does).
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  std::string kept;
+  if (db_) {
+    sqlite3_stmt* q = nullptr;
+    if (sqlite3_prepare_v2(db_, "SELECT count(*) FROM trials", -1, &q, nullptr) == SQLITE_OK &&
+        sqlite3_step(q) == SQLITE_ROW)
+      kept = "; the " + std::to_string(sqlite3_column_int64(q, 0)) +
+             " trial(s) stored before are kept: make room and rerun the same command to resume";
+    sqlite3_finalize(q);
+  }
+  if (db_) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+  }
+  if (lock_fd_ >= 0) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+  }
+  throw BadInput(db_path.string() + ": cannot " + what + ": " + why + kept);
+}
+
 void Store::exec(const char* sql) const {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    g_last_sys_errno = sqlite3_system_errno(db_);
+    g_last_code = sqlite3_extended_errcode(db_);
     std::string msg = err ? err : "?";
     sqlite3_free(err);
     throw std::runtime_error("sqlite: " + msg + " in: " + sql);
@@ -344,9 +430,8 @@ std::set<std::string> Store::begin_study(const StudySpec& spec) {
       sqlite3_reset(up.s);
     }
     exec("COMMIT");
-  } catch (...) {
-    exec("ROLLBACK");
-    throw;
+  } catch (const std::exception& e) {
+    write_failed("record the manifest", e);
   }
 
   std::set<std::string> done;
@@ -357,16 +442,24 @@ std::set<std::string> Store::begin_study(const StudySpec& spec) {
 
 std::int64_t Store::begin_run(int jobs, const std::string& argv) {
   nlohmann::json prov(collect_provenance());
-  Stmt q(db_, "INSERT INTO runs(started_at, jobs, argv, provenance) VALUES(?, ?, ?, ?)");
-  q.text(1, now_utc()).i64(2, jobs).text(3, argv).text(4, prov.dump());
-  q.step();
+  try {
+    Stmt q(db_, "INSERT INTO runs(started_at, jobs, argv, provenance) VALUES(?, ?, ?, ?)");
+    q.text(1, now_utc()).i64(2, jobs).text(3, argv).text(4, prov.dump());
+    q.step();
+  } catch (const std::exception& e) {
+    write_failed("record the run", e);
+  }
   return sqlite3_last_insert_rowid(db_);
 }
 
 void Store::end_run(std::int64_t run_id) {
-  Stmt q(db_, "UPDATE runs SET finished_at = ? WHERE run_id = ?");
-  q.text(1, now_utc()).i64(2, run_id);
-  q.step();
+  try {
+    Stmt q(db_, "UPDATE runs SET finished_at = ? WHERE run_id = ?");
+    q.text(1, now_utc()).i64(2, run_id);
+    q.step();
+  } catch (const std::exception& e) {
+    write_failed("record the end of the run", e);
+  }
 }
 
 void Store::put_trial(const TrialResult& r, std::int64_t ord, std::int64_t run_id) {
@@ -395,10 +488,14 @@ void Store::put_trial(const TrialResult& r, std::int64_t ord, std::int64_t run_i
       c.step();
       sqlite3_reset(c.s);
     }
+    {
+      Stmt p(db_, "INSERT OR REPLACE INTO params(trial_id, n, data) VALUES(?,?,?)");
+      p.text(1, r.trial_id).i64(2, static_cast<std::int64_t>(r.params.size())).blob(3, r.params);
+      p.step();
+    }
     exec("COMMIT");
-  } catch (...) {
-    exec("ROLLBACK");
-    throw;
+  } catch (const std::exception& e) {
+    write_failed("store trial " + r.trial_id + " (" + r.cell + " seed " + std::to_string(r.seed) + ")", e);
   }
 }
 
@@ -469,9 +566,44 @@ StudyResults Store::load() const {
     s.x = c.col_doubles(2);
     s.y = c.col_doubles(3);
   }
+  for (auto& t : out.trials) t.params_stored = false;
+  bool has_params = false;
+  {
+    Stmt q(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'params'");
+    has_params = q.step();
+  }
+  if (has_params) {
+    Stmt p(db_, "SELECT trial_id, data FROM params");
+    while (p.step()) {
+      auto it = index.find(p.col_text(0));
+      if (it == index.end()) continue;
+      out.trials[it->second].params = p.col_doubles(1);
+      out.trials[it->second].params_stored = true;
+    }
+  }
   return out;
 }
 
 StudyResults load_results(const std::string& dir) { return Store(dir, Store::Mode::read).load(); }
+
+std::optional<std::string> check_stored_digest(const TrialResult& t) {
+  if (!t.params_stored) return std::nullopt;
+  const std::string now = trial_digest(t.log, t.params);
+  if (now == t.digest) return std::string();
+  return t.cell + " seed " + std::to_string(t.seed) + " (" + t.trial_id + "): stored digest " +
+         t.digest + ", its stored curves and parameters give " + now;
+}
+
+DigestCheck check_stored_digests(const StudyResults& r) {
+  DigestCheck c;
+  for (const auto& t : r.trials) {
+    auto m = check_stored_digest(t);
+    if (!m)
+      ++c.unchecked;
+    else if (!m->empty())
+      c.mismatches.push_back(std::move(*m));
+  }
+  return c;
+}
 
 }  // namespace erts::study

@@ -16,6 +16,10 @@
 //   curves(trial_id TEXT, name TEXT, n INTEGER, x BLOB, y BLOB, PRIMARY KEY(trial_id, name))
 //       one row per logged curve; x and y are n little-endian IEEE-754 float64 values, so
 //       every number round-trips bit for bit (NaN and Inf included)
+//   params(trial_id TEXT PRIMARY KEY, n INTEGER, data BLOB)
+//       the agent's final parameters (n float64 values, as the curves): with the curves, all
+//       that the digest covers, so that the stored digest can be recomputed from the store
+//       (check_stored_digest). Stores written before this table existed have no rows in it.
 // Per-trial metrics are not stored: reports compute them from the curves.
 //
 // Rules:
@@ -52,7 +56,9 @@ class Store {
  public:
   enum class Mode { read, write };
   // write: creates `dir` and the database if needed and takes the directory lock (BadInput if
-  // another process holds it). read: the database must exist (BadInput otherwise); no lock.
+  // another process holds it, or if the store cannot be written: read-only, disk full).
+  // read: the database must exist (BadInput otherwise); no lock, opened read-only (a store on
+  // a read-only file system or without write permission is read as immutable).
   Store(const std::string& dir, Mode mode);
   ~Store();
   Store(const Store&) = delete;
@@ -82,6 +88,10 @@ class Store {
 
  private:
   void exec(const char* sql) const;
+  // A write that failed (disk full, read-only file or folder, I/O error): rolls back what is
+  // open and throws BadInput naming the condition and the store's path; the trials committed
+  // before are kept.
+  [[noreturn]] void write_failed(const std::string& what, const std::exception& e);
   std::optional<std::string> meta(const std::string& key) const;
   void set_meta(const std::string& key, const std::string& value) const;
 
@@ -92,5 +102,20 @@ class Store {
 
 // Everything the reports need, from the store alone (read-only; works during a run).
 StudyResults load_results(const std::string& dir);
+
+// The digest of a stored trial recomputed from its stored curves and parameters: empty when it
+// matches the stored digest, otherwise what differs ("<cell> seed S (<trial id>): stored X,
+// curves and parameters give Y"). A trial without stored parameters (an older store) is not
+// checked: nullopt. This catches corruption and edits of the store; FNV-1a is not a
+// cryptographic hash, so it does not resist a deliberate forgery.
+std::optional<std::string> check_stored_digest(const TrialResult& t);
+
+// Every trial of `r` whose stored digest does not match its stored curves and parameters (in
+// design order), and how many trials could not be checked (no stored parameters).
+struct DigestCheck {
+  std::vector<std::string> mismatches;
+  std::size_t unchecked = 0;
+};
+DigestCheck check_stored_digests(const StudyResults& r);
 
 }  // namespace erts::study

@@ -1,9 +1,12 @@
 #include "study/suite.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "study/manifest.hpp"
@@ -76,6 +79,39 @@ void write_suite_report(const Suite& s, const std::string& out,
   }
   std::ofstream f(fs::path(out) / "report.md");
   f << md.str();
+  // What `erts report <out>` needs to regenerate this file without the suite manifest.
+  nlohmann::json j = {{"suite", s.name}, {"title", s.title}, {"path", s.path},
+                      {"studies", nlohmann::json::array()}};
+  for (const auto& d : study_dirs) j["studies"].push_back(fs::path(d).filename().string());
+  std::ofstream sj(fs::path(out) / kSuiteFile);
+  sj << j.dump(2) << "\n";
+}
+
+std::optional<SuiteFolder> find_suite_folder(const std::string& dir) {
+  const fs::path root(dir);
+  if (fs::exists(root / "results.sqlite") || !fs::is_directory(root)) return std::nullopt;
+  SuiteFolder out;
+  if (std::ifstream in(root / kSuiteFile); in) {
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded() || !j.is_object())
+      throw BadInput((root / kSuiteFile).string() + ": not a suite description (JSON)");
+    out.suite.name = j.value("suite", root.filename().string());
+    out.suite.title = j.value("title", out.suite.name);
+    out.suite.path = j.value("path", std::string());
+    for (const auto& st : j.value("studies", nlohmann::json::array()))
+      out.study_dirs.push_back((root / st.get<std::string>()).string());
+  } else {
+    // A suite folder written before suite.json: its study folders in name order.
+    for (const auto& e : fs::directory_iterator(root))
+      if (e.is_directory() && fs::exists(e.path() / "results.sqlite"))
+        out.study_dirs.push_back(e.path().string());
+    std::sort(out.study_dirs.begin(), out.study_dirs.end());
+    out.suite.name = fs::path(root).lexically_normal().filename().string();
+    if (out.suite.name.empty()) out.suite.name = fs::path(root).parent_path().filename().string();
+    out.suite.title = out.suite.name;
+  }
+  if (out.study_dirs.empty()) return std::nullopt;
+  return out;
 }
 
 }  // namespace erts::study

@@ -26,7 +26,19 @@ std::optional<Suite> load_suite(const std::string& path);
 
 // <out>/report.md: the suite's title, then each study's report.md body (from its tables
 // section on), with its links re-rooted into the study's folder.
+// Also writes <out>/suite.json (name, title, path, study folders) so that `erts report <out>`
+// can regenerate the suite report without the manifest.
 void write_suite_report(const Suite& s, const std::string& out,
                         const std::vector<std::string>& study_dirs);
+
+inline constexpr const char* kSuiteFile = "suite.json";
+
+// A suite's output folder: no results.sqlite of its own, study folders inside (as suite.json
+// lists them, or every sub-folder holding a results.sqlite). nullopt for anything else.
+struct SuiteFolder {
+  Suite suite;
+  std::vector<std::string> study_dirs;
+};
+std::optional<SuiteFolder> find_suite_folder(const std::string& dir);
 
 }  // namespace erts::study

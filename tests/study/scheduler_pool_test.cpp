@@ -6,10 +6,13 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <thread>
 
+#include "study/progress.hpp"
 #include "study/scheduler.hpp"
 #include "study/store.hpp"
 #include "tests/common/erts_process.hpp"
@@ -183,4 +186,59 @@ TEST(SchedulerPool, ResultEncodingIsExact) {
   EXPECT_EQ(back.factors, r.factors);
   EXPECT_EQ(back.config, r.config);
   EXPECT_THROW(study::decode_result({0xff, 0x00}), std::exception);
+  // The final parameters travel bit for bit too (the store keeps them for the digest).
+  r.params = {0.1 + 0.2, -0.0, 5e-324, NAN};
+  auto withp = study::decode_result(study::encode_result(r));
+  ASSERT_EQ(withp.params.size(), 4u);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(std::memcmp(&withp.params[i], &r.params[i], sizeof(double)), 0) << i;
+}
+
+// The stored parameters give back the stored digest; a store without the parameters table
+// (written by an older erts) loads with params_stored false and is not checked.
+TEST(SchedulerPool, StoredParametersReproduceTheDigest) {
+  auto spec = three_cells(1);
+  auto dir = fresh_dir("params");
+  run(spec, dir, 1);
+  auto stored = study::load_results(dir);
+  ASSERT_FALSE(stored.trials.empty());
+  EXPECT_TRUE(study::check_stored_digests(stored).mismatches.empty());
+  EXPECT_EQ(study::check_stored_digests(stored).unchecked, 0u);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((fs::path(dir) / "results.sqlite").c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "DROP TABLE params", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  auto old = study::load_results(dir);
+  EXPECT_EQ(study::check_stored_digests(old).unchecked, old.trials.size());
+  for (const auto& t : old.trials) EXPECT_FALSE(t.params_stored);
+}
+
+// The progress bar fits the terminal: never wider than width - 1 columns (counting a UTF-8
+// label's characters), the counts and ETA kept, env steps/s shown once a trial is done.
+TEST(SchedulerPool, ProgressBarFitsTheTerminal) {
+  std::ostringstream sink;
+  study::Progress p(sink, true, 10, 0);
+  TrialResult r;
+  r.cell = "ERTS \xcf\x84=0.1 with a very long variant name that goes on and on and on";
+  r.seed = 3;
+  r.status = "done";
+  r.env_steps = 5000;
+  r.log.series("eval_return").add(1, 42);
+  p.finished(r);
+  auto columns = [](const std::string& s) {
+    std::size_t n = 0;
+    for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+    return n;
+  };
+  for (std::size_t w : {40u, 80u, 120u}) {
+    const std::string line = p.line(1, w);
+    EXPECT_LE(columns(line), w - 1) << line;
+    EXPECT_NE(line.find("1/10"), std::string::npos) << line;
+    EXPECT_NE(line.find("ETA"), std::string::npos) << line;
+    if (w >= 80) {
+      EXPECT_NE(line.find("steps/s"), std::string::npos) << line;
+    }
+  }
 }
