@@ -31,7 +31,7 @@ metrics:
 report:
   tables:
     - name: kappa_cartpole
-      title: "CartPole-v1: ERTS kappa sweep, 10 seeds"
+      title: "CartPole-v1: ERTS kappa sweep, {seeds} seeds"
       rows: temperature.kappa
       row_header: kappa
       where: {env: CartPole-v1}
@@ -41,7 +41,7 @@ report:
         - {metric: final(tau), label: Final tau, digits: 3}
         - {metric: "mean_last(5, signal)", label: "typical d", digits: 3, better: none}
     - name: kappa_mountaincar
-      title: "MountainCar-v0 (shaped): ERTS kappa sweep, 10 seeds"
+      title: "MountainCar-v0 (shaped): ERTS kappa sweep, {seeds} seeds"
       rows: temperature.kappa
       row_header: kappa
       where: {env: MountainCar-v0}

@@ -34,7 +34,7 @@ report:
   baseline: VDBE-Softmax
   tables:
     - name: table1
-      title: "CartPole-v1, DQN, 10,000 env steps (paper Table 1), 10 seeds"
+      title: "CartPole-v1, DQN, 10,000 env steps (paper Table 1), {seeds} seeds"
       row_header: Strategy
       columns:
         - {metric: peak(eval_return), label: Peak reward}

@@ -36,7 +36,7 @@ report:
   baseline: VDBE-Softmax
   tables:
     - name: table2
-      title: "MountainCar-v0 (shaped), DQN, 15,000 env steps (paper Table 2), 10 seeds"
+      title: "MountainCar-v0 (shaped), DQN, 15,000 env steps (paper Table 2), {seeds} seeds"
       row_header: Strategy
       columns:
         - {metric: peak(eval_return), label: Peak reward}

@@ -38,7 +38,7 @@ metrics:
 report:
   tables:
     - name: table3
-      title: "GRPO + ERTS (paper Table 3): peak group-mean return and final tau, 10 seeds"
+      title: "GRPO + ERTS (paper Table 3): peak group-mean return and final tau, {seeds} seeds"
       rows: strategy
       row_header: Strategy
       group_by: env

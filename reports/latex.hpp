@@ -1,5 +1,6 @@
 // A booktabs LaTeX table (one table environment, for tables/<name>.tex): formatting only.
-// Compiles in a minimal document with \usepackage{booktabs} (see tests/reports/golden/).
+// Compiles in a minimal document with \usepackage{booktabs}, and \usepackage{graphicx} for a
+// table wider than a portrait page, which is scaled to \linewidth (see tests/reports/golden/).
 #pragma once
 #include <string>
 

@@ -8,12 +8,17 @@
 namespace erts::reports {
 namespace {
 
-std::string cell(std::string s) {  // a table cell: no pipes, no newlines
+// User text (labels, titles) in Markdown: characters that would start emphasis, HTML or code,
+// or end a table cell are escaped; a newline becomes a space.
+std::string cell(std::string s) {
   std::string out;
   for (char c : s) {
-    if (c == '|') out += "\\|";
-    else if (c == '\n') out += ' ';
-    else out += c;
+    switch (c) {
+      case '|': case '*': case '\\': case '`': out += '\\'; out += c; break;
+      case '<': out += "&lt;"; break;
+      case '\n': out += ' '; break;
+      default: out += c;
+    }
   }
   return out;
 }
@@ -36,7 +41,7 @@ const char* fit_mark(PaperFit f) {
 
 std::string markdown_table(const Table& t) {
   std::ostringstream o;
-  o << "### " << t.title << "\n\n";
+  o << "### " << cell(t.title) << "\n\n";
   o << "Mean [95% bootstrap CI] over seeds; a metric some seeds never reached shows how many did "
        "and their median. Bold: best in its column";
   std::string dirs;

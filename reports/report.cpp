@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -23,22 +24,50 @@ void write_file(const fs::path& p, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 
+}  // namespace
+
+std::size_t seeds_of(const StudyResults& r) {
+  std::set<std::uint64_t> s;
+  for (const auto& t : r.trials) s.insert(t.seed);
+  return s.size();
+}
+
+namespace {
+
+// As reports/markdown.cpp's cell(): user text cannot start emphasis, HTML or code.
 std::string md_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '|') o += "\\|";
-    else if (c == '\n') o += ' ';
-    else o += c;
+    switch (c) {
+      case '|': case '*': case '\\': case '`': o += '\\'; o += c; break;
+      case '<': o += "&lt;"; break;
+      case '\n': o += ' '; break;
+      default: o += c;
+    }
   }
   return o;
 }
 
 }  // namespace
 
+std::string with_run_counts(std::string text, std::size_t seeds) {
+  const std::string key = "{seeds}", n = std::to_string(seeds);
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + n.size()))
+    text.replace(at, key.size(), n);
+  return text;
+}
+
+static nlohmann::json with_run_counts(nlohmann::json j, std::size_t seeds) {
+  if (j.is_string()) return with_run_counts(j.get<std::string>(), seeds);
+  if (j.is_object() || j.is_array())
+    for (auto& v : j) v = with_run_counts(v, seeds);
+  return j;
+}
+
 void write_report(const StudyResults& r, const std::string& dir) {
   ReportSpec spec;
   try {
-    spec = parse_report_spec(r.metrics, r.report);
+    spec = parse_report_spec(r.metrics, with_run_counts(r.report, seeds_of(r)));
   } catch (const BadSpec& e) {
     throw BadInput(r.manifest_path.empty() ? std::string(e.what()) : r.manifest_path + ": " + e.what());
   }
@@ -47,7 +76,7 @@ void write_report(const StudyResults& r, const std::string& dir) {
   fs::create_directories(plots_dir);
 
   std::ostringstream md;
-  md << "# " << (r.title.empty() ? r.study : r.title) << "\n\n";
+  md << "# " << md_escape(with_run_counts(r.title.empty() ? r.study : r.title, seeds_of(r))) << "\n\n";
   int done = 0, failed = 0;
   double wall = 0;
   for (const TrialResult& t : r.trials) {

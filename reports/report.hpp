@@ -15,7 +15,7 @@
 //     baseline: VDBE-Softmax        # optional: P(improvement) of every row over this row
 //     tables:                       # optional: default one table "results" of all metrics
 //       - name: table1              # file stem (default table1, table2, ...)
-//         title: "CartPole-v1 (10,000 steps)"
+//         title: "CartPole-v1 (10,000 steps)"   # "{seeds}" becomes the run's seed count
 //         rows: cell                # cell (default) | a factor name | a config path (env.id)
 //         row_header: Strategy      # first column's header (default "Cell" or the rows key)
 //         group_by: env             # optional: repeat the columns once per level (Table 3)
@@ -59,6 +59,12 @@ namespace erts::reports {
 // A missing curve, an unknown baseline or a failed plot is reported inside report.md, not
 // thrown: a report of a partly failed study is still a report.
 void write_report(const StudyResults& r, const std::string& dir);
+
+// The number of distinct seeds among the stored trials: what "{seeds}" in a title (the
+// study's, a table's or a plot's) becomes, so that a title says how many seeds the run used.
+std::size_t seeds_of(const StudyResults& r);
+// `text` with every "{seeds}" replaced by `seeds`.
+std::string with_run_counts(std::string text, std::size_t seeds);
 
 }  // namespace erts::reports
 

@@ -194,6 +194,15 @@ Table build_table(const StudyResults& r, const TableSpec& spec) {
     };
     for (const auto& row : t.entries) best = std::min(best, key(row[ci].s));
     if (std::isinf(best)) continue;
+    // A column where every row ties (all zeros, say) has no best row: nothing is bolded.
+    std::size_t ranked = 0, at_best = 0;
+    for (const auto& row : t.entries) {
+      const double k = key(row[ci].s);
+      if (std::isinf(k)) continue;
+      ++ranked;
+      at_best += k == best;
+    }
+    if (ranked > 1 && at_best == ranked) continue;
     for (auto& row : t.entries) row[ci].best = key(row[ci].s) == best;
   }
 

@@ -102,6 +102,34 @@ TEST(Emitters, LatexEscapesTextModeSpecials) {
   EXPECT_EQ(latex_escape("Steps to > -100"), "Steps to $>$ $-$100");
   EXPECT_EQ(latex_escape("Anneal 2.0 -> 0.1"), "Anneal 2.0 $\\rightarrow$ 0.1");
   EXPECT_EQ(latex_escape("\xcf\x84=0.5"), "$\\tau$=0.5");
+  // Other non-ASCII text is transliterated for pdflatex.
+  EXPECT_EQ(latex_escape("M\xc3\xbcller \xc3\xa9"), "M\\\"{u}ller \\'{e}");
+  EXPECT_EQ(latex_escape("\xce\xb1\xe2\x80\x93\xce\xb2"), "$\\alpha$--$\\beta$");
+  EXPECT_EQ(latex_escape("\xe6\x97\xa5"), "?");
+}
+
+// A column where every row ties (all zeros) has no best row: nothing bolded in it.
+TEST(Emitters, AnAllZeroColumnIsNotBolded) {
+  StudyResults z = testing::small_study();
+  for (auto& t : z.trials)
+    if (auto* s = const_cast<Series*>(t.log.find("eval_return")))
+      for (double& y : s->y) y = 0;
+  const Table t = table_of(z);
+  ASSERT_EQ(t.columns[0].label, "Peak reward");
+  for (const auto& row : t.entries) EXPECT_FALSE(row[0].best);
+  EXPECT_EQ(markdown_table(t).find("**0.0"), std::string::npos);
+  EXPECT_EQ(latex_table(t).find("\\textbf{0.0"), std::string::npos);
+}
+
+// Markdown: user text cannot start emphasis or HTML, or end a cell.
+TEST(Emitters, MarkdownEscapesUserText) {
+  StudyResults r = testing::small_study();
+  const std::string odd = "a*b*|<i>";
+  for (auto& t : r.trials)
+    if (t.cell == r.cells[0]) t.cell = odd;
+  r.cells[0] = odd;
+  const std::string md = markdown_table(table_of(r));
+  EXPECT_NE(md.find("| a\\*b\\*\\|&lt;i> |"), std::string::npos) << md;
 }
 
 // "Compiling in a minimal document": golden/minimal.tex \input's table1.tex and table3.tex.
@@ -113,11 +141,22 @@ TEST(Emitters, LatexCompilesInAMinimalDocument) {
   const fs::path tmp = fs::temp_directory_path() / ("erts_latex_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   fs::copy_file(kGolden / "minimal.tex", tmp / "minimal.tex", fs::copy_options::overwrite_existing);
-  std::ofstream(tmp / "table1.tex") << latex_table(table_of(testing::small_study()));
+  // A Unicode variant name (accents, Greek, dashes, quotes, CJK) must compile too.
+  StudyResults uni = testing::small_study();
+  const std::string odd = "M\xc3\xbcller \xc3\xa9t\xc3\xa9 \xce\xb1\xe2\x80\x93\xce\xb2 \xe2\x80\x9cq\xe2\x80\x9d \xe6\x97\xa5";
+  for (auto& t : uni.trials)
+    if (t.cell == uni.cells[0]) t.cell = odd;
+  uni.cells[0] = odd;
+  std::ofstream(tmp / "table1.tex") << latex_table(table_of(uni));
   std::ofstream(tmp / "table3.tex") << latex_table(table_of(testing::grouped_study()));
   const std::string cmd = "cd " + tmp.string() + " && pdflatex -interaction=nonstopmode -halt-on-error minimal.tex >/dev/null";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_TRUE(fs::exists(tmp / "minimal.pdf"));
+  // Wide tables are scaled to the text width: nothing sticks out of a portrait page.
+  std::ifstream log(tmp / "minimal.log");
+  std::stringstream ls;
+  ls << log.rdbuf();
+  EXPECT_EQ(ls.str().find("Overfull \\hbox"), std::string::npos) << ls.str();
   fs::remove_all(tmp);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <unistd.h>
 
 #include "fixture.hpp"
@@ -77,6 +78,13 @@ TEST(Curves, SweepPointsPerNumericLevel) {
                std::invalid_argument);
 }
 
+std::string erts_test_slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 class Plots : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -112,6 +120,40 @@ TEST_F(Plots, LearningCurveAndTraceProducePngs) {
   missing.name = "missing";
   out = write_plot(r, missing, d.string());
   EXPECT_NE(out[0].error.find("no_such_curve"), std::string::npos);
+  fs::remove_all(d);
+}
+
+// A cell has the same colour in every plot of a study (its place in the design order), none is
+// gnuplot's default yellow, and a long legend goes below the plot.
+TEST_F(Plots, ColoursFollowTheCellAcrossPlotsAndLongLegendsGoBelow) {
+  StudyResults r = testing::small_study();
+  const fs::path d = fresh_dir("colours");
+  PlotSpec all;
+  all.kind = PlotSpec::Kind::learning_curve;
+  all.curve = "eval_return";
+  all.name = "all";
+  PlotSpec last = all;
+  last.name = "last";
+  last.cells = {r.cells[2]};  // the third cell alone: still the third colour
+  write_plot(r, all, d.string());
+  write_plot(r, last, d.string());
+  const std::string gp_all = erts_test_slurp(d / "all.gp"), gp_last = erts_test_slurp(d / "last.gp");
+  auto colour_of = [](const std::string& gp, const std::string& label) {
+    const auto t = gp.find("title \"" + label + "\"");
+    if (t == std::string::npos) return std::string("?");
+    const auto lc = gp.rfind("lc rgb \"", t);
+    return gp.substr(lc + 8, 7);
+  };
+  EXPECT_EQ(colour_of(gp_all, r.cells[2]), colour_of(gp_last, r.cells[2]));
+  EXPECT_NE(colour_of(gp_all, r.cells[0]), colour_of(gp_all, r.cells[2]));
+  EXPECT_EQ(gp_all.find("#F0E442"), std::string::npos);
+  EXPECT_EQ(gp_all.find(" lc 5 "), std::string::npos);
+  EXPECT_NE(gp_all.find("set key outside right top"), std::string::npos);
+
+  for (auto& t : r.trials) t.cell += " with a variant name long enough to crowd the plot";
+  for (auto& c : r.cells) c += " with a variant name long enough to crowd the plot";
+  write_plot(r, all, d.string());
+  EXPECT_NE(erts_test_slurp(d / "all.gp").find("set key outside center bottom"), std::string::npos);
   fs::remove_all(d);
 }
 

@@ -49,6 +49,23 @@ TEST(Report, WritesMarkdownTablesCsvAndPlots) {
   fs::remove_all(d);
 }
 
+// "{seeds}" in a title becomes the number of seeds the run used, not what a manifest once said.
+TEST(Report, TitlesSayHowManySeedsTheRunUsed) {
+  StudyResults r = testing::small_study();
+  r.title = "Golden study, {seeds} seeds";
+  r.report["tables"][0]["title"] = "Table over {seeds} seeds";
+  const std::size_t n = seeds_of(r);
+  ASSERT_GT(n, 0u);
+  const fs::path d = fs::temp_directory_path() / ("erts_report_seeds_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  write_report(r, d.string());
+  const std::string md = slurp(d / "report.md");
+  EXPECT_NE(md.find("# Golden study, " + std::to_string(n) + " seeds"), std::string::npos) << md;
+  EXPECT_NE(md.find("Table over " + std::to_string(n) + " seeds"), std::string::npos) << md;
+  EXPECT_EQ(md.find("{seeds}"), std::string::npos) << md;
+  fs::remove_all(d);
+}
+
 TEST(Report, BadSpecIsBadInputAndWritesNothing) {
   StudyResults r = testing::small_study();
   r.report["tables"][0]["columns"][0] = "peek(eval_return)";
