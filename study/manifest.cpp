@@ -28,11 +28,29 @@ std::string mark_where(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+// YAML anchors and aliases can make a short file expand to billions of values ("billion
+// laughs"): conversion stops with an error past this many values (a 180,000-variant manifest
+// written out in full has about 540,000; the cap keeps a bomb under ~350 MB and a second).
+constexpr std::size_t kMaxManifestValues = 1'000'000;
+
+Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
+                     std::size_t& budget);
+
 Node convert(const YAML::Node& y, const std::string& file, const std::string& fallback) {
+  std::size_t budget = kMaxManifestValues;
+  return convert_counted(y, file, fallback, budget);
+}
+
+Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
+                     std::size_t& budget) {
   Node n;
   n.where = mark_where(file, y.Mark());
   if (n.where.empty()) n.where = fallback;
   n.key_where = n.where;
+  if (budget-- == 0)
+    fail(n.where, "the manifest expands to more than " + std::to_string(kMaxManifestValues) +
+                      " values (YAML anchors and aliases repeated inside each other?); refusing "
+                      "to expand it");
   switch (y.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
@@ -45,7 +63,7 @@ Node convert(const YAML::Node& y, const std::string& file, const std::string& fa
       break;
     case YAML::NodeType::Sequence:
       n.kind = Node::Kind::Seq;
-      for (const auto& e : y) n.seq.push_back(convert(e, file, n.where));
+      for (const auto& e : y) n.seq.push_back(convert_counted(e, file, n.where, budget));
       break;
     case YAML::NodeType::Map:
       n.kind = Node::Kind::Map;
@@ -57,7 +75,7 @@ Node convert(const YAML::Node& y, const std::string& file, const std::string& fa
         const std::string key = kv.first.Scalar();
         if (const Node* prev = n.find(key))
           fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
-        Node v = convert(kv.second, file, kw);
+        Node v = convert_counted(kv.second, file, kw, budget);
         if (v.is_null()) v.where = kw;  // yaml-cpp gives an empty value no mark of its own
         v.key_where = kw;
         n.map.emplace_back(key, std::move(v));
