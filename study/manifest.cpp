@@ -28,11 +28,29 @@ std::string mark_where(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+// YAML anchors and aliases can make a short file expand to billions of values ("billion
+// laughs"): conversion stops with an error past this many values (a 180,000-variant manifest
+// written out in full has about 540,000; the cap keeps a bomb under ~350 MB and a second).
+constexpr std::size_t kMaxManifestValues = 1'000'000;
+
+Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
+                     std::size_t& budget);
+
 Node convert(const YAML::Node& y, const std::string& file, const std::string& fallback) {
+  std::size_t budget = kMaxManifestValues;
+  return convert_counted(y, file, fallback, budget);
+}
+
+Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
+                     std::size_t& budget) {
   Node n;
   n.where = mark_where(file, y.Mark());
   if (n.where.empty()) n.where = fallback;
   n.key_where = n.where;
+  if (budget-- == 0)
+    fail(n.where, "the manifest expands to more than " + std::to_string(kMaxManifestValues) +
+                      " values (YAML anchors and aliases repeated inside each other?); refusing "
+                      "to expand it");
   switch (y.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
@@ -45,7 +63,7 @@ Node convert(const YAML::Node& y, const std::string& file, const std::string& fa
       break;
     case YAML::NodeType::Sequence:
       n.kind = Node::Kind::Seq;
-      for (const auto& e : y) n.seq.push_back(convert(e, file, n.where));
+      for (const auto& e : y) n.seq.push_back(convert_counted(e, file, n.where, budget));
       break;
     case YAML::NodeType::Map:
       n.kind = Node::Kind::Map;
@@ -57,7 +75,7 @@ Node convert(const YAML::Node& y, const std::string& file, const std::string& fa
         const std::string key = kv.first.Scalar();
         if (const Node* prev = n.find(key))
           fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
-        Node v = convert(kv.second, file, kw);
+        Node v = convert_counted(kv.second, file, kw, budget);
         if (v.is_null()) v.where = kw;  // yaml-cpp gives an empty value no mark of its own
         v.key_where = kw;
         n.map.emplace_back(key, std::move(v));
@@ -205,7 +223,9 @@ std::vector<fs::path> include_candidates(const fs::path& including, const std::s
   if (p.is_absolute()) return {p};
   fs::path dir = including.parent_path();
   c.push_back(dir / p);
-  for (fs::path d = fs::absolute(dir); !d.empty(); d = d.parent_path()) {
+  // A bare file name (`erts run smoke.yaml` inside manifests/) has an empty parent: the walk
+  // starts at the working directory (fs::absolute("") throws).
+  for (fs::path d = fs::absolute(dir.empty() ? fs::path(".") : dir); !d.empty(); d = d.parent_path()) {
     if (d.filename() == "manifests") {
       c.push_back(d / p);
       break;
@@ -376,8 +396,11 @@ std::string short_number(double v) {
   return buf;
 }
 
+// partial: the manifest's base, which cells complete: every role present is checked (known role,
+// known type, every parameter's name, type and range), but not that the configuration is whole
+// nor how its parts compose (a cell may add or replace a role).
 Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
-                        const envs::EnvRegistry& envs) {
+                        const envs::EnvRegistry& envs, bool partial = false) {
   Validated out;
   std::vector<std::string> roles = reg.roles();
   roles.push_back("env");
@@ -434,6 +457,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     out.config[role] = std::move(cc);
     checked.push_back(std::move(c));
   }
+  if (partial) return out;
   for (const char* r : {"env", "agent", "budget"})
     if (!base.find(r)) fail(where, std::string("the configuration has no ") + r);
 
@@ -651,6 +675,8 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   if (!base) fail(file_where, "the manifest needs 'base:' (role -> component)");
   out.base = *base;
   for (const auto& ov : set_overrides) apply_override(out.base, ov);
+  // The base is a configuration too: a value every cell overrides (kappa: -1) is still an error.
+  validate_cell(out.base, base->key_where, components, envs, /*partial=*/true);
 
   if (seeds_override) {
     for (int s = 0; s < *seeds_override; ++s) spec.seeds.push_back(static_cast<std::uint64_t>(s));

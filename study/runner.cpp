@@ -294,6 +294,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     }
   }
   r.digest = trial_digest(r.log, params);
+  r.params = std::move(params);
   if (!opts.checkpoint_dir.empty()) {
     std::error_code ec;
     std::filesystem::remove(opts.checkpoint_dir + "/latest.ckpt", ec);  // the trial is over
