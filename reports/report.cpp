@@ -1,5 +1,7 @@
 #include "reports/report.hpp"
 
+#include <iostream>
+#include <map>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -153,6 +155,46 @@ void write_report(const StudyResults& r, const std::string& dir) {
         if (o.error.empty()) md << "![" << md_escape(o.title) << "](plots/" << o.png << ")\n\n";
         else md << "Plot `" << o.png << "` was not drawn: " << md_escape(o.error) << "\n\n";
       }
+  }
+
+  // Cells whose trials are digest-identical to another cell's, seed for seed: the factor that
+  // separates them had no effect on the run (a component that does nothing, or an override
+  // the agent never reads). Shown only when found.
+  {
+    std::map<std::string, std::map<std::uint64_t, std::string>> by_cell;  // cell -> seed -> digest
+    std::vector<std::string> order;
+    for (const TrialResult* t : trials_in_design_order(r)) {
+      if (t->status != "done") continue;
+      if (!by_cell.count(t->cell)) order.push_back(t->cell);
+      by_cell[t->cell][t->seed] = t->digest;
+    }
+    std::vector<std::string> lines;
+    for (std::size_t i = 0; i < order.size(); ++i)
+      for (std::size_t j = i + 1; j < order.size(); ++j) {
+        const auto& a = by_cell[order[i]];
+        const auto& b = by_cell[order[j]];
+        std::size_t common = 0;
+        bool same = true;
+        for (const auto& [seed, d] : a) {
+          auto it = b.find(seed);
+          if (it == b.end()) continue;
+          ++common;
+          same = same && it->second == d;
+        }
+        if (common > 0 && same)
+          lines.push_back("- **" + md_escape(order[i]) + "** and **" + md_escape(order[j]) +
+                          "**: identical digests for all " + std::to_string(common) +
+                          " common seeds");
+      }
+    if (!lines.empty()) {
+      md << "## Cells that did not differ\n\nThese cells' trials are bit-identical seed for seed: "
+            "whatever separates them had no effect on the run.\n\n";
+      for (const auto& l : lines) md << l << "\n";
+      md << "\n";
+      std::cerr << "erts: warning: " << lines.size()
+                << " pair(s) of cells are digest-identical seed for seed (see the report's "
+                   "'Cells that did not differ')\n";
+    }
   }
 
   md << "## Failures\n\n";
