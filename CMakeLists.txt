@@ -92,6 +92,7 @@ set_source_files_properties(components/nn/kernels.cpp PROPERTIES COMPILE_OPTIONS
 erts_module(erts_components
   DIRS components components/temperature components/replay components/torso components/agents
        components/objective components/advantage components/entropy components/normalize
+       components/world_model components/uncertainty
   DEPS erts_nn erts_envs)
 erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json)
 erts_module(erts_study DIRS study

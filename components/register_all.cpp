@@ -11,6 +11,8 @@
 #include "components/registry.hpp"
 #include "components/replay/replays.hpp"
 #include "components/temperature/temperatures.hpp"
+#include "components/uncertainty/state_uncertainty_net.hpp"
+#include "components/world_model/dynamics.hpp"
 
 namespace erts {
 
@@ -25,6 +27,8 @@ void register_all_components(ComponentRegistry& reg) {
   register_torsos(reg);        // components/torso/mlp_torso
   register_replays(reg);       // components/replay
   register_temperatures(reg);  // components/temperature
+  register_world_models(reg);  // components/world_model
+  register_uncertainties(reg); // components/uncertainty
 }
 
 }  // namespace erts

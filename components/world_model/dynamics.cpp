@@ -1,0 +1,210 @@
+#include "components/world_model/dynamics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "core/spec_builders.hpp"
+
+namespace erts {
+
+namespace {
+constexpr double kPrioEps = 1e-3;  // added to a priority so that no transition starves
+
+nn::MLPConfig network(const DynamicsModel::Config& c, int d, int a) {
+  nn::MLPConfig m;
+  m.in = d + a;
+  m.out = d;
+  m.width = c.width;
+  m.depth = c.depth;
+  m.activation = c.activation;
+  return m;
+}
+}  // namespace
+
+DynamicsModel::Config DynamicsModel::Config::from(const ParamSet& p) {
+  Config c;
+  c.width = static_cast<int>(p.get_int("width"));
+  c.depth = static_cast<int>(p.get_int("depth"));
+  c.activation = nn::activation_from_name(p.get_string("activation"));
+  c.lr = p.get_double("lr");
+  c.epochs = static_cast<int>(p.get_int("epochs"));
+  c.batch_size = static_cast<int>(p.get_int("batch_size"));
+  c.horizon = static_cast<int>(p.get_int("horizon"));
+  c.prioritized = p.get_bool("prioritized");
+  c.rollouts = static_cast<int>(p.get_int("rollouts"));
+  return c;
+}
+
+ComponentInfo DynamicsModel::info() {
+  ComponentInfo i;
+  i.role = "world_model";
+  i.name = "dynamics";
+  i.doc = "MLP predicting s' - s from (s, a), trained each rollout on the last `rollouts` "
+          "rollouts; its signal is the H-step chained prediction error (mean over the chain of "
+          "the RMS over state dims, in the policy's observation units)";
+  i.schema = {
+      spec::integer("width", "128", "units per hidden layer").at_least(1),
+      spec::integer("depth", "2", "hidden layers (0: one affine map)").at_least(0),
+      spec::choice("activation", "relu", {"relu", "tanh"}, "hidden activation"),
+      spec::real("lr", "1e-3", "Adam learning rate (Adam's default)").above(0.0),
+      spec::integer("epochs", "2", "samples drawn per rollout, in rollout sizes").at_least(1),
+      spec::integer("batch_size", "256", "transitions per Adam step").at_least(1),
+      spec::integer("horizon", "5", "H: steps of the chained error (the paper, Sec. 6)")
+          .at_least(1),
+      spec::boolean("prioritized", "true",
+                    "sample training transitions proportional to the model's own last error "
+                    "(independent of the policy's replay role)"),
+      spec::integer("rollouts", "4", "rollouts of transitions kept for training").at_least(1),
+  };
+  i.provides = [](const ParamSet&) { return std::vector<std::string>{"world_model"}; };
+  return i;
+}
+
+DynamicsModel::DynamicsModel(const Config& c, int obs_dim, int act_dim)
+    : c_(c),
+      d_(obs_dim),
+      a_(act_dim),
+      net_(network(c, obs_dim, act_dim)),
+      adam_(net_.param_count(), nn::AdamConfig{.lr = c.lr}) {
+  if (obs_dim <= 0 || act_dim <= 0)
+    throw std::invalid_argument("world_model dynamics: obs_dim and act_dim must be positive");
+}
+
+void DynamicsModel::init(rng::Generator& g) { net_.init(g); }
+
+double DynamicsModel::train(const RolloutTransitions& r, rng::Generator& g) {
+  if (r.obs_dim != d_ || r.act_dim != a_)
+    throw std::invalid_argument("world_model dynamics: transition sizes differ from the model's");
+  const std::int64_t n = static_cast<std::int64_t>(r.steps) * r.envs;
+  if (cap_ == 0) {
+    cap_ = n * c_.rollouts;
+    x_.resize(d_ + a_, cap_);
+    y_.resize(d_, cap_);
+    if (c_.prioritized) tree_.emplace(cap_);
+  }
+  // The new transitions join the ring.
+  last_start_ = next_;
+  last_n_ = n;
+  for (std::int64_t k = 0; k < n; ++k) {
+    const auto col = static_cast<nn::Index>(next_);
+    const std::size_t u = static_cast<std::size_t>(k);
+    for (int i = 0; i < d_; ++i) {
+      const float s = r.obs[u * static_cast<std::size_t>(d_) + static_cast<std::size_t>(i)];
+      x_(i, col) = s;
+      y_(i, col) = r.next_obs[u * static_cast<std::size_t>(d_) + static_cast<std::size_t>(i)] - s;
+    }
+    for (int i = 0; i < a_; ++i)
+      x_(d_ + i, col) = r.actions[u * static_cast<std::size_t>(a_) + static_cast<std::size_t>(i)];
+    if (tree_) tree_->set(next_, max_prio_);
+    next_ = (next_ + 1) % cap_;
+    size_ = std::min(size_ + 1, cap_);
+  }
+  // Minibatches: prioritized draws, or shuffled passes over the ring.
+  const std::int64_t samples = n * c_.epochs;
+  const std::int64_t B = std::min<std::int64_t>(c_.batch_size, samples);
+  const std::int64_t batches = (samples + B - 1) / B;
+  std::vector<std::int64_t> order;
+  std::int64_t pos = 0;
+  double loss_sum = 0;
+  for (std::int64_t b = 0; b < batches; ++b) {
+    idx_.clear();
+    for (std::int64_t k = 0; k < B; ++k) {
+      if (tree_) {
+        idx_.push_back(tree_->find(g.random() * tree_->total()));
+      } else {
+        if (pos == static_cast<std::int64_t>(order.size())) {
+          order.resize(static_cast<std::size_t>(size_));
+          for (std::int64_t i = 0; i < size_; ++i) order[static_cast<std::size_t>(i)] = i;
+          for (std::size_t i = order.size(); i > 1; --i)
+            std::swap(order[i - 1], order[static_cast<std::size_t>(g.integers(0, static_cast<std::int64_t>(i)))]);
+          pos = 0;
+        }
+        idx_.push_back(order[static_cast<std::size_t>(pos++)]);
+      }
+    }
+    const auto cols = static_cast<nn::Index>(idx_.size());
+    bx_.resize(d_ + a_, cols);
+    by_.resize(d_, cols);
+    for (nn::Index j = 0; j < cols; ++j) {
+      bx_.col(j) = x_.col(static_cast<nn::Index>(idx_[static_cast<std::size_t>(j)]));
+      by_.col(j) = y_.col(static_cast<nn::Index>(idx_[static_cast<std::size_t>(j)]));
+    }
+    const nn::Matrix<float>& pred = net_.forward(bx_);
+    loss_sum += mse(pred, by_, &grad_);
+    if (tree_) {
+      for (nn::Index j = 0; j < cols; ++j) {
+        const double rms = std::sqrt((pred.col(j) - by_.col(j)).cast<double>().squaredNorm() / d_);
+        const double p = rms + kPrioEps;
+        tree_->set(idx_[static_cast<std::size_t>(j)], p);
+        max_prio_ = std::max(max_prio_, p);
+      }
+    }
+    net_.zero_grad();
+    net_.backward(grad_);
+    adam_.step(net_.params(), net_.grads());
+  }
+  return loss_sum / static_cast<double>(batches);
+}
+
+void DynamicsModel::chained_errors(const RolloutTransitions& r, std::vector<float>& out) {
+  const int T = r.steps, N = r.envs, H = c_.horizon;
+  const std::size_t n = static_cast<std::size_t>(T) * static_cast<std::size_t>(N);
+  const std::size_t d = static_cast<std::size_t>(d_), a = static_cast<std::size_t>(a_);
+  out.assign(n, 0.f);
+  std::vector<double> sum(n, 0.0);
+  std::vector<int> len(n, 0);
+  // Active chains: the column c = t * N + e each started at; all start at k = 0.
+  std::vector<std::size_t> active(n);
+  for (std::size_t c = 0; c < n; ++c) active[c] = c;
+  s_.assign(r.obs.begin(), r.obs.begin() + static_cast<std::ptrdiff_t>(n * d));  // s^_0 = s_t
+  const bool own = last_start_ >= 0 && last_n_ == static_cast<std::int64_t>(n) && tree_;
+  for (int k = 0; k < H && !active.empty(); ++k) {
+    const std::size_t m = active.size();
+    in_.resize(m * (d + a));
+    pred_.resize(m * d);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t c = active[j];
+      const std::size_t at = c + static_cast<std::size_t>(k) * static_cast<std::size_t>(N);
+      std::copy_n(&s_[c * d], d, &in_[j * (d + a)]);
+      std::copy_n(&r.actions[at * a], a, &in_[j * (d + a) + d]);
+    }
+    net_.infer(in_.data(), static_cast<nn::Index>(m), pred_.data());
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t c = active[j];
+      const std::size_t at = c + static_cast<std::size_t>(k) * static_cast<std::size_t>(N);
+      double sq = 0;
+      for (std::size_t i = 0; i < d; ++i) {
+        float& s = s_[c * d + i];
+        s = s + pred_[j * d + i];
+        const double e = static_cast<double>(s) - static_cast<double>(r.next_obs[at * d + i]);
+        sq += e * e;
+      }
+      const double rms = std::sqrt(sq / static_cast<double>(d));
+      sum[c] += rms;
+      len[c] += 1;
+      if (k == 0 && own) {
+        // The one-step error of this rollout's transition: its priority in the ring.
+        const double p = rms + kPrioEps;
+        tree_->set((last_start_ + static_cast<std::int64_t>(c)) % cap_, p);
+        max_prio_ = std::max(max_prio_, p);
+      }
+      // The chain goes on while the episode does and the rollout has a next step.
+      const bool next_in_rollout = at + static_cast<std::size_t>(N) < n;
+      if (!r.done[at] && next_in_rollout) active[kept++] = c;
+    }
+    active.resize(kept);
+  }
+  for (std::size_t c = 0; c < n; ++c) out[c] = static_cast<float>(sum[c] / len[c]);
+}
+
+void register_world_models(ComponentRegistry& reg) {
+  reg.add<DynamicsModel>(DynamicsModel::info(), [](const ParamSet& p, const BuildContext& ctx) {
+    const int act = ctx.n_actions > 0 ? ctx.n_actions : ctx.action_dim;
+    return std::make_unique<DynamicsModel>(DynamicsModel::Config::from(p), ctx.obs_dim, act);
+  });
+}
+
+}  // namespace erts
