@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "components/temperature/erts.hpp"
+#include "components/temperature/erts_per_state.hpp"
 #include "components/temperature/fixed.hpp"
 #include "components/temperature/linear_anneal.hpp"
 #include "components/temperature/temperatures.hpp"
@@ -26,6 +27,7 @@ void register_temperatures(ComponentRegistry& reg) {
   reg.add<Temperature>(ErtsTemperature::info(), [](const ParamSet& p, const BuildContext&) {
     return std::make_unique<ErtsTemperature>(ErtsTemperature::Config::from(p));
   });
+  reg.add<Temperature>(ErtsPerStateTemperature::info(), make_erts_per_state);
   // Aliases: the same class with the signal fixed.
   for (const auto& [name, signal] : {std::pair<const char*, const char*>{"erts_variance", "reward_std"},
                                      {"erts_advantage", "mean_abs_advantage"}}) {
