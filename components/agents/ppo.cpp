@@ -684,6 +684,7 @@ void PpoAgent::train(TrialContext& ctx) {
     }
 
     // --- Update. ---
+    const auto t_update = std::chrono::steady_clock::now();
     const int epochs = m.objective->epochs().value_or(c_.update_epochs);
     const int units_mb = units_per / c_.num_minibatches;
     const double beta = m.beta0 + (1.0 - m.beta0) * std::clamp(progress, 0.0, 1.0);
@@ -787,6 +788,10 @@ void PpoAgent::train(TrialContext& ctx) {
         st.updates += 1;
       }
     }
+    // The policy update's wall time (kept out of the digest by its wall_ prefix): issue 11's
+    // cost split against a learning temperature's own wall_ curves.
+    const double wall_update =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_update).count();
     check_finite(st.pg + st.vl, "loss", iter);
     const double x = static_cast<double>(env_steps);
     const double cnt = std::max(st.n, 1.0);
@@ -810,6 +815,7 @@ void PpoAgent::train(TrialContext& ctx) {
     if (m.temperature) m.temperature->log(log, x);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     log.series("sps").add(x, wall > 0 ? x / wall : 0.0);
+    log.series("wall_policy_update_s").add(x, wall_update);
     slot = (slot + 1) % K;
   }
   for (double p : parameters())
