@@ -17,6 +17,7 @@
 #include "components/temperature/erts_per_state.hpp"
 #include "components/uncertainty/state_uncertainty_net.hpp"
 #include "components/world_model/dynamics.hpp"
+#include "tests/common/alloc_counter.hpp"
 #include "tests/components/dqn_test_context.hpp"
 #include "tests/nn/gradcheck.hpp"
 
@@ -317,6 +318,14 @@ TEST(ErtsPerStatePpo, DiscreteActionsAreOneHot) {
   EXPECT_EQ(eps.world_model().net().in(), 6);
   EXPECT_TRUE(eps.per_state());
   EXPECT_DOUBLE_EQ(eps.tau(), 0.1);  // tau_of_u(0) before any rollout
+  // tau_at runs at every env step: it allocates nothing on the heap.
+  rng::Generator g(1);
+  eps.init(g);
+  const float obs[4] = {0.1f, -0.2f, 0.3f, 0.0f};
+  double tau = 0;
+  EXPECT_EQ(erts::testing::allocations_in([&] { tau = eps.tau_at(obs); }), 0);
+  EXPECT_GT(tau, 0.1);
+  EXPECT_LT(tau, 2.0);
 }
 
 TEST(ErtsPerStatePpo, MissingRolesAreClearErrors) {
