@@ -229,6 +229,7 @@ PpoAgent::Config PpoAgent::Config::from(const ParamSet& p) {
   c.vf_coef = p.get_double("vf_coef");
   c.bootstrap_truncation = p.get_bool("bootstrap_truncation");
   c.replay_rollouts = static_cast<int>(p.get_int("replay_rollouts"));
+  c.max_episodes = p.get_int("max_episodes");
   return c;
 }
 
@@ -259,6 +260,11 @@ ComponentInfo PpoAgent::info() {
       spec::integer("replay_rollouts", "1",
                     "K: rollouts kept for replay prioritized (1: the current one only)")
           .at_least(1),
+      spec::integer("max_episodes", "0",
+                    "stop at the first iteration boundary once this many training episodes "
+                    "have ended (the paper's Table 4: 400); budget.env_steps stays the cap; "
+                    "0: no episode budget")
+          .at_least(0),
   };
   i.provides = [](const ParamSet&) {
     return std::vector<std::string>{"td_error", "mean_abs_advantage", "per_state"};
@@ -458,6 +464,12 @@ void PpoAgent::train(TrialContext& ctx) {
   Series& s_true = log.series("true_return");
   Series& s_len = log.series("length");
   Series& s_ep = log.series("episode");
+  // Per episode (x = env steps at its end): how it ended. `finished`: terminated without the
+  // -100 crash penalty of BipedalWalker and LunarLander (the walker reached the end of the
+  // course); a terminated episode that is not finished fell (or crashed).
+  Series& s_term = log.series("terminated");
+  Series& s_trunc = log.series("truncated");
+  Series& s_fin = log.series("finished");
 
   // Rollout storage: K rollouts in a ring.
   const int K = m.prioritized ? c_.replay_rollouts : 1;
@@ -711,9 +723,15 @@ void PpoAgent::train(TrialContext& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t steps0 = env_steps;
   for (std::int64_t iter = start_iter; iter < n_iter; ++iter) {
-    const double progress = static_cast<double>(env_steps) / static_cast<double>(budget.env_steps);
-    const double lr = c_.anneal_lr ? (1.0 - static_cast<double>(iter) / static_cast<double>(n_iter)) * c_.lr
-                                   : c_.lr;
+    // Progress through the budget: env steps, or episodes when they are the budget (whichever
+    // is further); the lr anneals linearly over it (CleanRL: over iterations).
+    double progress = static_cast<double>(env_steps) / static_cast<double>(budget.env_steps);
+    if (c_.max_episodes > 0)
+      progress = std::max(progress, static_cast<double>(episodes) / static_cast<double>(c_.max_episodes));
+    const double frac = c_.max_episodes > 0
+                            ? 1.0 - std::min(progress, 1.0)
+                            : 1.0 - static_cast<double>(iter) / static_cast<double>(n_iter);
+    const double lr = c_.anneal_lr ? frac * c_.lr : c_.lr;
     if (m.temperature) m.temperature->set_progress(progress);
     Rollout& ro = ring[static_cast<std::size_t>(slot)];
     if (m.recurrent) {
@@ -804,6 +822,9 @@ void PpoAgent::train(TrialContext& ctx) {
           s_true.add(x, ep_true[ue]);
           s_len.add(x, ep_len[ue]);
           s_ep.add(static_cast<double>(episodes++), x);
+          s_term.add(x, r.terminated ? 1.0 : 0.0);
+          s_trunc.add(x, r.truncated && !r.terminated ? 1.0 : 0.0);
+          s_fin.add(x, r.terminated && r.true_reward > -100.0 ? 1.0 : 0.0);
           ep_ret[ue] = ep_true[ue] = ep_len[ue] = 0;
           reset_gen[ue] = env.generator();
           ep_actions[ue].clear();
@@ -1037,6 +1058,7 @@ void PpoAgent::train(TrialContext& ctx) {
         w.write(ctx.best_checkpoint_path());
       }
     }
+    if (c_.max_episodes > 0 && episodes >= c_.max_episodes) break;
     if (can_ckpt && iter + 1 < n_iter && ctx.checkpoint_due()) save(iter + 1);
   }
   for (double p : parameters())

@@ -79,6 +79,7 @@ class PpoAgent final : public Agent {
     double vf_coef = 0.5;
     bool bootstrap_truncation = true;  // SB3; CleanRL: false (truncation treated as terminal)
     int replay_rollouts = 1;           // K for replay prioritized
+    std::int64_t max_episodes = 0;     // an episode budget (0: none)
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
