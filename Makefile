@@ -13,7 +13,8 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 
-# Runs manifests/paper.yaml (Tables 1-3, 10 seeds each) into out/paper and writes its report.
+# Runs manifests/paper.yaml (Tables 1-4) into out/paper and writes its report
+# (MANIFEST=manifests/paper_tables1-3.yaml: Tables 1-3 alone, in minutes).
 # Resumable: run it again after an interruption and only the unfinished trials run.
 study: build
 	$(BUILD)/erts run $(MANIFEST) --jobs $(JOBS) $(if $(OUT),--out $(OUT),)

@@ -1,9 +1,12 @@
-# Every table of the paper erts can run so far: `make study` runs this suite.
-# Tables 1 and 2 (DQN) and Table 3 (GRPO); Table 4 (the PPO + LSTM + per-state ERTS ablation on
-# BipedalWalker-v3) arrives with the PPO stack.
+# Every table of the paper: `make study` runs this suite into out/paper.
+# Tables 1 and 2 (DQN), Table 3 (GRPO) and Table 4 (the PPO + LSTM + per-state ERTS ablation on
+# BipedalWalker-v3). Tables 1-3 take minutes on 2 cores; Table 4 (35 walker trials of 400
+# episodes) is estimated at 50-90 minutes on 2 cores (README, Status). Tables 1-3 alone:
+# `make study MANIFEST=manifests/paper_tables1-3.yaml`.
 suite: paper
-title: "Error-Rate Temperature Steering: the paper's Tables 1-3, regenerated over seeds"
+title: "Error-Rate Temperature Steering: the paper's Tables 1-4, regenerated over seeds"
 studies:
   - table1_cartpole_dqn.yaml
   - table2_mountaincar_dqn.yaml
   - table3_grpo.yaml
+  - table4_walker_ablation.yaml

@@ -19,9 +19,10 @@
 #                     beta 0.4 -> 1 (Schaul et al. 2016, proportional).
 #   temperature       erts_per_state, tau in [0.5, 1.5] around the unscaled std (tau scales
 #                     the Gaussian's std; the paper's DQN range [0.1, 2.0] would make the
-#                     policy nearly deterministic at 0.1), kappa 0.05 (the chained 5-step error
-#                     in normalised units measured over the first rollouts of the full stack is
-#                     about 0.02-0.1, so tau moves across its range).
+#                     policy nearly deterministic at 0.1), kappa 0.5: the chained 5-step error
+#                     (normalised units) measured over the first 60 episodes of every cell
+#                     (seed 0) starts at 0.85 and falls to 0.40-0.46, so kappa 0.5 puts tau
+#                     near the middle of its range and lets it follow the error down.
 #   world_model       dynamics, H = 5 (the paper), its own prioritisation by its one-step error
 #                     (on in every cell, so "No prioritized replay" removes the policy's replay
 #                     only); the chained error is cut at episode ends (components/world_model).
@@ -38,7 +39,7 @@ base:
   entropy: {type: tau_coupled, coef: 0.01}
   replay: {type: prioritized, alpha: 0.6, beta0: 0.4}
   normalize: {type: running}
-  temperature: {type: erts_per_state, tau_min: 0.5, tau_max: 1.5, kappa: 0.05}
+  temperature: {type: erts_per_state, tau_min: 0.5, tau_max: 1.5, kappa: 0.5}
   world_model: {type: dynamics, horizon: 5}
   uncertainty: {type: state_uncertainty_net}
   budget: {env_steps: 800000}
