@@ -41,6 +41,8 @@ class Adam {
   // Optimiser state, for checkpoints: restore m, v and the step count to resume exactly.
   std::span<T> m() { return {m_.data(), static_cast<std::size_t>(m_.size())}; }
   std::span<T> v() { return {v_.data(), static_cast<std::size_t>(v_.size())}; }
+  std::span<const T> m() const { return {m_.data(), static_cast<std::size_t>(m_.size())}; }
+  std::span<const T> v() const { return {v_.data(), static_cast<std::size_t>(v_.size())}; }
   void set_step_count(std::int64_t t) { t_ = t; }
 
  private:

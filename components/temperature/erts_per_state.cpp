@@ -121,4 +121,25 @@ std::unique_ptr<Temperature> make_erts_per_state(const ParamSet& p, const BuildC
       reg.make<StateUncertaintyNet>("uncertainty", un->second, ctx));
 }
 
+std::vector<double> ErtsPerStateTemperature::state() const {
+  nn::FlatWriter w;
+  wm_->save(w);
+  un_->save(w);
+  for (const double v : {tau_, observed_ ? 1.0 : 0.0, model_loss_, chained_, un_loss_, u_mean_, u_std_,
+                         tau_mean_, tau_std_})
+    w.put_scalar(v);
+  return w.take();
+}
+
+void ErtsPerStateTemperature::set_state(std::span<const double> s) {
+  nn::FlatReader r(s);
+  wm_->load(r);
+  un_->load(r);
+  tau_ = r.get_scalar();
+  observed_ = r.get_scalar() != 0;
+  for (double* v : {&model_loss_, &chained_, &un_loss_, &u_mean_, &u_std_, &tau_mean_, &tau_std_})
+    *v = r.get_scalar();
+  r.done();
+}
+
 }  // namespace erts

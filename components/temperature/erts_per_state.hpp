@@ -62,6 +62,9 @@ class ErtsPerStateTemperature final : public Temperature {
   void observe_rollout(const RolloutTransitions& r, rng::Generator& model_rng) override;
   void log(TrialLog& log, double x) const override;
   std::vector<double> parameters() const override;
+  bool checkpointable() const override { return true; }
+  std::vector<double> state() const override;
+  void set_state(std::span<const double> s) override;
 
   DynamicsModel& world_model() { return *wm_; }
   StateUncertaintyNet& uncertainty() { return *un_; }

@@ -107,4 +107,18 @@ void register_uncertainties(ComponentRegistry& reg) {
                                });
 }
 
+void StateUncertaintyNet::save(nn::FlatWriter& w) const {
+  w.put(std::span<const float>(net_.params()));
+  w.put(adam_.m());
+  w.put(adam_.v());
+  w.put_scalar(static_cast<double>(adam_.step_count()));
+}
+
+void StateUncertaintyNet::load(nn::FlatReader& r) {
+  r.get(net_.params());
+  r.get(adam_.m());
+  r.get(adam_.v());
+  adam_.set_step_count(r.get_int());
+}
+
 }  // namespace erts

@@ -14,6 +14,7 @@
 // from the world model as it is now. Before the first rollout u(s) is what the freshly
 // initialised net outputs (softplus of a small random z: about 0.7 near s = 0).
 #pragma once
+#include "components/nn/flat_state.hpp"
 #include <cmath>
 #include <span>
 #include <vector>
@@ -44,6 +45,9 @@ class StateUncertaintyNet {
   const nn::MLP<float>& net() const { return net_; }
 
   void init(rng::Generator& g);
+  // Checkpoints: the network and Adam.
+  void save(nn::FlatWriter& w) const;
+  void load(nn::FlatReader& r);
   // Trains on n states (obs_dim x n, column-major) and their targets; returns the mean loss.
   double train(std::span<const float> states, std::span<const float> targets, rng::Generator& g);
   // u(s) for one state (no heap allocation).

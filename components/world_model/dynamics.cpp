@@ -207,4 +207,42 @@ void register_world_models(ComponentRegistry& reg) {
   });
 }
 
+void DynamicsModel::save(nn::FlatWriter& w) const {
+  w.put(std::span<const float>(net_.params()));
+  w.put(adam_.m());
+  w.put(adam_.v());
+  w.put_scalar(static_cast<double>(adam_.step_count()));
+  for (const std::int64_t v : {cap_, size_, next_, last_start_, last_n_}) w.put_scalar(static_cast<double>(v));
+  w.put_scalar(max_prio_);
+  w.put(std::span<const float>(x_.data(), static_cast<std::size_t>(x_.size())));
+  w.put(std::span<const float>(y_.data(), static_cast<std::size_t>(y_.size())));
+  std::vector<double> leaves;
+  if (tree_)
+    for (std::int64_t l = 0; l < tree_->size(); ++l) leaves.push_back(tree_->get(l));
+  w.put(std::span<const double>(leaves));
+}
+
+void DynamicsModel::load(nn::FlatReader& r) {
+  r.get(net_.params());
+  r.get(adam_.m());
+  r.get(adam_.v());
+  adam_.set_step_count(r.get_int());
+  for (std::int64_t* v : {&cap_, &size_, &next_, &last_start_, &last_n_}) *v = r.get_int();
+  max_prio_ = r.get_scalar();
+  // The ring is sized by the first rollout it saw (train()): size it as saved.
+  x_.resize(d_ + a_, cap_);
+  y_.resize(d_, cap_);
+  tree_.reset();
+  if (c_.prioritized && cap_ > 0) tree_.emplace(cap_);
+  r.get(std::span<float>(x_.data(), static_cast<std::size_t>(x_.size())));
+  r.get(std::span<float>(y_.data(), static_cast<std::size_t>(y_.size())));
+  std::vector<double> leaves;
+  r.get_vector(leaves);
+  if (tree_) {
+    if (static_cast<std::int64_t>(leaves.size()) != tree_->size())
+      throw std::invalid_argument("checkpoint state: the world model's priorities have another size");
+    for (std::int64_t l = 0; l < tree_->size(); ++l) tree_->set(l, leaves[static_cast<std::size_t>(l)]);
+  }
+}
+
 }  // namespace erts

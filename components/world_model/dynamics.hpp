@@ -33,6 +33,7 @@
 // logged next observation of the rollout's last step). A step near either end averages over
 // the L < H steps it has; L >= 1 always.
 #pragma once
+#include "components/nn/flat_state.hpp"
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -73,6 +74,9 @@ class DynamicsModel {
 
   // Draws the network's weights (orthogonal, gain sqrt 2 / 1 on the head, zero biases).
   void init(rng::Generator& g);
+  // Checkpoints: the network, Adam, the transition ring and its priorities.
+  void save(nn::FlatWriter& w) const;
+  void load(nn::FlatReader& r);
   // Adds the rollout's transitions to the ring and trains; returns the mean minibatch loss L.
   double train(const RolloutTransitions& r, rng::Generator& g);
   // The chained error e_t of every column of r (size steps x envs, column t * envs + e). When

@@ -1,7 +1,8 @@
 // A long ppo trial killed mid-way (SIGKILL, several times) resumes from its latest checkpoint
 // and ends with the same digest as an unbroken run: networks, Adam, normaliser, every random
 // stream, the rollout ring and sum tree (prioritized, K = 2), the LSTM states, the curves and
-// the evaluation schedule are saved, and each env is rebuilt by replaying its episode's
+// the evaluation schedule and a learning temperature (erts_per_state: its world model, ring
+// and uncertainty net) are saved, and each env is rebuilt by replaying its episode's
 // actions from its reset generator (BipedalWalker-v3: a Box2D world cannot be saved).
 #include <gtest/gtest.h>
 
@@ -27,6 +28,10 @@ design:
     "lstm prioritized K=2 cartpole":
       {torso: {type: lstm, hidden: 16}, replay: {type: prioritized}, agent.replay_rollouts: 2,
        entropy: {type: tau_coupled}, temperature: {type: erts, signal: td_error, window: 5}}
+    "per-state erts pendulum":
+      {env: {id: Pendulum-v1}, normalize: {type: running}, budget.env_steps: 20480,
+       temperature: {type: erts_per_state, kappa: 0.5, tau_min: 0.5, tau_max: 1.5},
+       world_model: {type: dynamics, width: 16}, uncertainty: {type: state_uncertainty_net, width: 16}}
     "mlp normalized walker":
       {env: {id: BipedalWalker-v3}, normalize: {type: running}, budget.env_steps: 20480,
        agent.num_steps: 256}
@@ -62,7 +67,7 @@ TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
   ASSERT_EQ(rest.rc, 0) << rest.err;
   EXPECT_GT(resumed_from_checkpoint, 0) << "no kill landed while a checkpoint existed";
   const auto da = erts_test::digests(a), db = erts_test::digests(b);
-  EXPECT_EQ(da.size(), 2u);
+  EXPECT_EQ(da.size(), 3u);
   EXPECT_EQ(da, db);
   // A finished trial leaves no latest checkpoint, and keeps its best policy.
   for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
