@@ -73,7 +73,9 @@ report:
       columns:
         - {metric: mean(length), label: "Mean length (all)"}
         - {metric: "mean_last(100, length)", label: "Mean length (last 100)"}
-        - {metric: "frac_last(100, length >= 2000)", label: "Fraction at cap (last 100)", digits: 2}
+        # No direction: a walker at the cap neither fell nor finished (docs/table4-seed0).
+        - {metric: "frac_last(100, length >= 2000)", label: "Fraction at cap (last 100)", digits: 2,
+           better: none}
       paper:
         full: {mean(length): 1308.9, "mean_last(100, length)": 2000.0, "frac_last(100, length >= 2000)": 1.00}
         ppo=off: {mean(length): 587.6, "mean_last(100, length)": 314.1, "frac_last(100, length >= 2000)": 0.12}
@@ -87,7 +89,7 @@ report:
       rows: variant
       row_header: Configuration
       columns:
-        - {metric: "frac_last(100, truncated >= 1)", label: "Truncated at cap", digits: 2}
+        - {metric: "frac_last(100, truncated >= 1)", label: "Truncated at cap", digits: 2, better: none}
         - {metric: "frac_last(100, finished >= 1)", label: "Finished the course", digits: 2}
         - {metric: "mean_last(100, return)", label: "Mean return (last 100)"}
         - {metric: "best_rolling_mean(50, return)", label: "Best rolling-50 return"}
