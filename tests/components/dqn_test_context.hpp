@@ -122,4 +122,20 @@ inline TrialConfig cartpole_dqn(std::int64_t budget,
   return make_config(kv);
 }
 
+// Trains the trial's agent on a TestContext (no evaluation) and returns its digest; the log
+// is copied to *out when given. Shared by the ppo and erts_per_state tests.
+inline std::string train_digest(const TrialConfig& cfg, std::uint64_t seed, TrialLog* out = nullptr) {
+  const auto& reg = component_registry();
+  TestContext ctx(cfg, seed, 1 << 30);
+  auto probe = ctx.make_env();
+  BuildContext b{.obs_dim = probe->observation_space().flat_size(),
+                 .n_actions = probe->action_space().discrete ? probe->action_space().n : 0,
+                 .action_dim = probe->action_space().discrete ? 0 : probe->action_space().flat_size(),
+                 .config = &ctx.config()};
+  auto agent = reg.make<Agent>("agent", cfg.at("agent"), b);
+  agent->train(ctx);
+  if (out) *out = ctx.log();
+  return trial_digest(ctx.log(), agent->parameters());
+}
+
 }  // namespace erts::testing

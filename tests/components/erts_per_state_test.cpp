@@ -254,24 +254,11 @@ TrialConfig pendulum_config(std::int64_t budget, std::vector<std::pair<std::stri
   return testing::make_config(kv);
 }
 
-std::string run_digest(const TrialConfig& cfg, std::uint64_t seed, TrialLog* out = nullptr) {
-  const auto& reg = component_registry();
-  testing::TestContext ctx(cfg, seed, 1 << 30);
-  auto probe = ctx.make_env();
-  BuildContext b{.obs_dim = probe->observation_space().flat_size(),
-                 .n_actions = probe->action_space().discrete ? probe->action_space().n : 0,
-                 .action_dim = probe->action_space().discrete ? 0 : probe->action_space().flat_size(),
-                 .config = &ctx.config()};
-  auto agent = reg.make<Agent>("agent", cfg.at("agent"), b);
-  agent->train(ctx);
-  if (out) *out = ctx.log();
-  return trial_digest(ctx.log(), agent->parameters());
-}
 
 TEST(ErtsPerStatePpo, PendulumRunsIsAPureFunctionOfTheSeedAndLogsItsCurves) {
   const TrialConfig cfg = pendulum_config(512, {});
   TrialLog log;
-  const std::string a = run_digest(cfg, 1, &log), b = run_digest(cfg, 1), c = run_digest(cfg, 2);
+  const std::string a = testing::train_digest(cfg, 1, &log), b = testing::train_digest(cfg, 1), c = testing::train_digest(cfg, 2);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
   for (const char* k : {"model_loss", "chained_error", "uncertainty_loss", "u_mean", "u_std",
@@ -291,9 +278,9 @@ TEST(ErtsPerStatePpo, PendulumRunsIsAPureFunctionOfTheSeedAndLogsItsCurves) {
     EXPECT_LT(y, 2.0);
   }
   // The models' parameters are in the digest: another world-model width changes it.
-  EXPECT_NE(run_digest(pendulum_config(512, {{"world_model.width", "32"}}), 1), a);
+  EXPECT_NE(testing::train_digest(pendulum_config(512, {{"world_model.width", "32"}}), 1), a);
   // ... and so does its prioritisation, on its own (the policy has no replay role here).
-  EXPECT_NE(run_digest(pendulum_config(512, {{"world_model.prioritized", "false"}}), 1), a);
+  EXPECT_NE(testing::train_digest(pendulum_config(512, {{"world_model.prioritized", "false"}}), 1), a);
 }
 
 TEST(ErtsPerStatePpo, DiscreteActionsAreOneHot) {
@@ -307,7 +294,7 @@ TEST(ErtsPerStatePpo, DiscreteActionsAreOneHot) {
                                                 {"uncertainty.type", "state_uncertainty_net"},
                                                 {"budget.env_steps", "256"}});
   TrialLog log;
-  EXPECT_EQ(run_digest(cfg, 3, &log), run_digest(cfg, 3));
+  EXPECT_EQ(testing::train_digest(cfg, 3, &log), testing::train_digest(cfg, 3));
   ASSERT_NE(log.find("chained_error"), nullptr);
   // The factory sizes the world model's action input to the one-hot width n.
   const ParamSet p = component_registry().validate("temperature", cfg.at("temperature"));
@@ -329,7 +316,7 @@ TEST(ErtsPerStatePpo, DiscreteActionsAreOneHot) {
 }
 
 TEST(ErtsPerStatePpo, MissingRolesAreClearErrors) {
-  EXPECT_THROW(run_digest(testing::make_config({{"env.type", "Pendulum-v1"},
+  EXPECT_THROW(testing::train_digest(testing::make_config({{"env.type", "Pendulum-v1"},
                                                 {"agent.type", "ppo"},
                                                 {"agent.num_steps", "64"},
                                                 {"agent.num_minibatches", "2"},
@@ -350,7 +337,7 @@ TEST(ErtsPerStateCost, ModelsCostLessThanThePolicyUpdate) {
                                                      {"agent.update_epochs", "10"},
                                                      {"normalize.type", "running"}});
   TrialLog log;
-  run_digest(cfg, 0, &log);
+  testing::train_digest(cfg, 0, &log);
   auto total = [&](const char* k) {
     const Series* s = log.find(k);
     double t = 0;

@@ -190,19 +190,6 @@ TrialConfig ppo_config(const std::string& env, std::int64_t budget,
   return testing::make_config(kv);
 }
 
-std::string run_digest(const TrialConfig& cfg, std::uint64_t seed, TrialLog* out = nullptr) {
-  const auto& reg = component_registry();
-  testing::TestContext ctx(cfg, seed, 1 << 30);
-  auto probe = ctx.make_env();
-  BuildContext b{.obs_dim = probe->observation_space().flat_size(),
-                 .n_actions = probe->action_space().discrete ? probe->action_space().n : 0,
-                 .action_dim = probe->action_space().discrete ? 0 : probe->action_space().flat_size(),
-                 .config = &ctx.config()};
-  auto agent = reg.make<Agent>("agent", cfg.at("agent"), b);
-  agent->train(ctx);
-  if (out) *out = ctx.log();
-  return trial_digest(ctx.log(), agent->parameters());
-}
 
 struct Variant {
   const char* name;
@@ -216,7 +203,7 @@ TEST_P(PpoVariants, RunsAndIsAPureFunctionOfTheSeed) {
   const Variant& v = GetParam();
   const TrialConfig cfg = ppo_config(v.env, 512, v.extra);
   TrialLog log;
-  const std::string a = run_digest(cfg, 1, &log), b = run_digest(cfg, 1), c = run_digest(cfg, 2);
+  const std::string a = testing::train_digest(cfg, 1, &log), b = testing::train_digest(cfg, 1), c = testing::train_digest(cfg, 2);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
   ASSERT_NE(log.find("approx_kl"), nullptr);
@@ -256,7 +243,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(PpoAgent, EachFactorChangesTheRun) {
   // A component that does nothing would be a silent wrong answer in a study: with the
   // defaults, every role choice the paper ablates changes the digest.
-  const std::string base = run_digest(ppo_config("CartPole-v1", 256, {{"entropy.type", "fixed"}}), 0);
+  const std::string base = testing::train_digest(ppo_config("CartPole-v1", 256, {{"entropy.type", "fixed"}}), 0);
   for (const auto& extra : std::vector<std::vector<std::pair<std::string, std::string>>>{
            {{"entropy.type", "none"}},
            {{"entropy.type", "fixed"}, {"objective.type", "vanilla_pg"}},
@@ -264,7 +251,7 @@ TEST(PpoAgent, EachFactorChangesTheRun) {
            {{"entropy.type", "fixed"}, {"torso.type", "lstm"}},
            {{"entropy.type", "fixed"}, {"replay.type", "prioritized"}},
            {{"entropy.type", "fixed"}, {"torso.type", "mlp"}, {"torso.width", "16"}}})
-    EXPECT_NE(run_digest(ppo_config("CartPole-v1", 256, extra), 0), base) << extra.back().first;
+    EXPECT_NE(testing::train_digest(ppo_config("CartPole-v1", 256, extra), 0), base) << extra.back().first;
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 // full-precision float32 actions, each reward checked bit for bit against a reference written
 // here from Gymnasium's expression (3f0476a8c) with numpy 1.24's promotions spelled out.
 //
-// Honesty note: ../shared/testdata has no Gymnasium recording with full-precision actions (the
+// Honesty note: the recorded test data (tests/data) has no Gymnasium recording with full-precision actions (the
 // recorded rollouts use actions rounded to six decimals). The only Gymnasium value for
 // full-precision actions is issue 16's data point, and that one was produced on a CPU where
 // numpy 1.24 computes float64 np.sin with libm rather than with SVML (see
