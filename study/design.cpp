@@ -18,7 +18,9 @@ const std::vector<std::string> kDesignTypes = {"variants", "full_factorial", "fr
   throw BadInput(where + ": " + msg);
 }
 
-// An override must be a mapping (path -> value) or null (no change).
+// An override must be a mapping (path -> value), null (no change), or a conditional override:
+// a list of {when: {path: value}, set: {path: value}} (`when` optional), applied after the cell's
+// plain overrides (study/manifest.hpp).
 Node as_override(const Node& n, const std::string& what) {
   if (n.is_null()) {
     Node empty;
@@ -27,8 +29,33 @@ Node as_override(const Node& n, const std::string& what) {
     empty.key_where = n.key_where;
     return empty;
   }
+  if (n.kind == Node::Kind::Seq) {
+    if (n.seq.empty()) fail(n.where, what + ": an empty list of conditional overrides");
+    for (const auto& item : n.seq) {
+      if (!item.is_map())
+        fail(item.where, what + ": a conditional override is {when: {path: value}, set: {path: value}}, got " +
+                             item.describe());
+      for (const auto& [k, v] : item.map)
+        if (k != "when" && k != "set")
+          fail(v.key_where, what + ": unknown key '" + k + "' in a conditional override (only 'when' and 'set')");
+      const Node* set = item.find("set");
+      if (!set || !set->is_map())
+        fail(set ? set->where : item.where, what + ": a conditional override needs set: {path: value}");
+      if (const Node* when = item.find("when")) {
+        if (!when->is_map() || when->map.empty())
+          fail(when->where, what + ": when: expected a mapping {path: value}, got " + when->describe());
+        for (const auto& [k, v] : when->map)
+          if (!v.is_scalar())
+            fail(v.where, what + ": when '" + k + "': expected a single value, got " + v.describe());
+      }
+    }
+    Node out = n;
+    out.text = what;  // names the level in "no `when` matched" messages
+    return out;
+  }
   if (!n.is_map())
-    fail(n.where, what + ": expected a mapping of overrides (path: value), got " + n.describe());
+    fail(n.where, what + ": expected a mapping of overrides (path: value) or a list of "
+                         "{when: ..., set: ...}, got " + n.describe());
   return n;
 }
 

@@ -600,6 +600,41 @@ void apply_override(Node& base, const Node& override) {
 std::string_view type_key(std::string_view role) { return role == "env" ? "id" : "type"; }
 
 namespace {
+// The value at `path` in a configuration as written (a role's shorthand `replay: uniform` is
+// its type); nullptr when the path is not set.
+const Node* value_at(const Node& cfg, const std::vector<std::string>& path) {
+  const Node* n = cfg.find(path[0]);
+  if (!n) return nullptr;
+  if (path.size() == 2 && n->is_scalar() && path[1] == type_key(path[0])) return n;
+  for (std::size_t i = 1; i < path.size() && n; ++i) n = n->is_map() ? n->find(path[i]) : nullptr;
+  return n;
+}
+}  // namespace
+
+void apply_conditional(Node& cfg, const Node& items) {
+  bool matched = false;
+  std::string seen;
+  for (const auto& item : items.seq) {
+    bool ok = true;
+    if (const Node* when = item.find("when"))
+      for (const auto& [key, want] : when->map) {
+        const Node* have = value_at(cfg, split_path(key, want.key_where));
+        if (!have || !have->is_scalar() || have->text != want.text) {
+          ok = false;
+          if (seen.find(key + " is") == std::string::npos)
+            seen += (seen.empty() ? "" : ", ") + key + " is " +
+                    (have ? (have->is_scalar() ? "'" + have->text + "'" : have->describe()) : "not set");
+        }
+      }
+    if (!ok) continue;
+    matched = true;
+    apply_override(cfg, *item.find("set"));
+  }
+  if (!matched)
+    fail(items.where, items.text + ": no `when` of this conditional override matches the cell (" + seen + ")");
+}
+
+namespace {
 // (Designated initialisers of ParamSpec trip -Wmissing-field-initializers on GCC 12.)
 ParamSpec spec(std::string name, ParamType type, std::string def, std::optional<double> lo,
                std::string doc, std::vector<std::string> choices = {}) {
@@ -713,7 +748,10 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   std::map<std::string, std::string> seen;  // cell id -> label
   for (auto& dc : cells) {
     Node cfg = *base;
-    for (const auto& ov : dc.overrides) apply_override(cfg, ov);
+    for (const auto& ov : dc.overrides)
+      if (ov.kind != Node::Kind::Seq) apply_override(cfg, ov);
+    for (const auto& ov : dc.overrides)
+      if (ov.kind == Node::Kind::Seq) apply_conditional(cfg, ov);
     for (const auto& ov : set_overrides) apply_override(cfg, ov);
     Validated v = validate_cell(cfg, base->key_where, components, envs);
     nlohmann::json for_hash = v.canonical;

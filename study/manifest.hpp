@@ -50,6 +50,14 @@
 //       per_state: {off: {temperature: {type: erts}}}  # label "per_state=off"
 //       world_model: {off: {world_model: null}}        # null at a role removes the role
 //
+// Conditional overrides: a variant or level may instead be a list of {when: {path: value},
+// set: {path: value}} (`when` optional); they apply after every plain override of the cell, in
+// factor order, and each item whose `when` equals the configuration so far (as written, before
+// defaults) applies. A level none of whose items matches is an error. For a factor whose
+// meaning depends on another factor's choice:
+//     width: {off: [{when: {torso.type: lstm}, set: {torso.hidden: 32}},
+//                   {when: {torso.type: mlp},  set: {torso.width: 16}}]}
+//
 // Overrides (variants, levels, --set) are mappings whose keys are paths relative to base:
 // `temperature.kappa: 2.0` sets one key, `temperature: {kappa: 2.0}` does the same through a
 // nested mapping. The override rule: an override that names a new type for a component
@@ -119,6 +127,10 @@ Node parse_yaml(const std::string& text, const std::string& file);
 nlohmann::json to_json(const Node& n);
 // The override rule (see the top of this file): apply `override` (path -> value) to `base`.
 void apply_override(Node& base, const Node& override);
+// A conditional override (a list of {when: {path: value}, set: {path: value}}): every item
+// whose `when` values all equal the configuration's (as written, before defaults) applies its
+// `set`, in order; none matching is a BadInput at the list naming what the cell has.
+void apply_conditional(Node& cfg, const Node& items);
 // The type key of a role: `id` for env, `type` otherwise.
 std::string_view type_key(std::string_view role);
 

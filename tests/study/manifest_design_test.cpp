@@ -114,6 +114,88 @@ TEST(ManifestDesign, LeaveOneOutIsBasePlusOnePerFactor) {
   EXPECT_EQ(s.cells[3].config.at("torso").params.at("depth").text, "1");
 }
 
+// A level whose meaning depends on another factor's choice (Table 4's "small network" is
+// torso.hidden for the LSTM, torso.width for the MLP): conditional overrides apply after every
+// plain override of the cell, whatever the factors' order.
+TEST(ManifestDesign, ConditionalOverridesFollowTheCellsOtherChoices) {
+  TempDir d;
+  StudySpec s = load(d.write("m.yaml", manifest(R"Y(design:
+  type: full_factorial
+  factors:
+    small:
+      levels:
+        "no": null
+        "yes": [{when: {temperature.type: erts}, set: {torso.width: 16}},
+                {when: {temperature.type: fixed}, set: {torso.width: 8, torso.depth: 1}},
+                {set: {replay.capacity: 500}}]
+    adaptive:
+      levels:
+        "on": null
+        "off": {temperature: {type: fixed, tau: 1.0}}
+)Y")));
+  ASSERT_EQ(s.cells.size(), 4u);
+  auto width = [&](const std::string& l) { return cell(s, l).config.at("torso").params.at("width").text; };
+  auto param = [&](const std::string& l, const char* role, const char* key) {
+    return cell(s, l).config.at(role).params.at(key).text;
+  };
+  EXPECT_EQ(width("small=no,adaptive=on"), "64");
+  EXPECT_EQ(width("small=no,adaptive=off"), "64");
+  EXPECT_EQ(width("small=yes,adaptive=on"), "16");   // erts: the first item
+  EXPECT_EQ(width("small=yes,adaptive=off"), "8");   // the later factor's type counts
+  EXPECT_EQ(param("small=yes,adaptive=off", "torso", "depth"), "1");
+  EXPECT_EQ(param("small=yes,adaptive=on", "torso", "depth"), "2");
+  EXPECT_EQ(param("small=yes,adaptive=on", "replay", "capacity"), "500");  // no when: always
+  EXPECT_EQ(param("small=no,adaptive=on", "replay", "capacity"), "10000");
+  // The same override on a leave_one_out factor and as a variant.
+  StudySpec v = load(d.write("v.yaml", manifest(R"Y(design:
+  type: variants
+  variants:
+    base: ~
+    small: [{when: {torso.type: mlp}, set: {torso.width: 32}}]
+)Y")));
+  EXPECT_EQ(cell(v, "small").config.at("torso").params.at("width").text, "32");
+}
+
+TEST(ManifestDesign, ConditionalOverrideErrorsNameTheLevel) {
+  TempDir d;
+  auto error_of = [&](const std::string& design) -> std::string {
+    try {
+      load(d.write("e.yaml", manifest(design)));
+    } catch (const BadInput& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string e = error_of(R"Y(design:
+  type: leave_one_out
+  factors:
+    small: {off: [{when: {torso.type: lstm}, set: {torso.hidden: 32}}]}
+)Y");
+  EXPECT_NE(e.find("e.yaml:12:18: factor 'small' off: no `when` of this conditional override matches the cell "
+                   "(torso.type is 'mlp')"),
+            std::string::npos)
+      << e;
+  e = error_of(R"Y(design:
+  type: variants
+  variants:
+    small: [{when: {torso.type: mlp}, sett: {torso.width: 32}}]
+)Y");
+  EXPECT_NE(e.find("e.yaml:12:39: variant 'small': unknown key 'sett' in a conditional override"), std::string::npos)
+      << e;
+  e = error_of(R"Y(design:
+  type: variants
+  variants:
+    small: [{when: {torso.type: mlp}}]
+)Y");
+  EXPECT_NE(e.find("variant 'small': a conditional override needs set: {path: value}"), std::string::npos) << e;
+  e = error_of(R"Y(design:
+  type: variants
+  variants:
+    small: [{when: {torso.width: [1, 2]}, set: {torso.width: 32}}]
+)Y");
+  EXPECT_NE(e.find("variant 'small': when 'torso.width': expected a single value"), std::string::npos) << e;
+}
+
 TEST(ManifestDesign, IdsIgnoreLabelsOrderAndSpelling) {
   TempDir d;
   StudySpec a = load(d.write("a.yaml", manifest(R"Y(design:
@@ -166,7 +248,7 @@ TEST(ManifestDesign, ExpansionErrors) {
   EXPECT_EQ(msg("type: grid\nfactors: {a: 3}\n"),
             "d.yaml:2:14: factor 'a': expected a list of values or {levels: {label: override}}, got '3'");
   EXPECT_EQ(msg("type: variants\nvariants: {a: 3}\n"),
-            "d.yaml:2:15: variant 'a': expected a mapping of overrides (path: value), got '3'");
+            "d.yaml:2:15: variant 'a': expected a mapping of overrides (path: value) or a list of {when: ..., set: ...}, got '3'");
 }
 
 TEST(ManifestDesign, FractionalFactorialRunsTheGeneratedHalf) {
