@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 
+#include "reports/report.hpp"
 #include "study/cli.hpp"
 #include "study/manifest.hpp"
 #include "study/suite.hpp"
@@ -75,7 +76,7 @@ void print_node(const Node& n, std::ostream& out, int depth) {
 void print_explain(const study::LoadedStudy& loaded, std::ostream& out) {
   const study::StudySpec& s = loaded.spec;
   auto trials = s.trials();
-  out << "study    " << s.name << (s.title.empty() ? "" : ": " + s.title) << "\n";
+  out << "study    " << s.name << (s.title.empty() ? "" : ": " + reports::with_run_counts(s.title, s.seeds.size())) << "\n";
   out << "files    ";
   for (std::size_t i = 0; i < loaded.includes.size(); ++i)
     out << (i ? ", " : "") << loaded.includes[i];
