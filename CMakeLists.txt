@@ -148,6 +148,26 @@ foreach(folder rng envs box2d nn components reports study cli learn)
   endforeach()
 endforeach()
 
+# tests/slurm: the Slurm backend against a real single-node Slurm (label slurm). The daemons are
+# a ctest fixture (tests/slurm/slurm-fixture.sh start|stop), so ctest stops them and removes
+# their temp directory even when the test fails; without Slurm's binaries the fixture fails
+# (scripts/install-deps installs them); ERTS_SKIP_SLURM_TESTS=1 skips on purpose.
+set(ERTS_SLURM_FIXTURE_STATE "${CMAKE_BINARY_DIR}/slurm-fixture.state")
+add_executable(slurm_backend_test tests/slurm/slurm_backend_test.cpp)
+target_link_libraries(slurm_backend_test PRIVATE erts_study GTest::gtest GTest::gtest_main)
+target_compile_definitions(slurm_backend_test PRIVATE
+  ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_TESTDATA_DIR="${ERTS_TESTDATA_DIR}"
+  ERTS_BINARY="$<TARGET_FILE:erts>" ERTS_SLURM_FIXTURE_STATE="${ERTS_SLURM_FIXTURE_STATE}")
+add_dependencies(slurm_backend_test erts)
+add_test(NAME slurm_fixture_start
+  COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm/slurm-fixture.sh start ${ERTS_SLURM_FIXTURE_STATE})
+add_test(NAME slurm_fixture_stop
+  COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm/slurm-fixture.sh stop ${ERTS_SLURM_FIXTURE_STATE})
+add_test(NAME slurm_backend_test COMMAND slurm_backend_test WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(slurm_fixture_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm)
+set_tests_properties(slurm_fixture_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm)
+set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 900)
+
 # tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
 add_dependencies(box2d23_interpose_test erts)
 

@@ -32,6 +32,9 @@ void add_commands(CLI::App& app) {
       add_report_command(app),
       add_run_command(app),
       add_verify_command(app),
+      add_merge_command(app),
+      add_status_command(app),
+      add_slurm_task_command(app),
   };
 }
 

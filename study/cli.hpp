@@ -33,6 +33,9 @@ Command add_explain_command(CLI::App& app);  // study/cmd_explain.cpp
 Command add_report_command(CLI::App& app);   // study/cmd_report.cpp
 Command add_run_command(CLI::App& app);      // study/cmd_run.cpp
 Command add_verify_command(CLI::App& app);   // study/cmd_verify.cpp
+Command add_merge_command(CLI::App& app);       // study/cmd_slurm.cpp
+Command add_status_command(CLI::App& app);      // study/cmd_slurm.cpp
+Command add_slurm_task_command(CLI::App& app);  // study/cmd_slurm.cpp (hidden)
 
 // Printing helpers shared by the subcommands (study/cmd_list.cpp).
 void print_schema_table(const Schema& schema, std::ostream& out, const std::string& indent);

@@ -14,6 +14,7 @@
 #include "study/cli.hpp"
 #include "study/manifest.hpp"
 #include "study/scheduler.hpp"
+#include "study/slurm.hpp"
 #include "study/store.hpp"
 #include "study/suite.hpp"
 
@@ -26,6 +27,10 @@ struct RunArgs {
   std::vector<std::string> sets;
   int seeds = 0;
   double checkpoint_every = 60;
+  std::string backend = "local";
+  std::vector<std::string> slurm;
+  int trials_per_task = 1;
+  bool dry_run = false;
 };
 
 // Run one study into `out` and write its report; the exit code of `erts run` for it.
@@ -76,7 +81,23 @@ Command add_run_command(CLI::App& app) {
                   "0: every iteration). A rerun resumes each unfinished trial from its latest "
                   "checkpoint, with the same digest as an unbroken run (default: 60)")
       ->check(CLI::NonNegativeNumber);
-  return {sub, [a, seeds] {
+  sub->add_option("--backend", a->backend,
+                  "local: run here on --jobs workers (default); slurm: submit an sbatch job array "
+                  "and a merge job, and return (DIR must be on a filesystem the nodes share)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  auto* slurm_opt = sub->add_option("--slurm", a->slurm,
+                  "an sbatch option for --backend slurm, key=value: partition=short, time=1:00:00, "
+                  "mem=2G, account=lab (repeatable; over the manifest's slurm: block)");
+  auto* tpt = sub->add_option("--trials-per-task", a->trials_per_task,
+                  "--backend slurm: trials per array task, run one after another (default 1)")
+      ->check(at_least_one());
+  auto* dry = sub->add_flag("--dry-run", a->dry_run,
+                "--backend slurm: write the sbatch scripts into DIR/slurm/<k>/ without submitting");
+  return {sub, [a, seeds, slurm_opt, tpt, dry] {
+            if (a->backend != "slurm")
+              for (auto* o : {slurm_opt, tpt, dry})
+                if (o->count() > 0)
+                  throw BadInput(o->get_name() + " needs --backend slurm");
             std::optional<int> n;
             if (seeds->count() > 0) n = a->seeds;
             // A suite (manifests/paper.yaml) runs several studies into <out>/<study>; every
@@ -96,6 +117,21 @@ Command add_run_command(CLI::App& app) {
                         << study::default_jobs() << " core(s); the trials will share them\n";
             const std::string root =
                 a->out.empty() ? "out/" + (suite ? suite->name : specs[0].name) : a->out;
+            if (a->backend == "slurm") {
+              if (suite)
+                throw BadInput(a->manifest + ": a suite; --backend slurm submits one study at a "
+                               "time (submit each of its studies with its own --out)");
+              for (const auto& w : specs[0].design_warnings) std::cerr << "erts: warning: " << w << "\n";
+              study::slurm::SubmitOptions so;
+              so.manifest = a->manifest;
+              so.sets = a->sets;
+              so.seeds = n;
+              so.checkpoint_every_s = a->checkpoint_every;
+              so.options = a->slurm;
+              so.trials_per_task = a->trials_per_task;
+              so.dry_run = a->dry_run;
+              return study::slurm::submit(specs[0], root, so, std::cout, std::cerr);
+            }
             int rc = 0;
             std::vector<std::string> dirs;
             for (std::size_t i = 0; i < specs.size(); ++i) {

@@ -207,7 +207,7 @@ void set_path(Node& base, const std::vector<std::string>& path, const Node& valu
 // Files and includes
 
 const std::vector<std::string> kTopKeys = {"study", "title",   "include", "base",  "design",
-                                           "seeds", "eval",    "metrics", "report"};
+                                           "seeds", "eval",    "metrics", "report", "slurm"};
 
 std::string read_text(const fs::path& p, const std::string& where, const std::string& what) {
   std::ifstream in(p, std::ios::binary);
@@ -249,7 +249,7 @@ void merge_top(Node& dst, const Node& src) {
       b.key_where = v.key_where;
       apply_override(b, v);
       dst.set(k, b);
-    } else if ((k == "eval" || k == "report") && d && d->is_map() && v.is_map()) {
+    } else if ((k == "eval" || k == "report" || k == "slurm") && d && d->is_map() && v.is_map()) {
       deep_merge(*d, v);
     } else {
       dst.set(k, v);
@@ -699,6 +699,19 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   if (const Node* r = top.find("report"); r && !r->is_null()) {
     if (!r->is_map()) fail(r->where, "report: expected a mapping, got " + r->describe());
     spec.report = to_json(*r);
+  }
+
+  // `slurm:` (sbatch options for --backend slurm): where a study runs, not what it computes, so
+  // it enters neither the manifest hash nor any trial id.
+  if (const Node* sl = top.find("slurm"); sl && !sl->is_null()) {
+    if (!sl->is_map())
+      fail(sl->where, "slurm: expected a mapping of sbatch options (partition: ..., time: ...), got " +
+                          sl->describe());
+    for (const auto& [k, v] : sl->map) {
+      if (!v.is_scalar() || v.text.find('\n') != std::string::npos)
+        fail(v.where, "slurm." + k + ": expected one line of text, got " + v.describe());
+      spec.slurm[k] = v.text;
+    }
   }
 
   const Node* design = top.find("design");

@@ -20,6 +20,9 @@
 //   eval: {every: 500, episodes: 10, policy: behaviour}   # or policy: greedy
 //   metrics: [peak(eval_return), final(tau)]              # strings, passed to reports/
 //   report: {...}                         # any mapping, passed through as JSON
+//   slurm: {partition: short, time: "1:00:00", mem: 2G, account: lab}   # optional: sbatch
+//                                         # options for `erts run --backend slurm` (--slurm k=v
+//                                         # wins); enters neither the manifest hash nor any id
 //
 // Designs. Each cell is the base with one or more overrides applied; cells run once per seed.
 //

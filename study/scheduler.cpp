@@ -283,16 +283,20 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
                      const SchedulerOptions& opts) {
   std::ostream& err = opts.progress ? *opts.progress : std::cerr;
   const int workers = opts.jobs > 0 ? opts.jobs : default_jobs();
-  Store store(out_dir, Store::Mode::write);
+  StoreFile file;
+  if (!opts.store_db.empty()) file = {opts.store_db, true};
+  Store store(out_dir, Store::Mode::write, file);
   std::set<std::string> done = store.begin_study(spec);
   const std::vector<Trial> trials = spec.trials();
 
   RunSummary sum;
-  sum.total = trials.size();
   std::vector<std::size_t> pending;  // indices into trials (design order)
-  for (std::size_t i = 0; i < trials.size(); ++i)
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    if (opts.only && !opts.only->count(trials[i].id)) continue;
+    ++sum.total;
     if (!done.count(trials[i].id)) pending.push_back(i);
-  sum.skipped = trials.size() - pending.size();
+  }
+  sum.skipped = sum.total - pending.size();
 
   std::vector<PoolJob> jobs;
   for (std::size_t i : pending) {

@@ -14,6 +14,7 @@
 #include <functional>
 #include <iosfwd>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,11 @@ struct SchedulerOptions {
   // Trials that checkpoint (ppo) write out_dir/checkpoints/<trial id>/latest.ckpt this often
   // (wall-clock seconds; 0: every iteration) and resume from it when rerun.
   double checkpoint_every_s = 60;
+  // A Slurm array task (study/slurm.hpp): the store to write instead of out_dir/results.sqlite
+  // (its own shard, opened as a shared-filesystem store), and the only trials to run
+  // (nullptr: all). Checkpoints stay in out_dir/checkpoints/.
+  std::string store_db;
+  const std::set<std::string>* only = nullptr;
 };
 
 struct FailedTrial {

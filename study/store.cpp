@@ -183,10 +183,40 @@ std::map<std::string, std::string> collect_provenance() {
   return p;
 }
 
-Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
-  fs::path db_path = fs::path(dir) / kDbName;
+bool is_shared_folder(const std::string& dir) {
+  std::error_code ec;
+  return fs::is_directory(fs::path(dir) / "slurm", ec);
+}
+
+Store::Store(const std::string& dir, Mode mode, const StoreFile& file)
+    : dir_(dir),
+      db_path_(file.db.empty() ? (fs::path(dir) / kDbName).string() : file.db),
+      shared_(file.shared.value_or(is_shared_folder(dir))) {
+  const fs::path db_path = db_path_;
+  // SQLite's unix-dotfile VFS locks with a <db>.lock directory; one left by a writer that died
+  // mid-transaction (a node failure) would lock the store for good. Removed once that
+  // writer's own lock is known to be stale, or at once when nobody holds it and it is older
+  // than a minute (a reader holds it for milliseconds).
+  auto clear_dotlock = [&](bool owner_stale) {
+    const fs::path dot = db_path_ + ".lock";
+    std::error_code ec;
+    if (!fs::is_directory(dot, ec)) return;
+    auto age = fs::file_time_type::clock::now() - fs::last_write_time(dot, ec);
+    if (!ec && (owner_stale || age > std::chrono::minutes(1))) fs::remove_all(dot, ec);
+  };
   if (mode == Mode::read) {
     if (!fs::exists(db_path)) throw BadInput(dir + ": no results store (" + db_path.string() + ")");
+    if (shared_) {
+      const auto o = SharedLock::owner(db_path_ + ".owner");
+      clear_dotlock(o && o->stale);
+      if (!o) clear_dotlock(false);
+    }
+  } else if (shared_) {
+    std::error_code ec;
+    fs::create_directories(db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path(), ec);
+    if (ec) throw BadInput(dir + ": cannot create the output directory: " + ec.message());
+    shared_lock_ = std::make_unique<SharedLock>(db_path_ + ".owner", db_path_);
+    clear_dotlock(shared_lock_->took_over());
   } else {
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -239,13 +269,17 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
       }
     }
     uri += "?immutable=1";
-    if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) ==
-        SQLITE_OK)
+    if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI,
+                        shared_ ? "unix-dotfile" : nullptr) == SQLITE_OK)
       return;
     sqlite3_close(db_);
     db_ = nullptr;
   }
-  if (sqlite3_open_v2(db_path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+  // A shared store is opened read-write by readers too, so that one of them can roll back the
+  // hot journal a writer killed mid-transaction left (readers write nothing else).
+  if (mode == Mode::read && shared_) flags = SQLITE_OPEN_READWRITE;
+  if (sqlite3_open_v2(db_path.c_str(), &db_, flags, shared_ ? "unix-dotfile" : nullptr) !=
+      SQLITE_OK) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -254,9 +288,15 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
   }
   sqlite3_busy_timeout(db_, 10000);
   if (mode == Mode::write) try {
-    exec("PRAGMA journal_mode=WAL");
-    // WAL + NORMAL survives a killed process (a power loss may lose the last commits).
-    exec("PRAGMA synchronous=NORMAL");
+    if (shared_) {
+      // No WAL on a shared filesystem; a rollback journal with full syncs.
+      exec("PRAGMA journal_mode=DELETE");
+      exec("PRAGMA synchronous=FULL");
+    } else {
+      exec("PRAGMA journal_mode=WAL");
+      // WAL + NORMAL survives a killed process (a power loss may lose the last commits).
+      exec("PRAGMA synchronous=NORMAL");
+    }
     exec(
         "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);"
         "CREATE TABLE IF NOT EXISTS runs(run_id INTEGER PRIMARY KEY, started_at TEXT,"
@@ -268,14 +308,19 @@ Store::Store(const std::string& dir, Mode mode) : dir_(dir) {
         "CREATE TABLE IF NOT EXISTS curves(trial_id TEXT, name TEXT, n INTEGER, x BLOB,"
         " y BLOB, PRIMARY KEY(trial_id, name));"
         "CREATE TABLE IF NOT EXISTS params(trial_id TEXT PRIMARY KEY, n INTEGER, data BLOB);");
+    if (shared_)
+      exec(
+          "CREATE TABLE IF NOT EXISTS merged_runs(shard TEXT, shard_run_id INTEGER,"
+          " run_id INTEGER, PRIMARY KEY(shard, shard_run_id));");
     auto v = meta("schema_version");
     if (!v) {
       set_meta("schema_version", kSchemaVersion);
     } else if (*v != kSchemaVersion) {
       sqlite3_close(db_);
       db_ = nullptr;
-      ::close(lock_fd_);
+      if (lock_fd_ >= 0) ::close(lock_fd_);
       lock_fd_ = -1;
+      shared_lock_.reset();
       throw BadInput(db_path.string() + ": store schema version " + *v + ", this erts writes " +
                      kSchemaVersion);
     }
@@ -294,11 +339,12 @@ Store::~Store() {
 void Store::forget_in_child() {
   if (lock_fd_ >= 0) ::close(lock_fd_);
   lock_fd_ = -1;
+  if (shared_lock_) shared_lock_->forget();
   db_ = nullptr;  // never closed here: the connection belongs to the parent
 }
 
 void Store::write_failed(const std::string& what, const std::exception& e) {
-  const fs::path db_path = fs::path(dir_) / kDbName;
+  const fs::path db_path = db_path_;
   std::string why = e.what();
   if (db_) {
     const int ext = g_last_code ? g_last_code : sqlite3_extended_errcode(db_);
@@ -344,6 +390,7 @@ void Store::write_failed(const std::string& what, const std::exception& e) {
     ::close(lock_fd_);
     lock_fd_ = -1;
   }
+  shared_lock_.reset();
   throw BadInput(db_path.string() + ": cannot " + what + ": " + why + kept);
 }
 
@@ -604,6 +651,85 @@ DigestCheck check_stored_digests(const StudyResults& r) {
       c.mismatches.push_back(std::move(*m));
   }
   return c;
+}
+
+std::vector<TrialRow> Store::trial_rows() const {
+  std::vector<TrialRow> rows;
+  Stmt q(db_, "SELECT trial_id, cell, status, digest, finished_at, seed, ord FROM trials ORDER BY ord, trial_id");
+  while (q.step()) {
+    TrialRow r;
+    r.trial_id = q.col_text(0);
+    r.cell = q.col_text(1);
+    r.status = q.col_text(2);
+    r.digest = q.col_text(3);
+    r.finished_at = q.col_text(4);
+    r.seed = static_cast<std::uint64_t>(q.col_i64(5));
+    r.ord = q.col_i64(6);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::map<std::string, std::string> Store::all_meta() const {
+  std::map<std::string, std::string> m;
+  Stmt q(db_, "SELECT key, value FROM meta");
+  while (q.step()) m[q.col_text(0)] = q.col_text(1);
+  return m;
+}
+
+std::vector<RunRow> Store::runs() const {
+  std::vector<RunRow> v;
+  Stmt q(db_, "SELECT run_id, started_at, finished_at, jobs, argv, provenance FROM runs ORDER BY run_id");
+  while (q.step()) {
+    RunRow r;
+    r.run_id = q.col_i64(0);
+    r.started_at = q.col_text(1);
+    r.finished_at = q.col_text(2);
+    r.jobs = q.col_i64(3);
+    r.argv = q.col_text(4);
+    r.provenance = q.col_text(5);
+    v.push_back(std::move(r));
+  }
+  return v;
+}
+
+void Store::set_all_meta(const std::map<std::string, std::string>& meta) {
+  try {
+    exec("BEGIN IMMEDIATE");
+    exec("DELETE FROM meta");
+    for (const auto& [k, v] : meta) set_meta(k, v);
+    exec("COMMIT");
+  } catch (const std::exception& e) {
+    write_failed("record the manifest", e);
+  }
+}
+
+std::int64_t Store::import_run(const std::string& shard, const RunRow& r) {
+  try {
+    {
+      Stmt q(db_, "SELECT run_id FROM merged_runs WHERE shard = ? AND shard_run_id = ?");
+      q.text(1, shard).i64(2, r.run_id);
+      if (q.step()) {
+        const std::int64_t id = q.col_i64(0);
+        Stmt up(db_, "UPDATE runs SET finished_at = ? WHERE run_id = ?");
+        up.text(1, r.finished_at).i64(2, id);
+        up.step();
+        return id;
+      }
+    }
+    exec("BEGIN IMMEDIATE");
+    Stmt q(db_, "INSERT INTO runs(started_at, finished_at, jobs, argv, provenance) VALUES(?, ?, ?, ?, ?)");
+    q.text(1, r.started_at).text(2, r.finished_at).i64(3, r.jobs).text(4, r.argv).text(5, r.provenance);
+    q.step();
+    const std::int64_t id = sqlite3_last_insert_rowid(db_);
+    Stmt m(db_, "INSERT INTO merged_runs(shard, shard_run_id, run_id) VALUES(?, ?, ?)");
+    m.text(1, shard).i64(2, r.run_id).i64(3, id);
+    m.step();
+    exec("COMMIT");
+    return id;
+  } catch (const std::exception& e) {
+    write_failed("record the runs of " + shard, e);
+  }
 }
 
 }  // namespace erts::study

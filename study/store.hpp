@@ -1,4 +1,5 @@
-// The result store: one SQLite database per study directory, `<dir>/results.sqlite` (WAL).
+// The result store: one SQLite database per study directory, `<dir>/results.sqlite` (WAL; on
+// a shared filesystem, see StoreFile, a rollback journal).
 //
 // Schema (schema_version 1; every JSON column is UTF-8 text):
 //   meta(key TEXT PRIMARY KEY, value TEXT)
@@ -25,7 +26,8 @@
 // Rules:
 // - Each finished trial is written in one transaction, so a kill loses only trials in flight.
 // - A writer holds an exclusive flock on `<dir>/erts.lock` for its whole life; a second writer
-//   is refused with BadInput (exit 2) naming the holder's pid.
+//   is refused with BadInput (exit 2) naming the holder's pid. A store on a shared filesystem
+//   (StoreFile::shared) is locked by a mkdir'd directory instead (study/shared_lock.hpp).
 // - Re-running a manifest into the same directory skips trials with status "done" and
 //   re-runs "failed" ones (their row is replaced).
 // - A manifest whose hash differs from the stored one is accepted only as a superset: every
@@ -35,6 +37,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -43,6 +46,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/results.hpp"
+#include "study/shared_lock.hpp"
 #include "study/study_spec.hpp"
 
 struct sqlite3;
@@ -52,6 +56,30 @@ namespace erts::study {
 // Where and how this binary was built and run: git commit, compiler, flags, library versions.
 std::map<std::string, std::string> collect_provenance();
 
+// Which database file of a study folder, and how it is opened. Local (the default): WAL and an
+// flock on <dir>/erts.lock. Shared (a folder on a filesystem a cluster's nodes share: --backend
+// slurm; the default when <dir>/slurm/ exists): no WAL anywhere (SQLite: "WAL does not work
+// over a network filesystem"), a rollback journal (journal_mode=DELETE, synchronous=FULL);
+// SQLite's own locks through its "unix-dotfile" VFS (a <db>.lock directory, mkdir(2)) rather
+// than fcntl; the writer's lock a SharedLock on <db>.owner (owner host, pid, Slurm job).
+struct StoreFile {
+  std::string db;               // the database; empty: <dir>/results.sqlite
+  std::optional<bool> shared;   // empty: is_shared_folder(dir)
+};
+bool is_shared_folder(const std::string& dir);  // <dir>/slurm/ exists
+
+// A trial row without its curves (status, shard checks).
+struct TrialRow {
+  std::string trial_id, cell, status, digest, finished_at;
+  std::uint64_t seed = 0;
+  std::int64_t ord = 0;
+};
+// A row of the runs table.
+struct RunRow {
+  std::int64_t run_id = 0, jobs = 0;
+  std::string started_at, finished_at, argv, provenance;
+};
+
 class Store {
  public:
   enum class Mode { read, write };
@@ -59,7 +87,7 @@ class Store {
   // another process holds it, or if the store cannot be written: read-only, disk full).
   // read: the database must exist (BadInput otherwise); no lock, opened read-only (a store on
   // a read-only file system or without write permission is read as immutable).
-  Store(const std::string& dir, Mode mode);
+  Store(const std::string& dir, Mode mode, const StoreFile& file = {});
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
@@ -85,6 +113,16 @@ class Store {
   void forget_in_child();
 
   const std::string& dir() const { return dir_; }
+  const std::string& db_path() const { return db_path_; }
+
+  // For erts merge (study/slurm.hpp): rows without curves, the meta table, the runs table.
+  std::vector<TrialRow> trial_rows() const;
+  std::map<std::string, std::string> all_meta() const;
+  std::vector<RunRow> runs() const;
+  // Replaces the meta table by `meta` (a shard's), in one transaction.
+  void set_all_meta(const std::map<std::string, std::string>& meta);
+  // Copies run `r` of shard `shard` into this store once (idempotent); returns its run id here.
+  std::int64_t import_run(const std::string& shard, const RunRow& r);
 
  private:
   void exec(const char* sql) const;
@@ -95,9 +133,11 @@ class Store {
   std::optional<std::string> meta(const std::string& key) const;
   void set_meta(const std::string& key, const std::string& value) const;
 
-  std::string dir_;
+  std::string dir_, db_path_;
+  bool shared_ = false;
   sqlite3* db_ = nullptr;
   int lock_fd_ = -1;
+  std::unique_ptr<SharedLock> shared_lock_;
 };
 
 // Everything the reports need, from the store alone (read-only; works during a run).

@@ -46,6 +46,7 @@ struct StudySpec {
   double wall_s = 0;          // per-trial wall limit from base budget.wall_s (0: none)
   nlohmann::json metrics;     // manifest `metrics:` as JSON
   nlohmann::json report;      // manifest `report:` as JSON
+  std::map<std::string, std::string> slurm;  // manifest `slurm:`: sbatch options (not hashed)
   std::vector<std::string> design_notes;     // design_notes() (study/design.hpp): estimability
   std::vector<std::string> design_warnings;  //   and accepted aliasing, printed by `erts explain`
 

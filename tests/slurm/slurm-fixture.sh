@@ -55,6 +55,10 @@ free_port() {  # a TCP port nothing listens on, from a range away from Slurm's d
 }
 
 start() {
+  if [[ ${ERTS_SKIP_SLURM_TESTS:-} == 1 ]]; then
+    echo "slurm-fixture: ERTS_SKIP_SLURM_TESTS=1: not started (the Slurm tests skip)" >&2
+    return 0
+  fi
   need
   stop
   local d; d=$(mktemp -d /tmp/erts-slurm.XXXXXX)
