@@ -63,7 +63,7 @@ start() {
   stop
   local d; d=$(mktemp -d /tmp/erts-slurm.XXXXXX)
   ok=0
-  trap 'if [[ $ok -eq 0 ]]; then echo "slurm-fixture: start failed; logs:" >&2; tail -n 30 "$d"/*.log >&2 2>/dev/null || true; stop; fi' EXIT
+  trap 'if [[ $ok -eq 0 ]]; then echo "slurm-fixture: start failed (the daemons logs follow); set ERTS_SKIP_SLURM_TESTS=1 to skip the Slurm tests on purpose" >&2; tail -n 30 "$d"/*.log >&2 2>/dev/null || true; stop; fi' EXIT
   echo "ERTS_SLURM_FIXTURE_DIR=$d" > "$state"
   echo "export SLURM_CONF=$d/slurm.conf" >> "$state"
   chmod 700 "$d"
