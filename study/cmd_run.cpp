@@ -3,6 +3,8 @@
 // each as it finishes (study/store.hpp), then write the report. Exit 0; 1 when trials failed
 // (named on stderr); 2 for bad input (nothing is written: the manifest and the report spec are
 // checked before DIR is touched, and a locked or incompatible DIR is refused).
+// `--backend slurm` submits the unfinished trials as an sbatch job array plus a merge job
+// instead, and returns (study/slurm.hpp); --slurm, --trials-per-task and --dry-run need it.
 #include <algorithm>
 #include <iostream>
 #include <memory>
