@@ -77,9 +77,23 @@ CommandOut run_shell(const std::string& cmd, bool merge_stderr) {
   return o;
 }
 
+bool slurm_state_ended(const std::string& state) {
+  static const char* ended[] = {"COMPLETED", "CANCELLED",   "FAILED",   "TIMEOUT",
+                                "NODE_FAIL", "PREEMPTED",   "BOOT_FAIL", "DEADLINE",
+                                "OUT_OF_MEMORY", "SPECIAL_EXIT", "REVOKED"};
+  for (const char* e : ended)
+    if (state.rfind(e, 0) == 0) return true;
+  return false;
+}
+
 std::optional<bool> slurm_job_active(const std::string& job) {
   CommandOut o = run_shell("squeue -h -j " + sh_quote(job) + " -o %T", true);
-  if (o.rc == 0) return o.out.find_first_not_of(" \n\t") != std::string::npos;
+  if (o.rc == 0) {
+    std::istringstream s(o.out);
+    for (std::string state; s >> state;)
+      if (!slurm_state_ended(state)) return true;
+    return false;
+  }
   // A job that ended long enough ago is unknown to slurmctld.
   if (o.out.find("Invalid job id") != std::string::npos) return false;
   return std::nullopt;

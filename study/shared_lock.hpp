@@ -51,6 +51,10 @@ class SharedLock {
   bool took_over_ = false;
 };
 
+// A job state of a job that has ended (COMPLETED, CANCELLED, FAILED, TIMEOUT, NODE_FAIL, ...):
+// squeue may list such a job for a while (MinJobAge); it runs nothing any more.
+bool slurm_state_ended(const std::string& state);
+
 // Whether Slurm job `job` is still pending or running: true / false, nullopt when squeue
 // cannot tell (not installed, controller down).
 std::optional<bool> slurm_job_active(const std::string& job);

@@ -165,6 +165,7 @@ std::map<int, std::string> active_tasks(const std::string& job) {
   }
   std::istringstream s(o.out);
   for (std::string id, state; s >> id >> state;) {
+    if (slurm_state_ended(state)) continue;
     const auto us = id.find('_');
     if (us == std::string::npos) continue;
     const std::string rest = id.substr(us + 1);
@@ -189,7 +190,8 @@ std::map<int, std::string> active_tasks(const std::string& job) {
 std::string job_state(const std::string& job) {
   CommandOut o = run_shell("squeue -h -j " + sh_quote(job) + " -o %T", true);
   if (o.rc != 0) return o.out.find("Invalid job id") != std::string::npos ? "" : "unknown";
-  return trim(o.out);
+  const std::string state = trim(o.out);
+  return slurm_state_ended(state) ? "" : state;
 }
 
 std::string own_executable() {

@@ -12,6 +12,7 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <iostream>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -75,8 +76,11 @@ class SlurmBackend : public ::testing::Test {
     for (const auto& j : jobs) list += (list.empty() ? "" : ",") + j;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::minutes(5);
     for (;;) {
-      Sh s = sh("squeue -h -j " + list + " -o '%i %T'");
-      if (s.rc == 0 && s.out.find_first_not_of(" \n") == std::string::npos) return;
+      Sh s = sh("squeue -h -j " + list + " -o '%T'");
+      // Gone, or listed only in a final state (squeue may show ended jobs for MinJobAge).
+      if (s.rc == 0 && std::regex_replace(s.out, std::regex("(COMPLETED|CANCELLED|FAILED|TIMEOUT)[^\n]*\n?"), "")
+                               .find_first_not_of(" \n") == std::string::npos)
+        return;
       if (s.rc != 0 && s.out.find("Invalid job id") != std::string::npos) return;
       ASSERT_LT(std::chrono::steady_clock::now(), give_up) << "jobs " << list << " still queued: " << s.out;
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -327,6 +331,7 @@ TEST_F(SlurmBackend, CancelledTaskIsResumedByRerunNothingLostNothingTwice) {
   auto st = erts_test::run_erts("status " + q(dir));
   const int done_before = status_count(st.out, "done");
   ASSERT_GE(done_before, 1) << st.out;
+  std::cerr << "cancelled with " << done_before << " of 6 trials stored\n";
   if (done_before == 6) GTEST_SKIP() << "the task finished all 6 trials before scancel reached it";
 
   erts_test::ProcessOut rerun;
