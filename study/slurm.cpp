@@ -97,7 +97,7 @@ std::vector<Plan> load_plans(const std::string& dir) {
     if (!fs::exists(e.path() / "plan.json")) continue;
     Plan p;
     p.k = std::stoi(name);
-    p.folder = e.path();
+    p.folder = fs::absolute(e.path());  // run_task changes directory afterwards
     try {
       p.j = json::parse(slurp(e.path() / "plan.json"));
     } catch (const std::exception& ex) {
