@@ -124,6 +124,9 @@ Command add_run_command(CLI::App& app) {
                 throw BadInput(a->manifest + ": a suite; --backend slurm submits one study at a "
                                "time (submit each of its studies with its own --out)");
               for (const auto& w : specs[0].design_warnings) std::cerr << "erts: warning: " << w << "\n";
+              if (a->jobs > 0)
+                std::cerr << "erts: warning: --jobs does not reach the array tasks: each runs "
+                             "$SLURM_CPUS_PER_TASK workers (--slurm cpus-per-task=N; default 1)\n";
               study::slurm::SubmitOptions so;
               so.manifest = a->manifest;
               so.sets = a->sets;
