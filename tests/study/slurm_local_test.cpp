@@ -163,6 +163,25 @@ TEST(SlurmLocal, DryRunTasksByHandMergeByHandIdempotentAndChecked) {
     EXPECT_FALSE(fs::exists(c + "/results.sqlite"));
     fs::remove_all(c);
   }
+  {  // A writer that died mid-transaction (a node failure) left its lock and SQLite's dotfile
+     // lock behind: readers clear both once the owner is known to be gone, instead of waiting.
+    const std::string c = fresh_copy("stale");
+    const pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    int st = 0;
+    ::waitpid(child, &st, 0);
+    char host[256] = {};
+    ::gethostname(host, sizeof host - 1);
+    const std::string db = c + "/shards/" + s[0].filename().string();
+    fs::create_directories(db + ".owner");
+    std::ofstream(db + ".owner/owner") << "host=" << host << " pid=" << child << " job= since=x\n";
+    fs::create_directories(db + ".lock");
+    auto o = erts_test::run_erts("merge " + q(c));
+    EXPECT_EQ(o.rc, 0) << o.err;
+    EXPECT_FALSE(fs::exists(db + ".lock"));
+    EXPECT_EQ(erts_test::digests(c), goldens());
+    fs::remove_all(c);
+  }
   {  // Another manifest: refused.
     const std::string c = fresh_copy("manifest");
     sql(c + "/shards/" + s[1].filename().string(),
