@@ -261,18 +261,9 @@ int submit(const StudySpec& spec, const std::string& dir, const SubmitOptions& o
       throw BadInput(dir + ": submission " + std::to_string(p.k) + " ran manifest hash " +
                      p.j.value("manifest_hash", "") + ", this manifest is " + spec.manifest_hash +
                      " (changed cells, seeds or evaluation); choose another --out");
-  const std::vector<StoreView> stores = all_stores(dir);
-  std::set<std::string> done;
-  for (const auto& s : stores) {
-    auto h = s.meta.find("manifest_hash");
-    if (h != s.meta.end() && h->second != spec.manifest_hash)
-      throw BadInput(dir + "/" + s.name + ": holds manifest hash " + h->second + ", this manifest is " +
-                     spec.manifest_hash + "; choose another --out");
-    for (const auto& r : s.rows)
-      if (r.status == "done") done.insert(r.trial_id);
-  }
-
-  // Trials an earlier array task still queued or running will run: not again.
+  // Trials an earlier array task still queued or running will run: not again. Asked before
+  // the stores are read, so that a task ending in between has its trials in a store by then
+  // (asked after, such a task's trials would be neither active nor done: run twice).
   std::set<std::string> active;
   std::vector<std::string> active_jobs;
   for (const auto& p : plans) {
@@ -285,6 +276,17 @@ int submit(const StudySpec& spec, const std::string& dir, const SubmitOptions& o
     for (const auto& [t, state] : tasks)
       if (t >= 0 && static_cast<std::size_t>(t) < plan_tasks.size())
         for (const auto& id : plan_tasks[static_cast<std::size_t>(t)]) active.insert(id);
+  }
+
+  const std::vector<StoreView> stores = all_stores(dir);
+  std::set<std::string> done;
+  for (const auto& s : stores) {
+    auto h = s.meta.find("manifest_hash");
+    if (h != s.meta.end() && h->second != spec.manifest_hash)
+      throw BadInput(dir + "/" + s.name + ": holds manifest hash " + h->second + ", this manifest is " +
+                     spec.manifest_hash + "; choose another --out");
+    for (const auto& r : s.rows)
+      if (r.status == "done") done.insert(r.trial_id);
   }
 
   const std::vector<Trial> trials = spec.trials();

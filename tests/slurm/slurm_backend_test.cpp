@@ -2,7 +2,8 @@
 // slurm-fixture.sh, started and stopped by ctest as the fixture `slurm` (CMakeLists.txt), so it
 // is stopped even when a test here fails. The smoke study through `--backend slurm` gives the
 // local run's digests and report; a rerun submits nothing once all is done, and nothing a
-// queued or running array will run; a cancelled task is resumed by a rerun with nothing lost
+// queued or running array will run (only a cancelled task's trials, its merge job waiting for
+// both arrays); a cancelled task is resumed by a rerun with nothing lost
 // and nothing run twice; conflicting shards are an error naming both; --dry-run writes a script
 // `sbatch --test-only` accepts. No store in the folder uses WAL.
 //
@@ -351,5 +352,35 @@ TEST_F(SlurmBackend, CancelledTaskIsResumedByRerunNothingLostNothingTwice) {
   EXPECT_EQ(erts_test::stored_rows(dir), 6u);
   EXPECT_EQ(erts_test::digests(dir), erts_test::digests(local));
   fs::remove_all(local);
+  fs::remove_all(dir);
+}
+
+TEST_F(SlurmBackend, RerunWhileTheArrayRunsSubmitsOnlyWhatNoTaskWillRun) {
+  const std::string dir = erts_test::fresh_dir("slurm_partial");
+  // Six one-trial tasks on a two-CPU node: the last is still pending when it is cancelled.
+  erts_test::ProcessOut sub;
+  submit(dir, "", &sub);
+  const std::string array = job_of(sub, "array_job"), merge = job_of(sub, "merge_job");
+  ASSERT_FALSE(array.empty()) << sub.err;
+  ASSERT_EQ(sh("scancel " + array + "_5").rc, 0);
+
+  // The rerun submits the cancelled task's trial only (tasks 0-4 are queued, running or done),
+  // and its merge job waits for both arrays.
+  erts_test::ProcessOut rerun;
+  submit(dir, "", &rerun);
+  const std::string array2 = job_of(rerun, "array_job"), merge2 = job_of(rerun, "merge_job");
+  ASSERT_FALSE(array2.empty()) << rerun.out << rerun.err;
+  EXPECT_NE(rerun.err.find("1 array task(s) for 1 trial(s)"), std::string::npos) << rerun.err;
+  EXPECT_NE(rerun.err.find("(after " + array2 + ":" + array + ")"), std::string::npos) << rerun.err;
+  wait_for({array, merge, array2, merge2});
+
+  const auto n = done_in_shards(dir);
+  EXPECT_EQ(n.size(), 6u);
+  for (const auto& [id, k] : n) EXPECT_EQ(k, 1) << id << " is done in " << k << " shards";
+  const auto golden = nlohmann::json::parse(erts_test::slurp(std::string(ERTS_SOURCE_DIR) +
+                                                             "/tests/golden/smoke_digests.json"))
+                          .at("trials")
+                          .get<std::map<std::string, std::string>>();
+  EXPECT_EQ(erts_test::digests(dir), golden);
   fs::remove_all(dir);
 }
