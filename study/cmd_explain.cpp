@@ -3,8 +3,13 @@
 // cells differ), every trial (id, cell, seed), and the resolved base with where each value
 // was set.
 #include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
 #include <cstdio>
 #include <iostream>
+#include <iterator>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -18,17 +23,29 @@ namespace {
 
 using study::Node;
 
-void print_table(const std::vector<std::vector<std::string>>& rows, std::ostream& out) {
+// Rows are produced twice by `row(i, cells)` (i < n): once for the column widths, once to print,
+// so that a 180,000-row table is never held whole.
+template <class RowFn>
+void print_table(std::size_t n, RowFn&& row, std::ostream& out) {
   std::vector<std::size_t> w;
-  for (const auto& r : rows) {
+  std::vector<std::string> r;
+  for (std::size_t j = 0; j < n; ++j) {
+    r.clear();
+    row(j, r);
     w.resize(std::max(w.size(), r.size()), 0);
     for (std::size_t i = 0; i < r.size(); ++i) w[i] = std::max(w[i], r[i].size());
   }
-  for (const auto& r : rows) {
-    std::string line = "  ";
-    for (std::size_t i = 0; i < r.size(); ++i)
-      line += r[i] + (i + 1 < r.size() ? std::string(w[i] - r[i].size() + 2, ' ') : "");
-    out << line << "\n";
+  std::string line;
+  for (std::size_t j = 0; j < n; ++j) {
+    r.clear();
+    row(j, r);
+    line = "  ";
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      line += r[i];
+      if (i + 1 < r.size()) line.append(w[i] - r[i].size() + 2, ' ');
+    }
+    line += '\n';
+    out << line;
   }
 }
 
@@ -38,22 +55,83 @@ std::string factors_text(const std::map<std::string, std::string>& f) {
   return s.empty() ? "-" : s;
 }
 
-// role.key -> canonical value, flattened.
-std::map<std::string, std::string> flatten(const nlohmann::json& canonical) {
-  std::map<std::string, std::string> out;
-  for (const auto& [role, comp] : canonical.items())
-    for (const auto& [k, v] : comp.items()) {
-      // Canonical numbers are exact (%.17g); show them as a reader wrote them.
-      std::string text = v.get<std::string>();
-      if (auto d = parse_double(text)) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.15g", *d);
-        text = buf;
+// Every cell's settings (its canonical config flattened: role.key -> the value as a reader wrote
+// it, canonical numbers %.17g shown %.15g), interned: keys and values are held once, a cell is
+// one small vector of value ids, so a 180,000-cell study needs no configuration per cell.
+class CellSettings {
+ public:
+  void add(const nlohmann::json& canonical) {
+    std::vector<std::uint32_t> row(names_.size(), kAbsent);
+    for (const auto& [role, comp] : canonical.items()) {
+      auto& keys = ids_[role];
+      for (const auto& [k, v] : comp.items()) {
+        auto it = keys.find(k);
+        if (it == keys.end()) {
+          it = keys.emplace(k, static_cast<std::uint32_t>(names_.size())).first;
+          names_.push_back(role + "." + k);
+        }
+        if (it->second >= row.size()) row.resize(it->second + 1, kAbsent);
+        row[it->second] = value_id(v.get<std::string>());
       }
-      out[role + "." + k] = text;
     }
-  return out;
-}
+    rows_.push_back(std::move(row));
+  }
+
+  // The settings in which the cells differ, sorted by name: a key differs when its value ("-"
+  // where a cell lacks it) is not the same in every cell.
+  std::vector<std::uint32_t> varying() const {
+    const std::uint32_t dash = dash_id();
+    std::vector<std::uint32_t> first(names_.size(), dash);
+    std::vector<bool> differs(names_.size(), false);
+    for (std::size_t i = 0; i < rows_.size(); ++i)
+      for (std::size_t k = 0; k < names_.size(); ++k) {
+        const std::uint32_t v = k < rows_[i].size() && rows_[i][k] != kAbsent ? rows_[i][k] : dash;
+        if (i == 0) first[k] = v;
+        else if (v != first[k]) differs[k] = true;
+      }
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t k = 0; k < names_.size(); ++k)
+      if (differs[k]) out.push_back(k);
+    std::sort(out.begin(), out.end(), [&](auto a, auto b) { return names_[a] < names_[b]; });
+    return out;
+  }
+
+  // "key=value ..." of cell i over `keys` (those the cell has).
+  std::string text(std::size_t i, const std::vector<std::uint32_t>& keys) const {
+    std::string d;
+    for (std::uint32_t k : keys)
+      if (k < rows_[i].size() && rows_[i][k] != kAbsent)
+        d += (d.empty() ? "" : " ") + names_[k] + "=" + values_[rows_[i][k]];
+    return d;
+  }
+
+ private:
+  static constexpr std::uint32_t kAbsent = std::numeric_limits<std::uint32_t>::max();
+
+  std::uint32_t value_id(const std::string& canonical_text) {
+    if (auto it = by_canonical_.find(canonical_text); it != by_canonical_.end()) return it->second;
+    std::string text = canonical_text;
+    if (auto d = parse_double(text)) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.15g", *d);
+      text = buf;
+    }
+    auto [it, fresh] = by_text_.emplace(text, static_cast<std::uint32_t>(values_.size()));
+    if (fresh) values_.push_back(text);
+    by_canonical_.emplace(canonical_text, it->second);
+    return it->second;
+  }
+  std::uint32_t dash_id() const {
+    auto it = by_text_.find("-");
+    return it == by_text_.end() ? kAbsent - 1 : it->second;
+  }
+
+  std::vector<std::string> names_;  // key id -> "role.key"
+  std::map<std::string, std::map<std::string, std::uint32_t>> ids_;  // role -> key -> key id
+  std::vector<std::string> values_;  // value id -> text as shown
+  std::unordered_map<std::string, std::uint32_t> by_text_, by_canonical_;
+  std::vector<std::vector<std::uint32_t>> rows_;  // cell -> key id -> value id (or kAbsent)
+};
 
 void print_node(const Node& n, std::ostream& out, int depth) {
   const std::string pad(static_cast<std::size_t>(2 * depth), ' ');
@@ -70,9 +148,8 @@ void print_node(const Node& n, std::ostream& out, int depth) {
   }
 }
 
-}  // namespace
-
-void print_explain(const study::LoadedStudy& loaded, std::ostream& out) {
+void print_explain(const study::LoadedStudy& loaded, const CellSettings& settings,
+                   std::ostream& out) {
   const study::StudySpec& s = loaded.spec;
   auto trials = s.trials();
   out << "study    " << s.name << (s.title.empty() ? "" : ": " + s.title) << "\n";
@@ -92,45 +169,45 @@ void print_explain(const study::LoadedStudy& loaded, std::ostream& out) {
   }
 
   // The settings in which the cells differ, so that each cell reads as its difference.
-  std::vector<std::map<std::string, std::string>> flat;
-  std::set<std::string> keys;
-  for (const auto& c : s.cells) {
-    flat.push_back(flatten(c.canonical));
-    for (const auto& [k, v] : flat.back()) keys.insert(k);
-  }
-  std::vector<std::string> varying;
-  for (const auto& k : keys) {
-    std::optional<std::string> first;
-    bool differs = false;
-    for (const auto& f : flat) {
-      auto it = f.find(k);
-      std::string v = it == f.end() ? "-" : it->second;
-      if (!first) first = v;
-      else if (*first != v) differs = true;
-    }
-    if (differs) varying.push_back(k);
-  }
+  const std::vector<std::uint32_t> varying = settings.varying();
 
   out << "\ncells\n";
-  std::vector<std::vector<std::string>> rows = {{"cell", "label", "factors", "settings that differ"}};
-  for (std::size_t i = 0; i < s.cells.size(); ++i) {
-    std::string d;
-    for (const auto& k : varying) {
-      auto it = flat[i].find(k);
-      if (it != flat[i].end()) d += (d.empty() ? "" : " ") + k + "=" + it->second;
-    }
-    rows.push_back({s.cells[i].id, s.cells[i].label, factors_text(s.cells[i].factors), d.empty() ? "-" : d});
-  }
-  print_table(rows, out);
+  print_table(
+      s.cells.size() + 1,
+      [&](std::size_t j, std::vector<std::string>& r) {
+        if (j == 0) {
+          r = {"cell", "label", "factors", "settings that differ"};
+          return;
+        }
+        const study::Cell& c = s.cells[j - 1];
+        std::string d = settings.text(j - 1, varying);
+        r = {c.id, c.label, factors_text(c.factors), d.empty() ? "-" : d};
+      },
+      out);
 
   out << "\ntrials\n";
-  rows = {{"trial", "cell", "label", "factors", "seed"}};
-  for (const auto& t : trials)
-    rows.push_back({t.id, t.cell->id, t.cell->label, factors_text(t.cell->factors), std::to_string(t.seed)});
-  print_table(rows, out);
+  print_table(
+      trials.size() + 1,
+      [&](std::size_t j, std::vector<std::string>& r) {
+        if (j == 0) {
+          r = {"trial", "cell", "label", "factors", "seed"};
+          return;
+        }
+        const study::Trial& t = trials[j - 1];
+        r = {t.id, t.cell->id, t.cell->label, factors_text(t.cell->factors), std::to_string(t.seed)};
+      },
+      out);
 
   out << "\nbase (after includes and --set; defaults are filled in per cell)\n";
   print_node(loaded.base, out, 1);
+}
+
+}  // namespace
+
+void print_explain(const study::LoadedStudy& loaded, std::ostream& out) {
+  CellSettings settings;
+  for (const auto& c : loaded.spec.cells) settings.add(c.canonical);
+  print_explain(loaded, settings, out);
 }
 
 Command add_explain_command(CLI::App& app) {
@@ -157,9 +234,15 @@ Command add_explain_command(CLI::App& app) {
               if (suite)
                 std::cout << (i ? "\n" : "") << "== suite " << suite->name << ", study "
                           << (i + 1) << "/" << manifests.size() << ": " << manifests[i] << "\n";
-              auto loaded = study::load_study_detailed(manifests[i], a->sets, n,
-                                                       component_registry(), envs::env_registry());
-              print_explain(loaded, std::cout);
+              // The cells' settings are collected as they are resolved; the cells then keep no
+              // configuration (a 180,000-cell design in a few hundred MB).
+              CellSettings settings;
+              study::LoadOptions options;
+              options.keep_configs = false;
+              options.on_cell = [&](const study::Cell& c) { settings.add(c.canonical); };
+              auto loaded = study::load_study_detailed(manifests[i], a->sets, n, component_registry(),
+                                                       envs::env_registry(), options);
+              print_explain(loaded, settings, std::cout);
             }
             return 0;
           }};

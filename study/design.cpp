@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <unordered_set>
 
 #include "core/error.hpp"
 #include "core/trial_log.hpp"
@@ -19,22 +20,27 @@ const std::vector<std::string> kDesignTypes = {"variants", "full_factorial", "fr
 }
 
 // An override must be a mapping (path -> value) or null (no change).
-Node as_override(const Node& n, const std::string& what) {
+std::shared_ptr<const Node> as_override(const Node& n, const std::string& what) {
   if (n.is_null()) {
-    Node empty;
-    empty.kind = Node::Kind::Map;
-    empty.where = n.where;
-    empty.key_where = n.key_where;
+    auto empty = std::make_shared<Node>();
+    empty->kind = Node::Kind::Map;
+    empty->where = n.where;
+    empty->key_where = n.key_where;
     return empty;
   }
   if (!n.is_map())
     fail(n.where, what + ": expected a mapping of overrides (path: value), got " + n.describe());
-  return n;
+  return std::make_shared<const Node>(n);
+}
+
+[[noreturn]] void too_many_cells(const std::string& where, const std::string& count) {
+  fail(where, "the design has " + count + " cells, more than " +
+                  std::to_string(load_limits().max_cells) + "; refusing to expand it");
 }
 
 struct Level {
   std::string label;
-  Node override;
+  std::shared_ptr<const Node> override;
 };
 struct Factor {
   std::string name;
@@ -46,19 +52,20 @@ struct Factor {
 Factor parse_factor(const std::string& name, const Node& n) {
   Factor f{name, n.key_where, {}};
   if (n.kind == Node::Kind::Seq) {
+    std::unordered_set<std::string> labels;
     for (const auto& v : n.seq) {
       if (!v.is_scalar())
         fail(v.where, "factor '" + name + "': a level of the short form is a single value, got " +
                           v.describe() + " (use {levels: {label: override}} for more)");
-      for (const auto& l : f.levels)
-        if (l.label == v.text) fail(v.where, "factor '" + name + "': duplicate level '" + v.text + "'");
-      Node ov;
-      ov.kind = Node::Kind::Map;
-      ov.where = v.where;
-      ov.key_where = v.where;
+      if (!labels.insert(v.text).second)
+        fail(v.where, "factor '" + name + "': duplicate level '" + v.text + "'");
+      auto ov = std::make_shared<Node>();
+      ov->kind = Node::Kind::Map;
+      ov->where = v.where;
+      ov->key_where = v.where;
       Node value = v;
       value.key_where = v.where;
-      ov.map.emplace_back(name, std::move(value));
+      ov->map.emplace_back(name, std::move(value));
       f.levels.push_back({v.text, std::move(ov)});
     }
   } else if (n.is_map()) {
@@ -79,7 +86,16 @@ Factor parse_factor(const std::string& name, const Node& n) {
   return f;
 }
 
-std::vector<DesignCell> expand_product(const std::vector<Factor>& factors) {
+std::vector<DesignCell> expand_product(const std::vector<Factor>& factors, const std::string& where) {
+  std::size_t n = 1;
+  for (const auto& f : factors) {
+    if (f.levels.size() > load_limits().max_cells / n) {
+      std::string count;
+      for (const auto& g : factors) count += (count.empty() ? "" : " x ") + std::to_string(g.levels.size());
+      too_many_cells(where, count);
+    }
+    n *= f.levels.size();
+  }
   std::vector<DesignCell> cells(1);
   for (const auto& f : factors) {
     std::vector<DesignCell> next;
@@ -181,7 +197,7 @@ Fractional parse_fractional(const Node& design) {
   return fr;
 }
 
-std::vector<DesignCell> expand_fractional(const Fractional& fr) {
+std::vector<DesignCell> expand_fractional(const Fractional& fr, const std::string& where) {
   std::vector<Factor> basic;
   std::vector<int> basic_index;
   for (std::size_t i = 0; i < fr.factors.size(); ++i)
@@ -192,6 +208,8 @@ std::vector<DesignCell> expand_fractional(const Fractional& fr) {
   // Standard order of the basic factors (the first listed varies slowest, as expand_product).
   std::vector<DesignCell> cells;
   const std::size_t nb = basic.size();
+  if (nb >= 63 || (std::size_t{1} << nb) > load_limits().max_cells)
+    too_many_cells(where, "2^" + std::to_string(nb));
   for (std::size_t run = 0; run < (std::size_t{1} << nb); ++run) {
     std::vector<int> high(fr.factors.size(), 0);  // 0 low (first level), 1 high
     for (std::size_t b = 0; b < nb; ++b) high[basic_index[b]] = (run >> (nb - 1 - b)) & 1;
@@ -250,7 +268,11 @@ std::vector<DesignCell> expand_design(const Node& design) {
     fail(items->where, "design " + body + ": expected a mapping, got " + items->describe());
 
   std::vector<DesignCell> cells;
+  if ((t == "variants" || t == "leave_one_out") &&
+      items->map.size() + (t == "leave_one_out") > load_limits().max_cells)
+    too_many_cells(items->where, std::to_string(items->map.size() + (t == "leave_one_out")));
   if (t == "variants") {
+    cells.reserve(items->map.size());
     for (const auto& [label, ov] : items->map) {
       if (label.empty()) fail(ov.key_where, "a variant needs a non-empty label");
       cells.push_back({label, {}, {as_override(ov, "variant '" + label + "'")}});
@@ -273,7 +295,7 @@ std::vector<DesignCell> expand_design(const Node& design) {
     cells.push_back(std::move(full));
     for (auto& s : singles) cells.push_back(std::move(s));
   } else if (t == "fractional_factorial") {
-    cells = expand_fractional(parse_fractional(design));
+    cells = expand_fractional(parse_fractional(design), items->where);
   } else {
     std::vector<Factor> factors;
     for (const auto& [name, f] : items->map) {
@@ -282,7 +304,7 @@ std::vector<DesignCell> expand_design(const Node& design) {
         fail(f.key_where, "full_factorial factor '" + name + "' needs at least 2 levels (use grid "
                           "for a single one)");
     }
-    cells = expand_product(factors);
+    cells = expand_product(factors, items->where);
   }
   return cells;
 }

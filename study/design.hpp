@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,11 +17,14 @@ namespace erts::study {
 struct DesignCell {
   std::string label;
   std::map<std::string, std::string> factors;  // factor -> level label (empty for variants)
-  std::vector<Node> overrides;                 // applied to the base in this order
+  // Applied to the base in this order; shared with the design's other cells at the same level
+  // (a grid's cells do not each copy their levels' overrides).
+  std::vector<std::shared_ptr<const Node>> overrides;
 };
 
 // Throws BadInput (file:line:col) for an unknown or missing type, an empty design, a factor
-// without levels, duplicate levels, keys that do not belong to the design's type.
+// without levels, duplicate levels, keys that do not belong to the design's type, and a design
+// of more than load_limits().max_cells cells (checked before it is expanded).
 std::vector<DesignCell> expand_design(const Node& design);
 
 // What a design can estimate, for `erts explain` (lines printed before anything runs):

@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <memory>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 #include <yaml-cpp/yaml.h>
 
@@ -28,16 +31,13 @@ std::string mark_where(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
-// YAML anchors and aliases can make a short file expand to billions of values ("billion
-// laughs"): conversion stops with an error past this many values (a 180,000-variant manifest
-// written out in full has about 540,000; the cap keeps a bomb under ~350 MB and a second).
-constexpr std::size_t kMaxManifestValues = 1'000'000;
-
 Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
                      std::size_t& budget);
 
+// YAML anchors and aliases can make a short file expand to billions of values ("billion
+// laughs"): conversion stops with an error past load_limits().max_values values.
 Node convert(const YAML::Node& y, const std::string& file, const std::string& fallback) {
-  std::size_t budget = kMaxManifestValues;
+  std::size_t budget = load_limits().max_values;
   return convert_counted(y, file, fallback, budget);
 }
 
@@ -48,7 +48,7 @@ Node convert_counted(const YAML::Node& y, const std::string& file, const std::st
   if (n.where.empty()) n.where = fallback;
   n.key_where = n.where;
   if (budget-- == 0)
-    fail(n.where, "the manifest expands to more than " + std::to_string(kMaxManifestValues) +
+    fail(n.where, "the manifest expands to more than " + std::to_string(load_limits().max_values) +
                       " values (YAML anchors and aliases repeated inside each other?); refusing "
                       "to expand it");
   switch (y.Type()) {
@@ -63,24 +63,39 @@ Node convert_counted(const YAML::Node& y, const std::string& file, const std::st
       break;
     case YAML::NodeType::Sequence:
       n.kind = Node::Kind::Seq;
+      n.seq.reserve(y.size());
       for (const auto& e : y) n.seq.push_back(convert_counted(e, file, n.where, budget));
       break;
-    case YAML::NodeType::Map:
+    case YAML::NodeType::Map: {
       n.kind = Node::Kind::Map;
+      n.map.reserve(y.size());
+      // Duplicate keys: a linear scan for small mappings, an index for large ones (a
+      // 180,000-entry `variants:` would otherwise compare every key with every other).
+      constexpr std::size_t kIndexFrom = 16;
+      std::unordered_map<std::string, std::size_t> index;
       for (const auto& kv : y) {
         std::string kw = mark_where(file, kv.first.Mark());
         if (kw.empty()) kw = n.where;
         if (!kv.first.IsScalar()) fail(kw, "a key must be a plain name, got a " +
                                                std::string(kv.first.IsMap() ? "mapping" : "list"));
         const std::string key = kv.first.Scalar();
-        if (const Node* prev = n.find(key))
-          fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
+        const Node* prev = nullptr;
+        if (n.map.size() < kIndexFrom) {
+          prev = n.find(key);
+        } else {
+          if (index.empty())
+            for (std::size_t i = 0; i < n.map.size(); ++i) index.emplace(n.map[i].first, i);
+          if (auto it = index.find(key); it != index.end()) prev = &n.map[it->second].second;
+        }
+        if (prev) fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
         Node v = convert_counted(kv.second, file, kw, budget);
         if (v.is_null()) v.where = kw;  // yaml-cpp gives an empty value no mark of its own
-        v.key_where = kw;
+        v.key_where = std::move(kw);
+        if (!index.empty()) index.emplace(key, n.map.size());
         n.map.emplace_back(key, std::move(v));
       }
       break;
+    }
   }
   return n;
 }
@@ -344,12 +359,12 @@ std::vector<std::uint64_t> parse_seeds(const Node& n) {
       fail(n.where, "seeds: expected a count >= 1 or a list of seeds, got '" + n.text + "'");
     for (std::int64_t s = 0; s < *c; ++s) out.push_back(static_cast<std::uint64_t>(s));
   } else if (n.kind == Node::Kind::Seq && !n.seq.empty()) {
+    std::unordered_set<std::uint64_t> seen;
     for (const auto& e : n.seq) {
       auto s = e.is_scalar() ? parse_int(e.text) : std::nullopt;
       if (!s || *s < 0) fail(e.where, "seeds: a seed is an integer >= 0, got " + e.describe());
       auto u = static_cast<std::uint64_t>(*s);
-      if (std::find(out.begin(), out.end(), u) != out.end())
-        fail(e.where, "seeds: duplicate seed " + e.text);
+      if (!seen.insert(u).second) fail(e.where, "seeds: duplicate seed " + e.text);
       out.push_back(u);
     }
   } else {
@@ -396,21 +411,45 @@ std::string short_number(double v) {
   return buf;
 }
 
+bool same_config(const ComponentConfig& a, const ComponentConfig& b) {
+  if (a.type != b.type || a.where != b.where || a.params.size() != b.params.size()) return false;
+  for (auto i = a.params.begin(), j = b.params.begin(); i != a.params.end(); ++i, ++j)
+    if (i->first != j->first || i->second.text != j->second.text || i->second.where != j->second.where)
+      return false;
+  return true;
+}
+
+// One role's checked component: a pure function of (role, ComponentConfig), so a design's cells
+// reuse it where a role is as in the cell before (most roles of most cells).
+struct RoleCheck {
+  ComponentConfig config;
+  const ComponentInfo* info = nullptr;
+  ParamSet params;
+  nlohmann::json canonical;  // {type key: type, param: canonical text, ...}
+  std::string hash_text;     // canonical.dump(), without budget.wall_s (see the ids above)
+};
+using RoleMemo = std::map<std::string, std::shared_ptr<const RoleCheck>, std::less<>>;
+
 // partial: the manifest's base, which cells complete: every role present is checked (known role,
 // known type, every parameter's name, type and range), but not that the configuration is whole
 // nor how its parts compose (a cell may add or replace a role).
+// memo: the previous cell's checked roles (updated); hash_text: set to the text whose hash is the
+// cell's id (the canonical JSON without budget.wall_s, as nlohmann's dump() prints it).
 Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
-                        const envs::EnvRegistry& envs, bool partial = false) {
+                        const envs::EnvRegistry& envs, bool partial = false,
+                        RoleMemo* memo = nullptr, std::string* hash_text = nullptr) {
   Validated out;
   std::vector<std::string> roles = reg.roles();
   roles.push_back("env");
   roles.push_back("budget");
   struct Checked {
     std::string role, owner;
+    std::shared_ptr<const RoleCheck> check;
     const ComponentInfo* info = nullptr;
-    ParamSet params;
+    const ParamSet& params() const { return check->params; }
   };
   std::vector<Checked> checked;
+  if (hash_text) *hash_text = "{";
   for (const auto& [role, comp] : base.map) {
     if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
       std::string msg = "unknown role '" + role + "'";
@@ -434,28 +473,55 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     }
     const std::string owner = role == "budget" ? "budget" : role + " " + cc.type;
     cc.params = raw_params(comp, owner, role == "budget" ? "" : tk);
-    Checked c{role, owner, nullptr, {}};
-    if (role == "env") {
-      if (!envs.has(cc.type)) {
-        std::string msg = "unknown env id '" + cc.type + "'";
-        if (auto s = did_you_mean(cc.type, envs.ids())) msg += " (did you mean '" + *s + "'?)";
-        fail(cc.where, msg + "; known ids: " + describe_list(envs.ids()));
+    std::shared_ptr<const RoleCheck> check;
+    if (memo)
+      if (auto it = memo->find(role); it != memo->end() && same_config(it->second->config, cc))
+        check = it->second;
+    if (!check) {
+      auto rc = std::make_shared<RoleCheck>();
+      if (role == "env") {
+        if (!envs.has(cc.type)) {
+          std::string msg = "unknown env id '" + cc.type + "'";
+          if (auto s = did_you_mean(cc.type, envs.ids())) msg += " (did you mean '" + *s + "'?)";
+          fail(cc.where, msg + "; known ids: " + describe_list(envs.ids()));
+        }
+        rc->params = ParamSet::parse(envs.info(cc.type).schema, cc.params, owner, cc.where);
+      } else if (role == "budget") {
+        rc->params = ParamSet::parse(budget_schema(), cc.params, owner, cc.where);
+        if (rc->params.get_int("env_steps") <= 0 && rc->params.get_int("iterations") <= 0)
+          fail(cc.where, "budget: set env_steps or iterations (> 0)");
+      } else {
+        rc->info = &reg.info(role, cc.type, cc.where);
+        rc->params = reg.validate(role, cc);
       }
-      c.params = ParamSet::parse(envs.info(cc.type).schema, cc.params, owner, cc.where);
-    } else if (role == "budget") {
-      c.params = ParamSet::parse(budget_schema(), cc.params, owner, cc.where);
-      if (c.params.get_int("env_steps") <= 0 && c.params.get_int("iterations") <= 0)
-        fail(cc.where, "budget: set env_steps or iterations (> 0)");
-    } else {
-      c.info = &reg.info(role, cc.type, cc.where);
-      c.params = reg.validate(role, cc);
+      nlohmann::json j = nlohmann::json::object();
+      if (role != "budget") j[tk] = cc.type;
+      for (const auto& [k, v] : rc->params.canonical()) j[k] = v;
+      if (role == "budget") {
+        nlohmann::json h = j;
+        h.erase("wall_s");
+        rc->hash_text = h.dump();
+      } else {
+        rc->hash_text = j.dump();
+      }
+      rc->canonical = std::move(j);
+      rc->config = std::move(cc);
+      check = std::move(rc);
+      if (memo) (*memo)[role] = check;
     }
-    nlohmann::json j = nlohmann::json::object();
-    if (role != "budget") j[tk] = cc.type;
-    for (const auto& [k, v] : c.params.canonical()) j[k] = v;
-    out.canonical[role] = std::move(j);
-    out.config[role] = std::move(cc);
-    checked.push_back(std::move(c));
+    out.canonical[role] = check->canonical;
+    out.config[role] = check->config;
+    checked.push_back({role, owner, check, check->info});
+  }
+  if (hash_text) {
+    // nlohmann's dump() of {role: component, ...}: keys in sorted order, no spaces.
+    bool first = true;
+    for (const auto& [role, cc] : out.config) {
+      const auto c = std::find_if(checked.begin(), checked.end(), [&](const Checked& x) { return x.role == role; });
+      *hash_text += (first ? "" : ",") + nlohmann::json(role).dump() + ":" + c->check->hash_text;
+      first = false;
+    }
+    *hash_text += "}";
   }
   if (partial) return out;
   for (const char* r : {"env", "agent", "budget"})
@@ -463,7 +529,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
 
   // Composition: every need of a component is provided by another.
   std::vector<ComposedPart> parts;
-  for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params});
+  for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params()});
   if (const auto unmet = unmet_need(parts))
     fail(out.config.at(checked[unmet->part].role).where, unmet->message);
   // Roles: each one the agent uses, each one it needs present, each of a type it can take.
@@ -471,12 +537,12 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     if (c.role != "agent" || !c.info) continue;
     std::vector<RoleChoice> present;
     for (const auto& [role, cc] : out.config) present.push_back({role, cc.type});
-    if (const auto bad = role_misuse(*c.info, c.params, present))
+    if (const auto bad = role_misuse(*c.info, c.params(), present))
       fail(bad->where.empty() ? out.config.at(bad->role).where : bad->where, bad->message);
   }
   // Cross-field: an X_min / X_max pair is an interval.
   for (const auto& c : checked) {
-    const auto& can = c.params.canonical();
+    const auto& can = c.params().canonical();
     for (const auto& [k, v] : can) {
       if (k.size() < 5 || k.compare(k.size() - 4, 4, "_min") != 0) continue;
       std::string hi = k.substr(0, k.size() - 4) + "_max";
@@ -485,7 +551,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
       auto lo_v = parse_double(v), hi_v = parse_double(h->second);
       if (lo_v && hi_v && *lo_v > *hi_v) {
         // Point at whichever key the user gave (the later one if both), as the components do.
-        std::string w = c.params.was_given(hi) ? c.params.where(hi) : c.params.where(k);
+        std::string w = c.params().was_given(hi) ? c.params().where(hi) : c.params().where(k);
         fail(w.empty() ? out.config.at(c.role).where : w,
              c.owner + ": " + k + " (" + short_number(*lo_v) + ") must not exceed " + hi + " (" +
                  short_number(*hi_v) + ")");
@@ -498,16 +564,16 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
   for (const auto& c : checked)
     if (c.role == "agent") agent = &c;
   for (const auto& c : checked) {
-    const auto& can = c.params.canonical();
+    const auto& can = c.params().canonical();
     auto sg = can.find("shaping_gamma");
     if (sg == can.end() || !agent) continue;
     auto on = can.find("reward_shaping");
     if (on != can.end() && on->second != "true") continue;
-    auto g = agent->params.canonical().find("gamma");
-    if (g == agent->params.canonical().end()) continue;
+    auto g = agent->params().canonical().find("gamma");
+    if (g == agent->params().canonical().end()) continue;
     auto sgv = parse_double(sg->second), gv = parse_double(g->second);
     if (sgv && gv && *sgv != *gv) {
-      std::string w = c.params.was_given("shaping_gamma") ? c.params.where("shaping_gamma")
+      std::string w = c.params().was_given("shaping_gamma") ? c.params().where("shaping_gamma")
                                                           : out.config.at(c.role).where;
       fail(w, c.owner + ".shaping_gamma (" + short_number(*sgv) + ") must equal " + agent->owner +
                   ".gamma (" + short_number(*gv) + ") when reward shaping is on (potential-based "
@@ -599,6 +665,11 @@ void apply_override(Node& base, const Node& override) {
 
 std::string_view type_key(std::string_view role) { return role == "env" ? "id" : "type"; }
 
+LoadLimits& load_limits() {
+  static LoadLimits limits;
+  return limits;
+}
+
 namespace {
 // (Designated initialisers of ParamSpec trip -Wmissing-field-initializers on GCC 12.)
 ParamSpec spec(std::string name, ParamType type, std::string def, std::optional<double> lo,
@@ -628,7 +699,7 @@ const Schema& eval_schema() {
 LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,
                                 std::optional<int> seeds_override,
                                 const ComponentRegistry& components,
-                                const envs::EnvRegistry& envs) {
+                                const envs::EnvRegistry& envs, const LoadOptions& options) {
   // Parse --set first: a malformed flag is reported before the manifest is read.
   std::vector<Node> set_overrides;
   for (const auto& s : sets) {
@@ -704,30 +775,43 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   const Node* design = top.find("design");
   if (!design) fail(file_where, "the manifest needs 'design:' (variants, full_factorial, fractional_factorial, leave_one_out or grid)");
   std::vector<DesignCell> cells = expand_design(*design);
+  if (cells.size() > load_limits().max_trials / spec.seeds.size())
+    fail(design->key_where, "the study has " + std::to_string(cells.size()) + " cells x " +
+                                std::to_string(spec.seeds.size()) + " seeds, more than " +
+                                std::to_string(load_limits().max_trials) +
+                                " trials; refusing to expand it");
   {
     DesignNotes notes = design_notes(*design, spec.report);
     spec.design_notes = std::move(notes.lines);
     spec.design_warnings = std::move(notes.warnings);
   }
 
-  std::map<std::string, std::string> seen;  // cell id -> label
+  std::unordered_map<std::string, std::size_t> seen;  // cell id -> index in spec.cells
+  seen.reserve(cells.size());
+  spec.cells.reserve(cells.size());
+  RoleMemo memo;
+  std::string hash_text;
   for (auto& dc : cells) {
     Node cfg = *base;
-    for (const auto& ov : dc.overrides) apply_override(cfg, ov);
+    for (const auto& ov : dc.overrides) apply_override(cfg, *ov);
     for (const auto& ov : set_overrides) apply_override(cfg, ov);
-    Validated v = validate_cell(cfg, base->key_where, components, envs);
-    nlohmann::json for_hash = v.canonical;
-    if (for_hash.contains("budget")) for_hash["budget"].erase("wall_s");
+    Validated v = validate_cell(cfg, base->key_where, components, envs, false, &memo, &hash_text);
     Cell c;
-    c.id = hash_hex(for_hash.dump());
-    if (auto it = seen.find(c.id); it != seen.end())
-      fail(dc.overrides.empty() ? design->key_where : dc.overrides.front().key_where,
-           "cells '" + it->second + "' and '" + dc.label + "' resolve to the same configuration");
-    seen[c.id] = dc.label;
-    c.label = dc.label;
-    c.factors = dc.factors;
+    c.id = hash_hex(hash_text);
+    if (auto [it, fresh] = seen.emplace(c.id, spec.cells.size()); !fresh)
+      fail(dc.overrides.empty() ? design->key_where : dc.overrides.front()->key_where,
+           "cells '" + spec.cells[it->second].label + "' and '" + dc.label +
+               "' resolve to the same configuration");
+    c.label = std::move(dc.label);
+    c.factors = std::move(dc.factors);
     c.config = std::move(v.config);
     c.canonical = std::move(v.canonical);
+    if (options.on_cell) options.on_cell(c);
+    if (!options.keep_configs) {
+      c.config.clear();
+      c.canonical = nullptr;
+    }
+    dc.overrides.clear();
     spec.cells.push_back(std::move(c));
   }
   // wall_s of the resolved base (after --set); cells share it (a study-wide limit).

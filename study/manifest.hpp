@@ -78,6 +78,8 @@
 // seed). Labels and design order do not enter, so renaming or reordering a variant keeps ids.
 // ---------------------------------------------------------------------------------------------
 #pragma once
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -122,6 +124,18 @@ void apply_override(Node& base, const Node& override);
 // The type key of a role: `id` for env, `type` otherwise.
 std::string_view type_key(std::string_view role);
 
+// Sizes past which loading stops with a BadInput instead of expanding (process-wide; the fuzz
+// targets lower them, fuzz/fuzz_common.hpp). max_values: YAML values after anchors and aliases
+// are expanded (a "billion laughs" file; a 180,000-variant manifest written out in full has
+// about 540,000; the cap keeps a bomb under ~350 MB and a second). max_cells: cells of a design,
+// checked before it is expanded (a grid's product). max_trials: cells x seeds.
+struct LoadLimits {
+  std::size_t max_values = 1'000'000;
+  std::size_t max_cells = 1'000'000;
+  std::size_t max_trials = 10'000'000;
+};
+LoadLimits& load_limits();
+
 // The eval block's schema: every, episodes, policy.
 const Schema& eval_schema();
 
@@ -132,10 +146,19 @@ struct LoadedStudy {
   std::vector<std::string> includes;  // every file read, in the order read (main file last)
 };
 
+// How much of each cell load_study_detailed keeps. on_cell sees every cell, complete, in design
+// order as it is resolved; with keep_configs false the cells of the result then keep their id,
+// label and factors only (config and canonical empty): `erts explain` of a 180,000-cell design
+// holds no configuration per cell.
+struct LoadOptions {
+  bool keep_configs = true;
+  std::function<void(const Cell&)> on_cell;
+};
+
 LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,
                                 std::optional<int> seeds_override,
                                 const ComponentRegistry& components,
-                                const envs::EnvRegistry& envs);
+                                const envs::EnvRegistry& envs, const LoadOptions& options = {});
 
 StudySpec load_study(const std::string& path, const std::vector<std::string>& sets,
                      std::optional<int> seeds_override, const ComponentRegistry& components,
