@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "core/budget.hpp"
@@ -31,73 +32,232 @@ std::string mark_where(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
-Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
-                     std::size_t& budget);
-
+// YAML text -> Node, from yaml-cpp's parse events: no YAML::Node document is built (a
+// 180,000-variant manifest's document alone took ~560 MB). The Nodes, their places and the
+// errors are those of converting YAML::Load's document depth-first: a YAML syntax error anywhere
+// in the text wins over a conversion error (the first conversion error is kept, and thrown once
+// the whole document has parsed); only the first document is read.
+//
 // YAML anchors and aliases can make a short file expand to billions of values ("billion
-// laughs"): conversion stops with an error past load_limits().max_values values.
-Node convert(const YAML::Node& y, const std::string& file, const std::string& fallback) {
-  std::size_t budget = load_limits().max_values;
-  return convert_counted(y, file, fallback, budget);
-}
-
-Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
-                     std::size_t& budget) {
-  Node n;
-  n.where = mark_where(file, y.Mark());
-  if (n.where.empty()) n.where = fallback;
-  n.key_where = n.where;
-  if (budget-- == 0)
-    fail(n.where, "the manifest expands to more than " + std::to_string(load_limits().max_values) +
-                      " values (YAML anchors and aliases repeated inside each other?); refusing "
-                      "to expand it");
-  switch (y.Type()) {
-    case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null:
-      n.kind = Node::Kind::Null;
-      break;
-    case YAML::NodeType::Scalar:
-      n.kind = Node::Kind::Scalar;
-      n.text = y.Scalar();
-      n.quoted = y.Tag() == "!";
-      break;
-    case YAML::NodeType::Sequence:
-      n.kind = Node::Kind::Seq;
-      n.seq.reserve(y.size());
-      for (const auto& e : y) n.seq.push_back(convert_counted(e, file, n.where, budget));
-      break;
-    case YAML::NodeType::Map: {
-      n.kind = Node::Kind::Map;
-      n.map.reserve(y.size());
-      // Duplicate keys: a linear scan for small mappings, an index for large ones (a
-      // 180,000-entry `variants:` would otherwise compare every key with every other).
-      constexpr std::size_t kIndexFrom = 16;
-      std::unordered_map<std::string, std::size_t> index;
-      for (const auto& kv : y) {
-        std::string kw = mark_where(file, kv.first.Mark());
-        if (kw.empty()) kw = n.where;
-        if (!kv.first.IsScalar()) fail(kw, "a key must be a plain name, got a " +
-                                               std::string(kv.first.IsMap() ? "mapping" : "list"));
-        const std::string key = kv.first.Scalar();
-        const Node* prev = nullptr;
-        if (n.map.size() < kIndexFrom) {
-          prev = n.find(key);
-        } else {
-          if (index.empty())
-            for (std::size_t i = 0; i < n.map.size(); ++i) index.emplace(n.map[i].first, i);
-          if (auto it = index.find(key); it != index.end()) prev = &n.map[it->second].second;
-        }
-        if (prev) fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
-        Node v = convert_counted(kv.second, file, kw, budget);
-        if (v.is_null()) v.where = kw;  // yaml-cpp gives an empty value no mark of its own
-        v.key_where = std::move(kw);
-        if (!index.empty()) index.emplace(key, n.map.size());
-        n.map.emplace_back(key, std::move(v));
-      }
-      break;
-    }
+// laughs"): building stops with an error past load_limits().max_values values (keys are not
+// counted; every value an alias repeats is). An alias inside the value it names (`&a [*a]`)
+// is an error too (converting YAML::Load's document recursed until the stack overflowed).
+class NodeBuilder : public YAML::EventHandler {
+ public:
+  NodeBuilder(std::string file, std::string fallback)
+      : file_(std::move(file)), fallback_(std::move(fallback)), budget_(load_limits().max_values) {
+    root_.where = root_.key_where = fallback_;  // an empty text: Null
   }
-  return n;
+
+  // The document's root (Null for an empty text); throws the first conversion error.
+  Node take() {
+    if (error_) throw BadInput(*error_);
+    return std::move(root_);
+  }
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (error_) return;
+    if (key_expected()) return key_error(mark, "list");  // YAML::Node's IsMap() is false
+    Node n = start(mark);
+    if (error_) return;
+    n.kind = Node::Kind::Null;
+    finish(std::move(n), anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (error_) return;
+    if (anchor >= anchors_.size() || !anchors_[anchor]) {
+      // Registered by the parser (an unknown anchor is its error) but not complete: the alias
+      // is inside the value its anchor names.
+      return set_error(where_of(mark, fallback_here()),
+                       "a YAML alias inside the value its anchor names (the value would contain "
+                       "itself)");
+    }
+    const Node& target = *anchors_[anchor];
+    if (key_expected()) {
+      if (!target.is_scalar()) return key_error_at(target.where, target.is_map() ? "mapping" : "list");
+      return set_key(target.text, target.where.empty() ? frames_.back().node.where : target.where);
+    }
+    Node copy;
+    if (!copy_counted(target, copy)) return;
+    copy.key_where = copy.where;
+    attach(std::move(copy));
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                const std::string& value) override {
+    if (error_) return;
+    if (key_expected()) {
+      std::string kw = mark_where(file_, mark);
+      if (kw.empty()) kw = frames_.back().node.where;
+      if (anchor != YAML::NullAnchor) {  // an anchored key: a scalar Node for later aliases
+        Node k;
+        k.kind = Node::Kind::Scalar;
+        k.text = value;
+        k.quoted = tag == "!";
+        k.where = k.key_where = kw;
+        store_anchor(anchor, k);
+      }
+      return set_key(value, kw);
+    }
+    Node n = start(mark);
+    if (error_) return;
+    n.kind = Node::Kind::Scalar;
+    n.text = value;
+    n.quoted = tag == "!";
+    finish(std::move(n), anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, anchor, Node::Kind::Seq);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(mark, anchor, Node::Kind::Map);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    Node node;
+    YAML::anchor_t anchor = YAML::NullAnchor;
+    bool have_key = false;  // a mapping's key has been read, its value is next
+    std::string key, key_where;
+    std::unordered_map<std::string, std::size_t> index;  // key -> entry, past kIndexFrom keys
+  };
+  // Duplicate keys: a linear scan for small mappings, an index for large ones (a
+  // 180,000-entry `variants:` would otherwise compare every key with every other).
+  static constexpr std::size_t kIndexFrom = 16;
+
+  bool key_expected() const {
+    return !frames_.empty() && frames_.back().node.is_map() && !frames_.back().have_key;
+  }
+  std::string fallback_here() const {
+    if (frames_.empty()) return fallback_;
+    const Frame& f = frames_.back();
+    return f.node.is_map() ? f.key_where : f.node.where;
+  }
+  std::string where_of(const YAML::Mark& mark, const std::string& fallback) const {
+    std::string w = mark_where(file_, mark);
+    return w.empty() ? fallback : w;
+  }
+  void set_error(const std::string& where, const std::string& msg) {
+    if (!error_) error_ = where + ": " + msg;
+  }
+  void key_error(const YAML::Mark& mark, const char* what) {
+    key_error_at(where_of(mark, frames_.back().node.where), what);
+  }
+  void key_error_at(const std::string& kw, const char* what) {
+    set_error(kw, std::string("a key must be a plain name, got a ") + what);
+  }
+  bool spend(const std::string& where) {
+    if (budget_-- == 0) {
+      set_error(where, "the manifest expands to more than " +
+                           std::to_string(load_limits().max_values) +
+                           " values (YAML anchors and aliases repeated inside each other?); "
+                           "refusing to expand it");
+      return false;
+    }
+    return true;
+  }
+  // A new value at `mark`: its place, and one value spent.
+  Node start(const YAML::Mark& mark) {
+    Node n;
+    n.where = where_of(mark, fallback_here());
+    n.key_where = n.where;
+    spend(n.where);
+    return n;
+  }
+  void set_key(const std::string& key, const std::string& kw) {
+    Frame& f = frames_.back();
+    const Node* prev = nullptr;
+    if (f.node.map.size() < kIndexFrom) {
+      prev = f.node.find(key);
+    } else {
+      if (f.index.empty())
+        for (std::size_t i = 0; i < f.node.map.size(); ++i) f.index.emplace(f.node.map[i].first, i);
+      if (auto it = f.index.find(key); it != f.index.end()) prev = &f.node.map[it->second].second;
+    }
+    if (prev) return set_error(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
+    f.have_key = true;
+    f.key = key;
+    f.key_where = kw;
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor, Node::Kind kind) {
+    if (error_) return;
+    if (key_expected()) return key_error(mark, kind == Node::Kind::Map ? "mapping" : "list");
+    Frame f;
+    f.node = start(mark);
+    if (error_) return;
+    f.node.kind = kind;
+    f.anchor = anchor;
+    frames_.push_back(std::move(f));
+  }
+  void close() {
+    if (error_) return;
+    Frame f = std::move(frames_.back());
+    frames_.pop_back();
+    finish(std::move(f.node), f.anchor);
+  }
+  void store_anchor(YAML::anchor_t anchor, const Node& n) {
+    if (anchor >= anchors_.size()) anchors_.resize(anchor + 1);
+    anchors_[anchor] = n;
+  }
+  void finish(Node n, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) store_anchor(anchor, n);
+    attach(std::move(n));
+  }
+  void attach(Node n) {
+    if (frames_.empty()) {
+      root_ = std::move(n);
+      return;
+    }
+    Frame& f = frames_.back();
+    if (f.node.kind == Node::Kind::Seq) {
+      f.node.seq.push_back(std::move(n));
+      return;
+    }
+    if (n.is_null()) n.where = f.key_where;  // yaml-cpp gives an empty value no mark of its own
+    n.key_where = f.key_where;
+    if (!f.index.empty()) f.index.emplace(f.key, f.node.map.size());
+    f.node.map.emplace_back(std::move(f.key), std::move(n));
+    f.have_key = false;
+  }
+  // `dst` = `src` repeated by an alias, every value spent as converting it again would.
+  bool copy_counted(const Node& src, Node& dst) {
+    if (!spend(src.where)) return false;
+    dst.kind = src.kind;
+    dst.text = src.text;
+    dst.quoted = src.quoted;
+    dst.where = src.where;
+    dst.key_where = src.key_where;
+    dst.seq.resize(src.seq.size());
+    for (std::size_t i = 0; i < src.seq.size(); ++i)
+      if (!copy_counted(src.seq[i], dst.seq[i])) return false;
+    dst.map.reserve(src.map.size());
+    for (const auto& [k, v] : src.map) {
+      dst.map.emplace_back(k, Node{});
+      if (!copy_counted(v, dst.map.back().second)) return false;
+    }
+    return true;
+  }
+
+  std::string file_, fallback_;
+  std::size_t budget_;
+  std::vector<Frame> frames_;
+  std::vector<std::optional<Node>> anchors_;
+  Node root_;
+  std::optional<std::string> error_;
+};
+
+// YAML text -> Node; throws YAML::Exception for a syntax error, BadInput for the rest.
+Node parse_text(const std::string& text, const std::string& file, const std::string& fallback) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  NodeBuilder builder(file, fallback);
+  parser.HandleNextDocument(builder);
+  return builder.take();
 }
 
 // Give a node (and its children) one origin, for values from the command line.
@@ -284,8 +444,7 @@ struct Loader {
     if (stack.empty()) main_text = text;
     Node top;
     try {
-      YAML::Node y = YAML::Load(text);
-      top = convert(y, display, display + ":1:1");
+      top = parse_text(text, display, display + ":1:1");
     } catch (const YAML::Exception& e) {
       std::string w = mark_where(display, e.mark);
       fail(w.empty() ? display : w, "YAML syntax error: " + e.msg);
@@ -624,7 +783,7 @@ std::string Node::describe() const {
 
 Node parse_yaml(const std::string& text, const std::string& file) {
   try {
-    return convert(YAML::Load(text), file, file + ":1:1");
+    return parse_text(text, file, file + ":1:1");
   } catch (const YAML::Exception& e) {
     std::string w = mark_where(file, e.mark);
     fail(w.empty() ? file : w, "YAML syntax error: " + e.msg);
@@ -707,7 +866,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     const std::string where = "--set " + key;
     Node v;
     try {
-      v = convert(YAML::Load(value), where, where);
+      v = parse_text(value, where, where);
     } catch (const YAML::Exception& e) {
       fail(where, "bad value '" + value + "': " + e.msg);
     }
