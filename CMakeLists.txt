@@ -17,6 +17,7 @@ else()
 endif()
 option(ERTS_WERROR "Treat warnings as errors (on when CI is set)" ${_werror_default})
 option(ERTS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ERTS_FUZZ "Build the libFuzzer targets fuzz/*_fuzz.cpp (clang only; `make fuzz`)" OFF)
 option(ERTS_NATIVE "Use -march=native (bitwise reproducibility then holds on this machine only)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-psabi
@@ -30,6 +31,16 @@ if(ERTS_NATIVE)
 endif()
 if(ERTS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(ERTS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ERTS_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Every object carries libFuzzer's coverage and ASan + UBSan; the fuzz targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -150,6 +161,33 @@ endforeach()
 
 # tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
 add_dependencies(box2d23_interpose_test erts)
+
+# Fuzz targets: fuzz/<target>_fuzz.cpp, each defining LLVMFuzzerTestOneInput (fuzz/README.md).
+# Every build has each target's replay driver, <target>_fuzz_replay (fuzz/replay_main.cpp, no
+# libFuzzer), which ctest runs over fuzz/corpus/<target>/ and fuzz/crashes/<target>/; with
+# ERTS_FUZZ (clang) the libFuzzer executables <target>_fuzz too (target `fuzzers`).
+file(GLOB _fuzzers CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/fuzz/*_fuzz.cpp")
+foreach(f ${_fuzzers})
+  get_filename_component(fn ${f} NAME_WE)
+  string(REGEX REPLACE "_fuzz$" "" ft ${fn})
+  add_executable(${fn}_replay ${f} ${CMAKE_SOURCE_DIR}/fuzz/replay_main.cpp)
+  target_link_libraries(${fn}_replay PRIVATE erts_study)
+  target_compile_definitions(${fn}_replay PRIVATE ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_test(NAME fuzz_replay.${ft}
+           COMMAND ${fn}_replay ${CMAKE_SOURCE_DIR}/fuzz/corpus/${ft} ${CMAKE_SOURCE_DIR}/fuzz/crashes/${ft})
+  set_tests_properties(fuzz_replay.${ft} PROPERTIES LABELS unit)
+  if(ERTS_FUZZ)
+    add_executable(${fn} ${f})
+    target_link_libraries(${fn} PRIVATE erts_study)
+    target_link_options(${fn} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${fn} PRIVATE ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    set_target_properties(${fn} PROPERTIES EXCLUDE_FROM_ALL ON)
+    list(APPEND ERTS_FUZZERS ${fn})
+  endif()
+endforeach()
+if(ERTS_FUZZERS)
+  add_custom_target(fuzzers DEPENDS ${ERTS_FUZZERS})
+endif()
 
 # Benchmarks: bench/*_bench.cpp (Google Benchmark), built by `make bench`.
 file(GLOB _benches CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/bench/*_bench.cpp")

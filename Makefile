@@ -4,7 +4,7 @@ JOBS    ?= $(shell nproc)
 MANIFEST ?= manifests/paper.yaml
 CMAKE_FLAGS ?=
 
-.PHONY: deps build study test test-sanitize bench clean
+.PHONY: deps build study test test-sanitize fuzz bench clean
 
 deps:
 	@bash scripts/install-deps
@@ -28,9 +28,29 @@ test-sanitize: deps
 	cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -LE learn --timeout 1800
 
+# libFuzzer (Debian's clang; fuzz/README.md): builds build-fuzz/<target>_fuzz with ASan + UBSan
+# and fuzzes each target in turn for FUZZ_SECONDS (default 60), new corpus units going to
+# build-fuzz/corpus/<target>/ (seeded from fuzz/corpus/<target>/) and findings to
+# fuzz/crashes/<target>/, which `make test` then replays. FUZZ_TARGETS picks targets.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= manifest set env_protocol store
+FUZZ_FLAGS ?=
+fuzz:
+	@bash scripts/install-deps fuzz
+	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DERTS_FUZZ=ON -DERTS_WERROR=OFF $(CMAKE_FLAGS)
+	cmake --build build-fuzz -j $(JOBS) --target fuzzers
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  mkdir -p build-fuzz/corpus/$$t fuzz/crashes/$$t; \
+	  echo "== fuzz $$t for $(FUZZ_SECONDS) s"; \
+	  build-fuzz/$${t}_fuzz -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
+	    -print_final_stats=1 -artifact_prefix=fuzz/crashes/$$t/ $(FUZZ_FLAGS) \
+	    build-fuzz/corpus/$$t fuzz/corpus/$$t; \
+	done
+
 bench: build
 	cmake --build $(BUILD) -j $(JOBS) --target benches
 	@for b in $(BUILD)/*_bench; do echo "== $$b"; $$b --benchmark_min_time=0.5; done
 
 clean:
-	rm -rf $(BUILD) build-sanitize
+	rm -rf $(BUILD) build-sanitize build-fuzz

@@ -1,0 +1,3 @@
+include: cycle_c.yaml
+base:
+  torso: {width: 32}

@@ -1,0 +1,13 @@
+# expect: 3:1: the configuration has no agent
+study: bad
+base:
+  env: {id: CartPole-v1}
+  torso: {type: mlp, width: 64, depth: 2}
+  replay: {type: uniform, capacity: 10000}
+  temperature: {type: erts, kappa: 2.0, tau_min: 0.1, tau_max: 2.0}
+  budget: {env_steps: 1000}
+design:
+  type: variants
+  variants:
+    "ERTS": {}
+seeds: 2

@@ -1,0 +1,14 @@
+# expect: 9:3: budget: set env_steps or iterations (> 0)
+study: bad
+base:
+  env: {id: CartPole-v1}
+  agent: {type: dqn, gamma: 0.99}
+  torso: {type: mlp, width: 64, depth: 2}
+  replay: {type: uniform, capacity: 10000}
+  temperature: {type: erts, kappa: 2.0, tau_min: 0.1, tau_max: 2.0}
+  budget: {wall_s: 60}
+design:
+  type: variants
+  variants:
+    "ERTS": {}
+seeds: 2

@@ -1,0 +1,14 @@
+# expect: 8:17: temperature erts needs 'reward_std', which no component of this configuration provides (agent dqn provides td_error
+study: bad
+base:
+  env: {id: CartPole-v1}
+  agent: {type: dqn, gamma: 0.99}
+  torso: {type: mlp, width: 64, depth: 2}
+  replay: {type: uniform, capacity: 10000}
+  temperature: {type: erts, kappa: 2.0, tau_min: 0.1, tau_max: 2.0, signal: reward_std}
+  budget: {env_steps: 1000}
+design:
+  type: variants
+  variants:
+    "ERTS": {}
+seeds: 2

@@ -1,0 +1,9 @@
+# The paper's Tables 1-3 alone (DQN and GRPO), in minutes on 2 cores:
+# `make study MANIFEST=manifests/paper_tables1-3.yaml`, into out/paper (the folders `make study`
+# uses, so a later `make study` keeps these trials and runs Table 4 alone).
+suite: paper
+title: "Error-Rate Temperature Steering: the paper's Tables 1-3, regenerated over seeds"
+studies:
+  - table1_cartpole_dqn.yaml
+  - table2_mountaincar_dqn.yaml
+  - table3_grpo.yaml

@@ -1,0 +1,43 @@
+# The paper's long run (Section 6): the full per-state ERTS stack of Table 4 on
+# BipedalWalker-v3 (2,000-step cap) for 20,000 episodes, 3 seeds. The paper's best 50-episode
+# rolling mean was 289.1 (never solved). Up to 40M env steps a seed: hours per seed on one
+# core. Not part of `make study`; each trial checkpoints (latest.ckpt every 5 minutes,
+# best.ckpt by rolling-50 return) and resumes when the command is run again:
+#   build/erts run manifests/walker_headline.yaml --checkpoint-every 300
+# Status: written and validated (`erts explain`), not yet run.
+study: walker-headline
+title: "The per-state ERTS stack on BipedalWalker-v3, 20,000 episodes, {seeds} seeds"
+base:
+  env: {id: BipedalWalker-v3, max_episode_steps: 2000}
+  agent: {type: ppo, num_envs: 8, num_steps: 256, num_minibatches: 4, update_epochs: 10,
+          lr: 3e-4, max_episodes: 20000}
+  torso: {type: lstm, hidden: 128}
+  objective: {type: ppo_clip, clip: 0.2, clip_value: true}
+  advantage: {type: gae, gamma: 0.99, lambda: 0.95}
+  entropy: {type: tau_coupled, coef: 0.01}
+  replay: {type: prioritized, alpha: 0.6, beta0: 0.4}
+  normalize: {type: running}
+  temperature: {type: erts_per_state, tau_min: 0.5, tau_max: 1.5, kappa: 0.5}
+  world_model: {type: dynamics, horizon: 5}
+  uncertainty: {type: state_uncertainty_net}
+  budget: {env_steps: 40000000}
+design: {type: variants, variants: {"Full stack": {}}}
+seeds: 3
+eval: {every: 0}
+metrics:
+  - "best_rolling_mean(50, return)"
+  - "best_rolling_mean(100, return)"
+  - "mean_last(100, return)"
+  - "count(return >= 300)"
+report:
+  tables:
+    - name: walker_headline
+      rows: variant
+      columns:
+        - {metric: "best_rolling_mean(50, return)", label: "Best rolling-50 return"}
+        - {metric: "best_rolling_mean(100, return)", label: "Best rolling-100 return (solved: >= 300)"}
+        - {metric: "mean_last(100, return)", label: "Final rolling-100 return"}
+      paper:
+        "Full stack": {"best_rolling_mean(50, return)": 289.1}
+  plots:
+    - {type: learning_curve, curve: return, xlabel: env steps}
