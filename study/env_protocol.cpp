@@ -55,6 +55,25 @@ void put_box(std::string& s, const envs::Space& sp) {
 
 std::string error_line(const std::string& msg) { return json{{"error", msg}}.dump(); }
 
+std::string clip(const std::string& s) { return s.size() <= 80 ? s : s.substr(0, 77) + "..."; }
+
+// A request's value in an error message: its JSON, clipped as a line is. One nested deeper than
+// 64 levels is described instead: dump() recurses, and a deep enough value overflowed the stack.
+std::string shown(const json& v) {
+  constexpr int kMaxDepth = 64;
+  std::vector<std::pair<const json*, int>> todo{{&v, 1}};
+  while (!todo.empty()) {
+    const auto [j, depth] = todo.back();
+    todo.pop_back();
+    if (!j->is_structured()) continue;
+    if (depth > kMaxDepth)
+      return std::string(v.is_array() ? "an array" : "an object") + " nested deeper than " +
+             std::to_string(kMaxDepth) + " levels";
+    for (const auto& e : *j) todo.emplace_back(&e, depth + 1);
+  }
+  return clip(v.dump(-1, ' ', false, json::error_handler_t::replace));
+}
+
 std::string spaces_line(const envs::Env& env) {
   std::string s = "{\"observation\":";
   put_box(s, env.observation_space());
@@ -129,10 +148,6 @@ class Session {
   }
 
  private:
-  static std::string clip(const std::string& s) {
-    return s.size() <= 80 ? s : s.substr(0, 77) + "...";
-  }
-
   std::string reset(const json& req) {
     if (auto e = unknown_key(req, {"cmd", "seed"})) return error_line(*e);
     std::optional<std::uint64_t> seed;
@@ -140,7 +155,7 @@ class Session {
     if (it != req.end() && !it->is_null()) {
       // Gymnasium's seed is a Python int >= 0 (SeedSequence rejects negatives); 1.0 is not one.
       if (!it->is_number_unsigned())
-        return error_line("seed must be a non-negative integer, got " + it->dump());
+        return error_line("seed must be a non-negative integer, got " + shown(*it));
       seed = it->get<std::uint64_t>();
     }
     env_->reset(seed, obs_);
@@ -161,28 +176,28 @@ class Session {
       // Discrete(n) takes an integer: 1.0, true, "1" and [1] are errors.
       if (!it->is_number_integer())
         return error_line("a Discrete(" + std::to_string(as.n) + ") action must be an integer, got " +
-                          it->dump());
+                          shown(*it));
       const bool neg = !it->is_number_unsigned() && it->get<std::int64_t>() < 0;
       if (neg || it->get<std::uint64_t>() >= static_cast<std::uint64_t>(as.n))
-        return error_line("action " + it->dump() + " out of range for Discrete(" +
+        return error_line("action " + shown(*it) + " out of range for Discrete(" +
                           std::to_string(as.n) + ")");
       r = env_->step(static_cast<int>(it->get<std::int64_t>()), obs_);
     } else {
       if (!it->is_array())
         return error_line("a Box action must be an array of " + std::to_string(act_.size()) +
-                          " numbers, got " + it->dump());
+                          " numbers, got " + shown(*it));
       if (it->size() != act_.size())
         return error_line("action has length " + std::to_string(it->size()) + ", expected " +
                           std::to_string(act_.size()));
       for (std::size_t i = 0; i < act_.size(); ++i) {
         const json& v = (*it)[i];
         if (!v.is_number())
-          return error_line("action[" + std::to_string(i) + "] must be a number, got " + v.dump());
+          return error_line("action[" + std::to_string(i) + "] must be a number, got " + shown(v));
         const double d = v.get<double>();
         // Box actions are float32 (Gymnasium's dtype): round first; the env clips as Gymnasium.
         const float f = static_cast<float>(d);
         if (!std::isfinite(f))
-          return error_line("action[" + std::to_string(i) + "] = " + v.dump() +
+          return error_line("action[" + std::to_string(i) + "] = " + shown(v) +
                             " is not a finite float32");
         act_[i] = f;
       }
