@@ -53,7 +53,10 @@ void put_box(std::string& s, const envs::Space& sp) {
   s += '}';
 }
 
-std::string error_line(const std::string& msg) { return json{{"error", msg}}.dump(); }
+// (A message may quote the request's bytes: invalid UTF-8 is replaced, U+FFFD, not a throw.)
+std::string error_line(const std::string& msg) {
+  return json{{"error", msg}}.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 std::string clip(const std::string& s) { return s.size() <= 80 ? s : s.substr(0, 77) + "..."; }
 
