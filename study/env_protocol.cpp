@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -115,6 +116,17 @@ std::string step_line(const std::vector<float>& obs, const envs::StepResult& r, 
   return s;
 }
 
+// float32(d) as IEEE round-to-nearest gives it, without converting a double outside float's
+// range (undefined behaviour): nullopt where the result would be infinite or NaN.
+std::optional<float> to_float32(double d) {
+  constexpr double kRoundsToInf = 0x1.ffffffp127;  // FLT_MAX + half an ulp
+  if (std::isnan(d) || std::fabs(d) >= kRoundsToInf) return std::nullopt;
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (d > kMax) return std::numeric_limits<float>::max();  // rounds down to FLT_MAX
+  if (d < -kMax) return -std::numeric_limits<float>::max();
+  return static_cast<float>(d);
+}
+
 // Checks that `req` has only the keys `allowed`; returns the error text otherwise.
 std::optional<std::string> unknown_key(const json& req, std::initializer_list<const char*> allowed) {
   for (auto it = req.begin(); it != req.end(); ++it) {
@@ -196,13 +208,12 @@ class Session {
         const json& v = (*it)[i];
         if (!v.is_number())
           return error_line("action[" + std::to_string(i) + "] must be a number, got " + shown(v));
-        const double d = v.get<double>();
         // Box actions are float32 (Gymnasium's dtype): round first; the env clips as Gymnasium.
-        const float f = static_cast<float>(d);
-        if (!std::isfinite(f))
+        const std::optional<float> f = to_float32(v.get<double>());
+        if (!f)
           return error_line("action[" + std::to_string(i) + "] = " + shown(v) +
                             " is not a finite float32");
-        act_[i] = f;
+        act_[i] = *f;
       }
       r = env_->step(std::span<const float>(act_), obs_);
     }
