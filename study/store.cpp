@@ -505,7 +505,32 @@ void Store::set_digest(const std::string& trial_id, const std::string& digest) {
   q.step();
 }
 
+void Store::unreadable(const std::exception& e) const {
+  throw BadInput((fs::path(dir_) / kDbName).string() +
+                 ": cannot read the store (corrupt, or not written by erts): " + e.what());
+}
+
 EvalSpec Store::eval() const {
+  try {
+    return eval_rows();
+  } catch (const BadInput&) {
+    throw;
+  } catch (const std::exception& e) {
+    unreadable(e);
+  }
+}
+
+StudyResults Store::load() const {
+  try {
+    return load_rows();
+  } catch (const BadInput&) {
+    throw;
+  } catch (const std::exception& e) {
+    unreadable(e);
+  }
+}
+
+EvalSpec Store::eval_rows() const {
   auto j = nlohmann::json::parse(meta("eval").value_or("{}"));
   EvalSpec e;
   e.every = j.value("every", e.every);
@@ -514,7 +539,7 @@ EvalSpec Store::eval() const {
   return e;
 }
 
-StudyResults Store::load() const {
+StudyResults Store::load_rows() const {
   StudyResults out;
   auto json_meta = [&](const char* key) {
     auto v = meta(key);

@@ -73,7 +73,9 @@ class Store {
   // One finished trial, with its curves, in one transaction (replaces an earlier failed row).
   void put_trial(const TrialResult& r, std::int64_t ord, std::int64_t run_id);
 
-  // The stored evaluation protocol (for verify).
+  // The stored evaluation protocol (for verify), and everything stored. A store that cannot be
+  // read (a corrupt file, a database erts did not write: SQLite or JSON errors) is a BadInput
+  // naming the file.
   EvalSpec eval() const;
   StudyResults load() const;
 
@@ -88,6 +90,9 @@ class Store {
 
  private:
   void exec(const char* sql) const;
+  EvalSpec eval_rows() const;
+  StudyResults load_rows() const;
+  [[noreturn]] void unreadable(const std::exception& e) const;
   // A write that failed (disk full, read-only file or folder, I/O error): rolls back what is
   // open and throws BadInput naming the condition and the store's path; the trials committed
   // before are kept.
