@@ -570,16 +570,24 @@ std::string short_number(double v) {
   return buf;
 }
 
-bool same_config(const ComponentConfig& a, const ComponentConfig& b) {
-  if (a.type != b.type || a.where != b.where || a.params.size() != b.params.size()) return false;
-  for (auto i = a.params.begin(), j = b.params.begin(); i != a.params.end(); ++i, ++j)
-    if (i->first != j->first || i->second.text != j->second.text || i->second.where != j->second.where)
-      return false;
-  return true;
+// A role's component config as one string (every field, separated by NULs): the key of RoleMemo.
+void config_key(const ComponentConfig& c, std::string& key) {
+  key.clear();
+  auto put = [&](const std::string& t) {
+    key += t;
+    key += '\0';
+  };
+  put(c.type);
+  put(c.where);
+  for (const auto& [k, v] : c.params) {
+    put(k);
+    put(v.text);
+    put(v.where);
+  }
 }
 
 // One role's checked component: a pure function of (role, ComponentConfig), so a design's cells
-// reuse it where a role is as in the cell before (most roles of most cells).
+// reuse it where a role is as in an earlier cell (most roles of most cells).
 struct RoleCheck {
   ComponentConfig config;
   const ComponentInfo* info = nullptr;
@@ -587,12 +595,18 @@ struct RoleCheck {
   nlohmann::json canonical;  // {type key: type, param: canonical text, ...}
   std::string hash_text;     // canonical.dump(), without budget.wall_s (see the ids above)
 };
-using RoleMemo = std::map<std::string, std::shared_ptr<const RoleCheck>, std::less<>>;
+struct RoleMemo {
+  // role -> config_key -> its check; a role's table is emptied past kMaxPerRole entries (a
+  // design where every cell has its own temperature would otherwise keep them all).
+  static constexpr std::size_t kMaxPerRole = 1024;
+  std::map<std::string, std::unordered_map<std::string, std::shared_ptr<const RoleCheck>>, std::less<>> checks;
+  std::string key;  // scratch
+};
 
 // partial: the manifest's base, which cells complete: every role present is checked (known role,
 // known type, every parameter's name, type and range), but not that the configuration is whole
 // nor how its parts compose (a cell may add or replace a role).
-// memo: the previous cell's checked roles (updated); hash_text: set to the text whose hash is the
+// memo: the checked roles of earlier cells (updated); hash_text: set to the text whose hash is the
 // cell's id (the canonical JSON without budget.wall_s, as nlohmann's dump() prints it).
 Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
                         const envs::EnvRegistry& envs, bool partial = false,
@@ -633,9 +647,12 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     const std::string owner = role == "budget" ? "budget" : role + " " + cc.type;
     cc.params = raw_params(comp, owner, role == "budget" ? "" : tk);
     std::shared_ptr<const RoleCheck> check;
-    if (memo)
-      if (auto it = memo->find(role); it != memo->end() && same_config(it->second->config, cc))
-        check = it->second;
+    std::unordered_map<std::string, std::shared_ptr<const RoleCheck>>* table = nullptr;
+    if (memo) {
+      table = &memo->checks[role];
+      config_key(cc, memo->key);
+      if (auto it = table->find(memo->key); it != table->end()) check = it->second;
+    }
     if (!check) {
       auto rc = std::make_shared<RoleCheck>();
       if (role == "env") {
@@ -666,7 +683,10 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
       rc->canonical = std::move(j);
       rc->config = std::move(cc);
       check = std::move(rc);
-      if (memo) (*memo)[role] = check;
+      if (table) {
+        if (table->size() >= RoleMemo::kMaxPerRole) table->clear();
+        table->emplace(memo->key, check);
+      }
     }
     out.canonical[role] = check->canonical;
     out.config[role] = check->config;
