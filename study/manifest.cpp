@@ -695,8 +695,10 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
   if (hash_text) {
     // nlohmann's dump() of {role: component, ...}: keys in sorted order, no spaces.
     bool first = true;
-    for (const auto& [role, cc] : out.config) {
-      const auto c = std::find_if(checked.begin(), checked.end(), [&](const Checked& x) { return x.role == role; });
+    for (const auto& role_config : out.config) {
+      const std::string& role = role_config.first;
+      const auto c = std::find_if(checked.begin(), checked.end(),
+                                  [&](const Checked& x) { return x.role == role; });
       *hash_text += (first ? "" : ",") + nlohmann::json(role).dump() + ":" + c->check->hash_text;
       first = false;
     }

@@ -96,6 +96,15 @@ namespace erts::study {
 
 // A YAML value with the place it came from, kept through includes, merges and overrides.
 struct Node {
+  // Declared here, defaulted below the class: clang with libstdc++ cannot otherwise decide whether
+  // std::pair<std::string, Node> is default-constructible while Node is still incomplete.
+  Node() noexcept;
+  Node(const Node&);
+  Node(Node&&) noexcept;
+  Node& operator=(const Node&);
+  Node& operator=(Node&&) noexcept;
+  ~Node();
+
   enum class Kind { Null, Scalar, Map, Seq };
   Kind kind = Kind::Null;
   std::string text;          // Scalar
@@ -114,6 +123,12 @@ struct Node {
   void erase(std::string_view key);
   std::string describe() const;  // "a mapping", "a list", "'text'", "nothing"
 };
+inline Node::Node() noexcept = default;
+inline Node::Node(const Node&) = default;
+inline Node::Node(Node&&) noexcept = default;
+inline Node& Node::operator=(const Node&) = default;
+inline Node& Node::operator=(Node&&) noexcept = default;
+inline Node::~Node() = default;
 
 // Parse YAML text; `file` names it in messages. Duplicate keys are errors.
 Node parse_yaml(const std::string& text, const std::string& file);
