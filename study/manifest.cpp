@@ -6,8 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <memory>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "core/budget.hpp"
@@ -28,61 +32,232 @@ std::string mark_where(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+// YAML text -> Node, from yaml-cpp's parse events: no YAML::Node document is built (a
+// 180,000-variant manifest's document alone took ~560 MB). The Nodes, their places and the
+// errors are those of converting YAML::Load's document depth-first: a YAML syntax error anywhere
+// in the text wins over a conversion error (the first conversion error is kept, and thrown once
+// the whole document has parsed); only the first document is read.
+//
 // YAML anchors and aliases can make a short file expand to billions of values ("billion
-// laughs"): conversion stops with an error past this many values (a 180,000-variant manifest
-// written out in full has about 540,000; the cap keeps a bomb under ~350 MB and a second).
-constexpr std::size_t kMaxManifestValues = 1'000'000;
-
-Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
-                     std::size_t& budget);
-
-Node convert(const YAML::Node& y, const std::string& file, const std::string& fallback) {
-  std::size_t budget = kMaxManifestValues;
-  return convert_counted(y, file, fallback, budget);
-}
-
-Node convert_counted(const YAML::Node& y, const std::string& file, const std::string& fallback,
-                     std::size_t& budget) {
-  Node n;
-  n.where = mark_where(file, y.Mark());
-  if (n.where.empty()) n.where = fallback;
-  n.key_where = n.where;
-  if (budget-- == 0)
-    fail(n.where, "the manifest expands to more than " + std::to_string(kMaxManifestValues) +
-                      " values (YAML anchors and aliases repeated inside each other?); refusing "
-                      "to expand it");
-  switch (y.Type()) {
-    case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null:
-      n.kind = Node::Kind::Null;
-      break;
-    case YAML::NodeType::Scalar:
-      n.kind = Node::Kind::Scalar;
-      n.text = y.Scalar();
-      n.quoted = y.Tag() == "!";
-      break;
-    case YAML::NodeType::Sequence:
-      n.kind = Node::Kind::Seq;
-      for (const auto& e : y) n.seq.push_back(convert_counted(e, file, n.where, budget));
-      break;
-    case YAML::NodeType::Map:
-      n.kind = Node::Kind::Map;
-      for (const auto& kv : y) {
-        std::string kw = mark_where(file, kv.first.Mark());
-        if (kw.empty()) kw = n.where;
-        if (!kv.first.IsScalar()) fail(kw, "a key must be a plain name, got a " +
-                                               std::string(kv.first.IsMap() ? "mapping" : "list"));
-        const std::string key = kv.first.Scalar();
-        if (const Node* prev = n.find(key))
-          fail(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
-        Node v = convert_counted(kv.second, file, kw, budget);
-        if (v.is_null()) v.where = kw;  // yaml-cpp gives an empty value no mark of its own
-        v.key_where = kw;
-        n.map.emplace_back(key, std::move(v));
-      }
-      break;
+// laughs"): building stops with an error past load_limits().max_values values (keys are not
+// counted; every value an alias repeats is). An alias inside the value it names (`&a [*a]`)
+// is an error too (converting YAML::Load's document recursed until the stack overflowed).
+class NodeBuilder : public YAML::EventHandler {
+ public:
+  NodeBuilder(std::string file, std::string fallback)
+      : file_(std::move(file)), fallback_(std::move(fallback)), budget_(load_limits().max_values) {
+    root_.where = root_.key_where = fallback_;  // an empty text: Null
   }
-  return n;
+
+  // The document's root (Null for an empty text); throws the first conversion error.
+  Node take() {
+    if (error_) throw BadInput(*error_);
+    return std::move(root_);
+  }
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (error_) return;
+    if (key_expected()) return key_error(mark, "list");  // YAML::Node's IsMap() is false
+    Node n = start(mark);
+    if (error_) return;
+    n.kind = Node::Kind::Null;
+    finish(std::move(n), anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (error_) return;
+    if (anchor >= anchors_.size() || !anchors_[anchor]) {
+      // Registered by the parser (an unknown anchor is its error) but not complete: the alias
+      // is inside the value its anchor names.
+      return set_error(where_of(mark, fallback_here()),
+                       "a YAML alias inside the value its anchor names (the value would contain "
+                       "itself)");
+    }
+    const Node& target = *anchors_[anchor];
+    if (key_expected()) {
+      if (!target.is_scalar()) return key_error_at(target.where, target.is_map() ? "mapping" : "list");
+      return set_key(target.text, target.where.empty() ? frames_.back().node.where : target.where);
+    }
+    Node copy;
+    if (!copy_counted(target, copy)) return;
+    copy.key_where = copy.where;
+    attach(std::move(copy));
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                const std::string& value) override {
+    if (error_) return;
+    if (key_expected()) {
+      std::string kw = mark_where(file_, mark);
+      if (kw.empty()) kw = frames_.back().node.where;
+      if (anchor != YAML::NullAnchor) {  // an anchored key: a scalar Node for later aliases
+        Node k;
+        k.kind = Node::Kind::Scalar;
+        k.text = value;
+        k.quoted = tag == "!";
+        k.where = k.key_where = kw;
+        store_anchor(anchor, k);
+      }
+      return set_key(value, kw);
+    }
+    Node n = start(mark);
+    if (error_) return;
+    n.kind = Node::Kind::Scalar;
+    n.text = value;
+    n.quoted = tag == "!";
+    finish(std::move(n), anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, anchor, Node::Kind::Seq);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(mark, anchor, Node::Kind::Map);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    Node node;
+    YAML::anchor_t anchor = YAML::NullAnchor;
+    bool have_key = false;  // a mapping's key has been read, its value is next
+    std::string key, key_where;
+    std::unordered_map<std::string, std::size_t> index;  // key -> entry, past kIndexFrom keys
+  };
+  // Duplicate keys: a linear scan for small mappings, an index for large ones (a
+  // 180,000-entry `variants:` would otherwise compare every key with every other).
+  static constexpr std::size_t kIndexFrom = 16;
+
+  bool key_expected() const {
+    return !frames_.empty() && frames_.back().node.is_map() && !frames_.back().have_key;
+  }
+  std::string fallback_here() const {
+    if (frames_.empty()) return fallback_;
+    const Frame& f = frames_.back();
+    return f.node.is_map() ? f.key_where : f.node.where;
+  }
+  std::string where_of(const YAML::Mark& mark, const std::string& fallback) const {
+    std::string w = mark_where(file_, mark);
+    return w.empty() ? fallback : w;
+  }
+  void set_error(const std::string& where, const std::string& msg) {
+    if (!error_) error_ = where + ": " + msg;
+  }
+  void key_error(const YAML::Mark& mark, const char* what) {
+    key_error_at(where_of(mark, frames_.back().node.where), what);
+  }
+  void key_error_at(const std::string& kw, const char* what) {
+    set_error(kw, std::string("a key must be a plain name, got a ") + what);
+  }
+  bool spend(const std::string& where) {
+    if (budget_-- == 0) {
+      set_error(where, "the manifest expands to more than " +
+                           std::to_string(load_limits().max_values) +
+                           " values (YAML anchors and aliases repeated inside each other?); "
+                           "refusing to expand it");
+      return false;
+    }
+    return true;
+  }
+  // A new value at `mark`: its place, and one value spent.
+  Node start(const YAML::Mark& mark) {
+    Node n;
+    n.where = where_of(mark, fallback_here());
+    n.key_where = n.where;
+    spend(n.where);
+    return n;
+  }
+  void set_key(const std::string& key, const std::string& kw) {
+    Frame& f = frames_.back();
+    const Node* prev = nullptr;
+    if (f.node.map.size() < kIndexFrom) {
+      prev = f.node.find(key);
+    } else {
+      if (f.index.empty())
+        for (std::size_t i = 0; i < f.node.map.size(); ++i) f.index.emplace(f.node.map[i].first, i);
+      if (auto it = f.index.find(key); it != f.index.end()) prev = &f.node.map[it->second].second;
+    }
+    if (prev) return set_error(kw, "duplicate key '" + key + "' (first at " + prev->key_where + ")");
+    f.have_key = true;
+    f.key = key;
+    f.key_where = kw;
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor, Node::Kind kind) {
+    if (error_) return;
+    if (key_expected()) return key_error(mark, kind == Node::Kind::Map ? "mapping" : "list");
+    Frame f;
+    f.node = start(mark);
+    if (error_) return;
+    f.node.kind = kind;
+    f.anchor = anchor;
+    frames_.push_back(std::move(f));
+  }
+  void close() {
+    if (error_) return;
+    Frame f = std::move(frames_.back());
+    frames_.pop_back();
+    finish(std::move(f.node), f.anchor);
+  }
+  void store_anchor(YAML::anchor_t anchor, const Node& n) {
+    if (anchor >= anchors_.size()) anchors_.resize(anchor + 1);
+    anchors_[anchor] = n;
+  }
+  void finish(Node n, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) store_anchor(anchor, n);
+    attach(std::move(n));
+  }
+  void attach(Node n) {
+    if (frames_.empty()) {
+      root_ = std::move(n);
+      return;
+    }
+    Frame& f = frames_.back();
+    if (f.node.kind == Node::Kind::Seq) {
+      f.node.seq.push_back(std::move(n));
+      return;
+    }
+    if (n.is_null()) n.where = f.key_where;  // yaml-cpp gives an empty value no mark of its own
+    n.key_where = f.key_where;
+    if (!f.index.empty()) f.index.emplace(f.key, f.node.map.size());
+    f.node.map.emplace_back(std::move(f.key), std::move(n));
+    f.have_key = false;
+  }
+  // `dst` = `src` repeated by an alias, every value spent as converting it again would.
+  bool copy_counted(const Node& src, Node& dst) {
+    if (!spend(src.where)) return false;
+    dst.kind = src.kind;
+    dst.text = src.text;
+    dst.quoted = src.quoted;
+    dst.where = src.where;
+    dst.key_where = src.key_where;
+    dst.seq.resize(src.seq.size());
+    for (std::size_t i = 0; i < src.seq.size(); ++i)
+      if (!copy_counted(src.seq[i], dst.seq[i])) return false;
+    dst.map.reserve(src.map.size());
+    for (const auto& [k, v] : src.map) {
+      dst.map.emplace_back(k, Node{});
+      if (!copy_counted(v, dst.map.back().second)) return false;
+    }
+    return true;
+  }
+
+  std::string file_, fallback_;
+  std::size_t budget_;
+  std::vector<Frame> frames_;
+  std::vector<std::optional<Node>> anchors_;
+  Node root_;
+  std::optional<std::string> error_;
+};
+
+// YAML text -> Node; throws YAML::Exception for a syntax error, BadInput for the rest.
+Node parse_text(const std::string& text, const std::string& file, const std::string& fallback) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  NodeBuilder builder(file, fallback);
+  parser.HandleNextDocument(builder);
+  return builder.take();
 }
 
 // Give a node (and its children) one origin, for values from the command line.
@@ -269,8 +444,7 @@ struct Loader {
     if (stack.empty()) main_text = text;
     Node top;
     try {
-      YAML::Node y = YAML::Load(text);
-      top = convert(y, display, display + ":1:1");
+      top = parse_text(text, display, display + ":1:1");
     } catch (const YAML::Exception& e) {
       std::string w = mark_where(display, e.mark);
       fail(w.empty() ? display : w, "YAML syntax error: " + e.msg);
@@ -344,12 +518,12 @@ std::vector<std::uint64_t> parse_seeds(const Node& n) {
       fail(n.where, "seeds: expected a count >= 1 or a list of seeds, got '" + n.text + "'");
     for (std::int64_t s = 0; s < *c; ++s) out.push_back(static_cast<std::uint64_t>(s));
   } else if (n.kind == Node::Kind::Seq && !n.seq.empty()) {
+    std::unordered_set<std::uint64_t> seen;
     for (const auto& e : n.seq) {
       auto s = e.is_scalar() ? parse_int(e.text) : std::nullopt;
       if (!s || *s < 0) fail(e.where, "seeds: a seed is an integer >= 0, got " + e.describe());
       auto u = static_cast<std::uint64_t>(*s);
-      if (std::find(out.begin(), out.end(), u) != out.end())
-        fail(e.where, "seeds: duplicate seed " + e.text);
+      if (!seen.insert(u).second) fail(e.where, "seeds: duplicate seed " + e.text);
       out.push_back(u);
     }
   } else {
@@ -396,21 +570,59 @@ std::string short_number(double v) {
   return buf;
 }
 
+// A role's component config as one string (every field, separated by NULs): the key of RoleMemo.
+void config_key(const ComponentConfig& c, std::string& key) {
+  key.clear();
+  auto put = [&](const std::string& t) {
+    key += t;
+    key += '\0';
+  };
+  put(c.type);
+  put(c.where);
+  for (const auto& [k, v] : c.params) {
+    put(k);
+    put(v.text);
+    put(v.where);
+  }
+}
+
+// One role's checked component: a pure function of (role, ComponentConfig), so a design's cells
+// reuse it where a role is as in an earlier cell (most roles of most cells).
+struct RoleCheck {
+  ComponentConfig config;
+  const ComponentInfo* info = nullptr;
+  ParamSet params;
+  nlohmann::json canonical;  // {type key: type, param: canonical text, ...}
+  std::string hash_text;     // canonical.dump(), without budget.wall_s (see the ids above)
+};
+struct RoleMemo {
+  // role -> config_key -> its check; a role's table is emptied past kMaxPerRole entries (a
+  // design where every cell has its own temperature would otherwise keep them all).
+  static constexpr std::size_t kMaxPerRole = 1024;
+  std::map<std::string, std::unordered_map<std::string, std::shared_ptr<const RoleCheck>>, std::less<>> checks;
+  std::string key;  // scratch
+};
+
 // partial: the manifest's base, which cells complete: every role present is checked (known role,
 // known type, every parameter's name, type and range), but not that the configuration is whole
 // nor how its parts compose (a cell may add or replace a role).
+// memo: the checked roles of earlier cells (updated); hash_text: set to the text whose hash is the
+// cell's id (the canonical JSON without budget.wall_s, as nlohmann's dump() prints it).
 Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
-                        const envs::EnvRegistry& envs, bool partial = false) {
+                        const envs::EnvRegistry& envs, bool partial = false,
+                        RoleMemo* memo = nullptr, std::string* hash_text = nullptr) {
   Validated out;
   std::vector<std::string> roles = reg.roles();
   roles.push_back("env");
   roles.push_back("budget");
   struct Checked {
     std::string role, owner;
+    std::shared_ptr<const RoleCheck> check;
     const ComponentInfo* info = nullptr;
-    ParamSet params;
+    const ParamSet& params() const { return check->params; }
   };
   std::vector<Checked> checked;
+  if (hash_text) *hash_text = "{";
   for (const auto& [role, comp] : base.map) {
     if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
       std::string msg = "unknown role '" + role + "'";
@@ -434,28 +646,63 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     }
     const std::string owner = role == "budget" ? "budget" : role + " " + cc.type;
     cc.params = raw_params(comp, owner, role == "budget" ? "" : tk);
-    Checked c{role, owner, nullptr, {}};
-    if (role == "env") {
-      if (!envs.has(cc.type)) {
-        std::string msg = "unknown env id '" + cc.type + "'";
-        if (auto s = did_you_mean(cc.type, envs.ids())) msg += " (did you mean '" + *s + "'?)";
-        fail(cc.where, msg + "; known ids: " + describe_list(envs.ids()));
-      }
-      c.params = ParamSet::parse(envs.info(cc.type).schema, cc.params, owner, cc.where);
-    } else if (role == "budget") {
-      c.params = ParamSet::parse(budget_schema(), cc.params, owner, cc.where);
-      if (c.params.get_int("env_steps") <= 0 && c.params.get_int("iterations") <= 0)
-        fail(cc.where, "budget: set env_steps or iterations (> 0)");
-    } else {
-      c.info = &reg.info(role, cc.type, cc.where);
-      c.params = reg.validate(role, cc);
+    std::shared_ptr<const RoleCheck> check;
+    std::unordered_map<std::string, std::shared_ptr<const RoleCheck>>* table = nullptr;
+    if (memo) {
+      table = &memo->checks[role];
+      config_key(cc, memo->key);
+      if (auto it = table->find(memo->key); it != table->end()) check = it->second;
     }
-    nlohmann::json j = nlohmann::json::object();
-    if (role != "budget") j[tk] = cc.type;
-    for (const auto& [k, v] : c.params.canonical()) j[k] = v;
-    out.canonical[role] = std::move(j);
-    out.config[role] = std::move(cc);
-    checked.push_back(std::move(c));
+    if (!check) {
+      auto rc = std::make_shared<RoleCheck>();
+      if (role == "env") {
+        if (!envs.has(cc.type)) {
+          std::string msg = "unknown env id '" + cc.type + "'";
+          if (auto s = did_you_mean(cc.type, envs.ids())) msg += " (did you mean '" + *s + "'?)";
+          fail(cc.where, msg + "; known ids: " + describe_list(envs.ids()));
+        }
+        rc->params = ParamSet::parse(envs.info(cc.type).schema, cc.params, owner, cc.where);
+      } else if (role == "budget") {
+        rc->params = ParamSet::parse(budget_schema(), cc.params, owner, cc.where);
+        if (rc->params.get_int("env_steps") <= 0 && rc->params.get_int("iterations") <= 0)
+          fail(cc.where, "budget: set env_steps or iterations (> 0)");
+      } else {
+        rc->info = &reg.info(role, cc.type, cc.where);
+        rc->params = reg.validate(role, cc);
+      }
+      nlohmann::json j = nlohmann::json::object();
+      if (role != "budget") j[tk] = cc.type;
+      for (const auto& [k, v] : rc->params.canonical()) j[k] = v;
+      if (role == "budget") {
+        nlohmann::json h = j;
+        h.erase("wall_s");
+        rc->hash_text = h.dump();
+      } else {
+        rc->hash_text = j.dump();
+      }
+      rc->canonical = std::move(j);
+      rc->config = std::move(cc);
+      check = std::move(rc);
+      if (table) {
+        if (table->size() >= RoleMemo::kMaxPerRole) table->clear();
+        table->emplace(memo->key, check);
+      }
+    }
+    out.canonical[role] = check->canonical;
+    out.config[role] = check->config;
+    checked.push_back({role, owner, check, check->info});
+  }
+  if (hash_text) {
+    // nlohmann's dump() of {role: component, ...}: keys in sorted order, no spaces.
+    bool first = true;
+    for (const auto& role_config : out.config) {
+      const std::string& role = role_config.first;
+      const auto c = std::find_if(checked.begin(), checked.end(),
+                                  [&](const Checked& x) { return x.role == role; });
+      *hash_text += (first ? "" : ",") + nlohmann::json(role).dump() + ":" + c->check->hash_text;
+      first = false;
+    }
+    *hash_text += "}";
   }
   if (partial) return out;
   for (const char* r : {"env", "agent", "budget"})
@@ -463,7 +710,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
 
   // Composition: every need of a component is provided by another.
   std::vector<ComposedPart> parts;
-  for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params});
+  for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params()});
   if (const auto unmet = unmet_need(parts))
     fail(out.config.at(checked[unmet->part].role).where, unmet->message);
   // Roles: each one the agent uses, each one it needs present, each of a type it can take.
@@ -471,12 +718,12 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     if (c.role != "agent" || !c.info) continue;
     std::vector<RoleChoice> present;
     for (const auto& [role, cc] : out.config) present.push_back({role, cc.type});
-    if (const auto bad = role_misuse(*c.info, c.params, present))
+    if (const auto bad = role_misuse(*c.info, c.params(), present))
       fail(bad->where.empty() ? out.config.at(bad->role).where : bad->where, bad->message);
   }
   // Cross-field: an X_min / X_max pair is an interval.
   for (const auto& c : checked) {
-    const auto& can = c.params.canonical();
+    const auto& can = c.params().canonical();
     for (const auto& [k, v] : can) {
       if (k.size() < 5 || k.compare(k.size() - 4, 4, "_min") != 0) continue;
       std::string hi = k.substr(0, k.size() - 4) + "_max";
@@ -485,7 +732,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
       auto lo_v = parse_double(v), hi_v = parse_double(h->second);
       if (lo_v && hi_v && *lo_v > *hi_v) {
         // Point at whichever key the user gave (the later one if both), as the components do.
-        std::string w = c.params.was_given(hi) ? c.params.where(hi) : c.params.where(k);
+        std::string w = c.params().was_given(hi) ? c.params().where(hi) : c.params().where(k);
         fail(w.empty() ? out.config.at(c.role).where : w,
              c.owner + ": " + k + " (" + short_number(*lo_v) + ") must not exceed " + hi + " (" +
                  short_number(*hi_v) + ")");
@@ -498,16 +745,16 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
   for (const auto& c : checked)
     if (c.role == "agent") agent = &c;
   for (const auto& c : checked) {
-    const auto& can = c.params.canonical();
+    const auto& can = c.params().canonical();
     auto sg = can.find("shaping_gamma");
     if (sg == can.end() || !agent) continue;
     auto on = can.find("reward_shaping");
     if (on != can.end() && on->second != "true") continue;
-    auto g = agent->params.canonical().find("gamma");
-    if (g == agent->params.canonical().end()) continue;
+    auto g = agent->params().canonical().find("gamma");
+    if (g == agent->params().canonical().end()) continue;
     auto sgv = parse_double(sg->second), gv = parse_double(g->second);
     if (sgv && gv && *sgv != *gv) {
-      std::string w = c.params.was_given("shaping_gamma") ? c.params.where("shaping_gamma")
+      std::string w = c.params().was_given("shaping_gamma") ? c.params().where("shaping_gamma")
                                                           : out.config.at(c.role).where;
       fail(w, c.owner + ".shaping_gamma (" + short_number(*sgv) + ") must equal " + agent->owner +
                   ".gamma (" + short_number(*gv) + ") when reward shaping is on (potential-based "
@@ -558,7 +805,7 @@ std::string Node::describe() const {
 
 Node parse_yaml(const std::string& text, const std::string& file) {
   try {
-    return convert(YAML::Load(text), file, file + ":1:1");
+    return parse_text(text, file, file + ":1:1");
   } catch (const YAML::Exception& e) {
     std::string w = mark_where(file, e.mark);
     fail(w.empty() ? file : w, "YAML syntax error: " + e.msg);
@@ -598,6 +845,11 @@ void apply_override(Node& base, const Node& override) {
 }
 
 std::string_view type_key(std::string_view role) { return role == "env" ? "id" : "type"; }
+
+LoadLimits& load_limits() {
+  static LoadLimits limits;
+  return limits;
+}
 
 namespace {
 // The value at `path` in a configuration as written (a role's shorthand `replay: uniform` is
@@ -663,7 +915,7 @@ const Schema& eval_schema() {
 LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,
                                 std::optional<int> seeds_override,
                                 const ComponentRegistry& components,
-                                const envs::EnvRegistry& envs) {
+                                const envs::EnvRegistry& envs, const LoadOptions& options) {
   // Parse --set first: a malformed flag is reported before the manifest is read.
   std::vector<Node> set_overrides;
   for (const auto& s : sets) {
@@ -671,7 +923,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     const std::string where = "--set " + key;
     Node v;
     try {
-      v = convert(YAML::Load(value), where, where);
+      v = parse_text(value, where, where);
     } catch (const YAML::Exception& e) {
       fail(where, "bad value '" + value + "': " + e.msg);
     }
@@ -752,33 +1004,46 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   const Node* design = top.find("design");
   if (!design) fail(file_where, "the manifest needs 'design:' (variants, full_factorial, fractional_factorial, leave_one_out or grid)");
   std::vector<DesignCell> cells = expand_design(*design);
+  if (cells.size() > load_limits().max_trials / spec.seeds.size())
+    fail(design->key_where, "the study has " + std::to_string(cells.size()) + " cells x " +
+                                std::to_string(spec.seeds.size()) + " seeds, more than " +
+                                std::to_string(load_limits().max_trials) +
+                                " trials; refusing to expand it");
   {
     DesignNotes notes = design_notes(*design, spec.report);
     spec.design_notes = std::move(notes.lines);
     spec.design_warnings = std::move(notes.warnings);
   }
 
-  std::map<std::string, std::string> seen;  // cell id -> label
+  std::unordered_map<std::string, std::size_t> seen;  // cell id -> index in spec.cells
+  seen.reserve(cells.size());
+  spec.cells.reserve(cells.size());
+  RoleMemo memo;
+  std::string hash_text;
   for (auto& dc : cells) {
     Node cfg = *base;
     for (const auto& ov : dc.overrides)
-      if (ov.kind != Node::Kind::Seq) apply_override(cfg, ov);
+      if (ov->kind != Node::Kind::Seq) apply_override(cfg, *ov);
     for (const auto& ov : dc.overrides)
-      if (ov.kind == Node::Kind::Seq) apply_conditional(cfg, ov);
+      if (ov->kind == Node::Kind::Seq) apply_conditional(cfg, *ov);
     for (const auto& ov : set_overrides) apply_override(cfg, ov);
-    Validated v = validate_cell(cfg, base->key_where, components, envs);
-    nlohmann::json for_hash = v.canonical;
-    if (for_hash.contains("budget")) for_hash["budget"].erase("wall_s");
+    Validated v = validate_cell(cfg, base->key_where, components, envs, false, &memo, &hash_text);
     Cell c;
-    c.id = hash_hex(for_hash.dump());
-    if (auto it = seen.find(c.id); it != seen.end())
-      fail(dc.overrides.empty() ? design->key_where : dc.overrides.front().key_where,
-           "cells '" + it->second + "' and '" + dc.label + "' resolve to the same configuration");
-    seen[c.id] = dc.label;
-    c.label = dc.label;
-    c.factors = dc.factors;
+    c.id = hash_hex(hash_text);
+    if (auto [it, fresh] = seen.emplace(c.id, spec.cells.size()); !fresh)
+      fail(dc.overrides.empty() ? design->key_where : dc.overrides.front()->key_where,
+           "cells '" + spec.cells[it->second].label + "' and '" + dc.label +
+               "' resolve to the same configuration");
+    c.label = std::move(dc.label);
+    c.factors = std::move(dc.factors);
     c.config = std::move(v.config);
     c.canonical = std::move(v.canonical);
+    if (options.on_cell) options.on_cell(c);
+    if (!options.keep_configs) {
+      c.config.clear();
+      c.canonical = nullptr;
+    }
+    dc.overrides.clear();
     spec.cells.push_back(std::move(c));
   }
   // wall_s of the resolved base (after --set); cells share it (a study-wide limit).

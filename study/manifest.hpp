@@ -89,6 +89,8 @@
 // seed). Labels and design order do not enter, so renaming or reordering a variant keeps ids.
 // ---------------------------------------------------------------------------------------------
 #pragma once
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -105,6 +107,15 @@ namespace erts::study {
 
 // A YAML value with the place it came from, kept through includes, merges and overrides.
 struct Node {
+  // Declared here, defaulted below the class: clang with libstdc++ cannot otherwise decide whether
+  // std::pair<std::string, Node> is default-constructible while Node is still incomplete.
+  Node() noexcept;
+  Node(const Node&);
+  Node(Node&&) noexcept;
+  Node& operator=(const Node&);
+  Node& operator=(Node&&) noexcept;
+  ~Node();
+
   enum class Kind { Null, Scalar, Map, Seq };
   Kind kind = Kind::Null;
   std::string text;          // Scalar
@@ -123,6 +134,12 @@ struct Node {
   void erase(std::string_view key);
   std::string describe() const;  // "a mapping", "a list", "'text'", "nothing"
 };
+inline Node::Node() noexcept = default;
+inline Node::Node(const Node&) = default;
+inline Node::Node(Node&&) noexcept = default;
+inline Node& Node::operator=(const Node&) = default;
+inline Node& Node::operator=(Node&&) noexcept = default;
+inline Node::~Node() = default;
 
 // Parse YAML text; `file` names it in messages. Duplicate keys are errors.
 Node parse_yaml(const std::string& text, const std::string& file);
@@ -137,6 +154,18 @@ void apply_conditional(Node& cfg, const Node& items);
 // The type key of a role: `id` for env, `type` otherwise.
 std::string_view type_key(std::string_view role);
 
+// Sizes past which loading stops with a BadInput instead of expanding (process-wide; the fuzz
+// targets lower them, fuzz/fuzz_common.hpp). max_values: YAML values after anchors and aliases
+// are expanded (a "billion laughs" file; a 180,000-variant manifest written out in full has
+// about 540,000; the cap keeps a bomb under ~350 MB and a second). max_cells: cells of a design,
+// checked before it is expanded (a grid's product). max_trials: cells x seeds.
+struct LoadLimits {
+  std::size_t max_values = 1'000'000;
+  std::size_t max_cells = 1'000'000;
+  std::size_t max_trials = 10'000'000;
+};
+LoadLimits& load_limits();
+
 // The eval block's schema: every, episodes, policy.
 const Schema& eval_schema();
 
@@ -147,10 +176,19 @@ struct LoadedStudy {
   std::vector<std::string> includes;  // every file read, in the order read (main file last)
 };
 
+// How much of each cell load_study_detailed keeps. on_cell sees every cell, complete, in design
+// order as it is resolved; with keep_configs false the cells of the result then keep their id,
+// label and factors only (config and canonical empty): `erts explain` of a 180,000-cell design
+// holds no configuration per cell.
+struct LoadOptions {
+  bool keep_configs = true;
+  std::function<void(const Cell&)> on_cell;
+};
+
 LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,
                                 std::optional<int> seeds_override,
                                 const ComponentRegistry& components,
-                                const envs::EnvRegistry& envs);
+                                const envs::EnvRegistry& envs, const LoadOptions& options = {});
 
 StudySpec load_study(const std::string& path, const std::vector<std::string>& sets,
                      std::optional<int> seeds_override, const ComponentRegistry& components,
