@@ -73,7 +73,7 @@ report:
       columns:
         - {metric: mean(length), label: "Mean length (all)"}
         - {metric: "mean_last(100, length)", label: "Mean length (last 100)"}
-        # No direction: a walker at the cap neither fell nor finished (docs/table4-seed0).
+        # No direction: a walker at the cap neither fell nor finished (docs/table4).
         - {metric: "frac_last(100, length >= 2000)", label: "Fraction at cap (last 100)", digits: 2,
            better: none}
       paper:

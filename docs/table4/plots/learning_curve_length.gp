@@ -2,7 +2,7 @@
 set terminal pngcairo size 1000,620 font "sans,11"
 set termoption noenhanced
 set encoding utf8
-set title "Per-state ERTS stack on BipedalWalker-v3 (Table 4): leave-one-out, 400 episodes, 1 seeds: length, mean over seeds and 95% CI"
+set title "Per-state ERTS stack on BipedalWalker-v3 (Table 4): leave-one-out, 400 episodes, 5 seeds: length, mean over seeds and 95% CI"
 set grid
 set key outside right top box
 set style fill transparent solid 0.18 noborder
