@@ -47,7 +47,8 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(box2d REQUIRED)
 find_package(SUNDIALS REQUIRED)
-find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBYAML REQUIRED IMPORTED_TARGET yaml-0.1)  # libyaml: the manifest parser
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
@@ -119,7 +120,7 @@ erts_module(erts_components
   DEPS erts_nn erts_envs)
 erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json Eigen3::Eigen erts_suitesparse)
 erts_module(erts_study DIRS study
-  DEPS erts_components erts_box2d erts_reports yaml-cpp SQLite::SQLite3 Threads::Threads CLI11::CLI11)
+  DEPS erts_components erts_box2d erts_reports PkgConfig::LIBYAML SQLite::SQLite3 Threads::Threads CLI11::CLI11)
 
 add_executable(erts study/main.cpp)
 target_link_libraries(erts PRIVATE erts_study)

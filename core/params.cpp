@@ -108,10 +108,11 @@ static std::string range_text(const ParamSpec& p) {
 ParamSet ParamSet::parse(const Schema& schema, const RawParams& raw, std::string_view owner,
                          std::string_view where) {
   ParamSet out;
-  std::vector<std::string> names;
-  for (const auto& p : schema) names.push_back(p.name);
+  out.default_where_ = std::string(where);
   for (const auto& [key, rv] : raw) {
-    if (std::find(names.begin(), names.end(), key) == names.end()) {
+    if (std::none_of(schema.begin(), schema.end(), [&](const ParamSpec& p) { return p.name == key; })) {
+      std::vector<std::string> names;
+      for (const auto& p : schema) names.push_back(p.name);
       std::string msg = rv.where + ": unknown key '" + key + "' for " + std::string(owner);
       // The component's name key is not a parameter, but a misspelt `type` (`typ`) must be
       // suggested as one rather than the nearest parameter (`tau`). Owners are "<role> <name>"
@@ -132,7 +133,7 @@ ParamSet ParamSet::parse(const Schema& schema, const RawParams& raw, std::string
     auto it = raw.find(p.name);
     Value v;
     v.type = p.type;
-    std::string text;
+    std::string_view text;
     if (it != raw.end()) {
       text = it->second.text;
       v.given = true;
@@ -141,12 +142,11 @@ ParamSet ParamSet::parse(const Schema& schema, const RawParams& raw, std::string
       throw BadInput(std::string(where.empty() ? std::string_view("manifest") : where) + ": " +
                      std::string(owner) + " needs '" + p.name + "' (" + p.doc + ")");
     } else {
-      text = p.def;
-      v.where = std::string(where);
+      text = p.def;  // placed at `where` (default_where_): not copied into every value
     }
     auto bad = [&](const std::string& expected) {
-      return BadInput(v.where + ": " + std::string(owner) + "." + p.name + " = '" + text +
-                      "': expected " + expected);
+      return BadInput((v.given ? v.where : out.default_where_) + ": " + std::string(owner) + "." +
+                      p.name + " = '" + std::string(text) + "': expected " + expected);
     };
     auto check_range = [&](double x) {
       bool ok = true;
@@ -222,7 +222,8 @@ bool ParamSet::was_given(std::string_view n) const {
 }
 std::string ParamSet::where(std::string_view n) const {
   auto it = values_.find(n);
-  return it == values_.end() ? std::string() : it->second.where;
+  if (it == values_.end()) return std::string();
+  return it->second.given ? it->second.where : default_where_;
 }
 
 }  // namespace erts

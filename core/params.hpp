@@ -64,11 +64,12 @@ class ParamSet {
     bool b = false;
     std::string s;
     bool given = false;
-    std::string where;
+    std::string where;  // given values only; a default is at default_where_
   };
   const Value& at(std::string_view name, ParamType expect) const;
   std::map<std::string, Value, std::less<>> values_;
   std::map<std::string, std::string> canonical_;
+  std::string default_where_;
 };
 
 // Strict parsers (whole string, no trailing junk). Return nullopt when the text is not one.

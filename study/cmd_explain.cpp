@@ -63,18 +63,15 @@ class CellSettings {
  public:
   void add(const nlohmann::json& canonical) {
     std::vector<std::uint32_t> row(names_.size(), kAbsent);
-    for (const auto& [role, comp] : canonical.items()) {
-      auto& keys = ids_[role];
-      for (const auto& [k, v] : comp.items()) {
-        auto it = keys.find(k);
-        if (it == keys.end()) {
-          it = keys.emplace(k, static_cast<std::uint32_t>(names_.size())).first;
-          names_.push_back(role + "." + k);
-        }
-        if (it->second >= row.size()) row.resize(it->second + 1, kAbsent);
-        row[it->second] = value_id(v.get<std::string>());
-      }
-    }
+    for (const auto& [role, comp] : canonical.items())
+      for (const auto& [k, v] : comp.items()) put(row, role, k, v.get<std::string>());
+    rows_.push_back(std::move(row));
+  }
+  // The same from the loader's per-role settings (no JSON built).
+  void add(const std::vector<study::RoleSettings>& roles) {
+    std::vector<std::uint32_t> row(names_.size(), kAbsent);
+    for (const auto& r : roles)
+      for (const auto& [k, v] : *r.settings) put(row, r.role, k, v);
     rows_.push_back(std::move(row));
   }
 
@@ -109,6 +106,20 @@ class CellSettings {
  private:
   static constexpr std::uint32_t kAbsent = std::numeric_limits<std::uint32_t>::max();
 
+  void put(std::vector<std::uint32_t>& row, std::string_view role, const std::string& k,
+           const std::string& v) {
+    auto r = ids_.find(role);
+    if (r == ids_.end()) r = ids_.emplace(std::string(role), Keys{}).first;
+    auto& keys = r->second;
+    auto it = keys.find(k);
+    if (it == keys.end()) {
+      it = keys.emplace(k, static_cast<std::uint32_t>(names_.size())).first;
+      names_.push_back(std::string(role) + "." + k);
+    }
+    if (it->second >= row.size()) row.resize(it->second + 1, kAbsent);
+    row[it->second] = value_id(v);
+  }
+
   std::uint32_t value_id(const std::string& canonical_text) {
     if (auto it = by_canonical_.find(canonical_text); it != by_canonical_.end()) return it->second;
     std::string text = canonical_text;
@@ -128,7 +139,8 @@ class CellSettings {
   }
 
   std::vector<std::string> names_;  // key id -> "role.key"
-  std::map<std::string, std::map<std::string, std::uint32_t>> ids_;  // role -> key -> key id
+  using Keys = std::map<std::string, std::uint32_t, std::less<>>;
+  std::map<std::string, Keys, std::less<>> ids_;  // role -> key -> key id
   std::vector<std::string> values_;  // value id -> text as shown
   std::unordered_map<std::string, std::uint32_t> by_text_, by_canonical_;
   std::vector<std::vector<std::uint32_t>> rows_;  // cell -> key id -> value id (or kAbsent)
@@ -240,7 +252,9 @@ Command add_explain_command(CLI::App& app) {
               CellSettings settings;
               study::LoadOptions options;
               options.keep_configs = false;
-              options.on_cell = [&](const study::Cell& c) { settings.add(c.canonical); };
+              options.on_cell = [&](const study::Cell&, const std::vector<study::RoleSettings>& roles) {
+                settings.add(roles);
+              };
               auto loaded = study::load_study_detailed(manifests[i], a->sets, n, component_registry(),
                                                        envs::env_registry(), options);
               print_explain(loaded, settings, std::cout);

@@ -11,8 +11,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include <yaml-cpp/eventhandler.h>
-#include <yaml-cpp/yaml.h>
+#include <yaml.h>
 
 #include "core/budget.hpp"
 #include "core/error.hpp"
@@ -27,26 +26,46 @@ namespace {
   throw BadInput(where + ": " + msg);
 }
 
-std::string mark_where(const std::string& file, const YAML::Mark& m) {
-  if (m.is_null()) return "";
+// A place in the text (0-based, as libyaml counts); `null` where the parser gives none.
+struct Mark {
+  std::size_t line = 0, column = 0;
+  bool null = true;
+};
+Mark mark_of(const yaml_mark_t& m) { return {m.line, m.column, false}; }
+
+std::string mark_where(const std::string& file, const Mark& m) {
+  if (m.null) return "";
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
-// YAML text -> Node, from yaml-cpp's parse events: no YAML::Node document is built (a
-// 180,000-variant manifest's document alone took ~560 MB). The Nodes, their places and the
-// errors are those of converting YAML::Load's document depth-first: a YAML syntax error anywhere
-// in the text wins over a conversion error (the first conversion error is kept, and thrown once
-// the whole document has parsed); only the first document is read.
+// A YAML syntax error at `mark` (libyaml's problem and its context, or an alias to no anchor).
+struct YamlSyntaxError {
+  std::string msg;
+  Mark mark;
+};
+
+using anchor_t = std::size_t;
+constexpr anchor_t kNoAnchor = 0;  // anchors are numbered from 1 in the order they are defined
+
+// YAML text -> Node, from libyaml's parse events: no document tree is built (a 180,000-variant
+// manifest's yaml-cpp document alone took ~560 MB, and yaml-cpp's scanner 10x libyaml's time).
+// A YAML syntax error anywhere in the first document wins over a conversion error (the first
+// conversion error is kept, and thrown once the document has parsed); only the first document
+// is read. As YAML's core schema: an untagged plain `~`, `null`, `Null`, `NULL` or empty value is
+// null; a quoted or block scalar without a tag (or tagged `!`) is `quoted` (always a string).
 //
 // YAML anchors and aliases can make a short file expand to billions of values ("billion
 // laughs"): building stops with an error past load_limits().max_values values (keys are not
 // counted; every value an alias repeats is). An alias inside the value it names (`&a [*a]`)
-// is an error too (converting YAML::Load's document recursed until the stack overflowed).
-class NodeBuilder : public YAML::EventHandler {
+// is an error too, and so is nesting deeper than kMaxDepth (the Nodes are freed recursively).
+class NodeBuilder {
  public:
+  static constexpr std::size_t kMaxDepth = 512;
+
   NodeBuilder(std::string file, std::string fallback)
       : file_(std::move(file)), fallback_(std::move(fallback)), budget_(load_limits().max_values) {
     root_.where = root_.key_where = fallback_;  // an empty text: Null
+    anchors_.emplace_back();  // kNoAnchor
   }
 
   // The document's root (Null for an empty text); throws the first conversion error.
@@ -55,21 +74,111 @@ class NodeBuilder : public YAML::EventHandler {
     return std::move(root_);
   }
 
-  void OnDocumentStart(const YAML::Mark&) override {}
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+  // Runs libyaml over `text`; throws YamlSyntaxError for a syntax error.
+  void parse(const std::string& text) {
+    struct Parser {
+      yaml_parser_t p;
+      Parser() { yaml_parser_initialize(&p); }
+      ~Parser() { yaml_parser_delete(&p); }
+    } parser;
+    yaml_parser_set_input_string(&parser.p, reinterpret_cast<const unsigned char*>(text.data()),
+                                 text.size());
+    for (;;) {
+      yaml_event_t ev;
+      if (!yaml_parser_parse(&parser.p, &ev)) {
+        const yaml_parser_t& p = parser.p;
+        std::string msg = p.problem ? p.problem : "malformed YAML";
+        if (p.context) {
+          msg = std::string(p.context) + ": " + msg;
+          if (p.context_mark.line != p.problem_mark.line || p.context_mark.column != p.problem_mark.column)
+            msg += " (it starts at line " + std::to_string(p.context_mark.line + 1) + ", column " +
+                   std::to_string(p.context_mark.column + 1) + ")";
+        }
+        throw YamlSyntaxError{msg, mark_of(p.problem_mark)};
+      }
+      struct Event {
+        yaml_event_t& e;
+        ~Event() { yaml_event_delete(&e); }
+      } guard{ev};
+      switch (ev.type) {
+        case YAML_DOCUMENT_END_EVENT:
+        case YAML_STREAM_END_EVENT:
+          return;  // only the first document is read
+        case YAML_ALIAS_EVENT:
+          on_alias(mark_of(ev.start_mark), text_of(ev.data.alias.anchor));
+          break;
+        case YAML_SCALAR_EVENT: {
+          const auto& sc = ev.data.scalar;
+          const std::string_view tag = text_of(sc.tag);
+          std::string value(reinterpret_cast<const char*>(sc.value), sc.length);
+          const bool plain = sc.style == YAML_PLAIN_SCALAR_STYLE;
+          if (plain && sc.tag == nullptr &&
+              (value.empty() || value == "~" || value == "null" || value == "Null" || value == "NULL")) {
+            // An empty value is no token of its own: no place (its key's, or its list's).
+            const Mark m = value.empty() ? Mark{} : mark_of(ev.start_mark);
+            on_null(m, define(text_of(sc.anchor), m));
+          } else {
+            const bool quoted = sc.tag ? tag == "!" : !plain;
+            on_scalar(mark_of(ev.start_mark), quoted, text_of(sc.anchor), std::move(value));
+          }
+          break;
+        }
+        case YAML_SEQUENCE_START_EVENT:
+          open(mark_of(ev.start_mark), text_of(ev.data.sequence_start.anchor), Node::Kind::Seq);
+          break;
+        case YAML_MAPPING_START_EVENT:
+          open(mark_of(ev.start_mark), text_of(ev.data.mapping_start.anchor), Node::Kind::Map);
+          break;
+        case YAML_SEQUENCE_END_EVENT:
+        case YAML_MAPPING_END_EVENT:
+          close();
+          break;
+        default:
+          break;
+      }
+    }
+  }
+
+ private:
+  struct Frame {
+    Node node;
+    anchor_t anchor = kNoAnchor;
+    bool have_key = false;  // a mapping's key has been read, its value is next
+    std::string key, key_where;
+    std::unordered_map<std::string, std::size_t> index;  // key -> entry, past kIndexFrom keys
+  };
+  // Duplicate keys: a linear scan for small mappings, an index for large ones (a
+  // 180,000-entry `variants:` would otherwise compare every key with every other).
+  static constexpr std::size_t kIndexFrom = 16;
+
+  static std::string_view text_of(const yaml_char_t* s) {
+    return s ? std::string_view(reinterpret_cast<const char*>(s)) : std::string_view();
+  }
+
+  // A new anchor `name` (none: kNoAnchor); an alias to it from here on finds this definition.
+  anchor_t define(std::string_view name, const Mark&) {
+    if (name.empty()) return kNoAnchor;
+    anchors_.emplace_back();
+    by_name_[std::string(name)] = anchors_.size() - 1;
+    return anchors_.size() - 1;
+  }
+
+  void on_null(const Mark& mark, anchor_t anchor) {
     if (error_) return;
-    if (key_expected()) return key_error(mark, "list");  // YAML::Node's IsMap() is false
+    if (key_expected()) return key_error(mark, "list");  // a null key: not a plain name
     Node n = start(mark);
     if (error_) return;
     n.kind = Node::Kind::Null;
     finish(std::move(n), anchor);
   }
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+  void on_alias(const Mark& mark, std::string_view name) {
+    auto it = by_name_.find(std::string(name));
+    if (it == by_name_.end())
+      throw YamlSyntaxError{"the alias *" + std::string(name) + " names no anchor defined before it", mark};
     if (error_) return;
-    if (anchor >= anchors_.size() || !anchors_[anchor]) {
-      // Registered by the parser (an unknown anchor is its error) but not complete: the alias
-      // is inside the value its anchor names.
+    const anchor_t anchor = it->second;
+    if (!anchors_[anchor]) {
+      // Defined but not complete: the alias is inside the value its anchor names.
       return set_error(where_of(mark, fallback_here()),
                        "a YAML alias inside the value its anchor names (the value would contain "
                        "itself)");
@@ -84,17 +193,17 @@ class NodeBuilder : public YAML::EventHandler {
     copy.key_where = copy.where;
     attach(std::move(copy));
   }
-  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
-                const std::string& value) override {
+  void on_scalar(const Mark& mark, bool quoted, std::string_view anchor_name, std::string value) {
+    const anchor_t anchor = define(anchor_name, mark);
     if (error_) return;
     if (key_expected()) {
       std::string kw = mark_where(file_, mark);
       if (kw.empty()) kw = frames_.back().node.where;
-      if (anchor != YAML::NullAnchor) {  // an anchored key: a scalar Node for later aliases
+      if (anchor != kNoAnchor) {  // an anchored key: a scalar Node for later aliases
         Node k;
         k.kind = Node::Kind::Scalar;
         k.text = value;
-        k.quoted = tag == "!";
+        k.quoted = quoted;
         k.where = k.key_where = kw;
         store_anchor(anchor, k);
       }
@@ -103,32 +212,10 @@ class NodeBuilder : public YAML::EventHandler {
     Node n = start(mark);
     if (error_) return;
     n.kind = Node::Kind::Scalar;
-    n.text = value;
-    n.quoted = tag == "!";
+    n.text = std::move(value);
+    n.quoted = quoted;
     finish(std::move(n), anchor);
   }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
-                       YAML::EmitterStyle::value) override {
-    open(mark, anchor, Node::Kind::Seq);
-  }
-  void OnSequenceEnd() override { close(); }
-  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
-                  YAML::EmitterStyle::value) override {
-    open(mark, anchor, Node::Kind::Map);
-  }
-  void OnMapEnd() override { close(); }
-
- private:
-  struct Frame {
-    Node node;
-    YAML::anchor_t anchor = YAML::NullAnchor;
-    bool have_key = false;  // a mapping's key has been read, its value is next
-    std::string key, key_where;
-    std::unordered_map<std::string, std::size_t> index;  // key -> entry, past kIndexFrom keys
-  };
-  // Duplicate keys: a linear scan for small mappings, an index for large ones (a
-  // 180,000-entry `variants:` would otherwise compare every key with every other).
-  static constexpr std::size_t kIndexFrom = 16;
 
   bool key_expected() const {
     return !frames_.empty() && frames_.back().node.is_map() && !frames_.back().have_key;
@@ -138,14 +225,14 @@ class NodeBuilder : public YAML::EventHandler {
     const Frame& f = frames_.back();
     return f.node.is_map() ? f.key_where : f.node.where;
   }
-  std::string where_of(const YAML::Mark& mark, const std::string& fallback) const {
+  std::string where_of(const Mark& mark, const std::string& fallback) const {
     std::string w = mark_where(file_, mark);
     return w.empty() ? fallback : w;
   }
   void set_error(const std::string& where, const std::string& msg) {
     if (!error_) error_ = where + ": " + msg;
   }
-  void key_error(const YAML::Mark& mark, const char* what) {
+  void key_error(const Mark& mark, const char* what) {
     key_error_at(where_of(mark, frames_.back().node.where), what);
   }
   void key_error_at(const std::string& kw, const char* what) {
@@ -162,7 +249,7 @@ class NodeBuilder : public YAML::EventHandler {
     return true;
   }
   // A new value at `mark`: its place, and one value spent.
-  Node start(const YAML::Mark& mark) {
+  Node start(const Mark& mark) {
     Node n;
     n.where = where_of(mark, fallback_here());
     n.key_where = n.where;
@@ -184,9 +271,13 @@ class NodeBuilder : public YAML::EventHandler {
     f.key = key;
     f.key_where = kw;
   }
-  void open(const YAML::Mark& mark, YAML::anchor_t anchor, Node::Kind kind) {
+  void open(const Mark& mark, std::string_view anchor_name, Node::Kind kind) {
+    const anchor_t anchor = define(anchor_name, mark);
     if (error_) return;
     if (key_expected()) return key_error(mark, kind == Node::Kind::Map ? "mapping" : "list");
+    if (frames_.size() >= kMaxDepth)
+      return set_error(where_of(mark, fallback_here()),
+                       "YAML nested more than " + std::to_string(kMaxDepth) + " levels deep");
     Frame f;
     f.node = start(mark);
     if (error_) return;
@@ -200,12 +291,9 @@ class NodeBuilder : public YAML::EventHandler {
     frames_.pop_back();
     finish(std::move(f.node), f.anchor);
   }
-  void store_anchor(YAML::anchor_t anchor, const Node& n) {
-    if (anchor >= anchors_.size()) anchors_.resize(anchor + 1);
-    anchors_[anchor] = n;
-  }
-  void finish(Node n, YAML::anchor_t anchor) {
-    if (anchor != YAML::NullAnchor) store_anchor(anchor, n);
+  void store_anchor(anchor_t anchor, const Node& n) { anchors_[anchor] = n; }
+  void finish(Node n, anchor_t anchor) {
+    if (anchor != kNoAnchor) store_anchor(anchor, n);
     attach(std::move(n));
   }
   void attach(Node n) {
@@ -218,7 +306,7 @@ class NodeBuilder : public YAML::EventHandler {
       f.node.seq.push_back(std::move(n));
       return;
     }
-    if (n.is_null()) n.where = f.key_where;  // yaml-cpp gives an empty value no mark of its own
+    if (n.is_null()) n.where = f.key_where;  // a null value is placed at its key
     n.key_where = f.key_where;
     if (!f.index.empty()) f.index.emplace(f.key, f.node.map.size());
     f.node.map.emplace_back(std::move(f.key), std::move(n));
@@ -246,21 +334,19 @@ class NodeBuilder : public YAML::EventHandler {
   std::string file_, fallback_;
   std::size_t budget_;
   std::vector<Frame> frames_;
-  std::vector<std::optional<Node>> anchors_;
+  std::vector<std::optional<Node>> anchors_;  // by anchor number; empty until complete
+  std::unordered_map<std::string, anchor_t> by_name_;
   Node root_;
   std::optional<std::string> error_;
 };
 
-// YAML text -> Node; throws YAML::Exception for a syntax error, BadInput for the rest.
+// YAML text -> Node; throws YamlSyntaxError for a syntax error, BadInput for the rest.
 Node parse_text(const std::string& text, const std::string& file, const std::string& fallback) {
-  std::istringstream in(text);
-  YAML::Parser parser(in);
   NodeBuilder builder(file, fallback);
-  parser.HandleNextDocument(builder);
+  builder.parse(text);
   return builder.take();
 }
 
-// Give a node (and its children) one origin, for values from the command line.
 void set_origin(Node& n, const std::string& where) {
   n.where = n.key_where = where;
   for (auto& [k, v] : n.map) set_origin(v, where);
@@ -445,7 +531,7 @@ struct Loader {
     Node top;
     try {
       top = parse_text(text, display, display + ":1:1");
-    } catch (const YAML::Exception& e) {
+    } catch (const YamlSyntaxError& e) {
       std::string w = mark_where(display, e.mark);
       fail(w.empty() ? display : w, "YAML syntax error: " + e.msg);
     }
@@ -558,10 +644,6 @@ EvalSpec parse_eval(const Node* n) {
 // ---------------------------------------------------------------------------------------------
 // One cell: resolve, validate, canonicalise
 
-struct Validated {
-  TrialConfig config;
-  nlohmann::json canonical;
-};
 
 // For messages: 0.9, not 0.90000000000000002.
 std::string short_number(double v) {
@@ -592,38 +674,139 @@ struct RoleCheck {
   ComponentConfig config;
   const ComponentInfo* info = nullptr;
   ParamSet params;
-  nlohmann::json canonical;  // {type key: type, param: canonical text, ...}
-  std::string hash_text;     // canonical.dump(), without budget.wall_s (see the ids above)
+  std::map<std::string, std::string> settings;  // {type key: type, param: canonical text, ...}
+  std::string hash_text;  // the settings as nlohmann's dump() of them, without budget.wall_s
+  // The settings as JSON, built the first time a cell keeps its configuration.
+  mutable std::optional<nlohmann::json> canonical;
+  const nlohmann::json& canonical_json() const {
+    if (!canonical) {
+      nlohmann::json j = nlohmann::json::object();
+      for (const auto& [k, v] : settings) j[k] = v;
+      canonical = std::move(j);
+    }
+    return *canonical;
+  }
 };
+
+// nlohmann::json(text).dump(), without building a json for the common case of plain ASCII.
+void append_json_string(std::string& out, const std::string& text) {
+  const bool plain = std::all_of(text.begin(), text.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u >= 0x20 && u < 0x80 && c != '"' && c != '\\';
+  });
+  if (!plain) {
+    out += nlohmann::json(text).dump();
+    return;
+  }
+  out += '"';
+  out += text;
+  out += '"';
+}
+
+// {"k":"v",...} as nlohmann's dump() prints an object of strings (keys sorted, no spaces).
+void append_json_object(std::string& out, const std::map<std::string, std::string>& kv,
+                        std::string_view skip = {}) {
+  out += '{';
+  bool first = true;
+  for (const auto& [k, v] : kv) {
+    if (!skip.empty() && k == skip) continue;
+    if (!first) out += ',';
+    first = false;
+    append_json_string(out, k);
+    out += ':';
+    append_json_string(out, v);
+  }
+  out += '}';
+}
 struct RoleMemo {
   // role -> config_key -> its check; a role's table is emptied past kMaxPerRole entries (a
   // design where every cell has its own temperature would otherwise keep them all).
+  // A role that found nothing in its first kGiveUpAfter lookups is no longer memoised (every
+  // cell has its own: the lookups and the kept checks only cost; a cell's check then dies with
+  // it, and the allocator reuses its memory at once).
   static constexpr std::size_t kMaxPerRole = 1024;
-  std::map<std::string, std::unordered_map<std::string, std::shared_ptr<const RoleCheck>>, std::less<>> checks;
+  static constexpr std::size_t kGiveUpAfter = 4096;
+  struct Table {
+    std::unordered_map<std::string, std::shared_ptr<const RoleCheck>> checks;
+    std::size_t lookups = 0, hits = 0;
+    bool off() const { return lookups >= kGiveUpAfter && hits == 0; }
+  };
+  std::map<std::string, Table, std::less<>> checks;
+  // A role no override of the cell touches is the base's own node, the same in every cell: its
+  // check is found by the node's address (no key to build).
+  std::unordered_map<const Node*, std::shared_ptr<const RoleCheck>> stable;
+  std::vector<std::string> roles;  // the known roles (the registry's, env, budget), once
   std::string key;  // scratch
 };
+
+struct Validated {
+  TrialConfig config;
+  nlohmann::json canonical;
+  std::vector<RoleSettings> settings;  // by role name; into `checks` and the view's keys
+  std::vector<std::shared_ptr<const RoleCheck>> checks;  // the roles' checks made for this cell
+};
+
+// A cell's configuration as validate_cell reads it: its roles in order, each the base's own node
+// (stable: no override of the cell touches the role) or the cell's copy of it.
+struct RoleEntry {
+  const std::string* role;
+  const Node* comp;
+  bool stable = false;
+};
+using RoleView = std::vector<RoleEntry>;
+
+RoleView view_of(const Node& cfg) {
+  RoleView v;
+  v.reserve(cfg.map.size());
+  for (const auto& [role, comp] : cfg.map) v.push_back({&role, &comp, false});
+  return v;
+}
 
 // partial: the manifest's base, which cells complete: every role present is checked (known role,
 // known type, every parameter's name, type and range), but not that the configuration is whole
 // nor how its parts compose (a cell may add or replace a role).
 // memo: the checked roles of earlier cells (updated); hash_text: set to the text whose hash is the
 // cell's id (the canonical JSON without budget.wall_s, as nlohmann's dump() prints it).
-Validated validate_cell(const Node& base, const std::string& where, const ComponentRegistry& reg,
+// want_config: fill the result's config and canonical JSON (else only the checks and hash_text).
+Validated validate_cell(const RoleView& base, const std::string& where, const ComponentRegistry& reg,
                         const envs::EnvRegistry& envs, bool partial = false,
-                        RoleMemo* memo = nullptr, std::string* hash_text = nullptr) {
+                        RoleMemo* memo = nullptr, std::string* hash_text = nullptr,
+                        bool want_config = true) {
   Validated out;
-  std::vector<std::string> roles = reg.roles();
-  roles.push_back("env");
-  roles.push_back("budget");
+  std::vector<std::string> own_roles;
+  if (!memo || memo->roles.empty()) {
+    own_roles = reg.roles();
+    own_roles.push_back("env");
+    own_roles.push_back("budget");
+    if (memo) memo->roles = std::move(own_roles);
+  }
+  const std::vector<std::string>& roles = memo ? memo->roles : own_roles;
   struct Checked {
-    std::string role, owner;
-    std::shared_ptr<const RoleCheck> check;
+    std::string_view role;
+    std::string owner;
+    const RoleCheck* check;  // owned by the memo, or by `fresh`
     const ComponentInfo* info = nullptr;
     const ParamSet& params() const { return check->params; }
   };
+  std::vector<std::shared_ptr<const RoleCheck>>& fresh = out.checks;
   std::vector<Checked> checked;
+  checked.reserve(base.size());
   if (hash_text) *hash_text = "{";
-  for (const auto& [role, comp] : base.map) {
+  for (const RoleEntry& entry : base) {
+    const std::string& role = *entry.role;
+    const Node& comp = *entry.comp;
+    if (memo && entry.stable) {
+      if (auto it = memo->stable.find(&comp); it != memo->stable.end()) {
+        const RoleCheck* check = it->second.get();
+        if (want_config) {
+          out.canonical[role] = check->canonical_json();
+          out.config[role] = check->config;
+        }
+        checked.push_back({role, role == "budget" ? "budget" : role + " " + check->config.type,
+                           check, check->info});
+        continue;
+      }
+    }
     if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
       std::string msg = "unknown role '" + role + "'";
       if (auto s = did_you_mean(role, roles)) msg += " (did you mean '" + *s + "'?)";
@@ -647,11 +830,19 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     const std::string owner = role == "budget" ? "budget" : role + " " + cc.type;
     cc.params = raw_params(comp, owner, role == "budget" ? "" : tk);
     std::shared_ptr<const RoleCheck> check;
-    std::unordered_map<std::string, std::shared_ptr<const RoleCheck>>* table = nullptr;
+    RoleMemo::Table* table = nullptr;
     if (memo) {
       table = &memo->checks[role];
-      config_key(cc, memo->key);
-      if (auto it = table->find(memo->key); it != table->end()) check = it->second;
+      if (table->off()) {
+        table = nullptr;
+      } else {
+        config_key(cc, memo->key);
+        ++table->lookups;
+        if (auto it = table->checks.find(memo->key); it != table->checks.end()) {
+          check = it->second;
+          ++table->hits;
+        }
+      }
     }
     if (!check) {
       auto rc = std::make_shared<RoleCheck>();
@@ -670,56 +861,66 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
         rc->info = &reg.info(role, cc.type, cc.where);
         rc->params = reg.validate(role, cc);
       }
-      nlohmann::json j = nlohmann::json::object();
-      if (role != "budget") j[tk] = cc.type;
-      for (const auto& [k, v] : rc->params.canonical()) j[k] = v;
-      if (role == "budget") {
-        nlohmann::json h = j;
-        h.erase("wall_s");
-        rc->hash_text = h.dump();
-      } else {
-        rc->hash_text = j.dump();
-      }
-      rc->canonical = std::move(j);
+      rc->settings = rc->params.canonical();
+      if (role != "budget") rc->settings.emplace(tk, cc.type);  // a parameter of that name wins
+      append_json_object(rc->hash_text, rc->settings, role == "budget" ? "wall_s" : "");
       rc->config = std::move(cc);
       check = std::move(rc);
       if (table) {
-        if (table->size() >= RoleMemo::kMaxPerRole) table->clear();
-        table->emplace(memo->key, check);
+        if (table->checks.size() >= RoleMemo::kMaxPerRole) table->checks.clear();
+        table->checks.emplace(memo->key, check);
+        if (table->off()) table->checks.clear();
       }
     }
-    out.canonical[role] = check->canonical;
-    out.config[role] = check->config;
-    checked.push_back({role, owner, check, check->info});
+    if (memo && entry.stable) memo->stable.emplace(&comp, check);
+    if (want_config) {
+      out.canonical[role] = check->canonical_json();
+      out.config[role] = check->config;
+    }
+    checked.push_back({role, owner, check.get(), check->info});
+    fresh.push_back(std::move(check));
   }
+  // The roles by name (a name appears once: the view comes from a mapping).
+  std::vector<const Checked*> sorted;
+  sorted.reserve(checked.size());
+  for (const auto& c : checked) sorted.push_back(&c);
+  std::sort(sorted.begin(), sorted.end(),
+            [](const Checked* a, const Checked* b) { return a->role < b->role; });
+  auto where_of = [&](std::string_view role) -> const std::string& {
+    for (const auto& c : checked)
+      if (c.role == role) return c.check->config.where;
+    return where;
+  };
+  out.settings.reserve(sorted.size());
+  for (const Checked* c : sorted) out.settings.push_back({c->role, &c->check->settings});
   if (hash_text) {
     // nlohmann's dump() of {role: component, ...}: keys in sorted order, no spaces.
     bool first = true;
-    for (const auto& role_config : out.config) {
-      const std::string& role = role_config.first;
-      const auto c = std::find_if(checked.begin(), checked.end(),
-                                  [&](const Checked& x) { return x.role == role; });
-      *hash_text += (first ? "" : ",") + nlohmann::json(role).dump() + ":" + c->check->hash_text;
+    for (const Checked* c : sorted) {
+      *hash_text += first ? "" : ",";
+      append_json_string(*hash_text, std::string(c->role));
+      *hash_text += ':';
+      *hash_text += c->check->hash_text;
       first = false;
     }
     *hash_text += "}";
   }
   if (partial) return out;
   for (const char* r : {"env", "agent", "budget"})
-    if (!base.find(r)) fail(where, std::string("the configuration has no ") + r);
+    if (std::none_of(checked.begin(), checked.end(), [&](const Checked& c) { return c.role == r; }))
+      fail(where, std::string("the configuration has no ") + r);
 
   // Composition: every need of a component is provided by another.
   std::vector<ComposedPart> parts;
   for (const auto& c : checked) parts.push_back({c.owner, c.info, &c.params()});
-  if (const auto unmet = unmet_need(parts))
-    fail(out.config.at(checked[unmet->part].role).where, unmet->message);
+  if (const auto unmet = unmet_need(parts)) fail(where_of(checked[unmet->part].role), unmet->message);
   // Roles: each one the agent uses, each one it needs present, each of a type it can take.
   for (const auto& c : checked) {
     if (c.role != "agent" || !c.info) continue;
     std::vector<RoleChoice> present;
-    for (const auto& [role, cc] : out.config) present.push_back({role, cc.type});
+    for (const Checked* x : sorted) present.push_back({std::string(x->role), x->check->config.type});
     if (const auto bad = role_misuse(*c.info, c.params(), present))
-      fail(bad->where.empty() ? out.config.at(bad->role).where : bad->where, bad->message);
+      fail(bad->where.empty() ? where_of(bad->role) : bad->where, bad->message);
   }
   // Cross-field: an X_min / X_max pair is an interval.
   for (const auto& c : checked) {
@@ -733,7 +934,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
       if (lo_v && hi_v && *lo_v > *hi_v) {
         // Point at whichever key the user gave (the later one if both), as the components do.
         std::string w = c.params().was_given(hi) ? c.params().where(hi) : c.params().where(k);
-        fail(w.empty() ? out.config.at(c.role).where : w,
+        fail(w.empty() ? where_of(c.role) : w,
              c.owner + ": " + k + " (" + short_number(*lo_v) + ") must not exceed " + hi + " (" +
                  short_number(*hi_v) + ")");
       }
@@ -755,7 +956,7 @@ Validated validate_cell(const Node& base, const std::string& where, const Compon
     auto sgv = parse_double(sg->second), gv = parse_double(g->second);
     if (sgv && gv && *sgv != *gv) {
       std::string w = c.params().was_given("shaping_gamma") ? c.params().where("shaping_gamma")
-                                                          : out.config.at(c.role).where;
+                                                          : where_of(c.role);
       fail(w, c.owner + ".shaping_gamma (" + short_number(*sgv) + ") must equal " + agent->owner +
                   ".gamma (" + short_number(*gv) + ") when reward shaping is on (potential-based "
                   "shaping keeps the optimal policy only with the agent's discount)");
@@ -806,7 +1007,7 @@ std::string Node::describe() const {
 Node parse_yaml(const std::string& text, const std::string& file) {
   try {
     return parse_text(text, file, file + ":1:1");
-  } catch (const YAML::Exception& e) {
+  } catch (const YamlSyntaxError& e) {
     std::string w = mark_where(file, e.mark);
     fail(w.empty() ? file : w, "YAML syntax error: " + e.msg);
   }
@@ -854,8 +1055,9 @@ LoadLimits& load_limits() {
 namespace {
 // The value at `path` in a configuration as written (a role's shorthand `replay: uniform` is
 // its type); nullptr when the path is not set.
-const Node* value_at(const Node& cfg, const std::vector<std::string>& path) {
-  const Node* n = cfg.find(path[0]);
+const Node* value_at(const Node& cfg, const std::vector<std::string>& path,
+                     const RoleLookup* untouched) {
+  const Node* n = untouched ? (*untouched)(path[0], cfg) : cfg.find(path[0]);
   if (!n) return nullptr;
   if (path.size() == 2 && n->is_scalar() && path[1] == type_key(path[0])) return n;
   for (std::size_t i = 1; i < path.size() && n; ++i) n = n->is_map() ? n->find(path[i]) : nullptr;
@@ -863,14 +1065,14 @@ const Node* value_at(const Node& cfg, const std::vector<std::string>& path) {
 }
 }  // namespace
 
-void apply_conditional(Node& cfg, const Node& items) {
+void apply_conditional(Node& cfg, const Node& items, const RoleLookup* roles) {
   bool matched = false;
   std::string seen;
   for (const auto& item : items.seq) {
     bool ok = true;
     if (const Node* when = item.find("when"))
       for (const auto& [key, want] : when->map) {
-        const Node* have = value_at(cfg, split_path(key, want.key_where));
+        const Node* have = value_at(cfg, split_path(key, want.key_where), roles);
         if (!have || !have->is_scalar() || have->text != want.text) {
           ok = false;
           if (seen.find(key + " is") == std::string::npos)
@@ -924,7 +1126,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     Node v;
     try {
       v = parse_text(value, where, where);
-    } catch (const YAML::Exception& e) {
+    } catch (const YamlSyntaxError& e) {
       fail(where, "bad value '" + value + "': " + e.msg);
     }
     set_origin(v, where);
@@ -963,7 +1165,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   out.base = *base;
   for (const auto& ov : set_overrides) apply_override(out.base, ov);
   // The base is a configuration too: a value every cell overrides (kappa: -1) is still an error.
-  validate_cell(out.base, base->key_where, components, envs, /*partial=*/true);
+  validate_cell(view_of(out.base), base->key_where, components, envs, /*partial=*/true);
 
   if (seeds_override) {
     for (int s = 0; s < *seeds_override; ++s) spec.seeds.push_back(static_cast<std::uint64_t>(s));
@@ -1020,14 +1222,54 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   spec.cells.reserve(cells.size());
   RoleMemo memo;
   std::string hash_text;
+  // A cell copies only the roles its overrides name (an override's key starts with its role);
+  // the others it reads from the base in place.
+  std::unordered_set<std::string_view> touched;
+  auto touch = [&](const Node& ov) {
+    if (!ov.is_map()) return;  // apply_override reports it
+    for (const auto& [key, v] : ov.map) touched.insert(std::string_view(key).substr(0, key.find('.')));
+  };
+  const RoleLookup lookup = [&](const std::string& role, const Node& cfg) -> const Node* {
+    return touched.count(role) ? cfg.find(role) : base->find(role);
+  };
+  const bool want_config = options.keep_configs;
   for (auto& dc : cells) {
-    Node cfg = *base;
+    touched.clear();
+    for (const auto& ov : dc.overrides) {
+      if (ov->kind != Node::Kind::Seq) {
+        touch(*ov);
+        continue;
+      }
+      for (const auto& item : ov->seq)
+        if (const Node* set = item.find("set")) touch(*set);
+    }
+    for (const auto& ov : set_overrides) touch(ov);
+    Node cfg;
+    cfg.kind = Node::Kind::Map;
+    cfg.where = base->where;
+    cfg.key_where = base->key_where;
+    for (const auto& [role, comp] : base->map)
+      if (touched.count(role)) cfg.map.emplace_back(role, comp);
     for (const auto& ov : dc.overrides)
       if (ov->kind != Node::Kind::Seq) apply_override(cfg, *ov);
     for (const auto& ov : dc.overrides)
-      if (ov->kind == Node::Kind::Seq) apply_conditional(cfg, *ov);
+      if (ov->kind == Node::Kind::Seq) apply_conditional(cfg, *ov, &lookup);
     for (const auto& ov : set_overrides) apply_override(cfg, ov);
-    Validated v = validate_cell(cfg, base->key_where, components, envs, false, &memo, &hash_text);
+    // The roles in the base's order (each the cell's copy where it has one), then those the
+    // cell added, in the order it added them.
+    RoleView view;
+    view.reserve(base->map.size() + cfg.map.size());
+    for (const auto& [role, comp] : base->map) {
+      if (!touched.count(role)) view.push_back({&role, &comp, true});
+      else if (const auto it = std::find_if(cfg.map.begin(), cfg.map.end(),
+                                            [&](const auto& e) { return e.first == role; });
+               it != cfg.map.end())
+        view.push_back({&it->first, &it->second, false});
+    }
+    for (const auto& [role, comp] : cfg.map)
+      if (!base->find(role)) view.push_back({&role, &comp, false});
+    Validated v = validate_cell(view, base->key_where, components, envs, false, &memo, &hash_text,
+                                want_config);
     Cell c;
     c.id = hash_hex(hash_text);
     if (auto [it, fresh] = seen.emplace(c.id, spec.cells.size()); !fresh)
@@ -1038,7 +1280,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     c.factors = std::move(dc.factors);
     c.config = std::move(v.config);
     c.canonical = std::move(v.canonical);
-    if (options.on_cell) options.on_cell(c);
+    if (options.on_cell) options.on_cell(c, v.settings);
     if (!options.keep_configs) {
       c.config.clear();
       c.canonical = nullptr;

@@ -91,6 +91,7 @@
 #pragma once
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -150,7 +151,10 @@ void apply_override(Node& base, const Node& override);
 // A conditional override (a list of {when: {path: value}, set: {path: value}}): every item
 // whose `when` values all equal the configuration's (as written, before defaults) applies its
 // `set`, in order; none matching is a BadInput at the list naming what the cell has.
-void apply_conditional(Node& cfg, const Node& items);
+// roles (optional): how a `when` finds a role of the configuration (the loader's cells read the
+// roles no override of theirs names from the base in place); default cfg.find(role).
+using RoleLookup = std::function<const Node*(const std::string& role, const Node& cfg)>;
+void apply_conditional(Node& cfg, const Node& items, const RoleLookup* roles = nullptr);
 // The type key of a role: `id` for env, `type` otherwise.
 std::string_view type_key(std::string_view role);
 
@@ -176,13 +180,19 @@ struct LoadedStudy {
   std::vector<std::string> includes;  // every file read, in the order read (main file last)
 };
 
-// How much of each cell load_study_detailed keeps. on_cell sees every cell, complete, in design
-// order as it is resolved; with keep_configs false the cells of the result then keep their id,
-// label and factors only (config and canonical empty): `erts explain` of a 180,000-cell design
-// holds no configuration per cell.
+// How much of each cell load_study_detailed keeps. on_cell sees every cell in design order as it
+// is resolved, with its roles' settings; with keep_configs false neither the cell on_cell sees
+// nor the cells of the result have a configuration (config and canonical empty; id, label and
+// factors kept): `erts explain` of a 180,000-cell design builds no configuration per cell.
+// on_cell also gets each role's canonical settings ({type key: type, parameter: canonical
+// text}, sorted by key), as the cell's canonical JSON holds them, without building that JSON.
+struct RoleSettings {
+  std::string_view role;
+  const std::map<std::string, std::string>* settings;
+};
 struct LoadOptions {
   bool keep_configs = true;
-  std::function<void(const Cell&)> on_cell;
+  std::function<void(const Cell&, const std::vector<RoleSettings>&)> on_cell;
 };
 
 LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::string>& sets,

@@ -25,7 +25,11 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 std::optional<Suite> load_suite(const std::string& path) {
-  Node root = parse_yaml(slurp(path), path);
+  const std::string text = slurp(path);
+  // A suite's top-level `suite:` key is in its text; a study manifest without the word is not
+  // parsed twice (its loader parses it next).
+  if (text.find("suite") == std::string::npos) return std::nullopt;
+  Node root = parse_yaml(text, path);
   if (!root.is_map() || !root.find("suite")) return std::nullopt;
   Suite s;
   s.path = path;

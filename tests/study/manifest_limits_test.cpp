@@ -76,9 +76,14 @@ TEST(ManifestLimits, OnCellSeesEveryCellAndKeepConfigsFalseDropsThem) {
   std::vector<std::string> seen;
   study::LoadOptions o;
   o.keep_configs = false;
-  o.on_cell = [&](const study::Cell& c) {
-    EXPECT_FALSE(c.config.empty());
-    EXPECT_EQ(c.canonical, full.cells[seen.size()].canonical);
+  o.on_cell = [&](const study::Cell& c, const std::vector<study::RoleSettings>& roles) {
+    // Without kept configurations the cell carries none, but its roles' settings are those of
+    // the canonical configuration a full load keeps.
+    EXPECT_TRUE(c.config.empty());
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& r : roles)
+      for (const auto& [k, v] : *r.settings) j[std::string(r.role)][k] = v;
+    EXPECT_EQ(j, full.cells[seen.size()].canonical);
     seen.push_back(c.id);
   };
   const auto light = study::load_study_detailed(p, {}, std::nullopt, components(), envs(), o);

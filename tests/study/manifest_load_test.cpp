@@ -236,6 +236,58 @@ TEST(ManifestLoad, ReportJsonTypes) {
             nlohmann::json::parse(R"({"a": 1, "b": 1.5, "c": "x", "d": [true, "1", 0.001], "e": null, "f": 10000.0})"));
 }
 
+// The YAML reader (libyaml events -> Node): nulls, quoting, places, anchors, and its errors.
+TEST(ManifestYaml, NullsQuotingAndPlaces) {
+  study::Node n = study::parse_yaml("a:\nb: ~\nc: null\nd: 'null'\ne: |\n  x\nf: !!str 1\ng: [1, 2]\n", "y");
+  ASSERT_TRUE(n.is_map());
+  EXPECT_TRUE(n.find("a")->is_null());
+  EXPECT_EQ(n.find("a")->where, "y:1:1");  // an empty value is placed at its key
+  EXPECT_TRUE(n.find("b")->is_null());
+  EXPECT_TRUE(n.find("c")->is_null());
+  EXPECT_TRUE(n.find("d")->is_scalar());
+  EXPECT_TRUE(n.find("d")->quoted);
+  EXPECT_EQ(n.find("d")->where, "y:4:4");
+  EXPECT_EQ(n.find("e")->text, "x\n");
+  EXPECT_TRUE(n.find("e")->quoted);
+  EXPECT_FALSE(n.find("f")->quoted);  // an explicit tag: not the non-specific "!"
+  EXPECT_EQ(n.find("f")->text, "1");
+  EXPECT_EQ(n.find("g")->key_where, "y:8:1");  // after the two-line block scalar
+}
+
+TEST(ManifestYaml, AnchorsAliasesAndOnlyTheFirstDocument) {
+  study::Node n = study::parse_yaml("base: &b {x: 1, y: [2, 3]}\ncopy: *b\nk: &k key\n*k : 4\n---\nz: 9\n", "y");
+  ASSERT_TRUE(n.is_map());
+  EXPECT_EQ(study::to_json(*n.find("copy")), nlohmann::json::parse(R"({"x": 1, "y": [2, 3]})"));
+  ASSERT_NE(n.find("key"), nullptr);  // an aliased scalar as a key
+  EXPECT_EQ(n.find("key")->text, "4");
+  EXPECT_EQ(n.find("z"), nullptr);
+  // A redefined anchor: an alias finds the latest definition before it.
+  study::Node r = study::parse_yaml("a: &x 1\nb: &x 2\nc: *x\n", "y");
+  EXPECT_EQ(r.find("c")->text, "2");
+}
+
+TEST(ManifestYaml, ErrorsNameThePlace) {
+  auto msg = [](const std::string& text) { return message_of([&] { study::parse_yaml(text, "y"); }); };
+  std::string m = msg("a: {b: 1\nc: 2\n");
+  EXPECT_NE(m.find("y:2:2: YAML syntax error: while parsing a flow mapping: did not find expected ',' or '}'"),
+            std::string::npos) << m;
+  m = msg("a: *nope\n");
+  EXPECT_NE(m.find("y:1:4: YAML syntax error: the alias *nope names no anchor defined before it"),
+            std::string::npos) << m;
+  m = msg("a: &s [1, *s]\n");
+  EXPECT_NE(m.find("y:1:11: a YAML alias inside the value its anchor names"), std::string::npos) << m;
+  m = msg("a: 1\na: 2\n");
+  EXPECT_NE(m.find("y:2:1: duplicate key 'a' (first at y:1:1)"), std::string::npos) << m;
+  m = msg("? [1]\n: 2\n");
+  EXPECT_NE(m.find("a key must be a plain name, got a list"), std::string::npos) << m;
+  // Nesting is bounded (a Node tree is freed recursively): a clear error, not a stack overflow.
+  m = msg(std::string(100000, '[') + std::string(100000, ']'));
+  EXPECT_NE(m.find("YAML nested more than 512 levels deep"), std::string::npos) << m;
+  // Not UTF-8: libyaml's own message, at the byte.
+  m = msg("a: \xff\n");
+  EXPECT_NE(m.find("YAML syntax error"), std::string::npos) << m;
+}
+
 TEST(ManifestLoad, NothingIsWritten) {
   TempDir d;
   auto p = d.write("m.yaml", manifest(kOneVariant));
