@@ -109,7 +109,9 @@ ParamSet ParamSet::parse(const Schema& schema, const RawParams& raw, std::string
                          std::string_view where) {
   ParamSet out;
   out.default_where_ = std::string(where);
-  for (const auto& [key, rv] : raw) {
+  for (const auto& entry : raw) {
+    const std::string& key = entry.first;
+    const RawValue& rv = entry.second;
     if (std::none_of(schema.begin(), schema.end(), [&](const ParamSpec& p) { return p.name == key; })) {
       std::vector<std::string> names;
       for (const auto& p : schema) names.push_back(p.name);

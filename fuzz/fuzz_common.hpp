@@ -11,6 +11,7 @@
 #include <fstream>
 #include <string>
 #include <string_view>
+#include <vector>
 #include <unistd.h>
 
 #include <sstream>
@@ -72,6 +73,30 @@ inline void explain_if_small(const study::LoadedStudy& loaded) {
   if (loaded.spec.cells.size() * loaded.spec.seeds.size() > 2'000) return;
   std::ostringstream out;
   cli::print_explain(loaded, out);
+}
+
+// <scratch>/manifests/ with a copy of the repository's manifests/defaults/ (so `include:
+// [defaults/dqn.yaml]` resolves as it does there); returns the path of m.yaml in it, not yet
+// written. Lowers the loader's limits too (limit_study_size).
+inline std::filesystem::path manifest_beside_defaults(const char* name) {
+  namespace fs = std::filesystem;
+  const fs::path dir = scratch_dir(name) / "manifests";
+  fs::create_directories(dir);
+  fs::copy(fs::path(ERTS_SOURCE_DIR) / "manifests" / "defaults", dir / "defaults",
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  limit_study_size();
+  return dir / "m.yaml";
+}
+
+// Loads `manifest` with `sets` as `erts explain` does (and prints it when small); a BadInput is
+// a fine end, anything else a finding.
+inline void load_and_explain(const std::filesystem::path& manifest,
+                             const std::vector<std::string>& sets) {
+  expect_only_bad_input([&] {
+    auto loaded = study::load_study_detailed(manifest.string(), sets, std::nullopt,
+                                             component_registry(), envs::env_registry());
+    explain_if_small(loaded);
+  });
 }
 
 }  // namespace erts::fuzz

@@ -17,23 +17,12 @@ std::filesystem::path g_manifest;
 }
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  namespace fs = std::filesystem;
-  const fs::path dir = erts::fuzz::scratch_dir("manifest") / "manifests";
-  fs::create_directories(dir);
-  fs::copy(fs::path(ERTS_SOURCE_DIR) / "manifests" / "defaults", dir / "defaults",
-           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-  g_manifest = dir / "m.yaml";
-  erts::fuzz::limit_study_size();
+  g_manifest = erts::fuzz::manifest_beside_defaults("manifest");
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   erts::fuzz::write_file(g_manifest, {reinterpret_cast<const char*>(data), size});
-  erts::fuzz::expect_only_bad_input([] {
-    auto loaded = erts::study::load_study_detailed(g_manifest.string(), {}, std::nullopt,
-                                                   erts::component_registry(),
-                                                   erts::envs::env_registry());
-    erts::fuzz::explain_if_small(loaded);
-  });
+  erts::fuzz::load_and_explain(g_manifest, {});
   return 0;
 }

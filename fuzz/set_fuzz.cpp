@@ -31,14 +31,8 @@ eval: {every: 500, episodes: 5, policy: behaviour}
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  namespace fs = std::filesystem;
-  const fs::path dir = erts::fuzz::scratch_dir("set") / "manifests";
-  fs::create_directories(dir);
-  fs::copy(fs::path(ERTS_SOURCE_DIR) / "manifests" / "defaults", dir / "defaults",
-           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-  g_manifest = dir / "m.yaml";
+  g_manifest = erts::fuzz::manifest_beside_defaults("set");
   erts::fuzz::write_file(g_manifest, kManifest);
-  erts::fuzz::limit_study_size();
   return 0;
 }
 
@@ -54,11 +48,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   if (!cur.empty() || sets.empty()) sets.push_back(cur);
-  erts::fuzz::expect_only_bad_input([&] {
-    auto loaded = erts::study::load_study_detailed(g_manifest.string(), sets, std::nullopt,
-                                                   erts::component_registry(),
-                                                   erts::envs::env_registry());
-    erts::fuzz::explain_if_small(loaded);
-  });
+  erts::fuzz::load_and_explain(g_manifest, sets);
   return 0;
 }

@@ -15,6 +15,7 @@
 
 #include "core/budget.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "study/design.hpp"
 
 namespace erts::study {
@@ -471,11 +472,9 @@ const std::vector<std::string> kTopKeys = {"study", "title",   "include", "base"
                                            "seeds", "eval",    "metrics", "report", "slurm"};
 
 std::string read_text(const fs::path& p, const std::string& where, const std::string& what) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) fail(where, "cannot read " + what + " '" + p.string() + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  auto text = read_file(p);
+  if (!text) fail(where, "cannot read " + what + " '" + p.string() + "'");
+  return std::move(*text);
 }
 
 std::vector<fs::path> include_candidates(const fs::path& including, const std::string& inc) {
@@ -1259,8 +1258,9 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     // cell added, in the order it added them.
     RoleView view;
     view.reserve(base->map.size() + cfg.map.size());
-    for (const auto& [role, comp] : base->map) {
-      if (!touched.count(role)) view.push_back({&role, &comp, true});
+    for (const auto& entry : base->map) {
+      const std::string& role = entry.first;
+      if (!touched.count(role)) view.push_back({&role, &entry.second, true});
       else if (const auto it = std::find_if(cfg.map.begin(), cfg.map.end(),
                                             [&](const auto& e) { return e.first == role; });
                it != cfg.map.end())

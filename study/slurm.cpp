@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/params.hpp"
 #include "reports/report.hpp"
 #include "study/manifest.hpp"
@@ -28,22 +29,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-std::string now_utc() {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
@@ -76,7 +61,7 @@ struct Plan {
   json j;
   std::string array_job() const {
     std::string id = j.value("array_job", "");
-    if (id.empty()) id = trim(slurp(folder / "array_job"));
+    if (id.empty()) id = trim(read_file(folder / "array_job").value_or(""));
     return id;
   }
   std::string merge_job() const { return j.value("merge_job", ""); }
@@ -99,7 +84,7 @@ std::vector<Plan> load_plans(const std::string& dir) {
     p.k = std::stoi(name);
     p.folder = fs::absolute(e.path());  // run_task changes directory afterwards
     try {
-      p.j = json::parse(slurp(e.path() / "plan.json"));
+      p.j = json::parse(read_file(e.path() / "plan.json").value_or(""));
     } catch (const std::exception& ex) {
       throw BadInput((e.path() / "plan.json").string() + ": unreadable: " + ex.what());
     }

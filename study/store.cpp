@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/params.hpp"
 
 namespace erts::study {
@@ -93,15 +94,6 @@ struct Stmt {
 
 static_assert(sizeof(double) == 8 && std::endian::native == std::endian::little,
               "curves are stored as little-endian float64");
-
-std::string now_utc() {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 std::string run_command(const std::string& cmd) {
   std::string out;
@@ -557,24 +549,27 @@ void Store::unreadable(const std::exception& e) const {
                  ": cannot read the store (corrupt, or not written by erts): " + e.what());
 }
 
-EvalSpec Store::eval() const {
+namespace {
+// f(), any exception but a BadInput handed to `on_error` (which throws its own).
+template <class F, class OnError>
+auto guarded(F&& f, OnError&& on_error) -> decltype(f()) {
   try {
-    return eval_rows();
+    return f();
   } catch (const BadInput&) {
     throw;
   } catch (const std::exception& e) {
-    unreadable(e);
+    on_error(e);
+    throw;  // not reached: on_error throws
   }
+}
+}  // namespace
+
+EvalSpec Store::eval() const {
+  return guarded([&] { return eval_rows(); }, [&](const std::exception& e) { unreadable(e); });
 }
 
 StudyResults Store::load() const {
-  try {
-    return load_rows();
-  } catch (const BadInput&) {
-    throw;
-  } catch (const std::exception& e) {
-    unreadable(e);
-  }
+  return guarded([&] { return load_rows(); }, [&](const std::exception& e) { unreadable(e); });
 }
 
 EvalSpec Store::eval_rows() const {

@@ -9,23 +9,16 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "study/manifest.hpp"
 
 namespace erts::study {
 namespace fs = std::filesystem;
 
-namespace {
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw BadInput(path + ": cannot read the manifest");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-}  // namespace
-
 std::optional<Suite> load_suite(const std::string& path) {
-  const std::string text = slurp(path);
+  const auto read = read_file(path);
+  if (!read) throw BadInput(path + ": cannot read the manifest");
+  const std::string& text = *read;
   // A suite's top-level `suite:` key is in its text; a study manifest without the word is not
   // parsed twice (its loader parses it next).
   if (text.find("suite") == std::string::npos) return std::nullopt;
