@@ -136,7 +136,9 @@ void CheckpointReader::read_raw(const std::string& name, std::uint8_t type, void
   if (e.count != n)
     throw CheckpointError(path_ + ": entry '" + name + "' has " + std::to_string(e.count) +
                           " elements, expected " + std::to_string(n));
-  std::memcpy(out, data_.data() + e.offset, n * elem);
+  // An empty entry (an empty span's data() may be null: memcpy's pointers must not be, even
+  // for zero bytes; UBSan's nonnull-attribute check in make test-sanitize).
+  if (n > 0) std::memcpy(out, data_.data() + e.offset, n * elem);
 }
 
 void CheckpointReader::read(const std::string& name, std::span<float> out) const {
