@@ -80,6 +80,17 @@ inline ProcessOut run_erts(const std::string& args, const std::string& input = "
 }
 
 // "<cell> seed <n>" -> digest ("failed" for a failed trial), for every trial of a store.
+// Runs one SQL statement on a store file (as a shard is opened: the unix-dotfile VFS); a test
+// failure if it cannot be opened or the statement fails.
+inline void sql(const fs::path& db_path, const std::string& statement) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READWRITE, "unix-dotfile"), SQLITE_OK);
+  char* err = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, statement.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
 inline std::map<std::string, std::string> digests(const std::string& dir) {
   std::map<std::string, std::string> d;
   for (const auto& t : erts::study::load_results(dir).trials)

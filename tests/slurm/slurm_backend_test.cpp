@@ -283,12 +283,7 @@ TEST_F(SlurmBackend, SameDigestsAndReportAsLocalNoWalRerunSubmitsNothing) {
   ASSERT_FALSE(files.empty());
   const fs::path copy = bad + "/shards/zz_copy.sqlite";
   fs::copy_file(files[0], copy);
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open_v2(copy.c_str(), &db, SQLITE_OPEN_READWRITE, "unix-dotfile"), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE trials SET digest = '0000000000000000' WHERE rowid = 1", nullptr,
-                         nullptr, nullptr),
-            SQLITE_OK);
-  sqlite3_close(db);
+  erts_test::sql(copy, "UPDATE trials SET digest = '0000000000000000' WHERE rowid = 1");
   auto c = erts_test::run_erts("merge " + q(bad));
   EXPECT_EQ(c.rc, 1) << c.err;
   EXPECT_NE(c.err.find("shards/" + files[0].filename().string()), std::string::npos) << c.err;

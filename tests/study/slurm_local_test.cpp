@@ -19,19 +19,11 @@
 
 namespace fs = std::filesystem;
 using erts_test::q;
+using erts_test::sql;
 
 namespace {
 
 const std::string kSmoke = std::string(ERTS_SOURCE_DIR) + "/manifests/smoke.yaml";
-
-void sql(const fs::path& db_path, const std::string& statement) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READWRITE, "unix-dotfile"), SQLITE_OK);
-  char* err = nullptr;
-  EXPECT_EQ(sqlite3_exec(db, statement.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
-  sqlite3_free(err);
-  sqlite3_close(db);
-}
 
 std::map<std::string, std::string> goldens() {
   return nlohmann::json::parse(
