@@ -23,7 +23,11 @@ option(ERTS_NATIVE "Use -march=native (bitwise reproducibility then holds on thi
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-psabi
   # Determinism contract: no fused multiply-add contraction, no fast-math.
   -ffp-contract=off -fno-fast-math)
-if(ERTS_WERROR)
+# -Werror applies to the plain build, which CI builds first (`make test`). The ASan/UBSan build
+# does not turn warnings into errors: GCC's flow warnings see the instrumented code, and GCC 12
+# reports -Wmaybe-uninitialized inside libstdc++'s <regex> there (a false positive its manual
+# warns of for -fsanitize=address); CI's first run of test-sanitize with CI=true failed on it.
+if(ERTS_WERROR AND NOT ERTS_SANITIZE AND NOT ERTS_FUZZ)
   add_compile_options(-Werror)
 endif()
 if(ERTS_NATIVE)
