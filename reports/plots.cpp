@@ -36,6 +36,44 @@ std::string gq(const std::string& s) {
   return o + "\"";
 }
 
+// A title over 80 characters is wrapped at spaces into lines of at most 80 (gnuplot centres it
+// over the plot area, so a long one ran off the canvas's left edge when the legend sat right).
+std::string wrap_title(const std::string& t, std::size_t width = 80) {
+  if (t.size() <= width) return t;
+  std::string out, line, word;
+  auto flush_word = [&] {
+    if (word.empty()) return;
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out += (out.empty() ? "" : "\n") + line;
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    word.clear();
+  };
+  for (char c : t) {
+    if (c == ' ') flush_word();
+    else word += c;
+  }
+  flush_word();
+  if (!line.empty()) out += (out.empty() ? "" : "\n") + line;
+  return out;
+}
+
+// gq of a wrapped title: its line breaks are gnuplot's "\n" escape inside the double quotes.
+std::string gq_title(const std::string& t) {
+  const std::string w = wrap_title(t);
+  std::string o = "\"";
+  for (char c : w) {
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
 std::string num(double v) { return std::isfinite(v) ? exact(v) : "NaN"; }
 
 std::string terminal(int height = 620) {
@@ -89,7 +127,7 @@ std::string header(const std::string& title, std::size_t longest_label = 0) {
   const std::string key = longest_label > 28 ? "set key outside center bottom horizontal box maxcols 2\n"
                                              : "set key outside right top box\n";
   return "set terminal " + terminal() + "\nset termoption noenhanced\nset encoding utf8\n" +
-         "set title " + gq(title) + "\nset grid\n" + key +
+         "set title " + gq_title(title) + "\nset grid\n" + key +
          "set style fill transparent solid 0.18 noborder\n";
 }
 
@@ -239,7 +277,7 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
       const std::string cmd_bottom = bands_data(dat, bottom, dat_name, static_cast<int>(top.size()), r.cells);
       gp << "set terminal " << terminal(900) << "\n";  // taller canvas for two panels
       gp << "set output " << gq(out.png) << "\n";
-      gp << "set size 1,1\nset multiplot layout 2,1 title " << gq(title) << "\nunset title\n";
+      gp << "set size 1,1\nset multiplot layout 2,1 title " << gq_title(title) << "\nunset title\n";
       gp << "plot " << cmd_top << "\n";
       gp << "set ylabel " << gq(axis_label(p.beside)) << "\n";
       gp << "plot " << cmd_bottom << "\nunset multiplot\n";

@@ -157,6 +157,42 @@ TEST_F(Plots, ColoursFollowTheCellAcrossPlotsAndLongLegendsGoBelow) {
   fs::remove_all(d);
 }
 
+// A long title is wrapped at spaces into lines of at most 80 characters (gnuplot's "\n" inside
+// the quoted title); a short one is left on one line.
+TEST_F(Plots, LongTitlesWrapAtEightyCharacters) {
+  StudyResults r = testing::small_study();
+  const fs::path d = fresh_dir("title");
+  PlotSpec lc;
+  lc.kind = PlotSpec::Kind::learning_curve;
+  lc.curve = "eval_return";
+  lc.name = "lc";
+  write_plot(r, lc, d.string());
+  const std::string short_gp = erts_test_slurp(d / "lc.gp");
+  const auto st = short_gp.find("set title \"");
+  ASSERT_NE(st, std::string::npos);
+  EXPECT_EQ(short_gp.substr(st, short_gp.find('\n', st) - st).find("\\n"), std::string::npos);
+
+  r.title = "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without \"per-state\" ERTS";
+  write_plot(r, lc, d.string());
+  const std::string gp = erts_test_slurp(d / "lc.gp");
+  const auto t = gp.find("set title \"");
+  ASSERT_NE(t, std::string::npos);
+  const std::string line = gp.substr(t + 11, gp.find('\n', t) - t - 12);  // inside the quotes
+  std::vector<std::string> parts;
+  for (std::size_t a = 0;;) {
+    const auto b = line.find("\\n", a);
+    parts.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 2;
+  }
+  ASSERT_GE(parts.size(), 2u) << line;
+  for (const auto& p : parts) EXPECT_LE(p.size(), 82u) << p;  // 80 + the two escaped quotes
+  EXPECT_NE(line.find("\\\"per-state\\\""), std::string::npos) << line;
+  EXPECT_EQ(parts[0].rfind("BipedalWalker-v3", 0), 0u);
+  EXPECT_TRUE(is_png(d / "lc.png"));
+  fs::remove_all(d);
+}
+
 TEST_F(Plots, SweepWithMarkerAndSplit) {
   const StudyResults r = testing::sweep_study();
   const fs::path d = fresh_dir("sweep");

@@ -2,7 +2,7 @@
 set terminal pngcairo size 1000,620 font "sans,11"
 set termoption noenhanced
 set encoding utf8
-set title "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without per-state ERTS: return, mean over seeds and 95% CI"
+set title "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without\nper-state ERTS: return, mean over seeds and 95% CI"
 set grid
 set key outside right top box
 set style fill transparent solid 0.18 noborder
