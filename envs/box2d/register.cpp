@@ -4,6 +4,7 @@
 #include <string>
 
 #include "envs/box2d/bipedal_walker_env.hpp"
+#include "envs/box2d/car_racing_env.hpp"
 #include "envs/box2d/lunar_lander_env.hpp"
 #include "envs/registry.hpp"
 
@@ -62,6 +63,29 @@ box2d::LunarLanderConfig lander_config(const ParamSet& p, bool continuous) {
   return c;
 }
 
+ParamSpec bool_spec(std::string name, std::string def, std::string doc) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::Bool;
+  p.def = std::move(def);
+  p.doc = std::move(doc);
+  return p;
+}
+
+// CarRacing.__init__'s arguments (car_racing.py lines 232-238); render_mode and verbose are not
+// parameters (erts's observation is not rendered yet: see car_racing_env.hpp).
+Schema car_racing_schema() {
+  Schema s{max_steps_spec(1000)};
+  s.push_back(bool_spec("continuous", "true",
+                        "Box(3) actions (steer, gas, brake) if true, else Discrete(5) "
+                        "(nothing, right, left, gas, brake)"));
+  s.push_back(bool_spec("domain_randomize", "false",
+                        "random road, background and grass colours drawn at every reset"));
+  s.push_back(double_spec("lap_complete_percent", "0.95",
+                          "fraction of the tiles visited before reaching tile 0 again ends the lap"));
+  return s;
+}
+
 }  // namespace
 
 void register_box2d_envs(EnvRegistry& r) {
@@ -86,6 +110,14 @@ void register_box2d_envs(EnvRegistry& r) {
          [](const ParamSet& p) -> std::unique_ptr<Env> {
            return std::make_unique<LunarLanderEnv>(lander_config(p, true),
                                                    static_cast<int>(p.get_int("max_episode_steps")));
+         }});
+  r.add({"CarRacing-v3", "gymnasium/envs/box2d/car_racing.py (Gymnasium 3f0476a8c); observation not rendered (zeros)",
+         car_racing_schema(), [](const ParamSet& p) -> std::unique_ptr<Env> {
+           box2d::CarRacingConfig c;
+           c.continuous = p.get_bool("continuous");
+           c.domain_randomize = p.get_bool("domain_randomize");
+           c.lap_complete_percent = p.get_double("lap_complete_percent");
+           return std::make_unique<box2d::CarRacingEnv>(c, static_cast<int>(p.get_int("max_episode_steps")));
          }});
 }
 

@@ -1,0 +1,193 @@
+// CarRacing-v3 against Gymnasium's own recordings (tests/data/gymnasium/carracing_tracks.jsonl):
+// the generated tracks of seeds 0-4, and the 100 recorded steps of each seed replayed (rewards,
+// flags and the hull's state after every step). The observation is not rendered yet (zeros), so
+// the recordings' frames are not compared.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "envs/box2d/car_racing_env.hpp"
+#include "envs/box2d/car_racing_track.hpp"
+#include "gymnasium_data.hpp"
+
+namespace erts::envs::box2d_test {
+namespace {
+
+using box2d::CarRacingEnv;
+using box2d::CarRacingPhysics;
+
+const std::vector<nlohmann::json>& recordings() {
+  static const auto recs = load_jsonl("carracing_tracks.jsonl");
+  return recs;
+}
+
+const CarRacingEnv& as_car_racing(const Env& env) { return dynamic_cast<const CarRacingEnv&>(env); }
+
+TEST(CarRacing, TrackEqualsGymnasiumBitForBit) {
+  ASSERT_EQ(recordings().size(), 5u);
+  for (const auto& rec : recordings()) {
+    const auto seed = rec["seed"].get<std::uint64_t>();
+    rng::Generator g(seed);
+    const box2d::CarRacingTrack t = box2d::generate_car_racing_track(g);
+    const auto& track = rec["track"];
+    ASSERT_EQ(rec["tiles"].get<std::size_t>(), track.size()) << "seed " << seed;
+    ASSERT_EQ(t.track.size(), track.size()) << "seed " << seed;
+    ASSERT_EQ(t.tiles.size(), track.size()) << "seed " << seed;
+    int differing = 0;
+    for (std::size_t i = 0; i < track.size(); ++i)
+      for (int k = 0; k < 4; ++k)
+        if (t.track[i][k] != track[i][k].get<double>()) ++differing;
+    EXPECT_EQ(differing, 0) << "seed " << seed << ": track components differing from Gymnasium's";
+    EXPECT_EQ(t.track.front()[2], track[0][2].get<double>());
+    EXPECT_EQ(t.track.back()[3], track[track.size() - 1][3].get<double>());
+    std::printf("seed %llu: %zu tiles, %d attempt(s), track equal: %s\n", (unsigned long long)seed,
+                t.track.size(), t.attempts, differing == 0 ? "yes" : "no");
+  }
+}
+
+TEST(CarRacing, ResetBuildsTheTrackFromTheSeed) {
+  auto env = make_env("CarRacing-v3");
+  std::vector<float> obs(env->observation_space().flat_size());
+  for (const auto& rec : recordings()) {
+    const auto seed = rec["seed"].get<std::uint64_t>();
+    env->reset(seed, obs);
+    const auto& p = as_car_racing(*env).physics();
+    ASSERT_EQ(p.track().track.size(), rec["track"].size()) << "seed " << seed;
+    EXPECT_EQ(p.track().track[5][1], rec["track"][5][1].get<double>()) << "seed " << seed;
+    // The car starts on tile 0 at rest; reset's step(None) pays for the tiles it touches.
+    EXPECT_GE(p.tile_visited_count(), 1) << "seed " << seed;
+  }
+}
+
+// One seed's replay: the number of leading steps whose reward, flags and hull state (x, y,
+// angle, vx, vy, omega) all equal Gymnasium's exactly, and the largest hull-state difference
+// over all 100 steps (the replay continues past a mismatch to measure it).
+struct CarReplay {
+  int matched = 0;
+  int first_mismatch = -1;
+  double max_hull_diff = 0;
+  double max_reward_diff = 0;
+  int flag_mismatches = 0;
+};
+
+CarReplay replay_car(Env& env, const nlohmann::json& rec) {
+  CarReplay r;
+  std::vector<float> obs(env.observation_space().flat_size());
+  env.reset(rec["seed"].get<std::uint64_t>(), obs);
+  const auto& p = as_car_racing(env).physics();
+  const auto& actions = rec["actions"];
+  for (std::size_t t = 0; t < actions.size(); ++t) {
+    std::vector<float> a;
+    for (const auto& v : actions[t]) a.push_back(static_cast<float>(v.get<double>()));
+    const StepResult s = env.step(a, obs);
+    const auto h = p.hull_state();
+    const float mine[6] = {h.x, h.y, h.angle, h.vx, h.vy, h.omega};
+    double hull_diff = 0;
+    for (int k = 0; k < 6; ++k)
+      hull_diff = std::max(hull_diff, std::abs(double(mine[k]) - rec["hull"][t][k].get<double>()));
+    const double reward_diff = std::abs(s.reward - rec["rewards"][t].get<double>());
+    const bool flags = s.terminated == rec["terminated"][t].get<bool>() &&
+                       s.truncated == rec["truncated"][t].get<bool>();
+    r.max_hull_diff = std::max(r.max_hull_diff, hull_diff);
+    r.max_reward_diff = std::max(r.max_reward_diff, reward_diff);
+    if (!flags) ++r.flag_mismatches;
+    if (hull_diff == 0 && reward_diff == 0 && flags && r.first_mismatch < 0)
+      ++r.matched;
+    else if (r.first_mismatch < 0)
+      r.first_mismatch = static_cast<int>(t);
+    if (s.terminated || s.truncated) break;
+  }
+  return r;
+}
+
+TEST(CarRacing, ReplaysGymnasiumRolloutsBitForBit) {
+  auto env = make_env("CarRacing-v3");
+  for (const auto& rec : recordings()) {
+    const auto seed = rec["seed"].get<std::uint64_t>();
+    const CarReplay r = replay_car(*env, rec);
+    const int steps = static_cast<int>(rec["actions"].size());
+    std::printf("seed %llu: %d/%d steps equal; first mismatch %d; max |hull diff| %.3g, max |reward diff| %.3g\n",
+                (unsigned long long)seed, r.matched, steps, r.first_mismatch, r.max_hull_diff,
+                r.max_reward_diff);
+    EXPECT_EQ(r.matched, steps) << "seed " << seed;
+    EXPECT_EQ(r.max_hull_diff, 0.0) << "seed " << seed;
+    EXPECT_EQ(r.max_reward_diff, 0.0) << "seed " << seed;
+    EXPECT_EQ(r.flag_mismatches, 0) << "seed " << seed;
+  }
+}
+
+TEST(CarRacing, SameSeedSameTrajectory) {
+  auto a = make_env("CarRacing-v3");
+  auto b = make_env("CarRacing-v3");
+  std::vector<float> obs(a->observation_space().flat_size());
+  b->reset(3, obs);  // b has run an episode before: reset(seed) depends on the seed alone
+  for (int t = 0; t < 20; ++t) b->step(std::vector<float>{0.5f, 1.0f, 0.0f}, obs);
+  a->reset(7, obs);
+  b->reset(7, obs);
+  for (int t = 0; t < 50; ++t) {
+    const std::vector<float> act{std::sin(0.1f * t), 0.8f, t % 7 == 0 ? 0.5f : 0.0f};
+    const StepResult ra = a->step(act, obs);
+    const StepResult rb = b->step(act, obs);
+    ASSERT_EQ(ra.reward, rb.reward) << t;
+    const auto ha = as_car_racing(*a).physics().hull_state();
+    const auto hb = as_car_racing(*b).physics().hull_state();
+    ASSERT_EQ(ha.x, hb.x) << t;
+    ASSERT_EQ(ha.angle, hb.angle) << t;
+  }
+}
+
+TEST(CarRacing, RegisteredWithGymnasiumsParameters) {
+  EnvRegistry r;
+  register_box2d_envs(r);
+  auto cont = r.make("CarRacing-v3");
+  EXPECT_EQ(cont->max_episode_steps(), 1000);
+  EXPECT_FALSE(cont->action_space().discrete);
+  EXPECT_EQ(cont->action_space().low, (std::vector<double>{-1, 0, 0}));
+  EXPECT_EQ(cont->observation_space().flat_size(), 96 * 96 * 3);
+  const auto& cfg = as_car_racing(*cont).physics().config();
+  EXPECT_TRUE(cfg.continuous);
+  EXPECT_FALSE(cfg.domain_randomize);
+  EXPECT_EQ(cfg.lap_complete_percent, 0.95);
+
+  auto disc = r.make("CarRacing-v3", {{"continuous", {"false", "test"}},
+                                      {"lap_complete_percent", {"0.5", "test"}}});
+  ASSERT_TRUE(disc->action_space().discrete);
+  EXPECT_EQ(disc->action_space().n, 5);
+  EXPECT_EQ(as_car_racing(*disc).physics().config().lap_complete_percent, 0.5);
+  std::vector<float> obs(disc->observation_space().flat_size());
+  disc->reset(0, obs);
+  const StepResult s = disc->step(3, obs);  // gas
+  EXPECT_FALSE(s.terminated);
+  EXPECT_THROW(disc->step(std::vector<float>{0, 1, 0}, obs), std::logic_error);
+  EXPECT_THROW(r.make("CarRacing-v3", {{"continuous", {"maybe", "test"}}}), std::exception);
+
+  // domain_randomize draws six colour components and a grass index before the track, so the
+  // same seed gives another track.
+  auto rnd = r.make("CarRacing-v3", {{"domain_randomize", {"true", "test"}}});
+  rnd->reset(0, obs);
+  const auto& rp = as_car_racing(*rnd).physics();
+  EXPECT_TRUE(rp.config().domain_randomize);
+  EXPECT_NE(rp.track().track[0][2], recordings()[0]["track"][0][2].get<double>());
+  EXPECT_NE(rp.road_color()[0], 102.0);
+}
+
+TEST(CarRacing, DiscreteGasDrivesForwardAndBrakeStops) {
+  EnvRegistry r;
+  register_box2d_envs(r);
+  auto env = r.make("CarRacing-v3", {{"continuous", {"false", "test"}}});
+  std::vector<float> obs(env->observation_space().flat_size());
+  env->reset(1, obs);
+  const auto& p = as_car_racing(*env).physics();
+  for (int t = 0; t < 60; ++t) env->step(3, obs);
+  const auto moving = p.hull_state();
+  const double speed = std::hypot(double(moving.vx), double(moving.vy));
+  EXPECT_GT(speed, 5.0);
+  EXPECT_GT(p.tile_visited_count(), 3);
+  for (int t = 0; t < 100; ++t) env->step(4, obs);
+  const auto stopped = p.hull_state();
+  EXPECT_LT(std::hypot(double(stopped.vx), double(stopped.vy)), 0.5 * speed);
+}
+
+}  // namespace
+}  // namespace erts::envs::box2d_test
