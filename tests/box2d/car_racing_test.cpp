@@ -117,6 +117,43 @@ TEST(CarRacing, ReplaysGymnasiumRolloutsBitForBit) {
   }
 }
 
+// heuristics.json: Gymnasium's returns of three constant actions held for the first 100 steps
+// after reset(seed), seeds 0-99 (one Gymnasium env reused across the seeds; erts builds a fresh
+// world per reset, which changes at most the order of the sensor callbacks within a step). The
+// return is the rewards summed in step order.
+TEST(CarRacing, ConstantActionReturnsEqualGymnasiumsOver100Seeds) {
+  const auto h = load_json("heuristics.json");
+  const auto& by_action = h["envs"]["CarRacing-v3"]["by_action"];
+  const std::vector<std::pair<std::string, std::vector<float>>> actions = {
+      {"[0, 0.5, 0]", {0.0f, 0.5f, 0.0f}}, {"[0.1, 0.3, 0]", {0.1f, 0.3f, 0.0f}},
+      {"[0, 0.7, 0.1]", {0.0f, 0.7f, 0.1f}}};
+  auto env = make_env("CarRacing-v3");
+  std::vector<float> obs(env->observation_space().flat_size());
+  for (const auto& [key, act] : actions) {
+    const auto& rec = by_action[key];
+    ASSERT_EQ(rec["returns"].size(), 100u) << key;
+    int equal = 0;
+    double worst = 0;
+    for (int seed = 0; seed < 100; ++seed) {
+      env->reset(static_cast<std::uint64_t>(seed), obs);
+      double ret = 0;
+      int len = 0;
+      for (int t = 0; t < 100; ++t) {
+        const StepResult s = env->step(act, obs);
+        ret += s.reward;
+        ++len;
+        if (s.terminated || s.truncated) break;
+      }
+      const double diff = std::abs(ret - rec["returns"][seed].get<double>());
+      worst = std::max(worst, diff);
+      if (diff == 0 && len == rec["lengths"][seed].get<int>()) ++equal;
+    }
+    std::printf("action %s: %d/100 seeds with Gymnasium's return and length exactly; max |return diff| %.3g\n",
+                key.c_str(), equal, worst);
+    EXPECT_EQ(equal, 100) << key;
+  }
+}
+
 TEST(CarRacing, SameSeedSameTrajectory) {
   auto a = make_env("CarRacing-v3");
   auto b = make_env("CarRacing-v3");
