@@ -1,6 +1,9 @@
 #include "envs/box2d/car_racing_env.hpp"
 
 #include <algorithm>
+#include <array>
+
+#include "envs/box2d/car_racing_render.hpp"
 #include <stdexcept>
 
 namespace erts::envs::box2d {
@@ -31,8 +34,12 @@ CarRacingEnv::CarRacingEnv(const CarRacingConfig& cfg, int max_episode_steps) : 
   max_episode_steps_ = max_episode_steps;
 }
 
-// Not rendered yet (see the header): zeros.
-void CarRacingEnv::observe(std::span<float> obs) const { std::fill(obs.begin(), obs.end(), 0.0f); }
+// self.state = self._render("state_pixels") (car_racing_render.hpp), uint8 values as floats.
+void CarRacingEnv::observe(std::span<float> obs) const {
+  std::array<std::uint8_t, 96 * 96 * 3> frame;
+  render_car_racing_state(physics_, frame);
+  std::copy(frame.begin(), frame.end(), obs.begin());
+}
 
 void CarRacingEnv::do_reset(rng::Generator& np_random, std::span<float> obs) {
   physics_.reset(np_random);

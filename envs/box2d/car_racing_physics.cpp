@@ -69,10 +69,10 @@ class CarRacingPhysics::FrictionDetector final : public b2ContactListener {
       obj = u1;
     }
     if (tile == 0) return;
-    // tile.color[:] = env.road_color: drawn only.
+    const int idx = static_cast<int>(tile - kTileTag);
+    p_.road_recolored_[idx] = true;  // tile.color[:] = env.road_color (drawn only)
     if (obj < kWheelTag) return;  // the hull (no userData) or another tile: no `tiles`
     Wheel& w = p_.wheels_[obj - kWheelTag];
-    const int idx = static_cast<int>(tile - kTileTag);
     if (begin) {
       w.tiles += 1;
       if (!p_.road_visited_[idx]) {
@@ -193,6 +193,7 @@ void CarRacingPhysics::reset(rng::Generator& np_random) {
   }
   track_ = generate_car_racing_track(np_random);
   road_visited_.assign(track_.track.size(), false);
+  road_recolored_.assign(track_.track.size(), false);
   build_world();
   world_step(false);  // reset returns self.step(None)[0]
 }
@@ -303,6 +304,8 @@ CarRacingPhysics::Outcome CarRacingPhysics::step_discrete(int action) {
   car_controls(-0.6 * (action == 1) + 0.6 * (action == 2), 0.2 * (action == 3), 0.8 * (action == 4));
   return world_step(true);
 }
+
+float CarRacingPhysics::wheel_joint_angle(int i) const { return joints_[i]->GetJointAngle(); }
 
 CarRacingPhysics::HullState CarRacingPhysics::hull_state() const {
   const b2Vec2 p = hull_->GetPosition();

@@ -71,10 +71,15 @@ class CarRacingPhysics {
   const std::array<Wheel, 4>& wheels() const { return wheels_; }
   int tile_visited_count() const { return tile_visited_count_; }
   const std::vector<bool>& road_visited() const { return road_visited_; }
+  // FrictionDetector's `tile.color[:] = env.road_color` on any contact with the tile (begin or
+  // end, wheel or hull): the tile loses its 0.01 * (i % 3) * 255 shading on screen.
+  const std::vector<bool>& road_recolored() const { return road_recolored_; }
   double time() const { return t_; }
   const b2World& world() const { return *world_; }
   const b2Body& hull() const { return *hull_; }
   const b2Body& wheel_body(int i) const { return *wheel_bodies_[i]; }
+  float wheel_joint_angle(int i) const;  // w.joint.angle
+  double reward_so_far() const { return reward_; }  // self.reward (the on-screen counter)
   // Colours (render only): road, background, grass, as float64 RGB.
   const std::array<double, 3>& road_color() const { return road_color_; }
   const std::array<double, 3>& bg_color() const { return bg_color_; }
@@ -95,7 +100,7 @@ class CarRacingPhysics {
   std::array<b2Body*, 4> wheel_bodies_{};
   std::array<b2RevoluteJoint*, 4> joints_{};
   std::array<Wheel, 4> wheels_{};
-  std::vector<bool> road_visited_;
+  std::vector<bool> road_visited_, road_recolored_;
   std::array<double, 3> road_color_{102, 102, 102}, bg_color_{102, 204, 102}, grass_color_{102, 230, 102};
   double reward_ = 0, prev_reward_ = 0, t_ = 0;
   int tile_visited_count_ = 0;

@@ -1,0 +1,523 @@
+#include "envs/box2d/car_racing_render.hpp"
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "envs/box2d/car_racing_physics.hpp"
+
+namespace erts::envs::box2d {
+
+using namespace car_racing;
+
+namespace {
+
+constexpr int kW = 1000, kH = 800;  // WINDOW_W, WINDOW_H
+constexpr double kZoom = 2.7;
+constexpr double kGrassDim = kPlayfield / 20.0;
+const double kMaxShapeDim =
+    std::max({kGrassDim, kTrackWidth, kTrackDetailStep}) * std::sqrt(2.0) * kZoom * kScale;
+constexpr double kSize = 0.02;
+constexpr double kWheelR = 27, kWheelW = 14;
+
+using Pt = std::array<double, 2>;
+
+// Ascending insertion sort of a few ints (qsort's result; std::sort on these small arrays trips
+// GCC 12's -Warray-bounds false positive).
+void sort_small(int* a, int n) {
+  for (int i = 1; i < n; ++i) {
+    const int v = a[i];
+    int j = i - 1;
+    while (j >= 0 && a[j] > v) {
+      a[j + 1] = a[j];
+      --j;
+    }
+    a[j + 1] = v;
+  }
+}
+
+std::uint32_t rgb(int r, int g, int b) {
+  return (std::uint32_t(r & 255) << 16) | (std::uint32_t(g & 255) << 8) | std::uint32_t(b & 255);
+}
+
+// pygame.math.Vector2(c).rotate_rad(angle) (math.c _vector2_rotate_helper, epsilon 1e-6).
+Pt rotate_rad(Pt c, double angle) {
+  constexpr double kTwoPi = 2. * std::numbers::pi;
+  constexpr double kHalfPi = std::numbers::pi / 2;
+  constexpr double eps = 1e-6;
+  angle = std::fmod(angle, kTwoPi);
+  if (angle < 0) angle += kTwoPi;
+  if (std::fmod(angle + eps, kHalfPi) < 2 * eps) {
+    switch (static_cast<int>((angle + eps) / kHalfPi)) {
+      case 1: return {-c[1], c[0]};
+      case 2: return {-c[0], -c[1]};
+      case 3: return {c[1], -c[0]};
+      default: return c;
+    }
+  }
+  const double s = std::sin(angle), co = std::cos(angle);
+  return {co * c[0] - s * c[1], s * c[0] + co * c[1]};
+}
+
+// The 1000x800 32-bit surface (XRGB8888: R << 16 | G << 8 | B, no alpha channel).
+struct Canvas {
+  std::vector<std::uint32_t> px = std::vector<std::uint32_t>(std::size_t(kW) * kH, 0u);
+  std::uint32_t& at(int x, int y) { return px[std::size_t(y) * kW + std::size_t(x)]; }
+
+  // SDL_gfx _putPixelAlpha, 32 bpp, DEFAULT_ALPHA_PIXEL_ROUTINE (unsigned wrap-around kept).
+  void put_alpha(int x, int y, std::uint32_t color, std::uint32_t alpha) {
+    if (x < 0 || x > kW - 1 || y < 0 || y > kH - 1) return;
+    std::uint32_t& p = at(x, y);
+    if (alpha == 255) {
+      p = color;
+      return;
+    }
+    const std::uint32_t dc = p;
+    auto chan = [&](std::uint32_t mask, unsigned shift) {
+      return ((dc & mask) + (((((color & mask) - (dc & mask)) >> shift) * alpha >> 8) << shift)) & mask;
+    };
+    p = chan(0xff0000u, 16) | chan(0xff00u, 8) | chan(0xffu, 0);
+  }
+  // hlineColor / vlineColor with an opaque colour: inclusive, clipped.
+  void hline(int x1, int x2, int y, std::uint32_t color) {
+    if (x1 > x2) std::swap(x1, x2);
+    if (x2 < 0 || x1 > kW - 1 || y < 0 || y > kH - 1) return;
+    x1 = std::max(x1, 0);
+    x2 = std::min(x2, kW - 1);
+    for (int x = x1; x <= x2; ++x) at(x, y) = color;
+  }
+  void vline(int x, int y1, int y2, std::uint32_t color) {
+    if (y1 > y2) std::swap(y1, y2);
+    if (x < 0 || x > kW - 1 || y2 < 0 || y1 > kH - 1) return;
+    y1 = std::max(y1, 0);
+    y2 = std::min(y2, kH - 1);
+    for (int y = y1; y <= y2; ++y) at(x, y) = color;
+  }
+};
+
+// SDL_gfx _clipEncode / _clipLine (Cohen-Sutherland with a float slope, Sint16 coordinates).
+constexpr int kClipLeft = 1, kClipRight = 2, kClipBottom = 4, kClipTop = 8;
+int clip_encode(int x, int y) {
+  int code = 0;
+  if (x < 0) code |= kClipLeft;
+  else if (x > kW - 1) code |= kClipRight;
+  if (y < 0) code |= kClipTop;
+  else if (y > kH - 1) code |= kClipBottom;
+  return code;
+}
+bool clip_line(std::int16_t& x1, std::int16_t& y1, std::int16_t& x2, std::int16_t& y2) {
+  const int left = 0, right = kW - 1, top = 0, bottom = kH - 1;
+  while (true) {
+    int code1 = clip_encode(x1, y1);
+    int code2 = clip_encode(x2, y2);
+    if (!(code1 | code2)) return true;
+    if (code1 & code2) return false;
+    if (!code1) {
+      std::swap(x1, x2);
+      std::swap(y1, y2);
+      std::swap(code1, code2);
+    }
+    float m;
+    if (x2 != x1)
+      m = static_cast<float>(y2 - y1) / static_cast<float>(x2 - x1);
+    else
+      m = 1.0f;
+    if (code1 & kClipLeft) {
+      y1 = static_cast<std::int16_t>(y1 + static_cast<std::int16_t>(static_cast<float>(left - x1) * m));
+      x1 = static_cast<std::int16_t>(left);
+    } else if (code1 & kClipRight) {
+      y1 = static_cast<std::int16_t>(y1 + static_cast<std::int16_t>(static_cast<float>(right - x1) * m));
+      x1 = static_cast<std::int16_t>(right);
+    } else if (code1 & kClipBottom) {
+      if (x2 != x1) x1 = static_cast<std::int16_t>(x1 + static_cast<std::int16_t>(static_cast<float>(bottom - y1) / m));
+      y1 = static_cast<std::int16_t>(bottom);
+    } else if (code1 & kClipTop) {
+      if (x2 != x1) x1 = static_cast<std::int16_t>(x1 + static_cast<std::int16_t>(static_cast<float>(top - y1) / m));
+      y1 = static_cast<std::int16_t>(top);
+    }
+  }
+}
+
+// SDL_gfx _aalineColor(..., draw_endpoint = 0) with an opaque colour.
+void aaline(Canvas& cv, std::int16_t x1, std::int16_t y1, std::int16_t x2, std::int16_t y2, std::uint32_t color) {
+  if (!clip_line(x1, y1, x2, y2)) return;
+  std::int32_t xx0 = x1, yy0 = y1, xx1 = x2, yy1 = y2;
+  if (yy0 > yy1) {
+    std::swap(yy0, yy1);
+    std::swap(xx0, xx1);
+  }
+  int dx = xx1 - xx0;
+  int dy = yy1 - yy0;
+  if (dx == 0) {
+    if (dy > 0) cv.vline(x1, yy0, yy0 + dy, color);
+    else cv.put_alpha(x1, y1, color, 255);
+    return;
+  }
+  if (dy == 0) {
+    cv.hline(xx0, xx0 + dx, y1, color);
+    return;
+  }
+  int xdir = 1;
+  if (dx < 0) {
+    xdir = -1;
+    dx = -dx;
+  }
+  std::uint32_t erracc = 0;
+  const unsigned intshift = 32 - 8;
+  cv.put_alpha(x1, y1, color, 255);
+  auto weighted = [&](int x, int y, std::uint32_t weight) { cv.put_alpha(x, y, color, (255u * weight) >> 8); };
+  if (dy > dx) {
+    const std::uint32_t erradj = static_cast<std::uint32_t>((dx << 16) / dy) << 16;
+    int x0pxdir = xx0 + xdir;
+    while (--dy) {
+      const std::uint32_t erracctmp = erracc;
+      erracc += erradj;
+      if (erracc <= erracctmp) {
+        xx0 = x0pxdir;
+        x0pxdir += xdir;
+      }
+      yy0++;
+      const std::uint32_t wgt = (erracc >> intshift) & 255;
+      weighted(xx0, yy0, 255 - wgt);
+      weighted(x0pxdir, yy0, wgt);
+    }
+  } else {
+    const std::uint32_t erradj = static_cast<std::uint32_t>((dy << 16) / dx) << 16;
+    int y0p1 = yy0 + 1;
+    while (--dx) {
+      const std::uint32_t erracctmp = erracc;
+      erracc += erradj;
+      if (erracc <= erracctmp) {
+        yy0 = y0p1;
+        y0p1++;
+      }
+      xx0 += xdir;
+      const std::uint32_t wgt = (erracc >> intshift) & 255;
+      weighted(xx0, yy0, 255 - wgt);
+      weighted(xx0, y0p1, wgt);
+    }
+  }
+}
+
+// SDL_gfx filledPolygonColorMT with an opaque colour.
+void gfx_filled_polygon(Canvas& cv, const std::int16_t* vx, const std::int16_t* vy, int n, std::uint32_t color) {
+  int miny = vy[0], maxy = vy[0];
+  for (int i = 1; i < n; i++) {
+    if (vy[i] < miny) miny = vy[i];
+    else if (vy[i] > maxy) maxy = vy[i];
+  }
+  int ints_buf[16] = {};
+  for (int y = miny; y <= maxy; y++) {
+    int ints = 0;
+    for (int i = 0; i < n; i++) {
+      const int ind1 = i ? i - 1 : n - 1, ind2 = i ? i : 0;
+      int y1 = vy[ind1], y2 = vy[ind2], x1, x2;
+      if (y1 < y2) {
+        x1 = vx[ind1];
+        x2 = vx[ind2];
+      } else if (y1 > y2) {
+        y2 = vy[ind1];
+        y1 = vy[ind2];
+        x2 = vx[ind1];
+        x1 = vx[ind2];
+      } else {
+        continue;
+      }
+      if (((y >= y1) && (y < y2)) || ((y == maxy) && (y > y1) && (y <= y2)))
+        ints_buf[ints++] = static_cast<int>(
+            static_cast<std::int64_t>((65536 * (y - y1)) / (y2 - y1)) * (x2 - x1) + std::int64_t(65536) * x1);
+    }
+    sort_small(ints_buf, ints);
+    for (int i = 0; i + 1 < ints; i += 2) {
+      int xa = ints_buf[i] + 1;
+      xa = (xa >> 16) + ((xa & 32768) >> 15);
+      int xb = ints_buf[i + 1] - 1;
+      xb = (xb >> 16) + ((xb & 32768) >> 15);
+      cv.hline(static_cast<std::int16_t>(xa), static_cast<std::int16_t>(xb), y, color);
+    }
+  }
+}
+
+// CarRacing._draw_colored_polygon: rotate, zoom, translate; skip if no vertex is near the
+// screen (clip); gfxdraw.aapolygon then gfxdraw.filled_polygon (coordinates to Sint16 by
+// truncation).
+void draw_colored_polygon(Canvas& cv, const Pt* poly, int n, std::uint32_t color, double zoom, Pt tr,
+                          double angle, bool clip) {
+  Pt p[8];
+  bool near = !clip;
+  for (int k = 0; k < n; ++k) {
+    const Pt r = rotate_rad(poly[k], angle);
+    p[k] = {r[0] * zoom + tr[0], r[1] * zoom + tr[1]};
+    if ((-kMaxShapeDim <= p[k][0] && p[k][0] <= kW + kMaxShapeDim) &&
+        (-kMaxShapeDim <= p[k][1] && p[k][1] <= kH + kMaxShapeDim))
+      near = true;
+  }
+  if (!near) return;
+  std::int16_t vx[8], vy[8];
+  for (int k = 0; k < n; ++k) {
+    vx[k] = static_cast<std::int16_t>(static_cast<long>(p[k][0]));
+    vy[k] = static_cast<std::int16_t>(static_cast<long>(p[k][1]));
+  }
+  for (int k = 1; k < n; ++k) aaline(cv, vx[k - 1], vy[k - 1], vx[k], vy[k], color);
+  aaline(cv, vx[n - 1], vy[n - 1], vx[0], vy[0], color);
+  gfx_filled_polygon(cv, vx, vy, n, color);
+}
+
+// pygame.draw.polygon(surface, color, points) with width 0: draw.c draw_fillpoly (points to int
+// by truncation).
+void draw_fillpoly(Canvas& cv, const Pt* pts, int n, std::uint32_t color) {
+  int px[8] = {}, py[8] = {};
+  for (int k = 0; k < n; ++k) {
+    px[k] = static_cast<int>(pts[k][0]);
+    py[k] = static_cast<int>(pts[k][1]);
+  }
+  auto hline = [&](int x1, int y, int x2) {
+    if (y < 0 || y >= kH) return;
+    if (x2 < x1) std::swap(x1, x2);
+    x1 = std::max(x1, 0);
+    x2 = std::min(x2, kW - 1);
+    if (x2 < 0 || x1 >= kW) return;
+    for (int x = x1; x <= x2; ++x) cv.at(x, y) = color;
+  };
+  double miny = py[0], maxy = py[0];
+  for (int i = 1; i < n; i++) {
+    miny = std::min(miny, double(py[i]));
+    maxy = std::max(maxy, double(py[i]));
+  }
+  if (miny == maxy) {
+    int minx = px[0], maxx = px[0];
+    for (int i = 1; i < n; i++) {
+      minx = std::min(minx, px[i]);
+      maxx = std::max(maxx, px[i]);
+    }
+    hline(minx, static_cast<int>(miny), maxx);
+    return;
+  }
+  int xs[8] = {};
+  for (double y = miny; y <= maxy; y++) {
+    int count = 0;
+    for (int i = 0; i < n; i++) {
+      const int ip = i ? i - 1 : n - 1;
+      double y1 = py[ip], y2 = py[i], x1, x2;
+      if (y1 < y2) {
+        x1 = px[ip];
+        x2 = px[i];
+      } else if (y1 > y2) {
+        y2 = py[ip];
+        y1 = py[i];
+        x2 = px[ip];
+        x1 = px[i];
+      } else {
+        continue;
+      }
+      if (((y >= y1) && (y < y2)) || ((y == maxy) && (y2 == maxy)))
+        xs[count++] = static_cast<int>((y - y1) * (x2 - x1) / (y2 - y1) + x1);
+    }
+    sort_small(xs, count);
+    for (int i = 0; i + 1 < count; i += 2) hline(xs[i], static_cast<int>(y), xs[i + 1]);
+  }
+  for (int i = 0; i < n; i++) {
+    const int ip = i ? i - 1 : n - 1;
+    const double y = py[i];
+    if ((miny < y) && (py[ip] == y) && (y < maxy)) hline(px[i], static_cast<int>(y), px[ip]);
+  }
+}
+
+// pygame.transform.smoothscale(1000x800 -> 96x96): scalesmooth with filter_shrink_X_ONLYC into
+// a 96x800 buffer, then filter_shrink_Y_ONLYC; per byte of the 32-bit pixels.
+void smoothscale(const Canvas& cv, std::span<std::uint8_t, 96 * 96 * 3> out) {
+  constexpr int dw = kStateW, dh = kStateH;
+  std::vector<std::uint8_t> temp(std::size_t(dw) * kH * 4);
+  {
+    const int xspace = 0x10000 * kW / dw;
+    const int xrecip = static_cast<int>(0x100000000LL / xspace);
+    for (int y = 0; y < kH; y++) {
+      std::uint16_t acc[4] = {0, 0, 0, 0};
+      int xcounter = xspace;
+      std::uint8_t* dst = &temp[std::size_t(y) * dw * 4];
+      for (int x = 0; x < kW; x++) {
+        const std::uint32_t p = cv.px[std::size_t(y) * kW + std::size_t(x)];
+        const int src[4] = {int(p & 255), int((p >> 8) & 255), int((p >> 16) & 255), int(p >> 24)};
+        if (xcounter > 0x10000) {
+          for (int c = 0; c < 4; ++c) acc[c] = static_cast<std::uint16_t>(acc[c] + src[c]);
+          xcounter -= 0x10000;
+        } else {
+          const int xfrac = 0x10000 - xcounter;
+          for (int c = 0; c < 4; ++c)
+            *dst++ = static_cast<std::uint8_t>(((acc[c] + ((src[c] * xcounter) >> 16)) * xrecip) >> 16);
+          for (int c = 0; c < 4; ++c) acc[c] = static_cast<std::uint16_t>((src[c] * xfrac) >> 16);
+          xcounter = xspace - xfrac;
+        }
+      }
+    }
+  }
+  std::vector<std::uint8_t> dst(std::size_t(dw) * dh * 4);
+  {
+    const int yspace = 0x10000 * kH / dh;
+    const int yrecip = static_cast<int>(0x100000000LL / yspace);
+    int ycounter = yspace;
+    std::vector<std::uint16_t> line(std::size_t(dw) * 4, 0);
+    std::uint8_t* d = dst.data();
+    for (int y = 0; y < kH; y++) {
+      const std::uint8_t* src = &temp[std::size_t(y) * dw * 4];
+      if (ycounter > 0x10000) {
+        for (int i = 0; i < dw * 4; ++i) line[i] = static_cast<std::uint16_t>(line[i] + src[i]);
+        ycounter -= 0x10000;
+      } else {
+        const int yfrac = 0x10000 - ycounter;
+        for (int i = 0; i < dw * 4; ++i)
+          *d++ = static_cast<std::uint8_t>(((line[i] + ((src[i] * ycounter) >> 16)) * yrecip) >> 16);
+        for (int i = 0; i < dw * 4; ++i) line[i] = static_cast<std::uint16_t>((src[i] * yfrac) >> 16);
+        ycounter = yspace - yfrac;
+      }
+    }
+  }
+  // pixels3d transposed to (H, W, 3): bytes are B, G, R, X in memory.
+  for (int y = 0; y < dh; ++y)
+    for (int x = 0; x < dw; ++x) {
+      const std::uint8_t* p = &dst[(std::size_t(y) * dw + std::size_t(x)) * 4];
+      std::uint8_t* o = &out[(std::size_t(y) * dw + std::size_t(x)) * 3];
+      o[0] = p[2];
+      o[1] = p[1];
+      o[2] = p[0];
+    }
+}
+
+Pt b2mul(const b2Transform& xf, double vx, double vy) {
+  const b2Vec2 v = b2Mul(xf, b2Vec2(static_cast<float>(vx), static_cast<float>(vy)));
+  return {v.x, v.y};
+}
+
+}  // namespace
+
+void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_t, 96 * 96 * 3> out) {
+  thread_local Canvas cv;
+  std::fill(cv.px.begin(), cv.px.end(), 0u);
+
+  const b2Body& hull = phys.hull();
+  const double angle = -double(hull.GetAngle());
+  const double t = phys.time();
+  const double zoom = 0.1 * kScale * std::max(1 - t, 0.0) + kZoom * kScale * std::min(t, 1.0);
+  const double scroll_x = -double(hull.GetPosition().x) * zoom;
+  const double scroll_y = -double(hull.GetPosition().y) * zoom;
+  Pt tr = rotate_rad({scroll_x, scroll_y}, angle);
+  tr = {kW / 2.0 + tr[0], kH / 4.0 + tr[1]};
+
+  auto col = [](const std::array<double, 3>& c) {
+    return rgb(static_cast<int>(c[0]), static_cast<int>(c[1]), static_cast<int>(c[2]));
+  };
+
+  // _render_road: background, grass patches, road tiles with their kerbs.
+  const double b = kPlayfield;
+  const Pt field[4] = {{b, b}, {b, -b}, {-b, -b}, {-b, b}};
+  draw_colored_polygon(cv, field, 4, col(phys.bg_color()), zoom, tr, angle, false);
+  const std::uint32_t grass = col(phys.grass_color());
+  for (int x = -20; x < 20; x += 2)
+    for (int y = -20; y < 20; y += 2) {
+      const Pt g[4] = {{kGrassDim * x + kGrassDim, kGrassDim * y + 0},
+                       {kGrassDim * x + 0, kGrassDim * y + 0},
+                       {kGrassDim * x + 0, kGrassDim * y + kGrassDim},
+                       {kGrassDim * x + kGrassDim, kGrassDim * y + kGrassDim}};
+      draw_colored_polygon(cv, g, 4, grass, zoom, tr, angle, true);
+    }
+  const CarRacingTrack& track = phys.track();
+  const auto& rc = phys.road_color();
+  const int n = static_cast<int>(track.tiles.size());
+  for (int i = 0; i < n; ++i) {
+    const double c = phys.road_recolored()[i] ? 0.0 : 0.01 * (i % 3) * 255;
+    const std::uint32_t tile_color = rgb(static_cast<int>(rc[0] + c), static_cast<int>(rc[1] + c), static_cast<int>(rc[2] + c));
+    const auto& q = track.tiles[i];
+    const Pt tile[4] = {q[0], q[1], q[2], q[3]};
+    draw_colored_polygon(cv, tile, 4, tile_color, zoom, tr, angle, true);
+    if (track.border[i]) {
+      const auto& p1 = track.track[i];
+      const auto& p2 = track.track[(i - 1 + n) % n];
+      const double side = track.border_side[i];
+      const double beta1 = p1[1], x1 = p1[2], y1 = p1[3];
+      const double beta2 = p2[1], x2 = p2[2], y2 = p2[3];
+      const Pt kerb[4] = {
+          {x1 + side * kTrackWidth * std::cos(beta1), y1 + side * kTrackWidth * std::sin(beta1)},
+          {x1 + side * (kTrackWidth + kBorder) * std::cos(beta1), y1 + side * (kTrackWidth + kBorder) * std::sin(beta1)},
+          {x2 + side * (kTrackWidth + kBorder) * std::cos(beta2), y2 + side * (kTrackWidth + kBorder) * std::sin(beta2)},
+          {x2 + side * kTrackWidth * std::cos(beta2), y2 + side * kTrackWidth * std::sin(beta2)}};
+      draw_colored_polygon(cv, kerb, 4, i % 2 == 0 ? rgb(255, 255, 255) : rgb(255, 0, 0), zoom, tr, angle, true);
+    }
+  }
+
+  // Car.draw(..., draw_particles=False): wheels then hull, each fixture as pygame.draw.polygon.
+  auto to_screen = [&](Pt v) {
+    const Pt r = rotate_rad(v, angle);
+    return Pt{r[0] * zoom + tr[0], r[1] * zoom + tr[1]};
+  };
+  for (int k = 0; k < 5; ++k) {
+    const b2Body& body = k < 4 ? phys.wheel_body(k) : hull;
+    const b2Transform& xf = body.GetTransform();
+    const std::uint32_t color = k < 4 ? rgb(0, 0, 0) : rgb(static_cast<int>(0.8 * 255), 0, 0);
+    for (const b2Fixture* f = body.GetFixtureList(); f; f = f->GetNext()) {
+      const auto* shape = static_cast<const b2PolygonShape*>(f->GetShape());
+      Pt path[8];
+      for (int j = 0; j < shape->m_count; ++j)
+        path[j] = to_screen(b2mul(xf, shape->m_vertices[j].x, shape->m_vertices[j].y));
+      draw_fillpoly(cv, path, shape->m_count, color);
+      if (k == 4) continue;
+      const double phase = phys.wheels()[k].phase;
+      const double a1 = phase, a2 = phase + 1.2;
+      const double s1 = std::sin(a1), s2 = std::sin(a2);
+      double c1 = std::cos(a1), c2 = std::cos(a2);
+      if (s1 > 0 && s2 > 0) continue;
+      auto sign = [](double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); };
+      if (s1 > 0) c1 = sign(c1);
+      if (s2 > 0) c2 = sign(c2);
+      const Pt white[4] = {to_screen(b2mul(xf, -kWheelW * kSize, +kWheelR * c1 * kSize)),
+                           to_screen(b2mul(xf, +kWheelW * kSize, +kWheelR * c1 * kSize)),
+                           to_screen(b2mul(xf, +kWheelW * kSize, +kWheelR * c2 * kSize)),
+                           to_screen(b2mul(xf, -kWheelW * kSize, +kWheelR * c2 * kSize))};
+      draw_fillpoly(cv, white, 4, rgb(77, 77, 77));
+    }
+  }
+
+  // pygame.transform.flip(surf, False, True).
+  for (int y = 0; y < kH / 2; ++y)
+    std::swap_ranges(cv.px.begin() + std::ptrdiff_t(y) * kW, cv.px.begin() + std::ptrdiff_t(y + 1) * kW,
+                     cv.px.begin() + std::ptrdiff_t(kH - 1 - y) * kW);
+
+  // _render_indicators(WINDOW_W, WINDOW_H).
+  {
+    const double W = kW, H = kH, s = W / 40.0, h = H / 40.0;
+    const Pt bar[4] = {{W, H}, {W, H - 5 * h}, {0, H - 5 * h}, {0, H}};
+    draw_fillpoly(cv, bar, 4, rgb(0, 0, 0));
+    auto vertical = [&](double place, double val, std::uint32_t color, double value) {
+      if (!(std::abs(value) > 1e-4)) return;
+      const Pt p[4] = {{place * s, H - (h + h * val)}, {(place + 1) * s, H - (h + h * val)},
+                       {(place + 1) * s, H - h}, {(place + 0) * s, H - h}};
+      draw_fillpoly(cv, p, 4, color);
+    };
+    auto horizontal = [&](double place, double val, std::uint32_t color, double value) {
+      if (!(std::abs(value) > 1e-4)) return;
+      const Pt p[4] = {{(place + 0) * s, H - 4 * h}, {(place + val) * s, H - 4 * h},
+                       {(place + val) * s, H - 2 * h}, {(place + 0) * s, H - 2 * h}};
+      draw_fillpoly(cv, p, 4, color);
+    };
+    const b2Vec2 v = hull.GetLinearVelocity();
+    const double true_speed = std::sqrt(double(v.x) * double(v.x) + double(v.y) * double(v.y));
+    vertical(5, 0.02 * true_speed, rgb(255, 255, 255), true_speed);
+    const auto& w = phys.wheels();
+    vertical(7, 0.01 * w[0].omega, rgb(0, 0, 255), w[0].omega);
+    vertical(8, 0.01 * w[1].omega, rgb(0, 0, 255), w[1].omega);
+    vertical(9, 0.01 * w[2].omega, rgb(51, 0, 255), w[2].omega);
+    vertical(10, 0.01 * w[3].omega, rgb(51, 0, 255), w[3].omega);
+    const double steer = phys.wheel_joint_angle(0);
+    horizontal(20, -10.0 * steer, rgb(0, 255, 0), steer);
+    const double spin = hull.GetAngularVelocity();
+    horizontal(30, -0.8 * spin, rgb(255, 0, 0), spin);
+  }
+  // The reward counter text is not drawn (see the header).
+
+  smoothscale(cv, out);
+}
+
+}  // namespace erts::envs::box2d

@@ -1,0 +1,28 @@
+// CarRacing's "state_pixels" observation: a software port of what car_racing.py _render does
+// with pygame (Gymnasium 3f0476a8c; pygame's sources followed: src_c/SDL_gfx/SDL_gfxPrimitives.c
+// filledPolygonColorMT, aapolygonColor, _aalineColor, _putPixelAlpha (DEFAULT_ALPHA_PIXEL_ROUTINE),
+// hline/vline; src_c/draw.c draw_fillpoly; src_c/math.c _vector2_rotate_helper;
+// src_c/transform.c scalesmooth with filter_shrink_X/Y_ONLYC).
+//
+// Pipeline, as Gymnasium's: a 1000x800 XRGB8888 canvas; the background, grass patches and road
+// tiles (and kerbs) rotated and zoomed around the car, each drawn by gfxdraw.aapolygon then
+// gfxdraw.filled_polygon; the wheels (with their white phase marks) and hull by
+// pygame.draw.polygon; a vertical flip; the indicator bar (pygame.draw.polygon); then
+// pygame.transform.smoothscale to 96x96.
+//
+// NOT reproduced: the reward counter text (pygame.font, FreeSansBold 42 px, drawn at the bottom
+// left of the canvas): its pixels are left as the black indicator bar under it. So the frames
+// cannot equal Gymnasium's where the digits are (the bottom-left corner of the 96x96 frame).
+// Where else they differ is measured by tests/box2d/car_racing_test.cpp.
+#pragma once
+#include <cstdint>
+#include <span>
+
+namespace erts::envs::box2d {
+
+class CarRacingPhysics;
+
+// Writes the 96x96x3 observation (row-major HWC, uint8 values) of the physics' current state.
+void render_car_racing_state(const CarRacingPhysics& physics, std::span<std::uint8_t, 96 * 96 * 3> out);
+
+}  // namespace erts::envs::box2d
