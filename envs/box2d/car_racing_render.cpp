@@ -327,52 +327,68 @@ void draw_fillpoly(Canvas& cv, const Pt* pts, int n, std::uint32_t color) {
   }
 }
 
-// pygame.transform.smoothscale(1000x800 -> 96x96): scalesmooth with filter_shrink_X_ONLYC into
-// a 96x800 buffer, then filter_shrink_Y_ONLYC; per byte of the 32-bit pixels.
+// pygame.transform.smoothscale(1000x800 -> 96x96) as pygame runs it on x86-64: scalesmooth with
+// the SSE filters (scale_mmx64: filter_shrink_X_SSE into a 96x800 buffer, then
+// filter_shrink_Y_SSE), whose 14-bit fixed point (pmulhuw, packuswb) differs from the generic C
+// filters' 16-bit one in the last unit; per byte of the 32-bit pixels.
+std::uint8_t pack_us(std::uint32_t w16) {  // packuswb of one word
+  const auto v = static_cast<std::int16_t>(static_cast<std::uint16_t>(w16));
+  return static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+}
+std::uint32_t mulhu(std::uint32_t a, std::uint32_t b) { return ((a & 0xffffu) * (b & 0xffffu)) >> 16; }
+
 void smoothscale(const Canvas& cv, std::span<std::uint8_t, 96 * 96 * 3> out) {
   constexpr int dw = kStateW, dh = kStateH;
   std::vector<std::uint8_t> temp(std::size_t(dw) * kH * 4);
   {
-    const int xspace = 0x10000 * kW / dw;
-    const int xrecip = static_cast<int>(0x100000000LL / xspace);
+    const std::uint32_t xspace = 0x4000 * kW / dw;
+    const std::uint32_t xrecip = 0x40000000 / xspace;
     for (int y = 0; y < kH; y++) {
-      std::uint16_t acc[4] = {0, 0, 0, 0};
-      int xcounter = xspace;
+      std::uint32_t acc[4] = {0, 0, 0, 0};
+      std::uint32_t xc = xspace;
       std::uint8_t* dst = &temp[std::size_t(y) * dw * 4];
       for (int x = 0; x < kW; x++) {
         const std::uint32_t p = cv.px[std::size_t(y) * kW + std::size_t(x)];
-        const int src[4] = {int(p & 255), int((p >> 8) & 255), int((p >> 16) & 255), int(p >> 24)};
-        if (xcounter > 0x10000) {
-          for (int c = 0; c < 4; ++c) acc[c] = static_cast<std::uint16_t>(acc[c] + src[c]);
-          xcounter -= 0x10000;
+        const std::uint32_t src[4] = {p & 255, (p >> 8) & 255, (p >> 16) & 255, p >> 24};
+        if (xc > 0x4000) {
+          for (int c = 0; c < 4; ++c) acc[c] = (acc[c] + src[c]) & 0xffffu;
+          xc -= 0x4000;
         } else {
-          const int xfrac = 0x10000 - xcounter;
-          for (int c = 0; c < 4; ++c)
-            *dst++ = static_cast<std::uint8_t>(((acc[c] + ((src[c] * xcounter) >> 16)) * xrecip) >> 16);
-          for (int c = 0; c < 4; ++c) acc[c] = static_cast<std::uint16_t>((src[c] * xfrac) >> 16);
-          xcounter = xspace - xfrac;
+          const std::uint32_t w = xc & 0xffffu, f = (0x4000u - w) & 0xffffu;
+          for (int c = 0; c < 4; ++c) {
+            const std::uint32_t s4 = (src[c] << 2) & 0xffffu;
+            const std::uint32_t a = mulhu(s4, w), b = mulhu(s4, f);
+            *dst++ = pack_us(mulhu((acc[c] + a) & 0xffffu, xrecip));
+            acc[c] = b;
+          }
+          xc += xspace;
+          xc -= 0x4000;
         }
       }
     }
   }
   std::vector<std::uint8_t> dst(std::size_t(dw) * dh * 4);
   {
-    const int yspace = 0x10000 * kH / dh;
-    const int yrecip = static_cast<int>(0x100000000LL / yspace);
-    int ycounter = yspace;
-    std::vector<std::uint16_t> line(std::size_t(dw) * 4, 0);
+    const std::uint32_t yspace = 0x4000 * kH / dh;
+    const std::uint32_t yrecip = 0x40000000 / yspace;
+    std::uint32_t yc = yspace;
+    std::vector<std::uint32_t> line(std::size_t(dw) * 4, 0);
     std::uint8_t* d = dst.data();
     for (int y = 0; y < kH; y++) {
       const std::uint8_t* src = &temp[std::size_t(y) * dw * 4];
-      if (ycounter > 0x10000) {
-        for (int i = 0; i < dw * 4; ++i) line[i] = static_cast<std::uint16_t>(line[i] + src[i]);
-        ycounter -= 0x10000;
+      if (yc > 0x4000) {
+        for (int i = 0; i < dw * 4; ++i) line[i] = (line[i] + src[i]) & 0xffffu;
+        yc -= 0x4000;
       } else {
-        const int yfrac = 0x10000 - ycounter;
-        for (int i = 0; i < dw * 4; ++i)
-          *d++ = static_cast<std::uint8_t>(((line[i] + ((src[i] * ycounter) >> 16)) * yrecip) >> 16);
-        for (int i = 0; i < dw * 4; ++i) line[i] = static_cast<std::uint16_t>((src[i] * yfrac) >> 16);
-        ycounter = yspace - yfrac;
+        const std::uint32_t w = yc & 0xffffu, f = (0x4000u - w) & 0xffffu;
+        for (int i = 0; i < dw * 4; ++i) {
+          const std::uint32_t s4 = (std::uint32_t(src[i]) << 2) & 0xffffu;
+          const std::uint32_t b = mulhu(s4, f), a = mulhu(s4, w);
+          *d++ = pack_us(mulhu((line[i] + a) & 0xffffu, yrecip));
+          line[i] = b;
+        }
+        yc += yspace;
+        yc -= 0x4000;
       }
     }
   }
