@@ -184,6 +184,10 @@ set_tests_properties(slurm_fixture_start PROPERTIES FIXTURES_SETUP slurm LABELS 
 set_tests_properties(slurm_fixture_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm)
 set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 900)
 
+# tests/box2d/car_racing_test.cpp decodes Gymnasium's recorded CarRacing frames (PNG).
+find_package(PNG REQUIRED)
+target_link_libraries(car_racing_test PRIVATE PNG::PNG)
+
 # tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
 add_dependencies(box2d23_interpose_test erts)
 

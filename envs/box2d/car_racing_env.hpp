@@ -2,10 +2,11 @@
 // CarRacing.__init__ for the spaces). The physics is CarRacingPhysics; this class only maps the
 // Env interface onto it.
 //
-// The observation (96x96x3 uint8 "state_pixels", flattened HWC into the float buffer) is NOT
-// rendered yet: it is all zeros. Gymnasium draws it with pygame; the software rasteriser that
-// would reproduce it is still to be written. Rewards, termination and the car's motion do not
-// depend on it.
+// The observation (96x96x3 uint8 "state_pixels", flattened HWC into the float buffer, values
+// 0-255) is car_racing_render's port of Gymnasium's pygame drawing. It is close to Gymnasium's
+// but not equal: the reward counter's digits (bottom left) are not drawn, and a few pixels of
+// the car differ (tests/box2d/car_racing_test.cpp measures both). Rewards, termination and the
+// car's motion do not depend on it.
 #pragma once
 #include "envs/box2d/car_racing_physics.hpp"
 #include "envs/env.hpp"

@@ -10,8 +10,8 @@
 // 1000 / N). Car.step's friction model runs in float64 as Python computes it, reading Box2D's
 // float32 state and handing it float32 forces.
 //
-// Not ported: the skid-mark particles (drawn only, and not in the state_pixels observation) and
-// the rendering (the observation is not computed here; see car_racing_env.hpp).
+// Not ported: the skid-mark particles (drawn only, and not in the state_pixels observation). The
+// observation is drawn from this state by car_racing_render.
 //
 // Unlike Gymnasium, reset() builds a fresh b2World every time, so an episode depends on its
 // seed alone (Gymnasium's recordings were made on fresh envs).

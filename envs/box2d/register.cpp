@@ -73,7 +73,7 @@ ParamSpec bool_spec(std::string name, std::string def, std::string doc) {
 }
 
 // CarRacing.__init__'s arguments (car_racing.py lines 232-238); render_mode and verbose are not
-// parameters (erts's observation is not rendered yet: see car_racing_env.hpp).
+// parameters (the observation is always the state_pixels frame: see car_racing_env.hpp).
 Schema car_racing_schema() {
   Schema s{max_steps_spec(1000)};
   s.push_back(bool_spec("continuous", "true",
@@ -111,7 +111,7 @@ void register_box2d_envs(EnvRegistry& r) {
            return std::make_unique<LunarLanderEnv>(lander_config(p, true),
                                                    static_cast<int>(p.get_int("max_episode_steps")));
          }});
-  r.add({"CarRacing-v3", "gymnasium/envs/box2d/car_racing.py (Gymnasium 3f0476a8c); observation not rendered (zeros)",
+  r.add({"CarRacing-v3", "gymnasium/envs/box2d/car_racing.py (Gymnasium 3f0476a8c); observation close to, not equal to, Gymnasium's (no reward text)",
          car_racing_schema(), [](const ParamSet& p) -> std::unique_ptr<Env> {
            box2d::CarRacingConfig c;
            c.continuous = p.get_bool("continuous");

@@ -2,6 +2,9 @@
 // the generated tracks of seeds 0-4, and the 100 recorded steps of each seed replayed (rewards,
 // flags and the hull's state after every step). The observation is not rendered yet (zeros), so
 // the recordings' frames are not compared.
+#include <png.h>
+
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -154,6 +157,91 @@ TEST(CarRacing, ConstantActionReturnsEqualGymnasiumsOver100Seeds) {
   }
 }
 
+// A recorded frame (96x96 RGB PNG) decoded with libpng's simplified API.
+std::vector<std::uint8_t> load_frame(const std::string& name) {
+  const std::string path = erts_test::gym_path("carracing/" + name);
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, path.c_str()))
+    throw std::runtime_error("test data missing or unreadable: " + path);
+  img.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> buf(PNG_IMAGE_SIZE(img));
+  if (img.width != 96 || img.height != 96 || !png_image_finish_read(&img, nullptr, buf.data(), 0, nullptr))
+    throw std::runtime_error("test data unreadable: not a 96x96 PNG: " + path);
+  return buf;
+}
+
+// The reward counter's digits (pygame.font, not drawn by erts) cover rows 87-91, columns 1-10
+// of the 96x96 frame; this box (with a margin) is compared apart.
+bool in_text_box(int row, int col) { return row >= 84 && col <= 14; }
+
+struct FrameDiff {
+  int outside = 0;       // pixels differing outside the text box
+  int inside = 0;        // inside it
+  int max_outside = 0;   // largest channel difference outside it
+};
+FrameDiff diff_frame(const std::vector<float>& obs, const std::vector<std::uint8_t>& ref) {
+  FrameDiff d;
+  for (int r = 0; r < 96; ++r)
+    for (int c = 0; c < 96; ++c) {
+      int m = 0;
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
+        m = std::max(m, std::abs(static_cast<int>(obs[i]) - static_cast<int>(ref[i])));
+      }
+      if (m == 0) continue;
+      if (in_text_box(r, c)) {
+        ++d.inside;
+      } else {
+        ++d.outside;
+        d.max_outside = std::max(d.max_outside, m);
+      }
+    }
+  return d;
+}
+
+// The observation against Gymnasium's frames after reset and after steps 0, 1, 10, 50, 99 of
+// each seed. Measured (erts renders no text): the reset frames and step 1's equal Gymnasium's
+// exactly outside the text box; the others differ in at most 21 of the 9216 pixels, all on the
+// car's hull and wheels (rows 67-76, a 1-pixel offset of some polygon edges on the 1000x800
+// canvas, cause not found).
+TEST(CarRacing, FramesEqualGymnasiumsOutsideTheCarAndTheText) {
+  auto env = make_env("CarRacing-v3");
+  std::vector<float> obs(env->observation_space().flat_size());
+  int frames = 0, exact = 0, worst = 0;
+  for (const auto& rec : recordings()) {
+    const auto seed = rec["seed"].get<std::uint64_t>();
+    env->reset(seed, obs);
+    auto check = [&](const std::string& name, const std::string& when) {
+      const FrameDiff d = diff_frame(obs, load_frame(name));
+      ++frames;
+      if (d.outside == 0) ++exact;
+      worst = std::max(worst, d.outside);
+      std::printf("seed %llu %s: %d px differ outside the text box (max %d), %d inside\n",
+                  (unsigned long long)seed, when.c_str(), d.outside, d.max_outside, d.inside);
+      EXPECT_LE(d.outside, 25) << "seed " << seed << " " << when;
+      EXPECT_GT(d.inside, 0) << "the text box should differ (no text is drawn)";
+      return d;
+    };
+    EXPECT_EQ(check(rec["reset_frame"].get<std::string>(), "reset").outside, 0) << "seed " << seed;
+    const auto& actions = rec["actions"];
+    for (std::size_t t = 0; t < actions.size(); ++t) {
+      std::vector<float> a;
+      for (const auto& v : actions[t]) a.push_back(static_cast<float>(v.get<double>()));
+      env->step(a, obs);
+      const std::string key = std::to_string(t);
+      if (rec["frames"].contains(key)) {
+        const FrameDiff d = check(rec["frames"][key].get<std::string>(), "step " + key);
+        if (t == 1) {
+          EXPECT_EQ(d.outside, 0) << "seed " << seed;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(frames, 30);
+  std::printf("%d/%d frames equal outside the text box; at most %d pixels differ\n", exact, frames, worst);
+}
+
 TEST(CarRacing, SameSeedSameTrajectory) {
   auto a = make_env("CarRacing-v3");
   auto b = make_env("CarRacing-v3");
@@ -228,3 +316,4 @@ TEST(CarRacing, DiscreteGasDrivesForwardAndBrakeStops) {
 
 }  // namespace
 }  // namespace erts::envs::box2d_test
+
