@@ -3,9 +3,9 @@
 // Env interface onto it.
 //
 // The observation (96x96x3 uint8 "state_pixels", flattened HWC into the float buffer, values
-// 0-255) is car_racing_render's port of Gymnasium's pygame drawing. It is close to Gymnasium's
-// but not equal: the reward counter's digits (bottom left) are not drawn, and a few pixels of
-// the car differ (tests/box2d/car_racing_test.cpp measures both). Rewards, termination and the
+// 0-255) is car_racing_render's port of Gymnasium's pygame drawing: equal to Gymnasium's
+// recorded frames except where the reward counter's digits are (bottom left, ~43 of 9216
+// pixels), which are not drawn (tests/box2d/car_racing_test.cpp). Rewards, termination and the
 // car's motion do not depend on it.
 #pragma once
 #include "envs/box2d/car_racing_physics.hpp"

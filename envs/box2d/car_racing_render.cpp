@@ -267,14 +267,18 @@ void draw_colored_polygon(Canvas& cv, const Pt* poly, int n, std::uint32_t color
   gfx_filled_polygon(cv, vx, vy, n, color);
 }
 
-// pygame.draw.polygon(surface, color, points) with width 0: draw.c draw_fillpoly (points to int
-// by truncation).
+// pygame.draw.polygon(surface, color, points) with width 0: draw.c draw_fillpoly as pygame
+// 2.1.3-2.5.2 have it, in int arithmetic (points to int by truncation; each edge's intersection
+// x1 + (y - y1) * (x2 - x1) / (y2 - y1) with C's integer division). pygame 2.6 computes the
+// intersection in double and truncates the sum, which moves some edges of the car by a pixel;
+// Gymnasium's recorded frames match the int version exactly.
 void draw_fillpoly(Canvas& cv, const Pt* pts, int n, std::uint32_t color) {
   int px[8] = {}, py[8] = {};
   for (int k = 0; k < n; ++k) {
     px[k] = static_cast<int>(pts[k][0]);
     py[k] = static_cast<int>(pts[k][1]);
   }
+  // drawhorzlineclipbounding: inclusive, clipped.
   auto hline = [&](int x1, int y, int x2) {
     if (y < 0 || y >= kH) return;
     if (x2 < x1) std::swap(x1, x2);
@@ -283,26 +287,26 @@ void draw_fillpoly(Canvas& cv, const Pt* pts, int n, std::uint32_t color) {
     if (x2 < 0 || x1 >= kW) return;
     for (int x = x1; x <= x2; ++x) cv.at(x, y) = color;
   };
-  double miny = py[0], maxy = py[0];
+  int miny = py[0], maxy = py[0];
   for (int i = 1; i < n; i++) {
-    miny = std::min(miny, double(py[i]));
-    maxy = std::max(maxy, double(py[i]));
+    miny = std::min(miny, py[i]);
+    maxy = std::max(maxy, py[i]);
   }
-  if (miny == maxy) {
+  if (miny == maxy) {  // one pixel high
     int minx = px[0], maxx = px[0];
     for (int i = 1; i < n; i++) {
       minx = std::min(minx, px[i]);
       maxx = std::max(maxx, px[i]);
     }
-    hline(minx, static_cast<int>(miny), maxx);
+    hline(minx, miny, maxx);
     return;
   }
   int xs[8] = {};
-  for (double y = miny; y <= maxy; y++) {
+  for (int y = miny; y <= maxy; y++) {
     int count = 0;
     for (int i = 0; i < n; i++) {
       const int ip = i ? i - 1 : n - 1;
-      double y1 = py[ip], y2 = py[i], x1, x2;
+      int y1 = py[ip], y2 = py[i], x1, x2;
       if (y1 < y2) {
         x1 = px[ip];
         x2 = px[i];
@@ -312,18 +316,19 @@ void draw_fillpoly(Canvas& cv, const Pt* pts, int n, std::uint32_t color) {
         x2 = px[ip];
         x1 = px[i];
       } else {
-        continue;
+        continue;  // horizontal edges: below
       }
       if (((y >= y1) && (y < y2)) || ((y == maxy) && (y2 == maxy)))
-        xs[count++] = static_cast<int>((y - y1) * (x2 - x1) / (y2 - y1) + x1);
+        xs[count++] = (y - y1) * (x2 - x1) / (y2 - y1) + x1;
     }
     sort_small(xs, count);
-    for (int i = 0; i + 1 < count; i += 2) hline(xs[i], static_cast<int>(y), xs[i + 1]);
+    for (int i = 0; i + 1 < count; i += 2) hline(xs[i], y, xs[i + 1]);
   }
+  // Horizontal edges strictly between the top and the bottom.
   for (int i = 0; i < n; i++) {
     const int ip = i ? i - 1 : n - 1;
-    const double y = py[i];
-    if ((miny < y) && (py[ip] == y) && (y < maxy)) hline(px[i], static_cast<int>(y), px[ip]);
+    const int y = py[i];
+    if ((miny < y) && (py[ip] == y) && (y < maxy)) hline(px[i], y, px[ip]);
   }
 }
 

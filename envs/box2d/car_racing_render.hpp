@@ -1,8 +1,9 @@
 // CarRacing's "state_pixels" observation: a software port of what car_racing.py _render does
 // with pygame (Gymnasium 3f0476a8c; pygame's sources followed: src_c/SDL_gfx/SDL_gfxPrimitives.c
 // filledPolygonColorMT, aapolygonColor, _aalineColor, _putPixelAlpha (DEFAULT_ALPHA_PIXEL_ROUTINE),
-// hline/vline; src_c/draw.c draw_fillpoly; src_c/math.c _vector2_rotate_helper;
-// src_c/transform.c scalesmooth with filter_shrink_X/Y_ONLYC).
+// hline/vline; src_c/draw.c draw_fillpoly (pygame 2.5.2's integer version); src_c/math.c
+// _vector2_rotate_helper; src_c/transform.c scalesmooth with src_c/scale_mmx64's SSE shrink
+// filters, which pygame selects on x86-64).
 //
 // Pipeline, as Gymnasium's: a 1000x800 XRGB8888 canvas; the background, grass patches and road
 // tiles (and kerbs) rotated and zoomed around the car, each drawn by gfxdraw.aapolygon then
@@ -12,8 +13,9 @@
 //
 // NOT reproduced: the reward counter text (pygame.font, FreeSansBold 42 px, drawn at the bottom
 // left of the canvas): its pixels are left as the black indicator bar under it. So the frames
-// cannot equal Gymnasium's where the digits are (the bottom-left corner of the 96x96 frame).
-// Where else they differ is measured by tests/box2d/car_racing_test.cpp.
+// cannot equal Gymnasium's where the digits are (rows 87-91, columns 1-10 of the 96x96 frame:
+// about 43 pixels). Everywhere else, Gymnasium's 30 recorded frames (seeds 0-4, after reset and
+// steps 0, 1, 10, 50, 99) are reproduced exactly (tests/box2d/car_racing_test.cpp).
 #pragma once
 #include <cstdint>
 #include <span>

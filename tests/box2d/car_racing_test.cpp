@@ -123,29 +123,31 @@ TEST(CarRacing, ReplaysGymnasiumRolloutsBitForBit) {
 // heuristics.json: Gymnasium's returns of three constant actions held for the first 100 steps
 // after reset(seed), seeds 0-99 (one Gymnasium env reused across the seeds; erts builds a fresh
 // world per reset, which changes at most the order of the sensor callbacks within a step). The
-// return is the rewards summed in step order.
+// return is the rewards summed in step order. Run on the physics alone (no frames drawn: the
+// rewards do not depend on them), reset as Env::reset(seed) does, from default_rng(seed).
 TEST(CarRacing, ConstantActionReturnsEqualGymnasiumsOver100Seeds) {
   const auto h = load_json("heuristics.json");
   const auto& by_action = h["envs"]["CarRacing-v3"]["by_action"];
   const std::vector<std::pair<std::string, std::vector<float>>> actions = {
       {"[0, 0.5, 0]", {0.0f, 0.5f, 0.0f}}, {"[0.1, 0.3, 0]", {0.1f, 0.3f, 0.0f}},
       {"[0, 0.7, 0.1]", {0.0f, 0.7f, 0.1f}}};
-  auto env = make_env("CarRacing-v3");
-  std::vector<float> obs(env->observation_space().flat_size());
+  CarRacingPhysics physics{box2d::CarRacingConfig{}};
   for (const auto& [key, act] : actions) {
+    const std::array<double, 3> action{act[0], act[1], act[2]};
     const auto& rec = by_action[key];
     ASSERT_EQ(rec["returns"].size(), 100u) << key;
     int equal = 0;
     double worst = 0;
     for (int seed = 0; seed < 100; ++seed) {
-      env->reset(static_cast<std::uint64_t>(seed), obs);
+      rng::Generator np_random(static_cast<std::uint64_t>(seed));
+      physics.reset(np_random);
       double ret = 0;
       int len = 0;
       for (int t = 0; t < 100; ++t) {
-        const StepResult s = env->step(act, obs);
-        ret += s.reward;
+        const auto out = physics.step_continuous(action);
+        ret += out.reward;
         ++len;
-        if (s.terminated || s.truncated) break;
+        if (out.terminated) break;
       }
       const double diff = std::abs(ret - rec["returns"][seed].get<double>());
       worst = std::max(worst, diff);
@@ -201,11 +203,11 @@ FrameDiff diff_frame(const std::vector<float>& obs, const std::vector<std::uint8
 }
 
 // The observation against Gymnasium's frames after reset and after steps 0, 1, 10, 50, 99 of
-// each seed. Measured (erts renders no text): the reset frames and step 1's equal Gymnasium's
-// exactly outside the text box; the others differ in at most 21 of the 9216 pixels, all on the
-// car's hull and wheels (rows 67-76, a 1-pixel offset of some polygon edges on the 1000x800
-// canvas, cause not found).
-TEST(CarRacing, FramesEqualGymnasiumsOutsideTheCarAndTheText) {
+// each seed: every pixel outside the text box equal (erts draws no text; inside the box about
+// 43 pixels differ). With pygame 2.6's double-precision draw_fillpoly instead of 2.5's integer
+// one, 20 of these 30 frames differed in 1-21 pixels of the car; with the generic C smoothscale
+// filters instead of the SSE ones, every frame differed by 1 in 15-40 pixels.
+TEST(CarRacing, FramesEqualGymnasiumsOutsideTheText) {
   auto env = make_env("CarRacing-v3");
   std::vector<float> obs(env->observation_space().flat_size());
   int frames = 0, exact = 0, worst = 0;
@@ -219,11 +221,10 @@ TEST(CarRacing, FramesEqualGymnasiumsOutsideTheCarAndTheText) {
       worst = std::max(worst, d.outside);
       std::printf("seed %llu %s: %d px differ outside the text box (max %d), %d inside\n",
                   (unsigned long long)seed, when.c_str(), d.outside, d.max_outside, d.inside);
-      EXPECT_LE(d.outside, 25) << "seed " << seed << " " << when;
+      EXPECT_EQ(d.outside, 0) << "seed " << seed << " " << when;
       EXPECT_GT(d.inside, 0) << "the text box should differ (no text is drawn)";
-      return d;
     };
-    EXPECT_EQ(check(rec["reset_frame"].get<std::string>(), "reset").outside, 0) << "seed " << seed;
+    check(rec["reset_frame"].get<std::string>(), "reset");
     const auto& actions = rec["actions"];
     for (std::size_t t = 0; t < actions.size(); ++t) {
       std::vector<float> a;
@@ -231,10 +232,7 @@ TEST(CarRacing, FramesEqualGymnasiumsOutsideTheCarAndTheText) {
       env->step(a, obs);
       const std::string key = std::to_string(t);
       if (rec["frames"].contains(key)) {
-        const FrameDiff d = check(rec["frames"][key].get<std::string>(), "step " + key);
-        if (t == 1) {
-          EXPECT_EQ(d.outside, 0) << "seed " << seed;
-        }
+        check(rec["frames"][key].get<std::string>(), "step " + key);
       }
     }
   }
