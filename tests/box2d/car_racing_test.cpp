@@ -295,6 +295,31 @@ TEST(CarRacing, RegisteredWithGymnasiumsParameters) {
   EXPECT_NE(rp.road_color()[0], 102.0);
 }
 
+// Leaving the playfield (|x| or |y| > 2000 / 6) ends the episode with reward -100 (line 604).
+// No recording reaches it: gas 0.3 straight ahead from the start of seed 0's track (which, as
+// every track, starts near (225, 0) heading +y) leaves it at y > 333.3 after about 310 steps
+// (full gas spins the car on the grass instead).
+TEST(CarRacing, LeavingThePlayfieldTerminatesWithMinus100) {
+  CarRacingPhysics physics{box2d::CarRacingConfig{}};
+  rng::Generator np_random(0);
+  physics.reset(np_random);
+  const std::array<double, 3> gas{0.0, 0.3, 0.0};
+  int t = 0;
+  CarRacingPhysics::Outcome out;
+  for (; t < 2000 && !out.terminated; ++t) {
+    out = physics.step_continuous(gas);
+    if (!out.terminated) {
+      ASSERT_LE(std::abs(double(physics.hull_state().y)), box2d::car_racing::kPlayfield) << t;
+    }
+  }
+  ASSERT_TRUE(out.terminated) << "still on the playfield after " << t << " steps";
+  const auto h = physics.hull_state();
+  EXPECT_GT(double(h.y), box2d::car_racing::kPlayfield);
+  EXPECT_EQ(out.reward, -100.0);
+  EXPECT_FALSE(out.lap_finished);
+  std::printf("off the playfield after %d steps at (%.1f, %.1f)\n", t, double(h.x), double(h.y));
+}
+
 TEST(CarRacing, DiscreteGasDrivesForwardAndBrakeStops) {
   EnvRegistry r;
   register_box2d_envs(r);
