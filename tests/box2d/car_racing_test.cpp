@@ -320,6 +320,24 @@ TEST(CarRacing, LeavingThePlayfieldTerminatesWithMinus100) {
   std::printf("off the playfield after %d steps at (%.1f, %.1f)\n", t, double(h.x), double(h.y));
 }
 
+// lap_complete_percent reaches FrictionDetector: a lap ends when tile 0 is touched with more
+// than that fraction of the tiles visited. The car starts on tile 0 (reset's step(None) visits
+// it), so with 0 the first step already ends the lap; with Gymnasium's 0.95 it does not.
+TEST(CarRacing, LapCompletePercentEndsTheLap) {
+  EnvRegistry r;
+  register_box2d_envs(r);
+  std::vector<float> obs(96 * 96 * 3);
+  auto zero = r.make("CarRacing-v3", {{"lap_complete_percent", {"0", "test"}}});
+  zero->reset(2, obs);
+  const StepResult s0 = zero->step(std::vector<float>{0, 0, 0}, obs);
+  EXPECT_TRUE(s0.terminated);
+  auto def = r.make("CarRacing-v3");
+  def->reset(2, obs);
+  const StepResult s1 = def->step(std::vector<float>{0, 0, 0}, obs);
+  EXPECT_FALSE(s1.terminated);
+  EXPECT_EQ(s0.reward, s1.reward);  // the same tiles paid, minus 0.1
+}
+
 TEST(CarRacing, DiscreteGasDrivesForwardAndBrakeStops) {
   EnvRegistry r;
   register_box2d_envs(r);
