@@ -131,6 +131,15 @@ TEST(CarRacing, ConstantActionReturnsEqualGymnasiumsOver100Seeds) {
   const std::vector<std::pair<std::string, std::vector<float>>> actions = {
       {"[0, 0.5, 0]", {0.0f, 0.5f, 0.0f}}, {"[0.1, 0.3, 0]", {0.1f, 0.3f, 0.0f}},
       {"[0, 0.7, 0.1]", {0.0f, 0.7f, 0.1f}}};
+  // Seeds whose track took more than one _create_track attempt: their returns check the retry
+  // path (each failed attempt's 24 draws consumed) as well.
+  int retried = 0;
+  for (int seed = 0; seed < 100; ++seed) {
+    rng::Generator g(static_cast<std::uint64_t>(seed));
+    if (box2d::generate_car_racing_track(g).attempts > 1) ++retried;
+  }
+  std::printf("%d of seeds 0-99 needed more than one track attempt\n", retried);
+  EXPECT_GE(retried, 1) << "the retry path would go unchecked";
   CarRacingPhysics physics{box2d::CarRacingConfig{}};
   for (const auto& [key, act] : actions) {
     const std::array<double, 3> action{act[0], act[1], act[2]};
