@@ -228,8 +228,10 @@ void gfx_filled_polygon(Canvas& cv, const std::int16_t* vx, const std::int16_t* 
         continue;
       }
       if (((y >= y1) && (y < y2)) || ((y == maxy) && (y > y1) && (y <= y2)))
+        // In 64 bits (SDL_gfx's int products never overflow at these coordinates: |y - y1| and
+        // |x2 - x1| stay below 32768).
         ints_buf[ints++] = static_cast<int>(
-            static_cast<std::int64_t>((65536 * (y - y1)) / (y2 - y1)) * (x2 - x1) + std::int64_t(65536) * x1);
+            (std::int64_t(65536) * (y - y1)) / (y2 - y1) * (x2 - x1) + std::int64_t(65536) * x1);
     }
     sort_small(ints_buf, ints);
     for (int i = 0; i + 1 < ints; i += 2) {
