@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "envs/box2d/car_racing_physics.hpp"
@@ -88,7 +89,7 @@ struct Canvas {
     if (x2 < 0 || x1 > kW - 1 || y < 0 || y > kH - 1) return;
     x1 = std::max(x1, 0);
     x2 = std::min(x2, kW - 1);
-    for (int x = x1; x <= x2; ++x) at(x, y) = color;
+    std::fill_n(&at(x1, y), x2 - x1 + 1, color);
   }
   void vline(int x, int y1, int y2, std::uint32_t color) {
     if (y1 > y2) std::swap(y1, y2);
@@ -211,7 +212,10 @@ void gfx_filled_polygon(Canvas& cv, const std::int16_t* vx, const std::int16_t* 
     else if (vy[i] > maxy) maxy = vy[i];
   }
   int ints_buf[16] = {};
-  for (int y = miny; y <= maxy; y++) {
+  // SDL_gfx scans every row from miny to maxy; the rows off the surface draw nothing (hline clips
+  // them), so only the surface's rows are scanned: the same pixels (the playfield polygon spans
+  // ~11,000 rows at full zoom, the surface 800).
+  for (int y = std::max(miny, 0); y <= std::min(maxy, kH - 1); y++) {
     int ints = 0;
     for (int i = 0; i < n; i++) {
       const int ind1 = i ? i - 1 : n - 1, ind2 = i ? i : 0;
@@ -344,42 +348,74 @@ std::uint8_t pack_us(std::uint32_t w16) {  // packuswb of one word
 }
 std::uint32_t mulhu(std::uint32_t a, std::uint32_t b) { return ((a & 0xffffu) * (b & 0xffffu)) >> 16; }
 
-void smoothscale(const Canvas& cv, std::span<std::uint8_t, 96 * 96 * 3> out) {
-  constexpr int dw = kStateW, dh = kStateH;
-  std::vector<std::uint8_t> temp(std::size_t(dw) * kH * 4);
-  {
-    const std::uint32_t xspace = 0x4000 * kW / dw;
-    const std::uint32_t xrecip = 0x40000000 / xspace;
-    for (int y = 0; y < kH; y++) {
-      std::uint32_t acc[4] = {0, 0, 0, 0};
-      std::uint32_t xc = xspace;
-      std::uint8_t* dst = &temp[std::size_t(y) * dw * 4];
-      for (int x = 0; x < kW; x++) {
-        const std::uint32_t p = cv.px[std::size_t(y) * kW + std::size_t(x)];
-        const std::uint32_t src[4] = {p & 255, (p >> 8) & 255, (p >> 16) & 255, p >> 24};
-        if (xc > 0x4000) {
-          for (int c = 0; c < 4; ++c) acc[c] = (acc[c] + src[c]) & 0xffffu;
-          xc -= 0x4000;
-        } else {
-          const std::uint32_t w = xc & 0xffffu, f = (0x4000u - w) & 0xffffu;
-          for (int c = 0; c < 4; ++c) {
-            const std::uint32_t s4 = (src[c] << 2) & 0xffffu;
-            const std::uint32_t a = mulhu(s4, w), b = mulhu(s4, f);
-            *dst++ = pack_us(mulhu((acc[c] + a) & 0xffffu, xrecip));
-            acc[c] = b;
-          }
-          xc += xspace;
-          xc -= 0x4000;
-        }
+// The X pass's schedule is the same for every row: output column j sums the source pixels
+// [full_begin[j], boundary[j]) whole, then splits pixel boundary[j] by the weights w[j] (into j)
+// and f[j] (carried into j + 1). The sums run on two channels at a time (B and R in the 16-bit
+// halves of p & 0x00ff00ff, G alone): SSE's 16-bit words never wrap here (at most 11 source
+// pixels of 255 plus a carry below 256 per column), so this is the same arithmetic. The X byte
+// (no alpha: always 0) is not carried.
+struct ShrinkSchedule {
+  std::array<int, kStateW> full_begin{}, boundary{};
+  std::array<std::uint32_t, kStateW> w{}, f{};
+  std::uint32_t xrecip = 0;
+  ShrinkSchedule() {
+    const std::uint32_t xspace = 0x4000 * kW / kStateW;
+    xrecip = 0x40000000 / xspace;
+    std::uint32_t xc = xspace;
+    int j = 0, begin = 0;
+    for (int x = 0; x < kW; x++) {
+      if (xc > 0x4000) {
+        xc -= 0x4000;
+      } else {
+        if (j >= kStateW) throw std::logic_error("car_racing_render: smoothscale schedule overflow");
+        full_begin[j] = begin;
+        boundary[j] = x;
+        w[j] = xc & 0xffffu;
+        f[j] = (0x4000u - w[j]) & 0xffffu;
+        ++j;
+        begin = x + 1;
+        xc += xspace;
+        xc -= 0x4000;
       }
     }
+    if (j != kStateW) throw std::logic_error("car_racing_render: smoothscale schedule underflow");
   }
-  std::vector<std::uint8_t> dst(std::size_t(dw) * dh * 4);
+};
+
+void smoothscale(const Canvas& cv, std::span<std::uint8_t, 96 * 96 * 3> out) {
+  constexpr int dw = kStateW, dh = kStateH;
+  static const ShrinkSchedule sch;
+  thread_local std::vector<std::uint8_t> temp(std::size_t(dw) * kH * 4);
+  for (int y = 0; y < kH; y++) {
+    const std::uint32_t* row = &cv.px[std::size_t(y) * kW];
+    std::uint8_t* dst = &temp[std::size_t(y) * dw * 4];
+    std::uint32_t cb = 0, cg = 0, cr = 0;  // the carried parts of the last boundary pixel
+    for (int j = 0; j < dw; ++j) {
+      std::uint32_t br = 0, g = 0;
+      for (int x = sch.full_begin[j]; x < sch.boundary[j]; ++x) {
+        const std::uint32_t p = row[x];
+        br += p & 0x00ff00ffu;
+        g += (p >> 8) & 0xffu;
+      }
+      const std::uint32_t p = row[sch.boundary[j]];
+      const std::uint32_t sb = (p & 255) << 2, sg = ((p >> 8) & 255) << 2, sr = ((p >> 16) & 255) << 2;
+      const std::uint32_t w = sch.w[j], f = sch.f[j];
+      dst[0] = pack_us(mulhu(cb + (br & 0xffffu) + mulhu(sb, w), sch.xrecip));
+      dst[1] = pack_us(mulhu(cg + g + mulhu(sg, w), sch.xrecip));
+      dst[2] = pack_us(mulhu(cr + (br >> 16) + mulhu(sr, w), sch.xrecip));
+      dst[3] = 0;
+      dst += 4;
+      cb = mulhu(sb, f);
+      cg = mulhu(sg, f);
+      cr = mulhu(sr, f);
+    }
+  }
+  thread_local std::vector<std::uint8_t> dst(std::size_t(dw) * dh * 4);
   {
     const std::uint32_t yspace = 0x4000 * kH / dh;
     const std::uint32_t yrecip = 0x40000000 / yspace;
     std::uint32_t yc = yspace;
-    std::vector<std::uint32_t> line(std::size_t(dw) * 4, 0);
+    std::array<std::uint32_t, std::size_t(dw) * 4> line{};
     std::uint8_t* d = dst.data();
     for (int y = 0; y < kH; y++) {
       const std::uint8_t* src = &temp[std::size_t(y) * dw * 4];
