@@ -26,6 +26,16 @@ design:
       temperature: {type: erts_per_state, tau_min: 0.5, tau_max: 1.5, kappa: 0.5}
       world_model: {type: dynamics, horizon: 5}
       uncertainty: {type: state_uncertainty_net}
+    # Chosen by manifests/walker_tune.yaml on seeds 100-101 (best rolling-100 286.8 there, the
+    # [0.5, 1.5] range 259.6, PPO (Zoo) 258.6): a lower tau range. Its control is a fixed tau
+    # at the tuned runs' mean tau(s) over training (0.547 and 0.536 on seeds 100-101), so a gain
+    # of the per-state temperature is told apart from a gain of less noise overall.
+    "PPO (Zoo) + per-state ERTS [0.3, 1.0] (tuned)":
+      temperature: {type: erts_per_state, tau_min: 0.3, tau_max: 1.0, kappa: 0.5}
+      world_model: {type: dynamics, horizon: 5}
+      uncertainty: {type: state_uncertainty_net}
+    "PPO (Zoo), fixed tau 0.54 (its control)":
+      temperature: {type: fixed, tau: 0.54}
 seeds: 5
 eval: {every: 250000, episodes: 10, policy: greedy}
 metrics:
