@@ -6,7 +6,7 @@
 # hours on 2 cores (resumable: `erts run` again continues each trial from its checkpoint).
 # Anchors: the paper never solved it (289.1 best rolling-50); the Zoo's benchmark reports PPO
 # 287.9 at 5M steps (deterministic evaluation); CleanRL reports PPO 172 +- 96 at 8M (10 seeds).
-# Status: run, seeds 0-4 (docs/walker-solve/, README "Status").
+# Status: all four variants run, seeds 0-4 (docs/walker-solve/, README "Status"); none solved.
 study: walker-solve
 title: "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without per-state ERTS"
 base:
