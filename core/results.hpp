@@ -32,6 +32,14 @@ struct TrialResult {
   bool params_stored = true;
 };
 
+// A trial that has not finished but left a checkpoint (study/unfinished.hpp reads them): its
+// curves so far, shown by the report apart from the finished trials.
+struct UnfinishedTrial {
+  TrialResult trial;            // status "unfinished"; log: the curves so far; env_steps so far
+  std::string checkpoint_path;  // DIR/checkpoints/<id>/latest.ckpt
+  std::string written_utc;      // the checkpoint file's modification time, ISO 8601 UTC
+};
+
 struct StudyResults {
   std::string study;          // manifest `study:` name
   std::string title;
@@ -42,6 +50,7 @@ struct StudyResults {
   nlohmann::json report;      // manifest `report:` (tables, plots, baseline, paper numbers)
   std::map<std::string, std::string> provenance;  // git commit, compiler, flags, versions
   std::vector<TrialResult> trials;
+  std::vector<UnfinishedTrial> unfinished;  // not from the store: study::load_unfinished()
 };
 
 }  // namespace erts

@@ -27,6 +27,8 @@ eval: {every: 0}
 metrics:
   - "best_rolling_mean(50, return)"
   - "best_rolling_mean(100, return)"
+  - "steps_to_best_rolling_mean(50, return)"
+  - "steps_to_best_rolling_mean(100, return)"
   - "mean_last(100, return)"
   - "count(return >= 300)"
 report:
@@ -35,7 +37,9 @@ report:
       rows: variant
       columns:
         - {metric: "best_rolling_mean(50, return)", label: "Best rolling-50 return"}
+        - {metric: "steps_to_best_rolling_mean(50, return)", label: "reached at (env steps)"}
         - {metric: "best_rolling_mean(100, return)", label: "Best rolling-100 return (solved: >= 300)"}
+        - {metric: "steps_to_best_rolling_mean(100, return)", label: "reached at (env steps)"}
         - {metric: "mean_last(100, return)", label: "Final rolling-100 return"}
       paper:
         "Full stack": {"best_rolling_mean(50, return)": 289.1}

@@ -27,6 +27,7 @@ constexpr FunctionInfo kFunctions[] = {
     {"steps_to", Metric::Kind::steps_to, false, true},
     {"count", Metric::Kind::count, false, true},
     {"best_rolling_mean", Metric::Kind::best_rolling_mean, true, false},
+    {"steps_to_best_rolling_mean", Metric::Kind::steps_to_best_rolling_mean, true, false},
     {"mean_last", Metric::Kind::mean_last, true, false},
     {"frac_last", Metric::Kind::frac_last, true, true},
 };
@@ -166,7 +167,8 @@ std::string Metric::text() const {
 Better Metric::default_better() const {
   switch (kind) {
     case Kind::steps_to: return Better::lower;
-    case Kind::final: return Better::none;
+    case Kind::final:
+    case Kind::steps_to_best_rolling_mean: return Better::none;
     default: return Better::higher;
   }
 }
@@ -213,11 +215,20 @@ double evaluate(const Metric& m, const TrialLog& log) {
       return kInf;
     case Metric::Kind::count:
       return static_cast<double>(std::count_if(y.begin(), y.end(), [&](double v) { return m.holds(v); }));
-    case Metric::Kind::best_rolling_mean: {
+    case Metric::Kind::best_rolling_mean:
+    case Metric::Kind::steps_to_best_rolling_mean: {
       // Each window's mean summed afresh (not a running sum): exact for the values logged.
+      // The first window reaching the best mean gives the x of its last point.
       double best = -kInf;
-      for (std::size_t b = 0; b + w <= n; ++b) best = std::max(best, mean_of(b, b + w));
-      return best;
+      std::size_t at = w - 1;
+      for (std::size_t b = 0; b + w <= n; ++b) {
+        const double v = mean_of(b, b + w);
+        if (v > best) {
+          best = v;
+          at = b + w - 1;
+        }
+      }
+      return m.kind == Metric::Kind::best_rolling_mean ? best : s->x[at];
     }
     case Metric::Kind::mean_last: return mean_of(n - w, n);
     case Metric::Kind::frac_last: {

@@ -15,6 +15,10 @@
 //                            count(eval_return >= 500))
 //   best_rolling_mean(N, C)  max over the windows of m = min(N, n) consecutive points of their
 //                            mean (Section 6's "best 50-episode rolling average")
+//   steps_to_best_rolling_mean(N, C)
+//                            x of the last point of the first window where best_rolling_mean(N,
+//                            C) is reached ("when was the best rolling-50 reached", in env steps
+//                            for a curve logged against env steps)
 //   mean_last(N, C)          mean of the last m = min(N, n) points ("Mean length (last 100)")
 //   frac_last(N, C op X)     fraction of the last m = min(N, n) points with y_i op X
 //                            ("Fraction at cap (last 100)" is frac_last(100, length >= 2000))
@@ -25,7 +29,8 @@
 //
 // Direction, for "best in bold" and the probability of improvement: steps_to is lower-better;
 // peak, mean, count, best_rolling_mean, mean_last and frac_last are higher-better; final has no
-// default (a final tau is neither good nor bad), a table column may declare one.
+// default (a final tau is neither good nor bad), nor has steps_to_best_rolling_mean (earlier is
+// not better when the best is lower); a table column may declare one.
 #pragma once
 #include <optional>
 #include <string>
@@ -37,13 +42,16 @@ namespace erts::reports {
 enum class Better { higher, lower, none };
 
 struct Metric {
-  enum class Kind { peak, final, mean, steps_to, count, best_rolling_mean, mean_last, frac_last };
+  enum class Kind {
+    peak, final, mean, steps_to, count, best_rolling_mean, steps_to_best_rolling_mean, mean_last,
+    frac_last
+  };
   enum class Op { gt, ge, lt, le };
   Kind kind = Kind::peak;
   std::string curve;
   Op op = Op::gt;        // steps_to, count, frac_last
   double threshold = 0;  // steps_to, count, frac_last
-  int n = 0;             // best_rolling_mean, mean_last, frac_last
+  int n = 0;             // best_rolling_mean, steps_to_best_rolling_mean, mean_last, frac_last
 
   // Canonical text: single spaces, shortest round-trip numbers ("steps_to(eval_return > 200)").
   // Two spellings of one metric have the same canonical text; tables and CSV use it as the key.

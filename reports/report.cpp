@@ -14,6 +14,7 @@
 #include "reports/format.hpp"
 #include "reports/latex.hpp"
 #include "reports/markdown.hpp"
+#include "reports/metrics.hpp"
 #include "reports/plots.hpp"
 #include "reports/spec.hpp"
 #include "reports/table.hpp"
@@ -78,6 +79,65 @@ static nlohmann::json with_run_counts(nlohmann::json j, std::size_t seeds) {
   return j;
 }
 
+namespace {
+
+// The section on trials that have not finished (study/unfinished.hpp): each one's progress and
+// metrics on its curves so far, the report's tables and learning curves over them, never mixed
+// with the finished trials above.
+void write_unfinished(const StudyResults& r, const ReportSpec& spec, const std::vector<Metric>& metrics,
+                      const fs::path& plots_dir, std::ostringstream& md) {
+  StudyResults so_far;
+  so_far.study = r.study;
+  so_far.title = (r.title.empty() ? r.study : r.title) + ", unfinished trials so far";
+  so_far.cells = r.cells;
+  for (const UnfinishedTrial& u : r.unfinished) {
+    so_far.trials.push_back(u.trial);
+    so_far.trials.back().status = "done";  // the metrics and bands read done trials only
+  }
+  md << "## Unfinished trials\n\n" << r.unfinished.size()
+     << " trial(s) have not finished. What follows is computed from their latest checkpoints "
+        "(`DIR/checkpoints/<trial>/latest.ckpt`): the curves so far, not final results, and "
+        "none of it is in the tables above. `erts run` with the same manifest and `--out` "
+        "resumes them from these checkpoints.\n\n";
+  md << "| cell | seed | trial | env steps so far | episodes so far | checkpoint written |";
+  for (const Metric& m : metrics) md << " " << md_escape(m.text()) << " |";
+  md << "\n|:--|--:|:--|--:|--:|:--|";
+  for (std::size_t i = 0; i < metrics.size(); ++i) md << "--:|";
+  md << "\n";
+  for (const UnfinishedTrial& u : r.unfinished) {
+    const TrialResult& t = u.trial;
+    const Series* ep = t.log.find("return");
+    if (!ep || ep->empty()) ep = t.log.find("length");
+    md << "| " << md_escape(t.cell) << " | " << t.seed << " | `" << t.trial_id << "` | " << t.env_steps
+       << " | " << (ep ? std::to_string(ep->y.size()) : std::string("n/a")) << " | "
+       << md_escape(u.written_utc) << " |";
+    for (const Metric& m : metrics) {
+      const bool steps = m.kind == Metric::Kind::steps_to || m.kind == Metric::Kind::steps_to_best_rolling_mean ||
+                         m.kind == Metric::Kind::count;
+      md << " " << fixed(evaluate(m, t.log), steps ? 0 : m.kind == Metric::Kind::frac_last ? 2 : 1) << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
+  for (const TableSpec& ts : spec.tables) {
+    Table t = build_table(so_far, ts);
+    t.title = (t.title.empty() ? t.name : t.title) + " (unfinished trials, so far)";
+    md << markdown_table(t) << "\n";
+  }
+  for (const PlotSpec& p : spec.plots) {
+    if (p.kind != PlotSpec::Kind::learning_curve) continue;
+    PlotSpec q = p;
+    q.name = "unfinished_" + p.name;
+    if (!q.title.empty()) q.title += " (unfinished trials, so far)";
+    for (const PlotOutput& o : write_plot(so_far, q, plots_dir.string())) {
+      if (o.error.empty()) md << "![" << md_escape(o.title) << "](plots/" << o.png << ")\n\n";
+      else md << "Plot `" << o.png << "` was not drawn: " << md_escape(o.error) << "\n\n";
+    }
+  }
+}
+
+}  // namespace
+
 void write_report(const StudyResults& r, const std::string& dir) {
   ReportSpec spec;
   try {
@@ -99,7 +159,9 @@ void write_report(const StudyResults& r, const std::string& dir) {
   }
   md << "Study `" << r.study << "`";
   if (!r.manifest_path.empty()) md << " from `" << r.manifest_path << "`";
-  md << ": " << r.trials.size() << " trials, " << done << " finished, " << failed << " failed; "
+  md << ": " << r.trials.size() << " trials, " << done << " finished, " << failed << " failed";
+  if (!r.unfinished.empty()) md << ", " << r.unfinished.size() << " unfinished (checkpointed, below)";
+  md << "; "
      << fixed(wall, 1) << " s of trial wall time. Computed from the result store alone "
      << "(`erts report DIR` regenerates this file).\n\n";
   if (!r.provenance.empty()) {
@@ -156,6 +218,8 @@ void write_report(const StudyResults& r, const std::string& dir) {
         else md << "Plot `" << o.png << "` was not drawn: " << md_escape(o.error) << "\n\n";
       }
   }
+
+  if (!r.unfinished.empty()) write_unfinished(r, spec, all_metrics, plots_dir, md);
 
   // Cells whose trials are digest-identical to another cell's, seed for seed: the factor that
   // separates them had no effect on the run (a component that does nothing, or an override

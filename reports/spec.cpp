@@ -82,6 +82,7 @@ Better better_at(const json& v, const std::string& path) {
 int default_digits(const Metric& m) {
   switch (m.kind) {
     case Metric::Kind::steps_to:
+    case Metric::Kind::steps_to_best_rolling_mean:
     case Metric::Kind::count: return 0;
     case Metric::Kind::frac_last: return 2;
     case Metric::Kind::final: return 3;

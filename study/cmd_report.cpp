@@ -10,13 +10,15 @@
 #include "reports/report.hpp"
 #include "study/cli.hpp"
 #include "study/store.hpp"
+#include "study/unfinished.hpp"
 #include "study/suite.hpp"
 
 namespace erts::cli {
 
 namespace {
 int report_one(const std::string& dir) {
-  const StudyResults r = study::load_results(dir);
+  StudyResults r = study::load_results(dir);
+  r.unfinished = study::load_unfinished(dir, r, std::cerr);
   const study::DigestCheck dc = study::check_stored_digests(r);
   if (!dc.mismatches.empty()) {
     std::cerr << "erts report: " << dir << ": refusing to report: " << dc.mismatches.size()

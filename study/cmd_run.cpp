@@ -18,6 +18,7 @@
 #include "study/scheduler.hpp"
 #include "study/slurm.hpp"
 #include "study/store.hpp"
+#include "study/unfinished.hpp"
 #include "study/suite.hpp"
 
 namespace erts::cli {
@@ -50,7 +51,9 @@ int run_one(const study::StudySpec& spec, const std::string& manifest, const std
   // The trials are stored whatever happens to the report: `erts report DIR` redoes it.
   bool report_ok = true;
   try {
-    write_report(study::load_results(out), out);
+    StudyResults r = study::load_results(out);
+    r.unfinished = study::load_unfinished(out, r, std::cerr);
+    write_report(r, out);
   } catch (const std::exception& e) {
     report_ok = false;
     std::cerr << "erts: the report failed (" << e.what() << "); the results are in " << out

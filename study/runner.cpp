@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -70,9 +71,26 @@ class RunnerContext final : public TrialContext {
     if (std::chrono::duration<double>(now - last_checkpoint_).count() < opts_.checkpoint_every_s)
       return false;
     std::filesystem::create_directories(opts_.checkpoint_dir);
+    if (!wrote_trial_json_) write_trial_json();
     last_checkpoint_ = now;
     return true;
   }
+  // Which trial the checkpoints are of, so that `erts report` can show an unfinished trial's
+  // curves so far under its cell and seed (study/unfinished.hpp). Written to .tmp and renamed.
+  void write_trial_json() {
+    const nlohmann::json j = {{"trial_id", trial_.id}, {"cell_id", trial_.cell->id},
+                              {"cell", trial_.cell->label}, {"factors", trial_.cell->factors},
+                              {"seed", trial_.seed}};
+    const std::string path = opts_.checkpoint_dir + "/trial.json";
+    {
+      std::ofstream f(path + ".tmp", std::ios::binary | std::ios::trunc);
+      f << j.dump(1) << "\n";
+      if (!f) throw TrialFailure("cannot write " + path + ".tmp");
+    }
+    std::filesystem::rename(path + ".tmp", path);
+    wrote_trial_json_ = true;
+  }
+
   void save_state(nn::CheckpointWriter& w) const override {
     w.add_int("runner/trial_seed", static_cast<std::int64_t>(trial_.seed));
     w.add_int("runner/next_eval", next_eval_);
@@ -203,6 +221,7 @@ class RunnerContext final : public TrialContext {
   Clock::time_point start_;
   const RunTrialOptions& opts_;
   Clock::time_point last_checkpoint_;
+  bool wrote_trial_json_ = false;
   std::optional<rng::Generator> restored_eval_env_gen_;
   rng::SeedSequence root_;
   TrialLog log_;

@@ -35,6 +35,12 @@ TEST(Metrics, EveryKindOnAHandMadeCurve) {
   EXPECT_DOUBLE_EQ(evaluate("best_rolling_mean(2, eval_return)", log), 340);
   EXPECT_DOUBLE_EQ(evaluate("best_rolling_mean(3, eval_return)", log), (250 + 180 + 500) / 3.0);
   EXPECT_DOUBLE_EQ(evaluate("best_rolling_mean(50, eval_return)", log), 257.5);  // window = whole curve
+  // where the best window ends: (180+500)/2 ends at x = 2000; of 3, (250+180+500) at 2000 too
+  EXPECT_EQ(evaluate("steps_to_best_rolling_mean(2, eval_return)", log), 2000);
+  EXPECT_EQ(evaluate("steps_to_best_rolling_mean(1, eval_return)", log), 2000);
+  EXPECT_EQ(evaluate("steps_to_best_rolling_mean(50, eval_return)", log), 2000);  // whole curve
+  EXPECT_EQ(evaluate("steps_to_best_rolling_mean(1, length)", log), 200);  // first of the 2000s
+  EXPECT_EQ(evaluate("steps_to_best_rolling_mean(2, length)", log), 500);  // (2000+2000)/2, last
   EXPECT_DOUBLE_EQ(evaluate("mean_last(2, eval_return)", log), 340);
   EXPECT_DOUBLE_EQ(evaluate("mean_last(10, eval_return)", log), 257.5);
   // last 3 lengths 1500, 2000, 2000: two at the cap
