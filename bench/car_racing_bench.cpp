@@ -23,6 +23,21 @@ std::array<double, 3> random_action(rng::Generator& g) {
   return {g.uniform(-1.0, 1.0), g.uniform(0.0, 1.0), g.uniform(0.0, 1.0)};
 }
 
+// One physics step with a random action; a new track after a termination or at the env's
+// 1,000-step time limit (t counts the episode's steps).
+void advance(envs::box2d::CarRacingPhysics& phys, rng::Generator& arng, rng::Generator& np_random, int& t) {
+  if (++t == 1000) {
+    t = 0;
+    phys.reset(np_random);
+  }
+  auto o = phys.step_continuous(random_action(arng));
+  if (o.terminated) {
+    t = 0;
+    phys.reset(np_random);
+  }
+  benchmark::DoNotOptimize(o);
+}
+
 void BM_CarRacingEnvStep(benchmark::State& state) {
   envs::EnvRegistry reg;
   envs::register_box2d_envs(reg);
@@ -50,15 +65,7 @@ void BM_CarRacingPhysicsStep(benchmark::State& state) {
   rng::Generator arng(1234), np_random(0);
   phys.reset(np_random);
   int t = 0;
-  for (auto _ : state) {
-    if (++t == 1000) {
-      t = 0;
-      phys.reset(np_random);
-    }
-    auto o = phys.step_continuous(random_action(arng));
-    if (o.terminated) phys.reset(np_random);
-    benchmark::DoNotOptimize(o);
-  }
+  for (auto _ : state) advance(phys, arng, np_random, t);
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -73,13 +80,7 @@ void BM_CarRacingRender(benchmark::State& state) {
   int t = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    for (int k = 0; k < 50; ++k, ++t) {
-      if (t == 1000) {
-        t = 0;
-        phys.reset(np_random);
-      }
-      if (phys.step_continuous(random_action(arng)).terminated) phys.reset(np_random);
-    }
+    for (int k = 0; k < 50; ++k) advance(phys, arng, np_random, t);
     state.ResumeTiming();
     envs::box2d::render_car_racing_state(phys, frame);
     benchmark::DoNotOptimize(frame.data());

@@ -26,10 +26,15 @@ std::string shell_quote(const std::string& s) {
   return o + "'";
 }
 
-// A gnuplot string literal in double quotes (titles, labels, file names).
+// A gnuplot string literal in double quotes (titles, labels, file names); a line break is
+// gnuplot's "\n" escape (a wrapped title's lines).
 std::string gq(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
     if (c == '"' || c == '\\') o += '\\';
     o += c;
   }
@@ -59,20 +64,6 @@ std::string wrap_title(const std::string& t, std::size_t width = 80) {
   return out;
 }
 
-// gq of a wrapped title: its line breaks are gnuplot's "\n" escape inside the double quotes.
-std::string gq_title(const std::string& t) {
-  const std::string w = wrap_title(t);
-  std::string o = "\"";
-  for (char c : w) {
-    if (c == '\n') {
-      o += "\\n";
-      continue;
-    }
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
 
 std::string num(double v) { return std::isfinite(v) ? exact(v) : "NaN"; }
 
@@ -127,7 +118,7 @@ std::string header(const std::string& title, std::size_t longest_label = 0) {
   const std::string key = longest_label > 28 ? "set key outside center bottom horizontal box maxcols 2\n"
                                              : "set key outside right top box\n";
   return "set terminal " + terminal() + "\nset termoption noenhanced\nset encoding utf8\n" +
-         "set title " + gq_title(title) + "\nset grid\n" + key +
+         "set title " + gq(wrap_title(title)) + "\nset grid\n" + key +
          "set style fill transparent solid 0.18 noborder\n";
 }
 
@@ -277,7 +268,7 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
       const std::string cmd_bottom = bands_data(dat, bottom, dat_name, static_cast<int>(top.size()), r.cells);
       gp << "set terminal " << terminal(900) << "\n";  // taller canvas for two panels
       gp << "set output " << gq(out.png) << "\n";
-      gp << "set size 1,1\nset multiplot layout 2,1 title " << gq_title(title) << "\nunset title\n";
+      gp << "set size 1,1\nset multiplot layout 2,1 title " << gq(wrap_title(title)) << "\nunset title\n";
       gp << "plot " << cmd_top << "\n";
       gp << "set ylabel " << gq(axis_label(p.beside)) << "\n";
       gp << "plot " << cmd_bottom << "\nunset multiplot\n";

@@ -99,9 +99,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     b2Body* body = world_->CreateBody(&bd);
     b2Vec2 v[4];
     for (int k = 0; k < 4; ++k) v[k] = vec(q[k][0], q[k][1]);
-    b2PolygonShape shape;
-    shape.Set(v, 4);
-    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
+    const b2PolygonShape shape = polygon_shape_23(v, 4);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.friction = static_cast<float>(kFriction);
@@ -136,9 +134,7 @@ void BipedalWalkerPhysics::build_world(rng::Generator& np_random) {
     hull_ = world_->CreateBody(&bd);
     b2Vec2 v[5];
     for (int k = 0; k < 5; ++k) v[k] = vec(kHullPoly[k][0] / kScale, kHullPoly[k][1] / kScale);
-    b2PolygonShape shape;
-    shape.Set(v, 5);
-    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
+    const b2PolygonShape shape = polygon_shape_23(v, 5);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.density = 5.0f;

@@ -26,6 +26,13 @@ b2Vec2 polygon_centroid_23(const b2Vec2* vs, int count) {
   return c;
 }
 
+b2PolygonShape polygon_shape_23(const b2Vec2* vertices, int count) {
+  b2PolygonShape shape;
+  shape.Set(vertices, count);
+  shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
+  return shape;
+}
+
 namespace {
 
 // Box2D 2.3.10 b2PolygonShape::ComputeMass: triangles around the vertex average.

@@ -17,6 +17,10 @@ namespace erts::envs::box2d {
 // after Set(), before the shape is attached to a fixture.
 b2Vec2 polygon_centroid_23(const b2Vec2* vertices, int count);
 
+// b2PolygonShape::Set(vertices, count) with 2.3's centroid: every polygon fixture of the ported
+// envs is made with this.
+b2PolygonShape polygon_shape_23(const b2Vec2* vertices, int count);
+
 // Box2D 2.3.10 b2Body::ResetMassData over the body's fixtures, with 2.3's
 // b2PolygonShape::ComputeMass (polygon fixtures only; others are rejected), applied with
 // b2Body::SetMassData. Call after the body's last CreateFixture.

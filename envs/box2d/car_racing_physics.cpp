@@ -39,10 +39,7 @@ constexpr std::uintptr_t kWheelTag = std::uintptr_t(1) << 30;
 b2PolygonShape polygon(const double (*pts)[2], int count, double scale) {
   b2Vec2 v[8];
   for (int k = 0; k < count; ++k) v[k] = vec(pts[k][0] * scale, pts[k][1] * scale);
-  b2PolygonShape shape;
-  shape.Set(v, count);
-  shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
-  return shape;
+  return polygon_shape_23(v, count);
 }
 
 }  // namespace
@@ -104,9 +101,7 @@ void CarRacingPhysics::build_world() {
     const auto& q = track_.tiles[i];
     b2Vec2 v[4];
     for (int k = 0; k < 4; ++k) v[k] = vec(q[k][0], q[k][1]);
-    b2PolygonShape shape;
-    shape.Set(v, 4);
-    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
+    const b2PolygonShape shape = polygon_shape_23(v, 4);
     b2BodyDef bd;  // static
     bd.userData.pointer = kTileTag + static_cast<std::uintptr_t>(i);
     b2Body* body = world_->CreateBody(&bd);
@@ -148,9 +143,7 @@ void CarRacingPhysics::build_world() {
     b2Body* w = world_->CreateBody(&bd);
     b2Vec2 v[4];
     for (int j = 0; j < 4; ++j) v[j] = vec(wheel_poly[j][0] * front_k * kSize, wheel_poly[j][1] * front_k * kSize);
-    b2PolygonShape shape;
-    shape.Set(v, 4);
-    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
+    const b2PolygonShape shape = polygon_shape_23(v, 4);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.density = 0.1f;

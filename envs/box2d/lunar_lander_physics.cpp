@@ -136,9 +136,7 @@ void LunarLanderPhysics::reset(rng::Generator& np_random, std::span<float, kObsD
     lander_ = world_->CreateBody(&bd);
     b2Vec2 v[6];
     for (int k = 0; k < 6; ++k) v[k] = vec(kLanderPoly[k][0] / kScale, kLanderPoly[k][1] / kScale);
-    b2PolygonShape shape;
-    shape.Set(v, 6);
-    shape.m_centroid = polygon_centroid_23(shape.m_vertices, shape.m_count);
+    const b2PolygonShape shape = polygon_shape_23(v, 6);
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.density = 5.0f;

@@ -23,10 +23,10 @@ ParamSpec max_steps_spec(int gymnasium_default) {
   return p;
 }
 
-ParamSpec double_spec(std::string name, std::string def, std::string doc) {
+ParamSpec typed_spec(std::string name, ParamType type, std::string def, std::string doc) {
   ParamSpec p;
   p.name = std::move(name);
-  p.type = ParamType::Double;
+  p.type = type;
   p.def = std::move(def);
   p.doc = std::move(doc);
   return p;
@@ -34,22 +34,18 @@ ParamSpec double_spec(std::string name, std::string def, std::string doc) {
 
 Schema lander_schema() {
   Schema s{max_steps_spec(1000)};
-  ParamSpec g = double_spec("gravity", "-10.0",
-                            "m/s^2 along y; Gymnasium asserts -12 < gravity < 0 (lunar_lander.py:231)");
+  ParamSpec g = typed_spec("gravity", ParamType::Double, "-10.0",
+                           "m/s^2 along y; Gymnasium asserts -12 < gravity < 0 (lunar_lander.py:231)");
   g.lo = -12.0;
   g.hi = 0.0;
   g.lo_open = g.hi_open = true;
   s.push_back(g);
-  ParamSpec w;
-  w.name = "enable_wind";
-  w.type = ParamType::Bool;
-  w.def = "false";
-  w.doc = "apply wind force and turbulence torque while no leg touches the ground";
-  s.push_back(w);
-  s.push_back(double_spec("wind_power", "15.0",
-                          "max wind force; Gymnasium recommends [0, 20] (warns outside)"));
-  s.push_back(double_spec("turbulence_power", "1.5",
-                          "max turbulence torque; Gymnasium recommends [0, 2] (warns outside)"));
+  s.push_back(typed_spec("enable_wind", ParamType::Bool, "false",
+                         "apply wind force and turbulence torque while no leg touches the ground"));
+  s.push_back(typed_spec("wind_power", ParamType::Double, "15.0",
+                         "max wind force; Gymnasium recommends [0, 20] (warns outside)"));
+  s.push_back(typed_spec("turbulence_power", ParamType::Double, "1.5",
+                         "max turbulence torque; Gymnasium recommends [0, 2] (warns outside)"));
   return s;
 }
 
@@ -63,26 +59,17 @@ box2d::LunarLanderConfig lander_config(const ParamSet& p, bool continuous) {
   return c;
 }
 
-ParamSpec bool_spec(std::string name, std::string def, std::string doc) {
-  ParamSpec p;
-  p.name = std::move(name);
-  p.type = ParamType::Bool;
-  p.def = std::move(def);
-  p.doc = std::move(doc);
-  return p;
-}
-
 // CarRacing.__init__'s arguments (car_racing.py lines 232-238); render_mode and verbose are not
 // parameters (the observation is always the state_pixels frame: see car_racing_env.hpp).
 Schema car_racing_schema() {
   Schema s{max_steps_spec(1000)};
-  s.push_back(bool_spec("continuous", "true",
-                        "Box(3) actions (steer, gas, brake) if true, else Discrete(5) "
-                        "(nothing, right, left, gas, brake)"));
-  s.push_back(bool_spec("domain_randomize", "false",
-                        "random road, background and grass colours drawn at every reset"));
-  s.push_back(double_spec("lap_complete_percent", "0.95",
-                          "fraction of the tiles visited before reaching tile 0 again ends the lap"));
+  s.push_back(typed_spec("continuous", ParamType::Bool, "true",
+                         "Box(3) actions (steer, gas, brake) if true, else Discrete(5) "
+                         "(nothing, right, left, gas, brake)"));
+  s.push_back(typed_spec("domain_randomize", ParamType::Bool, "false",
+                         "random road, background and grass colours drawn at every reset"));
+  s.push_back(typed_spec("lap_complete_percent", ParamType::Double, "0.95",
+                         "fraction of the tiles visited before reaching tile 0 again ends the lap"));
   return s;
 }
 
