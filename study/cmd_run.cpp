@@ -34,6 +34,7 @@ struct RunArgs {
   std::vector<std::string> slurm;
   int trials_per_task = 1;
   bool dry_run = false;
+  std::string reuse;
 };
 
 // Run one study into `out` and write its report; the exit code of `erts run` for it.
@@ -46,6 +47,8 @@ int run_one(const study::StudySpec& spec, const std::string& manifest, const std
   opts.argv = "erts run " + manifest + " --out " + out + " --jobs " + std::to_string(opts.jobs);
   for (const auto& s : a.sets) opts.argv += " --set " + s;
   if (n) opts.argv += " --seeds " + std::to_string(*n);
+  opts.reuse_dir = a.reuse;
+  if (!a.reuse.empty()) opts.argv += " --reuse " + a.reuse;
   study::RunSummary sum = study::run_study(spec, out, study::default_registries(), opts);
 
   // The trials are stored whatever happens to the report: `erts report DIR` redoes it.
@@ -86,6 +89,11 @@ Command add_run_command(CLI::App& app) {
                   "0: every iteration). A rerun resumes each unfinished trial from its latest "
                   "checkpoint, with the same digest as an unbroken run (default: 60)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--reuse", a->reuse,
+                  "copy in, instead of running, the finished trials of another study directory "
+                  "that are trials of this one (equal trial ids: the same resolved configuration "
+                  "and seed), if that store was written by this same build with the same "
+                  "evaluation protocol (e.g. a full factorial reusing its half fraction's trials)");
   sub->add_option("--backend", a->backend,
                   "local: run here on --jobs workers (default); slurm: submit an sbatch job array "
                   "and a merge job, and return (DIR must be on a filesystem the nodes share)")
@@ -116,6 +124,11 @@ Command add_run_command(CLI::App& app) {
               if (auto bad = reports::validate_report_spec(specs.back().metrics, specs.back().report))
                 throw BadInput(m + ": " + *bad);
             }
+            if (!a->reuse.empty() && suite)
+              throw BadInput("--reuse " + a->reuse + ": " + a->manifest +
+                             " is a suite; --reuse copies into one study (run that study alone)");
+            if (!a->reuse.empty() && a->backend == "slurm")
+              throw BadInput("--reuse needs --backend local");
             // More workers than cores is allowed (and recorded as what ran), but said once.
             if (a->jobs > study::default_jobs())
               std::cerr << "erts: warning: --jobs " << a->jobs << " is more than this machine's "

@@ -279,12 +279,77 @@ double kill_after(const Cell& c, std::optional<double> override_wall) {
 
 }  // namespace
 
+namespace {
+
+// SchedulerOptions::reuse_dir: copies the finished trials of `from` whose ids are pending here
+// into `store` (relabelled with this study's cells), removes them from `pending`, and returns
+// how many. Nothing is copied unless every check passes.
+// The checks come first (reusable_trials), before the study's own store is opened, so that a
+// refused --reuse leaves nothing on disk.
+StudyResults reusable_trials(const StudySpec& spec, const std::string& from, std::ostream& err) {
+  const Store src(from, Store::Mode::read);
+  const EvalSpec e = src.eval();
+  if (e.every != spec.eval.every || e.episodes != spec.eval.episodes || e.greedy != spec.eval.greedy)
+    throw BadInput("--reuse " + from + ": its evaluation protocol differs from this study's; its "
+                   "trials' curves would not be this study's");
+  const nlohmann::json mine = build_provenance(nlohmann::json(collect_provenance()).dump());
+  for (const RunRow& r : src.runs()) {
+    const nlohmann::json theirs = build_provenance(r.provenance);
+    if (theirs != mine)
+      throw BadInput("--reuse " + from + ": its run " + std::to_string(r.run_id) +
+                     " was computed by another build (" + theirs.dump() + "; this one: " +
+                     mine.dump() + "); a trial is a function of its configuration, seed and "
+                     "build, so its trials are not this build's: run them here instead");
+    if (theirs.value("git_dirty", "false") == "true")
+      err << "erts: warning: --reuse " << from << ": run " << r.run_id
+          << " was built from a checkout with uncommitted changes; equal provenance cannot "
+             "prove equal code\n";
+  }
+  StudyResults sr = src.load();
+  const DigestCheck dc = check_stored_digests(sr);
+  if (!dc.mismatches.empty())
+    throw BadInput("--reuse " + from + ": " + std::to_string(dc.mismatches.size()) +
+                   " stored trial(s) do not match their digests (e.g. " + dc.mismatches[0] + ")");
+  return sr;
+}
+
+std::size_t reuse_trials(Store& store, const StudyResults& sr, const std::vector<Trial>& trials,
+                         std::vector<std::size_t>& pending, const std::string& from,
+                         std::int64_t run_id, std::ostream& err) {
+  std::map<std::string, const TrialResult*> done;
+  for (const TrialResult& t : sr.trials)
+    if (t.status == "done" && t.params_stored) done[t.trial_id] = &t;
+  std::vector<std::size_t> rest;
+  std::size_t n = 0;
+  for (std::size_t i : pending) {
+    const Trial& t = trials[i];
+    auto it = done.find(t.id);
+    if (it == done.end()) {
+      rest.push_back(i);
+      continue;
+    }
+    TrialResult copy = *it->second;
+    copy.cell = t.cell->label;
+    copy.cell_id = t.cell->id;
+    copy.factors = t.cell->factors;
+    store.put_trial(copy, static_cast<std::int64_t>(i), run_id);
+    ++n;
+  }
+  pending = std::move(rest);
+  err << "erts: reused " << n << " finished trial(s) of " << from << " (same trial ids, same build, digests checked)\n";
+  return n;
+}
+
+}  // namespace
+
 RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Registries& reg,
                      const SchedulerOptions& opts) {
   std::ostream& err = opts.progress ? *opts.progress : std::cerr;
   const int workers = opts.jobs > 0 ? opts.jobs : default_jobs();
   StoreFile file;
   if (!opts.store_db.empty()) file = {opts.store_db, true};
+  std::optional<StudyResults> reusable;
+  if (!opts.reuse_dir.empty()) reusable = reusable_trials(spec, opts.reuse_dir, err);
   Store store(out_dir, Store::Mode::write, file);
   std::set<std::string> done = store.begin_study(spec);
   const std::vector<Trial> trials = spec.trials();
@@ -298,20 +363,25 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   }
   sum.skipped = sum.total - pending.size();
 
-  std::vector<PoolJob> jobs;
-  for (std::size_t i : pending) {
-    const Trial& t = trials[i];
+  auto job_of = [&](const Trial& t) {
     const EvalSpec& eval = spec.eval;
     RunTrialOptions ro;
     ro.checkpoint_dir = out_dir + "/checkpoints/" + t.id;
     ro.checkpoint_every_s = opts.checkpoint_every_s;
-    jobs.push_back({[&t, &eval, &reg, ro] { return run_trial(t, eval, reg, ro); },
-                    [&t](const std::string& why) { return failed_result(t, why); },
-                    kill_after(*t.cell, std::nullopt)});
-  }
+    return PoolJob{[&t, &eval, &reg, ro] { return run_trial(t, eval, reg, ro); },
+                   [&t](const std::string& why) { return failed_result(t, why); },
+                   kill_after(*t.cell, std::nullopt)};
+  };
+  std::vector<PoolJob> jobs;
+  for (std::size_t i : pending) jobs.push_back(job_of(trials[i]));
 
   const std::int64_t run_id = store.begin_run(workers, opts.argv);
-  Progress progress(err, opts.terminal.value_or(::isatty(2) == 1), pending.size(), sum.skipped);
+  if (!opts.reuse_dir.empty()) {
+    sum.reused = reuse_trials(store, *reusable, trials, pending, opts.reuse_dir, run_id, err);
+    jobs.clear();
+    for (std::size_t i : pending) jobs.push_back(job_of(trials[i]));
+  }
+  Progress progress(err, opts.terminal.value_or(::isatty(2) == 1), pending.size(), sum.skipped + sum.reused);
   std::vector<std::pair<std::size_t, FailedTrial>> failed;
   StopSignals stop_signals;
   try {
@@ -328,7 +398,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
       [&] { store.forget_in_child(); });
   } catch (const Interrupted& e) {
     progress.interrupted();
-    throw Interrupted(e.signal, "interrupted: " + std::to_string(sum.skipped + sum.ran) + " of " +
+    throw Interrupted(e.signal, "interrupted: " + std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +
                                     std::to_string(sum.total) +
                                     " trials stored; rerun the same command to resume");
   }

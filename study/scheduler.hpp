@@ -59,6 +59,12 @@ struct SchedulerOptions {
   // (nullptr: all). Checkpoints stay in out_dir/checkpoints/.
   std::string store_db;
   const std::set<std::string>* only = nullptr;
+  // Another study's directory whose finished trials with this study's trial ids are copied in
+  // instead of run (a trial id is a hash of the resolved configuration and seed, and a trial a
+  // pure function of them and the build): e.g. walker_factorial.yaml's 2^6 cells include every
+  // cell of walker_half_fraction.yaml's 2^(6-1). Refused (BadInput) when that store was written
+  // by another build, with another evaluation protocol, or fails its digest check.
+  std::string reuse_dir;
 };
 
 struct FailedTrial {
@@ -70,6 +76,7 @@ struct RunSummary {
   std::size_t total = 0;    // trials in the study
   std::size_t skipped = 0;  // already done in the store
   std::size_t ran = 0;
+  std::size_t reused = 0;   // copied from SchedulerOptions::reuse_dir
   std::vector<FailedTrial> failed;  // in design order
 };
 

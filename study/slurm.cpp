@@ -186,17 +186,6 @@ std::string own_executable() {
   return exe.string();
 }
 
-// The keys of a run's provenance that say which build computed it (not where it ran: host
-// and nn_kernels may differ between nodes without changing a bit, docs/architecture.md).
-json build_provenance(const std::string& prov_text) {
-  json p = json::parse(prov_text.empty() ? "{}" : prov_text);
-  json b = json::object();
-  for (const char* k : {"git_commit", "git_dirty", "compiler", "cplusplus", "flags", "eigen",
-                        "sqlite", "nlohmann_json", "cli11"})
-    if (p.contains(k)) b[k] = p[k];
-  return b;
-}
-
 const std::set<std::string> kReservedOptions = {"array",  "output",   "error",  "chdir",
                                                 "D",      "o",        "e",      "a",
                                                 "wrap",   "parsable", "dependency", "d",

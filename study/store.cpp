@@ -112,6 +112,15 @@ nlohmann::json eval_json(const EvalSpec& e) {
 
 }  // namespace
 
+nlohmann::json build_provenance(const std::string& prov_text) {
+  const nlohmann::json p = nlohmann::json::parse(prov_text.empty() ? "{}" : prov_text);
+  nlohmann::json b = nlohmann::json::object();
+  for (const char* k : {"git_commit", "git_dirty", "compiler", "cplusplus", "flags", "eigen",
+                        "sqlite", "nlohmann_json", "cli11"})
+    if (p.contains(k)) b[k] = p[k];
+  return b;
+}
+
 std::map<std::string, std::string> collect_provenance() {
   std::map<std::string, std::string> p;
   // The git commit of the checkout this binary was built in: looked up from the executable's

@@ -56,6 +56,11 @@ namespace erts::study {
 // Where and how this binary was built and run: git commit, compiler, flags, library versions.
 std::map<std::string, std::string> collect_provenance();
 
+// The keys of a run's provenance (its JSON text) that say which build computed it, not where it
+// ran: host and nn_kernels may differ between machines without changing a bit
+// (docs/architecture.md). Two runs with equal build provenance compute equal trials.
+nlohmann::json build_provenance(const std::string& prov_text);
+
 // Which database file of a study folder, and how it is opened. Local (the default): WAL and an
 // flock on <dir>/erts.lock. Shared (a folder on a filesystem a cluster's nodes share: --backend
 // slurm; the default when <dir>/slurm/ exists): no WAL anywhere (SQLite: "WAL does not work
