@@ -6,6 +6,8 @@
 # without per-state ERTS?). About 192 x 3.4 min = 11 h on one core, 5.5 h on two: its own
 # target, not in `make study`; resumable (rerun the same command), a case for the Slurm backend.
 #   make study MANIFEST=manifests/walker_factorial.yaml OUT=out/walker-factorial
+# or, after walker_half_fraction.yaml has run, only the other half (96 trials):
+#   build/erts run manifests/walker_factorial.yaml --out out/walker-factorial --reuse out/walker-half-fraction
 # Levels: the first listed is the full stack's ("on"), the second the Table 4 "off" level.
 # "Small network" depends on the torso: the LSTM's 128 hidden units -> 32 (as Table 4), the
 # MLP's 64 -> 16 (the same quarter), through a conditional override (study/manifest.hpp).
@@ -33,6 +35,13 @@ report:
     order: 2
     ci: auto
     interaction_plots: 2
+    # The half fraction's cells are 32 of these 64 (F = ABCDE: the width factor is the +-1
+    # product of the other five). Its analysis beside the whole design's, from the same trials
+    # (run walker_half_fraction.yaml first and this with --reuse out/walker-half-fraction: the
+    # 96 shared trials are copied, bit for bit what this study would compute, and only the
+    # other 96 run).
+    fractions:
+      - {name: "half fraction 2^(6-1), I = ABCDEF", generators: {F: ABCDE}}
   tables:
     - name: cells
       title: "Table 4's factors, full factorial: every cell, {seeds} seeds"

@@ -664,6 +664,55 @@ std::vector<EffectsResult> analyse_study_effects(const StudyResults& r, const Ef
   return out;
 }
 
+StudyResults fraction_of(const StudyResults& r, const FractionSpec& f) {
+  const std::vector<const TrialResult*> trials = trials_in_design_order(r);
+  StudyResults out = r;
+  out.trials.clear();
+  out.unfinished.clear();
+  if (trials.empty()) return out;
+  // Factor order and letters as effects_problem's; -1 is the level of the first cell.
+  const EffectsProblem p = effects_problem(r, parse_metric("final(return)"), nullptr, nullptr);
+  const int k = static_cast<int>(p.factors.size());
+  auto letter_of = [&](const std::string& l) {
+    if (l.size() != 1 || l[0] < 'A' || l[0] >= 'A' + k)
+      throw std::invalid_argument("fraction '" + f.name + "': '" + l + "' is not a factor letter (A.." +
+                                  std::string(1, static_cast<char>('A' + k - 1)) + ")");
+    return l[0] - 'A';
+  };
+  std::vector<std::pair<int, std::vector<int>>> gens;
+  for (const auto& [g, w] : f.generators) {
+    std::vector<int> word;
+    for (char c : w) word.push_back(letter_of(std::string(1, c)));
+    gens.emplace_back(letter_of(g), word);
+  }
+  const TrialResult& first = *trials.front();
+  for (const auto& [g, word] : gens) {
+    std::vector<int> all = word;
+    all.push_back(g);
+    for (int i : all)
+      if (p.levels[static_cast<std::size_t>(i)].size() != 2)
+        throw std::invalid_argument("fraction '" + f.name + "': factor " + std::string(1, static_cast<char>('A' + i)) +
+                                    " (" + p.factors[static_cast<std::size_t>(i)] + ") has " +
+                                    std::to_string(p.levels[static_cast<std::size_t>(i)].size()) +
+                                    " levels; a regular fraction needs two");
+  }
+  auto sign = [&](const TrialResult& t, int i) {
+    const std::string& name = p.factors[static_cast<std::size_t>(i)];
+    auto a = t.factors.find(name), b = first.factors.find(name);
+    return a != t.factors.end() && b != first.factors.end() && a->second == b->second ? -1 : 1;
+  };
+  for (const TrialResult* t : trials) {
+    bool in = true;
+    for (const auto& [g, word] : gens) {
+      int prod = 1;
+      for (int i : word) prod *= sign(*t, i);
+      in = in && sign(*t, g) == prod;
+    }
+    if (in) out.trials.push_back(*t);
+  }
+  return out;
+}
+
 InteractionMeans interaction_means(const EffectsProblem& p, int fa, int fb) {
   InteractionMeans im;
   im.a = p.factors[static_cast<std::size_t>(fa)];

@@ -8,6 +8,8 @@
 //       ci: auto              # auto | t | bootstrap (auto: bootstrap with >= 20 seeds, else t)
 //       resamples: 1000       # bootstrap resamples (fixed seed: reports are byte-identical)
 //       interaction_plots: 3  # interaction plots of the strongest estimable two-way interactions
+//       fractions:            # regular fractions of the study's own cells, analysed beside it
+//         - {name: "half fraction", generators: {F: ABCDE}}   # (FractionSpec below)
 //
 // Model. y = intercept + sum over terms (main effects and interactions up to `order`) + seed
 // block + error, with indicator (one-hot) coding: one column per level of a factor, one per
@@ -60,8 +62,22 @@ namespace erts::reports {
 inline constexpr std::uint64_t kEffectsBootstrapSeed = 0x65727473'45464601ULL;  // "ertsEFF" + 1
 inline constexpr int kBootstrapMinSeeds = 20;
 
+// A regular two-level fraction of the study's own cells, analysed beside the whole study
+// (`fractions:` in `report: effects:`): the cells whose +-1 levels satisfy G = W for every
+// generator (letters as the effects table's legend: A = the first factor the cell labels list;
+// -1 is a factor's level in the study's first cell, the manifest's first listed level), the
+// principal fraction as a fractional_factorial design with the same generators runs. Since a
+// trial is a function of its configuration and seed, its trials are the ones that design
+// would run, so the analysis is what that study's report would show (what the fraction
+// estimates, against the full design's).
+struct FractionSpec {
+  std::string name;                                      // its column heading
+  std::vector<std::pair<std::string, std::string>> generators;  // {"F", "ABCDE"}
+};
+
 struct EffectsSpec {
   std::vector<Metric> metrics;
+  std::vector<FractionSpec> fractions;
   int order = 2;
   enum class Ci { automatic, t, bootstrap };
   Ci ci = Ci::automatic;
@@ -125,6 +141,18 @@ EffectsProblem effects_problem(const StudyResults& r, const Metric& m, std::vect
 
 // Every metric of the spec over the study.
 std::vector<EffectsResult> analyse_study_effects(const StudyResults& r, const EffectsSpec& spec);
+
+// The trials of `r` in fraction `f` (FractionSpec): the study with only those trials. Throws
+// std::invalid_argument when a letter names no factor, or a factor of a word has not two levels.
+StudyResults fraction_of(const StudyResults& r, const FractionSpec& f);
+
+// Two analyses of one metric side by side (the same model terms): the whole study's effect,
+// estimate and CI, beside the fraction's estimate and CI or why it has none ("aliased with
+// ..."). Markdown, and CSV rows (metric, effect, contrast, then each side's status, estimate,
+// ci_lo, ci_hi).
+std::string markdown_effects_beside(const EffectsResult& whole, const EffectsResult& part, const std::string& name);
+std::string effects_beside_csv(const std::vector<EffectsResult>& whole, const std::vector<EffectsResult>& part,
+                               const std::string& name, bool header);
 
 // Emitters: Markdown section, LaTeX booktabs table, CSV (one row per effect).
 std::string markdown_effects(const EffectsResult& e);

@@ -99,6 +99,69 @@ std::string markdown_effects(const EffectsResult& r) {
   return o.str();
 }
 
+namespace {
+
+std::string side_text(const Effect& e, int d) {
+  if (!e.estimable) return md(e.status);
+  return fixed(e.estimate, d) + " [" + fixed(e.ci_lo, d) + ", " + fixed(e.ci_hi, d) + "]";
+}
+
+const Effect* find_effect(const EffectsResult& r, const Effect& e) {
+  for (const Effect& x : r.effects)
+    if (x.name == e.name && x.contrast == e.contrast) return &x;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string markdown_effects_beside(const EffectsResult& whole, const EffectsResult& part, const std::string& name) {
+  std::ostringstream o;
+  o << "### Effects on " << whole.metric << ": the whole design beside " << md(name) << "\n\n";
+  if (whole.effects.empty() || part.effects.empty()) {
+    o << "Not compared: "
+      << md(join(whole.effects.empty() ? whole.notes : part.notes, "; ")) << "\n";
+    return o.str();
+  }
+  o << "The whole design: " << whole.n << " trials in " << whole.cells_run << " cells, 95% CI "
+    << whole.ci_method << ". " << md(name) << ": " << part.n << " trials in " << part.cells_run
+    << " cells (the same trials), 95% CI " << part.ci_method
+    << ". Where the fraction names an alias, its estimate is of the effect plus its aliases "
+       "(higher-order aliases, assumed negligible, are listed in the fraction's own column); "
+       "difference: the fraction's estimate minus the whole design's.\n\n";
+  const int d = std::max(digits_of(whole), digits_of(part));
+  o << "| effect | contrast | whole design | " << md(name) << " | difference | fraction's higher-order aliases |\n"
+    << "|:--|:--|:--|:--|--:|:--|\n";
+  for (const Effect& e : whole.effects) {
+    const Effect* f = find_effect(part, e);
+    o << "| " << md(e.name) << " | " << md(e.contrast) << " | " << side_text(e, d) << " | "
+      << (f ? side_text(*f, d) : std::string("not in the fraction's model")) << " | "
+      << (f && f->estimable && e.estimable ? fixed(f->estimate - e.estimate, d) : std::string()) << " | "
+      << (f ? join(f->aliases, ", ") : std::string()) << " |\n";
+  }
+  return o.str();
+}
+
+std::string effects_beside_csv(const std::vector<EffectsResult>& whole, const std::vector<EffectsResult>& part,
+                               const std::string& name, bool header) {
+  std::ostringstream o;
+  if (header)
+    o << "metric,effect,contrast,whole_status,whole_estimate,whole_ci_lo,whole_ci_hi,fraction,"
+         "fraction_status,fraction_estimate,fraction_ci_lo,fraction_ci_hi,fraction_aliases\n";
+  auto side = [&](const Effect* e) {
+    if (!e) return std::string("not in the model,,,");
+    if (!e->estimable) return csv_field(e->status) + ",,,";
+    return "estimated," + exact(e->estimate) + ',' + exact(e->ci_lo) + ',' + exact(e->ci_hi);
+  };
+  for (std::size_t i = 0; i < whole.size() && i < part.size(); ++i)
+    for (const Effect& e : whole[i].effects) {
+      const Effect* f = find_effect(part[i], e);
+      o << csv_field(whole[i].metric) << ',' << csv_field(e.name) << ',' << csv_field(e.contrast) << ','
+        << side(&e) << ',' << csv_field(name) << ',' << side(f) << ','
+        << csv_field(f ? join(f->aliases, " ") : "") << '\n';
+    }
+  return o.str();
+}
+
 std::string latex_effects(const EffectsResult& r) {
   std::ostringstream o;
   const int d = digits_of(r);

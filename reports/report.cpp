@@ -208,6 +208,25 @@ void write_report(const StudyResults& r, const std::string& dir) {
         else md << "Plot `" << o.png << "` was not drawn: " << md_escape(o.error) << "\n\n";
       }
     }
+    // Fractions of the study's own cells beside the whole design (reports/effects.hpp).
+    std::string beside_csv;
+    for (const FractionSpec& f : spec.effects->fractions) {
+      md << "## Effects: the whole design beside " << md_escape(f.name) << "\n\n";
+      std::vector<EffectsResult> part;
+      try {
+        part = analyse_study_effects(fraction_of(r, f), *spec.effects);
+      } catch (const std::invalid_argument& ex) {
+        md << "Not compared: " << md_escape(ex.what()) << "\n\n";
+        continue;
+      }
+      for (std::size_t i = 0; i < effects.size() && i < part.size(); ++i)
+        md << markdown_effects_beside(effects[i], part[i], f.name) << "\n";
+      beside_csv += effects_beside_csv(effects, part, f.name, beside_csv.empty());
+    }
+    if (!beside_csv.empty()) {
+      write_file(tables_dir / "effects_beside.csv", beside_csv);
+      md << "Every comparison, exact: [tables/effects_beside.csv](tables/effects_beside.csv).\n\n";
+    }
   }
 
   if (!spec.plots.empty()) {

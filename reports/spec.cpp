@@ -281,7 +281,34 @@ PlotSpec plot_at(const json& v, const std::string& path) {
 EffectsSpec effects_at(const json& v, const std::vector<Metric>& metrics, const std::string& path) {
   EffectsSpec e;
   if (!v.is_object()) throw BadSpec(path, "expected {metrics, order, ci, resamples, interaction_plots}");
-  only_keys(v, path, {"metrics", "order", "ci", "resamples", "interaction_plots"});
+  only_keys(v, path, {"metrics", "order", "ci", "resamples", "interaction_plots", "fractions"});
+  if (v.contains("fractions")) {
+    const json& fs = v.at("fractions");
+    const std::string fp = at(path, "fractions");
+    if (!fs.is_array()) throw BadSpec(fp, "expected a list of {name, generators: {F: ABCDE}}");
+    for (std::size_t i = 0; i < fs.size(); ++i) {
+      const json& f = fs[i];
+      const std::string ip = at(fp, i);
+      if (!f.is_object()) throw BadSpec(ip, "expected {name, generators: {F: ABCDE}}");
+      only_keys(f, ip, {"name", "generators"});
+      FractionSpec fr;
+      fr.name = get_string(f, "name", ip, "");
+      if (fr.name.empty()) throw BadSpec(at(ip, "name"), "a fraction needs a name (its column heading)");
+      if (!f.contains("generators") || !f.at("generators").is_object() || f.at("generators").empty())
+        throw BadSpec(at(ip, "generators"), "expected {F: ABCDE}: a generated factor's letter and a word of letters");
+      for (const auto& [g, w] : f.at("generators").items()) {
+        const std::string gp = at(at(ip, "generators"), g);
+        auto letters = [](const std::string& t) {
+          return !t.empty() && std::all_of(t.begin(), t.end(), [](char c) { return c >= 'A' && c <= 'Z'; });
+        };
+        if (g.size() != 1 || !letters(g)) throw BadSpec(gp, "a generated factor is one letter (A = the first factor)");
+        if (!w.is_string() || w.get<std::string>().size() < 2 || !letters(w.get<std::string>()))
+          throw BadSpec(gp, "expected a word of at least two factor letters, e.g. ABCDE");
+        fr.generators.emplace_back(g, w.get<std::string>());
+      }
+      e.fractions.push_back(std::move(fr));
+    }
+  }
   if (v.contains("metrics")) {
     const json& ms = v.at("metrics");
     if (!ms.is_array() || ms.empty()) throw BadSpec(at(path, "metrics"), "expected a non-empty list of metrics");

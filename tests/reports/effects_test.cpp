@@ -531,6 +531,49 @@ TEST(Effects, EmitterGoldens) {
   check_golden("effects.csv", effects_csv(all));
 }
 
+// A fraction of the study's own cells (report: effects: fractions:): the cells fraction_of keeps
+// are the cells the fractional_factorial design with the same generator runs (golden_study(true)
+// builds them as study/design.cpp does), its analysis aliases what that design aliases, and the
+// side-by-side emitters match their goldens.
+TEST(Effects, AFractionOfTheStudysOwnCellsBesideTheWhole) {
+  const StudyResults full = golden_study(false), half = golden_study(true);
+  const StudyResults part = fraction_of(full, FractionSpec{"half fraction D = ABC", {{"D", "ABC"}}});
+  std::set<std::string> got, want;
+  for (const TrialResult& t : part.trials) got.insert(t.cell);
+  for (const TrialResult& t : half.trials) want.insert(t.cell);
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(part.trials.size(), 8u * 3u);
+
+  ReportSpec spec = parse_report_spec(full.metrics, nlohmann::json::parse(R"J({"effects": {"order": 2,
+      "fractions": [{"name": "half fraction (D = ABC)", "generators": {"D": "ABC"}}]}})J"));
+  ASSERT_EQ(spec.effects->fractions.size(), 1u);
+  EXPECT_EQ(spec.effects->fractions[0].generators, (std::vector<std::pair<std::string, std::string>>{{"D", "ABC"}}));
+  const auto whole = analyse_study_effects(full, *spec.effects);
+  const auto frac = analyse_study_effects(part, *spec.effects);
+  EXPECT_TRUE(find(whole[0], "AB").estimable);
+  EXPECT_EQ(find(frac[0], "AB").status, "aliased with CD");
+  EXPECT_NEAR(find(frac[0], "A").estimate, find(whole[0], "A").estimate, 0.02);
+  const std::string md = markdown_effects_beside(whole[0], frac[0], "half fraction (D = ABC)");
+  EXPECT_NE(md.find("| agent.lr x torso.width | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| aliased with CD | "), std::string::npos) << md;
+  check_golden("effects_beside.md", md);
+  check_golden("effects_beside.csv", effects_beside_csv(whole, frac, "half fraction (D = ABC)", true));
+
+  // Letters that name no factor, and a manifest's malformed fractions.
+  EXPECT_THROW(fraction_of(full, FractionSpec{"bad", {{"E", "ABC"}}}), std::invalid_argument);
+  auto bad = [&](const char* j) {
+    try {
+      parse_report_spec(full.metrics, nlohmann::json::parse(j));
+    } catch (const BadSpec& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(bad(R"({"effects": {"fractions": [{"generators": {"D": "ABC"}}]}})").find("needs a name"), std::string::npos);
+  EXPECT_NE(bad(R"({"effects": {"fractions": [{"name": "x", "generators": {"D": "A"}}]}})").find("at least two"), std::string::npos);
+  EXPECT_NE(bad(R"({"effects": {"fractions": [{"name": "x", "generators": {"DE": "ABC"}}]}})").find("one letter"), std::string::npos);
+}
+
 TEST(Effects, LatexCompilesInAMinimalDocument) {
   ASSERT_EQ(std::system("pdflatex --version >/dev/null 2>&1"), 0) << "pdflatex not installed: scripts/install-deps";
   const fs::path tmp = fs::temp_directory_path() / ("erts_effects_latex_" + std::to_string(::getpid()));

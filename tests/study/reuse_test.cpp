@@ -60,7 +60,11 @@ struct Dirs {
 TEST(Reuse, AFullFactorialReusesItsHalfFractionsTrials) {
   Dirs d;
   const std::string half = d.write("half.yaml", manifest("half", "fractional_factorial", "  generators: {C: AB}\n"));
-  const std::string full = d.write("full.yaml", manifest("full", "full_factorial", ""));
+  const std::string full = d.write("full.yaml", manifest("full", "full_factorial", "") + R"(report:
+  effects:
+    order: 2
+    fractions: [{name: "the half fraction C = AB", generators: {C: AB}}]
+)");
   auto r = erts_test::run_erts("run " + q(half) + " --out " + q(d.out("half")) + " --jobs 2");
   ASSERT_EQ(r.rc, 0) << r.err;
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("full")) + " --jobs 2 --reuse " + q(d.out("half")));
@@ -78,6 +82,13 @@ TEST(Reuse, AFullFactorialReusesItsHalfFractionsTrials) {
     ASSERT_TRUE(df.count(k)) << k;
     EXPECT_EQ(df.at(k), v) << k;
   }
+  // Its report sets the half fraction (its own reused cells) beside the whole design; in a
+  // 2^(3-1) of resolution III the fraction's main effects are aliased with two-way interactions.
+  const std::string md = erts_test::slurp(d.out("full") + "/report.md");
+  EXPECT_NE(md.find("## Effects: the whole design beside the half fraction C = AB"), std::string::npos) << md;
+  EXPECT_NE(md.find("8 trials in 4 cells (the same trials)"), std::string::npos) << md;
+  EXPECT_NE(md.find("aliased with BC"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(d.out("full") + "/tables/effects_beside.csv"));
   // The copy is a trial of the full study: verify re-runs one and finds it identical.
   r = erts_test::run_erts("verify " + q(d.out("full")) + " --trials 16");
   EXPECT_EQ(r.rc, 0) << r.out << r.err;
