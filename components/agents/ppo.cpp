@@ -9,6 +9,7 @@
 
 #include "components/nn/categorical.hpp"
 #include "components/nn/gaussian.hpp"
+#include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
 #include "components/torso/mlp_torso.hpp"
 #include "core/budget.hpp"
@@ -68,8 +69,10 @@ struct PpoAgent::Impl {
   bool recurrent = false, shared = true;
   std::optional<nn::MLP<float>> actor, critic;
   std::optional<nn::LSTM<float>> lstm, lstm_c;
+  std::optional<nn::ConvEncoder<float>> enc;  // torso conv: shared by the linear heads
+  Mat dfeat_a, dfeat_c;                        // dL/d(features) from the actor and the critic
   std::vector<float> log_std, log_std_grad;
-  std::vector<std::unique_ptr<nn::Adam<float>>> adams;  // actor, critic, log_std, lstm, lstm_c
+  std::vector<std::unique_ptr<nn::Adam<float>>> adams;  // actor, critic, log_std, lstm, lstm_c | enc
 
   // Evaluation scratch.
   std::vector<float> eval_obs;
@@ -87,6 +90,10 @@ struct PpoAgent::Impl {
   const Vec& eval_outputs(std::span<const float> raw) {
     eval_obs.resize(raw.size());
     norm.apply_obs(raw, eval_obs);
+    if (enc) {
+      const Mat& f = enc->forward(nn::ConstMatMap<float>(eval_obs.data(), obs_dim, 1));
+      return actor->forward_single(std::span<const float>(f.data(), static_cast<std::size_t>(f.rows())));
+    }
     if (!recurrent) return actor->forward_single(std::span<const float>(eval_obs));
     lstm->step_single(std::span<const float>(eval_obs), eval_h, eval_c);
     return actor->forward_single(std::span<const float>(eval_h.data(), eval_h.size()));
@@ -97,6 +104,7 @@ struct PpoAgent::Impl {
                                        std::span<float>(log_std)};
     if (lstm) g.push_back(lstm->params());
     if (lstm_c) g.push_back(lstm_c->params());
+    if (enc) g.push_back(enc->params());
     return g;
   }
   std::vector<std::span<float>> grad_groups() {
@@ -104,6 +112,7 @@ struct PpoAgent::Impl {
                                        std::span<float>(log_std_grad)};
     if (lstm) g.push_back(lstm->grads());
     if (lstm_c) g.push_back(lstm_c->grads());
+    if (enc) g.push_back(enc->grads());
     return g;
   }
   void zero_grad() {
@@ -112,6 +121,7 @@ struct PpoAgent::Impl {
     std::fill(log_std_grad.begin(), log_std_grad.end(), 0.f);
     if (lstm) lstm->zero_grad();
     if (lstm_c) lstm_c->zero_grad();
+    if (enc) enc->zero_grad();
   }
   double clip_and_step(double max_norm, double lr) {
     auto g = grad_groups();
@@ -271,13 +281,23 @@ ComponentInfo PpoAgent::info() {
   };
   i.uses = {"torso",     "objective",   "advantage",   "entropy",    "replay",
             "normalize", "temperature", "world_model", "uncertainty"};
-  i.role_types = {{"torso", {"mlp", "lstm"}}, {"replay", {"none", "prioritized"}}};
+  i.role_types = {{"torso", {"mlp", "lstm", "conv"}}, {"replay", {"none", "prioritized"}}};
   i.check_roles = [](const ParamSet& p, const std::vector<RoleChoice>& roles)
       -> std::optional<RoleMisuse> {
     const std::int64_t n = p.get_int("num_envs"), t = p.get_int("num_steps"),
                        mb = p.get_int("num_minibatches");
-    bool lstm = false;
-    for (const auto& r : roles) lstm = lstm || (r.role == "torso" && r.type == "lstm");
+    bool lstm = false, conv = false, per_state = false;
+    for (const auto& r : roles) {
+      lstm = lstm || (r.role == "torso" && r.type == "lstm");
+      conv = conv || (r.role == "torso" && r.type == "conv");
+      per_state = per_state || (r.role == "temperature" && r.type == "erts_per_state");
+    }
+    if (conv && per_state)
+      return RoleMisuse{"temperature",
+                        "temperature erts_per_state with torso conv needs a world model of the "
+                        "encoder's latent state, which erts does not have yet (issue 15); its "
+                        "world model would read the raw pixels",
+                        ""};
     if (lstm && n % mb != 0)
       return RoleMisuse{"agent",
                         "agent ppo with torso lstm: num_envs (" + std::to_string(n) +
@@ -335,6 +355,7 @@ std::vector<double> PpoAgent::parameters() const {
   auto add = [&](std::span<const float> s) { out.insert(out.end(), s.begin(), s.end()); };
   if (m_->lstm) add(m_->lstm->params());
   if (m_->lstm_c) add(m_->lstm_c->params());
+  if (m_->enc) add(m_->enc->params());
   add(m_->actor->params());
   add(m_->critic->params());
   add(m_->log_std);
@@ -429,6 +450,17 @@ void PpoAgent::train(TrialContext& ctx) {
       m.critic.emplace(head, init);
       m.eval_h = Vec::Zero(H);
       m.eval_c = Vec::Zero(H);
+    } else if (tc && tc->type == "conv") {
+      const auto ct = reg.make<ConvTorso>("torso", *tc, bctx);
+      m.enc.emplace(ct->network(envs[0]->observation_space().shape, tc->where), init);
+      const int F = static_cast<int>(m.enc->out());
+      nn::MLPConfig head{.in = F, .out = m.out_dim, .width = 0, .depth = 0,
+                         .activation = nn::Activation::relu, .init = nn::Init::orthogonal,
+                         .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
+      m.actor.emplace(head, init);
+      head.out = 1;
+      head.output_gain = 1.0;
+      m.critic.emplace(head, init);
     } else {
       MlpTorso torso;
       torso.config.activation = nn::Activation::tanh;  // CleanRL's PPO networks
@@ -515,6 +547,10 @@ void PpoAgent::train(TrialContext& ctx) {
   // Value of one normalised observation for env e from its current recurrent state (not
   // advanced): the truncation bootstrap and the rollout's last values.
   auto value_of = [&](std::span<const float> obs_n, int e) -> float {
+    if (m.enc) {
+      const Mat& f = m.enc->forward(nn::ConstMatMap<float>(obs_n.data(), m.obs_dim, 1));
+      return m.critic->forward_single(std::span<const float>(f.data(), static_cast<std::size_t>(f.rows())))[0];
+    }
     if (!m.recurrent) return m.critic->forward_single(obs_n)[0];
     if (m.shared) {
       th = h.col(e);
@@ -758,6 +794,10 @@ void PpoAgent::train(TrialContext& ctx) {
         }
         m.actor->infer(h.data(), N, out.data());
         m.critic->infer(m.shared ? h.data() : hc.data(), N, vals.data());
+      } else if (m.enc) {
+        const Mat& f = m.enc->forward(cur);
+        m.actor->infer(f.data(), N, out.data());
+        m.critic->infer(f.data(), N, vals.data());
       } else {
         m.actor->infer(cur.data(), N, out.data());
         m.critic->infer(cur.data(), N, vals.data());
@@ -1003,6 +1043,15 @@ void PpoAgent::train(TrialContext& ctx) {
             m.lstm->backward(m.dhs_a);
             m.lstm_c->backward(m.dhs_c);
           }
+        } else if (m.enc) {
+          const Mat& f = m.enc->forward(m.mb_obs);
+          const Mat& o = m.actor->forward(f);
+          const Mat& v = m.critic->forward(f);
+          m.loss_grads(o, v, c_.vf_coef, c_.norm_adv, st);
+          m.actor->backward(m.dout, &m.dfeat_a);
+          m.critic->backward(m.dv, &m.dfeat_c);
+          m.dfeat_a += m.dfeat_c;
+          m.enc->backward(m.dfeat_a);
         } else {
           const Mat& o = m.actor->forward(m.mb_obs);
           const Mat& v = m.critic->forward(m.mb_obs);

@@ -14,6 +14,9 @@
 // patch column back onto the input positions it was read from. No padding (valid
 // convolutions, as the Nature network).
 //
+// input_scale multiplies the image as layer 0's patches are gathered (bytes 0..255 to [0, 1] as
+// CleanRL's x / 255.0), so the rollout can store the env's values as they are.
+//
 // Every product runs on the project's deterministic kernels (components/nn/kernels.hpp), so a
 // sample's features are the same bits alone or in any batch, on any x86-64 ISA.
 //
@@ -43,6 +46,7 @@ struct ConvConfig {
   Index features = 512;  // the dense layer after the convolutions (0: none, the flattened maps)
   Activation activation = Activation::relu;
   double gain = 1.4142135623730951;  // orthogonal init gain, CleanRL's layer_init(std=sqrt(2))
+  double input_scale = 1.0;          // the input is multiplied by this first (1/255: bytes to [0, 1])
 };
 
 template <class T>
@@ -108,6 +112,7 @@ class ConvEncoder {
   std::vector<Matrix<T>> acts_;         // output of each conv layer (cout x P*B), then dense
   Matrix<T> dcol_, dmap_, dflat_;       // backward scratch
   std::vector<T> wt_;
+  T scale_ = T(1);
 };
 
 template <class T>
@@ -115,6 +120,7 @@ ConvEncoder<T>::ConvEncoder(const ConvConfig& cfg) : cfg_(cfg) {
   if (cfg.height <= 0 || cfg.width <= 0 || cfg.channels <= 0 || cfg.layers.empty() || cfg.features < 0)
     throw std::invalid_argument("ConvEncoder: the image and at least one conv layer must be given");
   shape_.push_back({cfg.height, cfg.width, cfg.channels});
+  scale_ = static_cast<T>(cfg.input_scale);
   Index off = 0;
   for (std::size_t l = 0; l < cfg.layers.size(); ++l) {
     const ConvLayerSpec& s = cfg.layers[l];
@@ -180,7 +186,10 @@ void ConvEncoder<T>::im2col(Index l, const T* x, Index batch, Matrix<T>& col) co
         T* dst = col.data() + (b * P + oy * ow + ox) * K;
         for (Index ky = 0; ky < s.kernel; ++ky) {
           const T* src = img + ((oy * s.stride + ky) * in.w + ox * s.stride) * in.c;
-          std::copy(src, src + run, dst + ky * run);
+          if (l == 0 && scale_ != T(1))
+            for (Index i = 0; i < run; ++i) dst[ky * run + i] = src[i] * scale_;
+          else
+            std::copy(src, src + run, dst + ky * run);
         }
       }
   }
@@ -204,6 +213,8 @@ void ConvEncoder<T>::col2im(Index l, const Matrix<T>& col, Index batch, T* dx) c
         }
       }
   }
+  if (l == 0 && scale_ != T(1))
+    for (Index i = 0; i < in.h * in.w * in.c * batch; ++i) dx[i] *= scale_;
 }
 
 template <class T>

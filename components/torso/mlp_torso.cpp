@@ -2,7 +2,9 @@
 
 #include <memory>
 
+#include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
+#include "core/error.hpp"
 #include "core/spec_builders.hpp"
 
 namespace erts {
@@ -66,7 +68,49 @@ ComponentInfo LstmTorso::info() {
   return i;
 }
 
+ConvTorso::Config ConvTorso::Config::from(const ParamSet& p) {
+  Config c;
+  c.features = static_cast<int>(p.get_int("features"));
+  c.scale = p.get_double("scale");
+  return c;
+}
+
+nn::ConvConfig ConvTorso::network(const std::vector<int>& shape, const std::string& where) const {
+  if (shape.size() != 3)
+    throw BadInput(where + ": torso conv needs image observations (a Box of shape H x W x C), got " +
+                   std::to_string(shape.size()) + " dimension(s)");
+  nn::ConvConfig c;
+  c.height = shape[0];
+  c.width = shape[1];
+  c.channels = shape[2];
+  c.features = config.features;
+  c.input_scale = config.scale;
+  const nn::Index k = c.layers[0].kernel;
+  if (c.height < 36 || c.width < 36)
+    throw BadInput(where + ": torso conv's Nature layers need images of at least 36 x 36, got " +
+                   std::to_string(c.height) + " x " + std::to_string(c.width) + " (kernel " +
+                   std::to_string(k) + ")");
+  return c;
+}
+
+ComponentInfo ConvTorso::info() {
+  ComponentInfo i;
+  i.role = "torso";
+  i.name = "conv";
+  i.doc = "Nature-DQN conv encoder (32 8x8/4, 64 4x4/2, 64 3x3/1, dense; ReLU) for H x W x C images, "
+          "shared by linear actor and critic heads (CleanRL ppo_atari.py)";
+  i.schema = {spec::integer("features", "512", "units of the dense layer; default: Nature DQN (512)")
+                  .at_least(1),
+              spec::real("scale", "0.00392156862745098",
+                         "input multiplier; default 1/255 (CleanRL ppo_atari.py: x / 255.0)")
+                  .above(0)};
+  return i;
+}
+
 void register_torsos(ComponentRegistry& reg) {
+  reg.add<ConvTorso>(ConvTorso::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<ConvTorso>(ConvTorso{ConvTorso::Config::from(p)});
+  });
   reg.add<MlpTorso>(MlpTorso::info(), [](const ParamSet& p, const BuildContext&) {
     return std::make_unique<MlpTorso>(MlpTorso{MlpTorso::Config::from(p)});
   });

@@ -20,12 +20,13 @@ using testing::span_of;
 ConvConfig small(Index features) {
   ConvConfig c;
   c.height = 9;
-  c.width = 8;
+  c.width = 9;  // (9 - 3) / 2 + 1 = 4: every input position is read (an unread one has a zero gradient FD cannot check)
   c.channels = 2;
   c.layers = {{3, 3, 2}, {4, 2, 1}};
   c.features = features;
   c.activation = Activation::tanh;
   c.gain = 1.0;
+  c.input_scale = 0.5;
   return c;
 }
 
@@ -36,10 +37,10 @@ TEST_P(ConvGrad, GradientsMatchFiniteDifferences) {
   ConvEncoder<double> enc(small(GetParam()), g);
   for (auto& p : enc.params()) p += 0.05 * g.standard_normal();  // biases non-zero too
   EXPECT_EQ(enc.out_h(0), 4);
-  EXPECT_EQ(enc.out_w(0), 3);
+  EXPECT_EQ(enc.out_w(0), 4);
   EXPECT_EQ(enc.out_h(1), 3);
-  EXPECT_EQ(enc.out_w(1), 2);
-  EXPECT_EQ(enc.out(), GetParam() > 0 ? GetParam() : 3 * 2 * 4);
+  EXPECT_EQ(enc.out_w(1), 3);
+  EXPECT_EQ(enc.out(), GetParam() > 0 ? GetParam() : 3 * 3 * 4);
   Matrix<double> x = random_matrix(enc.in(), 3, g);
   const Matrix<double> r = random_matrix(enc.out(), 3, g);  // L = sum(r .* Y)
   auto loss = [&] { return enc.forward(x).cwiseProduct(r).sum(); };
@@ -64,7 +65,7 @@ TEST(Conv, FirstLayerIsTheDirectConvolution) {
   for (auto& p : enc.params()) p = 0.2 * g.standard_normal();
   const Matrix<double> x = random_matrix(enc.in(), 2, g);
   const Matrix<double> y = enc.forward(x);
-  const Index K = 3 * 3 * 2, cout = 3, oh = 4, ow = 3;
+  const Index K = 3 * 3 * 2, cout = 3, oh = 4, ow = 4;
   const double* w = enc.params().data();
   const double* b = w + cout * K;
   for (Index s = 0; s < 2; ++s)
@@ -76,7 +77,7 @@ TEST(Conv, FirstLayerIsTheDirectConvolution) {
             for (Index kx = 0; kx < 3; ++kx)
               for (Index ci = 0; ci < 2; ++ci) {
                 const Index k = (ky * 3 + kx) * 2 + ci;
-                z += w[co + cout * k] * x(((oy * 2 + ky) * 8 + ox * 2 + kx) * 2 + ci, s);
+                z += w[co + cout * k] * 0.5 * x(((oy * 2 + ky) * 9 + ox * 2 + kx) * 2 + ci, s);
               }
           EXPECT_NEAR(y((oy * ow + ox) * cout + co, s), std::tanh(z), 1e-12) << oy << " " << ox << " " << co;
         }

@@ -1,0 +1,26 @@
+// Torso `conv`: the Nature-DQN convolutional encoder (components/nn/conv.hpp) for image
+// observations (a Box of shape H x W x C, HWC: CarRacing-v3's 96 x 96 x 3 frame), shared by
+// the actor and the critic, each a linear head on its `features` outputs (CleanRL's
+// ppo_atari.py: one network, layer_init std 0.01 for the actor, 1 for the critic). The image
+// is scaled by `scale` first (1/255: bytes to [0, 1]). Only ppo takes it so far
+// (ComponentInfo::role_types); a per-state temperature on it needs the latent world model,
+// which does not exist yet, and is refused.
+#pragma once
+#include "components/nn/conv.hpp"
+#include "components/registry.hpp"
+
+namespace erts {
+
+struct ConvTorso {
+  struct Config {
+    int features = 512;           // Nature DQN's dense layer (Mnih et al. 2015; CleanRL ppo_atari.py)
+    double scale = 1.0 / 255.0;   // CleanRL ppo_atari.py: x / 255.0
+    static Config from(const ParamSet& p);
+  };
+  static ComponentInfo info();
+  Config config;
+  // The encoder for observations of `shape` (H, W, C); throws BadInput for another shape.
+  nn::ConvConfig network(const std::vector<int>& shape, const std::string& where) const;
+};
+
+}  // namespace erts
