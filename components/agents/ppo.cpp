@@ -71,6 +71,25 @@ struct PpoAgent::Impl {
   std::optional<nn::LSTM<float>> lstm, lstm_c;
   std::optional<nn::ConvEncoder<float>> enc;  // torso conv: shared by the linear heads
   Mat dfeat_a, dfeat_c;                        // dL/d(features) from the actor and the critic
+  // torso conv + a per-state temperature: it reads the encoder's features (the latent state,
+  // stop-gradient), not the pixels: tau(s) from u(latent), its world model predicting the next
+  // latent from the latent and the action. lat / next_lat: a rollout's, computed after it.
+  Mat lat, next_lat;
+  Vec eval_lat;
+  // x's columns through the encoder in chunks of 64 (im2col of a 96 x 96 frame is ~0.4 MB a
+  // sample), into out (features x cols); the same bits as one batch (conv.hpp).
+  void encode(const Mat& x, Mat& out) {
+    out.resize(enc->out(), x.cols());
+    for (Eigen::Index j = 0; j < x.cols(); j += 64) {
+      const Eigen::Index n = std::min<Eigen::Index>(64, x.cols() - j);
+      out.middleCols(j, n) = enc->forward(x.middleCols(j, n));
+    }
+  }
+  // What a per-state temperature reads for the last eval_outputs(): the latent with a conv torso.
+  std::span<const float> eval_state() const {
+    if (enc) return {eval_lat.data(), static_cast<std::size_t>(eval_lat.size())};
+    return eval_obs;
+  }
   std::vector<float> log_std, log_std_grad;
   std::vector<std::unique_ptr<nn::Adam<float>>> adams;  // actor, critic, log_std, lstm, lstm_c | enc
 
@@ -91,8 +110,8 @@ struct PpoAgent::Impl {
     eval_obs.resize(raw.size());
     norm.apply_obs(raw, eval_obs);
     if (enc) {
-      const Mat& f = enc->forward(nn::ConstMatMap<float>(eval_obs.data(), obs_dim, 1));
-      return actor->forward_single(std::span<const float>(f.data(), static_cast<std::size_t>(f.rows())));
+      eval_lat = enc->forward(nn::ConstMatMap<float>(eval_obs.data(), obs_dim, 1)).col(0);
+      return actor->forward_single(std::span<const float>(eval_lat.data(), static_cast<std::size_t>(eval_lat.size())));
     }
     if (!recurrent) return actor->forward_single(std::span<const float>(eval_obs));
     lstm->step_single(std::span<const float>(eval_obs), eval_h, eval_c);
@@ -286,18 +305,8 @@ ComponentInfo PpoAgent::info() {
       -> std::optional<RoleMisuse> {
     const std::int64_t n = p.get_int("num_envs"), t = p.get_int("num_steps"),
                        mb = p.get_int("num_minibatches");
-    bool lstm = false, conv = false, per_state = false;
-    for (const auto& r : roles) {
-      lstm = lstm || (r.role == "torso" && r.type == "lstm");
-      conv = conv || (r.role == "torso" && r.type == "conv");
-      per_state = per_state || (r.role == "temperature" && r.type == "erts_per_state");
-    }
-    if (conv && per_state)
-      return RoleMisuse{"temperature",
-                        "temperature erts_per_state with torso conv needs a world model of the "
-                        "encoder's latent state, which erts does not have yet (issue 15); its "
-                        "world model would read the raw pixels",
-                        ""};
+    bool lstm = false;
+    for (const auto& r : roles) lstm = lstm || (r.role == "torso" && r.type == "lstm");
     if (lstm && n % mb != 0)
       return RoleMisuse{"agent",
                         "agent ppo with torso lstm: num_envs (" + std::to_string(n) +
@@ -327,7 +336,7 @@ int PpoAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
   if (!m_->discrete) throw std::logic_error("ppo: act() on a continuous action space");
   const Vec& logits = m_->eval_outputs(obs);
   if (greedy) return Cat::argmax(logits);
-  return Cat::sample(logits, static_cast<float>(m_->tau_at(m_->eval_obs)), g);
+  return Cat::sample(logits, static_cast<float>(m_->tau_at(m_->eval_state())), g);
 }
 
 void PpoAgent::act_continuous(std::span<const float> obs, bool greedy, rng::Generator& g,
@@ -339,7 +348,7 @@ void PpoAgent::act_continuous(std::span<const float> obs, bool greedy, rng::Gene
   if (greedy) {
     m.eval_act = mean;
   } else {
-    const float lt = std::log(static_cast<float>(m.tau_at(m.eval_obs)));
+    const float lt = std::log(static_cast<float>(m.tau_at(m.eval_state())));
     m.eval_lse.resize(m.act_dim);
     for (int d = 0; d < m.act_dim; ++d) m.eval_lse[d] = m.log_std[static_cast<std::size_t>(d)] + lt;
     Gau::sample(mean, m.eval_lse, g, m.eval_act);
@@ -409,8 +418,14 @@ void PpoAgent::train(TrialContext& ctx) {
   else
     m.entropy = std::make_unique<EntropyBonus>(EntropyBonus::Kind::none, EntropyBonus::Config{});
   std::string signal;
+  const ComponentConfig* torso_cfg = find_role(cfg, "torso");
   if (const auto* t = find_role(cfg, "temperature")) {
-    m.temperature = reg.make<Temperature>("temperature", *t, bctx);
+    // With a conv torso a per-state temperature (and its world model and uncertainty net) is
+    // built on the encoder's features.
+    BuildContext tctx = bctx;
+    if (torso_cfg && torso_cfg->type == "conv")
+      tctx.obs_dim = reg.make<ConvTorso>("torso", *torso_cfg, bctx)->config.features;
+    m.temperature = reg.make<Temperature>("temperature", *t, tctx);
     const ComponentInfo& ti = reg.info("temperature", t->type, t->where);
     const ParamSet tp = reg.validate("temperature", *t);
     const auto needs = ti.needs ? ti.needs(tp) : std::vector<std::string>{};
@@ -798,6 +813,7 @@ void PpoAgent::train(TrialContext& ctx) {
         const Mat& f = m.enc->forward(cur);
         m.actor->infer(f.data(), N, out.data());
         m.critic->infer(f.data(), N, vals.data());
+        if (m.temperature && m.temperature->per_state()) m.lat = f;  // F x N, this step's latents
       } else {
         m.actor->infer(cur.data(), N, out.data());
         m.critic->infer(cur.data(), N, vals.data());
@@ -805,7 +821,10 @@ void PpoAgent::train(TrialContext& ctx) {
       for (int e = 0; e < N; ++e) {
         const std::size_t i = static_cast<std::size_t>(t * N + e);
         const std::size_t ue = static_cast<std::size_t>(e);
-        const std::span<const float> o(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
+        const std::span<const float> o =
+            m.enc && m.temperature && m.temperature->per_state()
+                ? std::span<const float>(m.lat.col(e).data(), static_cast<std::size_t>(m.lat.rows()))
+                : std::span<const float>(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
         const double tau = m.tau_at(o);
         const float ftau = static_cast<float>(tau);
         ro.obs.col(static_cast<Eigen::Index>(i)) = cur.col(e);
@@ -926,6 +945,14 @@ void PpoAgent::train(TrialContext& ctx) {
       tr.act_dim = static_cast<int>(ro.env_act.rows());
       tr.obs = std::span<const float>(ro.obs.data(), static_cast<std::size_t>(ro.obs.size()));
       tr.next_obs = std::span<const float>(ro.next_obs.data(), static_cast<std::size_t>(ro.next_obs.size()));
+      if (m.enc && m.temperature->per_state()) {
+        // The latents of s_t and s_{t+1} under the encoder that acted (no update in between).
+        m.encode(ro.obs, m.lat);
+        m.encode(ro.next_obs, m.next_lat);
+        tr.obs_dim = static_cast<int>(m.lat.rows());
+        tr.obs = std::span<const float>(m.lat.data(), static_cast<std::size_t>(m.lat.size()));
+        tr.next_obs = std::span<const float>(m.next_lat.data(), static_cast<std::size_t>(m.next_lat.size()));
+      }
       tr.actions = std::span<const float>(ro.env_act.data(), static_cast<std::size_t>(ro.env_act.size()));
       tr.done = ro.done;
       tr.abs_advantage = abs_adv_buf;

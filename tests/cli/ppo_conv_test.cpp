@@ -1,9 +1,12 @@
-// PPO with torso conv on CarRacing-v3's pixels (96 x 96 x 3): a short trial runs, its curves
-// and parameters are finite, two runs give the same digest, and a trial killed after its
-// first checkpoint resumes to the unbroken digest (the encoder and its Adam state are in the
-// checkpoint). A torso conv on a flat observation is refused with the env's shape.
+// PPO with torso conv on CarRacing-v3's pixels (96 x 96 x 3), with a fixed temperature and with
+// per-state ERTS on the encoder's latent: short trials run, their curves and parameters are
+// finite, two runs give the same digests, and trials killed after a checkpoint resume to the
+// unbroken digests (the encoder and its Adam state, the latent world model and uncertainty
+// net are in the checkpoint). A torso conv on a flat observation is refused with the env's
+// shape.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -20,7 +23,13 @@ base:
   agent: {type: ppo, num_envs: 2, num_steps: 64, num_minibatches: 4, update_epochs: 2}
   torso: {type: conv, features: 64}
   budget: {env_steps: 512}
-design: {type: variants, variants: {"conv": {}}}
+design:
+  type: variants
+  variants:
+    "conv": {}
+    "conv + per-state ERTS on the latent":
+      {temperature: {type: erts_per_state, tau_min: 0.5, tau_max: 1.5, kappa: 0.5},
+       world_model: {type: dynamics, width: 32}, uncertainty: {type: state_uncertainty_net, width: 32}}
 seeds: 1
 eval: {every: 0}
 metrics: [mean(return)]
@@ -31,14 +40,24 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
   fs::create_directories(dir);
   const std::string m = (dir / "m.yaml").string();
   std::ofstream(m) << kManifest;
-  auto a = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 1");
+  auto a = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 2");
   ASSERT_EQ(a.rc, 0) << a.err;
-  auto b = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "b").string()) + " --jobs 1 --checkpoint-every 0");
+  auto b = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "b").string()) + " --jobs 2 --checkpoint-every 0");
   ASSERT_EQ(b.rc, 0) << b.err;
   const auto da = erts_test::digests((dir / "a").string()), db = erts_test::digests((dir / "b").string());
-  ASSERT_EQ(da.size(), 1u);
-  EXPECT_NE(da.begin()->second, "failed");
+  ASSERT_EQ(da.size(), 2u);
+  for (const auto& [k, v] : da) EXPECT_NE(v, "failed") << k;
   EXPECT_EQ(da, db);
+  // The per-state temperature learned on the latent: its world model's loss and a spread of
+  // tau(s) over the rollout's states.
+  for (const auto& t : erts::study::load_results((dir / "a").string()).trials) {
+    if (t.cell == "conv") continue;
+    const auto* loss = t.log.find("model_loss");
+    const auto* spread = t.log.find("tau_s_std");
+    ASSERT_TRUE(loss && spread && !loss->y.empty() && !spread->y.empty());
+    EXPECT_GT(spread->y.back(), 0.0);
+    for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
+  }
   // Killed after a checkpoint, resumed: the same digest.
   const std::string c = (dir / "c").string();
   const std::string run_c = "run " + q(m) + " --out " + q(c) + " --jobs 1 --checkpoint-every 0";
@@ -66,7 +85,7 @@ TEST(PpoConv, AFlatObservationIsRefused) {
   std::string text = kManifest;
   text.replace(text.find("CarRacing-v3"), 12, "CartPole-v1");
   std::ofstream(m) << text;
-  auto r = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 1");
+  auto r = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 2");
   EXPECT_NE(r.rc, 0);
   const std::string all = r.err + erts_test::slurp((dir / "a" / "report.md").string());
   EXPECT_NE(all.find("torso conv needs image observations (a Box of shape H x W x C), got 1 dimension(s)"),

@@ -37,11 +37,6 @@ const Case kCases[] = {
      "  env: {id: CartPole-v1}\n  agent: {type: ppo, num_envs: 3, num_minibatches: 2}\n"
      "  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
      "4:35: agent ppo with torso lstm: num_envs (3) must be a multiple of num_minibatches (2)"},
-    {"ppo_conv_per_state",
-     "  env: {id: CarRacing-v3}\n  agent: {type: ppo}\n  torso: {type: conv}\n"
-     "  temperature: {type: erts_per_state}\n  world_model: {type: dynamics}\n"
-     "  uncertainty: {type: state_uncertainty_net}\n  budget: {env_steps: 100}\n",
-     "6:17: temperature erts_per_state with torso conv needs a world model of the encoder's latent state"},
     {"dqn_with_conv",
      "  env: {id: CarRacing-v3, continuous: false}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
      "  replay: {type: uniform}\n  torso: {type: conv}\n  budget: {env_steps: 100}\n",
