@@ -5,6 +5,7 @@
 
 #include "envs/box2d/bipedal_walker_env.hpp"
 #include "envs/box2d/car_racing_env.hpp"
+#include "envs/image_wrappers.hpp"
 #include "envs/box2d/lunar_lander_env.hpp"
 #include "envs/registry.hpp"
 
@@ -70,6 +71,25 @@ Schema car_racing_schema() {
                          "random road, background and grass colours drawn at every reset"));
   s.push_back(typed_spec("lap_complete_percent", ParamType::Double, "0.95",
                          "fraction of the tiles visited before reaching tile 0 again ends the lap"));
+  // Observation wrappers (envs/image_wrappers.hpp): off by default, so the env is Gymnasium's.
+  ParamSpec skip = typed_spec("frame_skip", ParamType::Int, "1",
+                              "repeat each action on this many frames, rewards summed (1: off)");
+  skip.lo = 1;
+  s.push_back(skip);
+  s.push_back(typed_spec("grayscale", ParamType::Bool, "false",
+                         "0.299 R + 0.587 G + 0.114 B, rounded (GrayscaleObservation)"));
+  ParamSpec resize = typed_spec("resize", ParamType::Int, "0",
+                                "shrink the frame to resize x resize by area averaging (ResizeObservation, "
+                                "INTER_AREA); 0: keep 96 x 96");
+  resize.lo = 0;
+  resize.hi = 96;
+  s.push_back(resize);
+  ParamSpec stack = typed_spec("frame_stack", ParamType::Int, "1",
+                               "the last n frames along the channel axis (FrameStackObservation, channels "
+                               "last); 1: off");
+  stack.lo = 1;
+  stack.hi = 16;
+  s.push_back(stack);
   return s;
 }
 
@@ -104,7 +124,13 @@ void register_box2d_envs(EnvRegistry& r) {
            c.continuous = p.get_bool("continuous");
            c.domain_randomize = p.get_bool("domain_randomize");
            c.lap_complete_percent = p.get_double("lap_complete_percent");
-           return std::make_unique<box2d::CarRacingEnv>(c, static_cast<int>(p.get_int("max_episode_steps")));
+           auto env = std::make_unique<box2d::CarRacingEnv>(c, static_cast<int>(p.get_int("max_episode_steps")));
+           const ImageWrapperConfig w{.frame_skip = static_cast<int>(p.get_int("frame_skip")),
+                                      .grayscale = p.get_bool("grayscale"),
+                                      .resize = static_cast<int>(p.get_int("resize")),
+                                      .frame_stack = static_cast<int>(p.get_int("frame_stack"))};
+           if (!w.active()) return env;
+           return std::make_unique<ImageObsWrapper>(std::move(env), w);
          }});
 }
 
