@@ -2,7 +2,8 @@
 // random actions, auto-reset with its track generation included, as Gymnasium's throughput.json
 // measures it: 184 steps/s on this machine kind), and the same split into its two parts on the
 // same states: the physics step alone and the rasteriser alone (render_car_racing_state), so
-// the rasteriser's share of a step is their ratio in one run. Issue 15's target: >= 20x
+// the rasteriser's share of a step is their ratio in one run; each with render exact (argument
+// 0: Gymnasium's pixels) and fast (1: coverage straight into 96x96). Issue 15's target: >= 20x
 // Gymnasium's 184 steps/s with rendering.
 #include <benchmark/benchmark.h>
 
@@ -38,10 +39,11 @@ void advance(envs::box2d::CarRacingPhysics& phys, rng::Generator& arng, rng::Gen
   benchmark::DoNotOptimize(o);
 }
 
+// state.range(0): 0 render exact (Gymnasium's pixels), 1 render fast (coverage).
 void BM_CarRacingEnvStep(benchmark::State& state) {
   envs::EnvRegistry reg;
   envs::register_box2d_envs(reg);
-  auto env = reg.make("CarRacing-v3");
+  auto env = reg.make("CarRacing-v3", {{"render", {state.range(0) ? "fast" : "exact", "bench"}}}, "bench");
   std::vector<float> obs(env->observation_space().flat_size());
   rng::Generator arng(1234);
   std::uint64_t seed = 0;
@@ -82,15 +84,16 @@ void BM_CarRacingRender(benchmark::State& state) {
     state.PauseTiming();
     for (int k = 0; k < 50; ++k) advance(phys, arng, np_random, t);
     state.ResumeTiming();
-    envs::box2d::render_car_racing_state(phys, frame);
+    if (state.range(0)) envs::box2d::render_car_racing_state_fast(phys, frame);
+    else envs::box2d::render_car_racing_state(phys, frame);
     benchmark::DoNotOptimize(frame.data());
   }
   state.SetItemsProcessed(state.iterations());
 }
 
-BENCHMARK(BM_CarRacingEnvStep)->MinTime(3.0);
+BENCHMARK(BM_CarRacingEnvStep)->Arg(0)->Arg(1)->MinTime(3.0);
 BENCHMARK(BM_CarRacingPhysicsStep)->MinTime(3.0);
-BENCHMARK(BM_CarRacingRender)->MinTime(3.0);
+BENCHMARK(BM_CarRacingRender)->Arg(0)->Arg(1)->MinTime(3.0);
 
 }  // namespace
 

@@ -2,9 +2,13 @@
 # torso, a fixed temperature against per-state ERTS on the encoder's latent, 3 seeds.
 # Not part of `make study`: its own run,
 #   build/erts run manifests/carracing_erts.yaml --checkpoint-every 300
-# resumable (rerun the same command). Measured: about 6 ms of CPU an agent step (two frames
-# rendered, ~80% of it; the encoder and its update the rest), so 6 trials x 250,000 agent
-# steps are ~2.5 h of CPU, ~1.3 h on two idle cores.
+# resumable (rerun the same command). Measured (a pilot of 4,096 agent steps a variant, on a
+# loaded machine): about 4.6 ms of CPU an agent step, most of it the encoder's update (4 epochs
+# of forward + backward), so 6 trials x 250,000 agent steps are ~1.9 h of CPU, ~1 h on two idle
+# cores. render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon coverage
+# (0.13 ms a frame against 1.4 ms for Gymnasium's exact pixels; it differs at edges: 18.6% of
+# the recorded frames' pixels, mean |difference| 0.44 a channel), which is what a learning
+# study needs; `render: exact` gives Gymnasium's pixels at ~1.2 ms more a frame.
 #
 # Observation: the 96 x 96 x 3 frame shrunk as the RL Zoo does for CarRacing (64 x 64 by area,
 # grayscale, 2 stacked frames; hyperparams/ppo.yml's CarRacing entry and the sb3/ppo_lstm-
@@ -26,7 +30,7 @@
 study: carracing-erts
 title: "CarRacing-v3 from pixels: PPO + conv torso, fixed tau vs per-state ERTS, {seeds} seeds"
 base:
-  env: {id: CarRacing-v3, frame_skip: 2, grayscale: true, resize: 64, frame_stack: 2}
+  env: {id: CarRacing-v3, render: fast, frame_skip: 2, grayscale: true, resize: 64, frame_stack: 2}
   agent: {type: ppo, num_envs: 8, num_steps: 128, num_minibatches: 8, update_epochs: 4,
           lr: 1e-4, max_grad_norm: 0.5}
   torso: {type: conv, features: 512}

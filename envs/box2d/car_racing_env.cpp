@@ -37,7 +37,8 @@ CarRacingEnv::CarRacingEnv(const CarRacingConfig& cfg, int max_episode_steps) : 
 // self.state = self._render("state_pixels") (car_racing_render.hpp), uint8 values as floats.
 void CarRacingEnv::observe(std::span<float> obs) const {
   std::array<std::uint8_t, 96 * 96 * 3> frame;
-  render_car_racing_state(physics_, frame);
+  if (physics_.config().fast_render) render_car_racing_state_fast(physics_, frame);
+  else render_car_racing_state(physics_, frame);
   std::copy(frame.begin(), frame.end(), obs.begin());
 }
 

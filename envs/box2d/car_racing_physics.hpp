@@ -33,6 +33,7 @@ struct CarRacingConfig {
   bool continuous = true;
   bool domain_randomize = false;
   double lap_complete_percent = 0.95;
+  bool fast_render = false;  // render: fast (car_racing_render.hpp); the physics ignores it
 };
 
 class CarRacingPhysics {

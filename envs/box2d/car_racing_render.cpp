@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
@@ -453,9 +454,17 @@ Pt b2mul(const b2Transform& xf, double vx, double vy) {
 
 }  // namespace
 
-void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_t, 96 * 96 * 3> out) {
-  thread_local Canvas cv;
-  std::fill(cv.px.begin(), cv.px.end(), 0u);
+namespace {
+
+// The scene of car_racing.py _render("state_pixels"), in drawing order, handed to a sink:
+//   sink.road(poly, n, color, zoom, tr, angle, clip)   gfxdraw aapolygon + filled_polygon of a
+//                                                      world polygon (rotated, zoomed, moved)
+//   sink.fill(pts, n, color)                           pygame.draw.polygon of canvas points
+//   sink.flip()                                        pygame.transform.flip(surf, False, True)
+// The exact sink draws Gymnasium's pixels on the 1000x800 canvas; the coverage sink
+// (render: fast) accumulates the same polygons' areas straight into the 96x96 frame.
+template <class Sink>
+void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
 
   const b2Body& hull = phys.hull();
   const double angle = -double(hull.GetAngle());
@@ -473,7 +482,7 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
   // _render_road: background, grass patches, road tiles with their kerbs.
   const double b = kPlayfield;
   const Pt field[4] = {{b, b}, {b, -b}, {-b, -b}, {-b, b}};
-  draw_colored_polygon(cv, field, 4, col(phys.bg_color()), zoom, tr, angle, false);
+  sink.road(field, 4, col(phys.bg_color()), zoom, tr, angle, false);
   const std::uint32_t grass = col(phys.grass_color());
   for (int x = -20; x < 20; x += 2)
     for (int y = -20; y < 20; y += 2) {
@@ -481,7 +490,7 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
                        {kGrassDim * x + 0, kGrassDim * y + 0},
                        {kGrassDim * x + 0, kGrassDim * y + kGrassDim},
                        {kGrassDim * x + kGrassDim, kGrassDim * y + kGrassDim}};
-      draw_colored_polygon(cv, g, 4, grass, zoom, tr, angle, true);
+      sink.road(g, 4, grass, zoom, tr, angle, true);
     }
   const CarRacingTrack& track = phys.track();
   const auto& rc = phys.road_color();
@@ -491,7 +500,7 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
     const std::uint32_t tile_color = rgb(static_cast<int>(rc[0] + c), static_cast<int>(rc[1] + c), static_cast<int>(rc[2] + c));
     const auto& q = track.tiles[i];
     const Pt tile[4] = {q[0], q[1], q[2], q[3]};
-    draw_colored_polygon(cv, tile, 4, tile_color, zoom, tr, angle, true);
+    sink.road(tile, 4, tile_color, zoom, tr, angle, true);
     if (track.border[i]) {
       const auto& p1 = track.track[i];
       const auto& p2 = track.track[(i - 1 + n) % n];
@@ -503,7 +512,7 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
           {x1 + side * (kTrackWidth + kBorder) * std::cos(beta1), y1 + side * (kTrackWidth + kBorder) * std::sin(beta1)},
           {x2 + side * (kTrackWidth + kBorder) * std::cos(beta2), y2 + side * (kTrackWidth + kBorder) * std::sin(beta2)},
           {x2 + side * kTrackWidth * std::cos(beta2), y2 + side * kTrackWidth * std::sin(beta2)}};
-      draw_colored_polygon(cv, kerb, 4, i % 2 == 0 ? rgb(255, 255, 255) : rgb(255, 0, 0), zoom, tr, angle, true);
+      sink.road(kerb, 4, i % 2 == 0 ? rgb(255, 255, 255) : rgb(255, 0, 0), zoom, tr, angle, true);
     }
   }
 
@@ -521,7 +530,7 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
       Pt path[8];
       for (int j = 0; j < shape->m_count; ++j)
         path[j] = to_screen(b2mul(xf, shape->m_vertices[j].x, shape->m_vertices[j].y));
-      draw_fillpoly(cv, path, shape->m_count, color);
+      sink.fill(path, shape->m_count, color);
       if (k == 4) continue;
       const double phase = phys.wheels()[k].phase;
       const double a1 = phase, a2 = phase + 1.2;
@@ -535,31 +544,28 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
                            to_screen(b2mul(xf, +kWheelW * kSize, +kWheelR * c1 * kSize)),
                            to_screen(b2mul(xf, +kWheelW * kSize, +kWheelR * c2 * kSize)),
                            to_screen(b2mul(xf, -kWheelW * kSize, +kWheelR * c2 * kSize))};
-      draw_fillpoly(cv, white, 4, rgb(77, 77, 77));
+      sink.fill(white, 4, rgb(77, 77, 77));
     }
   }
 
-  // pygame.transform.flip(surf, False, True).
-  for (int y = 0; y < kH / 2; ++y)
-    std::swap_ranges(cv.px.begin() + std::ptrdiff_t(y) * kW, cv.px.begin() + std::ptrdiff_t(y + 1) * kW,
-                     cv.px.begin() + std::ptrdiff_t(kH - 1 - y) * kW);
+  sink.flip();  // pygame.transform.flip(surf, False, True)
 
   // _render_indicators(WINDOW_W, WINDOW_H).
   {
     const double W = kW, H = kH, s = W / 40.0, h = H / 40.0;
     const Pt bar[4] = {{W, H}, {W, H - 5 * h}, {0, H - 5 * h}, {0, H}};
-    draw_fillpoly(cv, bar, 4, rgb(0, 0, 0));
+    sink.fill(bar, 4, rgb(0, 0, 0));
     auto vertical = [&](double place, double val, std::uint32_t color, double value) {
       if (!(std::abs(value) > 1e-4)) return;
       const Pt p[4] = {{place * s, H - (h + h * val)}, {(place + 1) * s, H - (h + h * val)},
                        {(place + 1) * s, H - h}, {(place + 0) * s, H - h}};
-      draw_fillpoly(cv, p, 4, color);
+      sink.fill(p, 4, color);
     };
     auto horizontal = [&](double place, double val, std::uint32_t color, double value) {
       if (!(std::abs(value) > 1e-4)) return;
       const Pt p[4] = {{(place + 0) * s, H - 4 * h}, {(place + val) * s, H - 4 * h},
                        {(place + val) * s, H - 2 * h}, {(place + 0) * s, H - 2 * h}};
-      draw_fillpoly(cv, p, 4, color);
+      sink.fill(p, 4, color);
     };
     const b2Vec2 v = hull.GetLinearVelocity();
     const double true_speed = std::sqrt(double(v.x) * double(v.x) + double(v.y) * double(v.y));
@@ -575,8 +581,254 @@ void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_
     horizontal(30, -0.8 * spin, rgb(255, 0, 0), spin);
   }
   // The reward counter text is not drawn (see the header).
+}
 
+
+}  // namespace
+
+namespace {
+
+struct ExactSink {
+  Canvas& cv;
+  void road(const Pt* poly, int n, std::uint32_t color, double zoom, Pt tr, double angle, bool clip) {
+    draw_colored_polygon(cv, poly, n, color, zoom, tr, angle, clip);
+  }
+  void fill(const Pt* pts, int n, std::uint32_t color) { draw_fillpoly(cv, pts, n, color); }
+  void flip() {
+    for (int y = 0; y < kH / 2; ++y)
+      std::swap_ranges(cv.px.begin() + std::ptrdiff_t(y) * kW, cv.px.begin() + std::ptrdiff_t(y + 1) * kW,
+                       cv.px.begin() + std::ptrdiff_t(kH - 1 - y) * kW);
+  }
+};
+
+// render: fast. Each polygon of the scene, in canvas coordinates (continuous; rows flipped as
+// the canvas's flip would flip them), is scaled to the 96x96 frame (x * 96/1000, y * 96/800:
+// smoothscale's box filter, which averages a 10.4 x 8.3 block of canvas pixels into one) and
+// composited with its exact area coverage of each frame pixel: c = c + a (color - c), a in
+// [0, 1]. Coverage is accumulated per polygon from signed edge areas (each edge adds, for every
+// row it crosses, the area between it and the row's right end, split over the cells it passes;
+// a prefix sum along the row gives the covered fraction of each pixel: exact for any simple
+// polygon), after clipping the polygon to the frame. What differs from Gymnasium's pixels:
+// pygame's aliased and integer-vertex drawing on the canvas before the shrink, against exact
+// areas here; so only pixels that an edge crosses differ, by the share of the edge pixels pygame
+// rounds differently (tests/box2d/car_racing_test.cpp measures it on the recorded frames).
+// What smoothscale's fixed-point shrink (above) makes of a uniform canvas of value v (one
+// channel): X[j][v] after the horizontal pass at output column j, then Y[i][u] after the
+// vertical pass at output row i; the same arithmetic as smoothscale() on constant rows and
+// columns. The coverage sink maps its pixels through them, so that a pixel inside one polygon
+// gets exactly Gymnasium's value (uniform 102 comes out as 100 or so).
+struct UniformShrink {
+  std::array<std::array<std::uint8_t, 256>, kStateW> X{};
+  std::array<std::array<std::uint8_t, 256>, kStateH> Y{};
+  UniformShrink() {
+    const ShrinkSchedule sch;
+    for (std::uint32_t v = 0; v < 256; ++v) {
+      std::uint32_t carry = 0;
+      for (int j = 0; j < kStateW; ++j) {
+        const std::uint32_t n = static_cast<std::uint32_t>(sch.boundary[j] - sch.full_begin[j]);
+        const std::uint32_t sb = v << 2;
+        X[j][v] = pack_us(mulhu(carry + v * n + mulhu(sb, sch.w[j]), sch.xrecip));
+        carry = mulhu(sb, sch.f[j]);
+      }
+      const std::uint32_t yspace = 0x4000 * kH / kStateH, yrecip = 0x40000000 / yspace;
+      std::uint32_t yc = yspace, line = 0;
+      int i = 0;
+      for (int y = 0; y < kH; ++y) {
+        if (yc > 0x4000) {
+          line = (line + v) & 0xffffu;
+          yc -= 0x4000;
+        } else {
+          const std::uint32_t w = yc & 0xffffu, f = (0x4000u - w) & 0xffffu;
+          const std::uint32_t s4 = (v << 2) & 0xffffu;
+          if (i < kStateH) Y[i][v] = pack_us(mulhu((line + mulhu(s4, w)) & 0xffffu, yrecip));
+          ++i;
+          line = mulhu(s4, f);
+          yc += yspace;
+          yc -= 0x4000;
+        }
+      }
+    }
+  }
+};
+
+class CoverageSink {
+ public:
+  static constexpr int W = kStateW, H = kStateH;
+  void clear() {
+    std::fill(rgb_.begin(), rgb_.end(), 0.0f);
+    flipped_ = false;
+  }
+  void road(const Pt* poly, int n, std::uint32_t color, double zoom, Pt tr, double angle, bool clip) {
+    if (angle != angle_) {  // one angle a frame: its sine and cosine once
+      angle_ = angle;
+      sin_ = std::sin(angle);
+      cos_ = std::cos(angle);
+    }
+    Pt p[8];
+    bool near = !clip;
+    for (int k = 0; k < n; ++k) {
+      const Pt r = {cos_ * poly[k][0] - sin_ * poly[k][1], sin_ * poly[k][0] + cos_ * poly[k][1]};
+      p[k] = {r[0] * zoom + tr[0], r[1] * zoom + tr[1]};
+      if ((-kMaxShapeDim <= p[k][0] && p[k][0] <= kW + kMaxShapeDim) &&
+          (-kMaxShapeDim <= p[k][1] && p[k][1] <= kH + kMaxShapeDim))
+        near = true;
+    }
+    if (near) fill(p, n, color);
+  }
+  void fill(const Pt* pts, int n, std::uint32_t color) {
+    // To frame coordinates, then clipped to the frame.
+    std::array<Pt, 16> a{}, b{};
+    int m = n;
+    for (int k = 0; k < n; ++k) {
+      const double y = flipped_ ? pts[k][1] : kH - pts[k][1];
+      a[static_cast<std::size_t>(k)] = {pts[k][0] * (double(W) / kW), y * (double(H) / kH)};
+    }
+    m = clip_edge(a.data(), m, b.data(), 0, 0.0, true);
+    m = clip_edge(b.data(), m, a.data(), 0, double(W), false);
+    m = clip_edge(a.data(), m, b.data(), 1, 0.0, true);
+    m = clip_edge(b.data(), m, a.data(), 1, double(H), false);
+    if (m < 3) return;
+    double y_lo = H, y_hi = 0, x_lo = W, x_hi = 0;
+    for (int k = 0; k < m; ++k) {
+      y_lo = std::min(y_lo, a[static_cast<std::size_t>(k)][1]);
+      y_hi = std::max(y_hi, a[static_cast<std::size_t>(k)][1]);
+      x_lo = std::min(x_lo, a[static_cast<std::size_t>(k)][0]);
+      x_hi = std::max(x_hi, a[static_cast<std::size_t>(k)][0]);
+    }
+    const int r0 = std::max(0, static_cast<int>(std::floor(y_lo)));
+    const int r1 = std::min(H, static_cast<int>(std::ceil(y_hi)));
+    // Cells outside [c0, c1] hold nothing: an edge writes at most one cell past its column.
+    const int c0 = std::max(0, static_cast<int>(std::floor(x_lo)));
+    const int c1 = std::min(W + 1, static_cast<int>(std::ceil(x_hi)) + 1);
+    for (int k = 0; k < m; ++k) line(a[static_cast<std::size_t>(k)], a[static_cast<std::size_t>((k + 1) % m)]);
+    const float cr = float((color >> 16) & 255), cg = float((color >> 8) & 255), cb = float(color & 255);
+    for (int y = r0; y < r1; ++y) {
+      float acc = 0;
+      float* cell = &acc_[std::size_t(y) * (W + 2)];
+      for (int x = c0; x < std::min(c1, W); ++x) {
+        acc += cell[x];
+        cell[x] = 0;
+        const float cov = std::min(std::fabs(acc), 1.0f);
+        if (cov <= 0.0f) continue;
+        float* px = &rgb_[(std::size_t(y) * W + std::size_t(x)) * 3];
+        if (cov >= 1.0f) {
+          px[0] = cr;
+          px[1] = cg;
+          px[2] = cb;
+        } else {
+          px[0] += cov * (cr - px[0]);
+          px[1] += cov * (cg - px[1]);
+          px[2] += cov * (cb - px[2]);
+        }
+      }
+      for (int x = std::max(c0, W); x <= c1; ++x) cell[x] = 0;
+      if (c1 < W) cell[c1] = 0;
+    }
+  }
+  void flip() { flipped_ = true; }
+  void write(std::span<std::uint8_t, 96 * 96 * 3> out) const {
+    static const UniformShrink u;
+    for (int y = 0; y < H; ++y) {
+      const std::uint8_t* ty = u.Y[static_cast<std::size_t>(y)].data();
+      const float* src = &rgb_[std::size_t(y) * W * 3];
+      std::uint8_t* dst = &out[std::size_t(y) * W * 3];
+      for (int x = 0; x < W; ++x) {
+        const std::uint8_t* tx = u.X[static_cast<std::size_t>(x)].data();
+        for (int k = 0; k < 3; ++k) {
+          // Values are in [0, 255] (convex blends of colours): round half up.
+          const int v = std::min(255, static_cast<int>(src[x * 3 + k] + 0.5f));
+          dst[x * 3 + k] = ty[tx[v]];
+        }
+      }
+    }
+  }
+
+ private:
+  // Sutherland-Hodgman against one frame edge: keep axis value >= v (lower) or <= v (upper).
+  static int clip_edge(const Pt* in, int n, Pt* out, int axis, double v, bool lower) {
+    int m = 0;
+    for (int k = 0; k < n; ++k) {
+      const Pt& p = in[k];
+      const Pt& q = in[(k + 1) % n];
+      const bool pin = lower ? p[axis] >= v : p[axis] <= v;
+      const bool qin = lower ? q[axis] >= v : q[axis] <= v;
+      if (pin) out[m++] = p;
+      if (pin != qin) {
+        const double t = (v - p[axis]) / (q[axis] - p[axis]);
+        Pt c = {p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])};
+        c[axis] = v;
+        out[m++] = c;
+      }
+      if (m >= 14) break;
+    }
+    return m;
+  }
+  // What an edge adds to the cells of each row it crosses. For row y, the edge's part with
+  // vertical extent dy (signed by direction: d = +-dy) runs from x = lo to hi; its contribution
+  // to pixel j is c_j = d / (hi - lo) * integral over [lo, hi] of clamp(j + 1 - x, 0, 1) dx, the
+  // share of the pixel's [top, bottom] span to the right of the edge: 0 left of it, d right of
+  // it. The cells hold the differences c_j - c_{j-1}, so that a prefix sum along the row gives
+  // c_j, and the sum over a polygon's edges its signed coverage of each pixel.
+  void line(Pt p0, Pt p1) {
+    if (p0[1] == p1[1]) return;
+    double dir = 1.0;
+    if (p0[1] > p1[1]) {
+      std::swap(p0, p1);
+      dir = -1.0;
+    }
+    const double dxdy = (p1[0] - p0[0]) / (p1[1] - p0[1]);
+    const int ya = std::max(0, static_cast<int>(std::floor(p0[1])));
+    const int yb = std::min(H, static_cast<int>(std::ceil(p1[1])));
+    auto q = [](double z) { return z > 0 ? 0.5 * z * z : 0.0; };
+    for (int y = ya; y < yb; ++y) {
+      const double top = std::max<double>(y, p0[1]), bot = std::min<double>(y + 1, p1[1]);
+      const double dy = bot - top;
+      if (dy <= 0) continue;
+      const double xs = p0[0] + (top - p0[1]) * dxdy, xe = p0[0] + (bot - p0[1]) * dxdy;
+      const double d = dy * dir;
+      float* cell = &acc_[std::size_t(y) * (W + 2)];
+      const double lo = std::clamp(std::min(xs, xe), 0.0, double(W));
+      const double hi = std::clamp(std::max(xs, xe), 0.0, double(W));
+      const int i0 = static_cast<int>(std::floor(lo));
+      const int i1 = static_cast<int>(std::ceil(hi));
+      if (i1 <= i0 + 1) {  // within one column: c = d (1 - (mean x - i0)) there, d right of it
+        const double xm = 0.5 * (lo + hi) - i0;
+        cell[i0] += static_cast<float>(d * (1.0 - xm));
+        cell[i0 + 1] += static_cast<float>(d * xm);
+        continue;
+      }
+      const double inv = 1.0 / (hi - lo);
+      double prev = 0;
+      for (int j = i0; j <= i1 && j <= W + 1; ++j) {
+        const double t = j + 1.0;
+        const double c = j >= i1 ? d : d * inv * ((q(t - lo) - q(t - hi)) - (q(t - 1 - lo) - q(t - 1 - hi)));
+        cell[j] += static_cast<float>(c - prev);
+        prev = c;
+      }
+    }
+  }
+
+  double angle_ = std::numeric_limits<double>::quiet_NaN(), sin_ = 0, cos_ = 1;
+  std::vector<float> rgb_ = std::vector<float>(std::size_t(W) * H * 3, 0.0f);
+  std::vector<float> acc_ = std::vector<float>(std::size_t(W + 2) * H, 0.0f);
+  bool flipped_ = false;
+};
+
+}  // namespace
+
+void render_car_racing_state(const CarRacingPhysics& phys, std::span<std::uint8_t, 96 * 96 * 3> out) {
+  thread_local Canvas cv;
+  std::fill(cv.px.begin(), cv.px.end(), 0u);
+  ExactSink sink{cv};
+  car_racing_scene(phys, sink);
   smoothscale(cv, out);
+}
+
+void render_car_racing_state_fast(const CarRacingPhysics& phys, std::span<std::uint8_t, 96 * 96 * 3> out) {
+  thread_local CoverageSink sink;
+  sink.clear();
+  car_racing_scene(phys, sink);
+  sink.write(out);
 }
 
 }  // namespace erts::envs::box2d

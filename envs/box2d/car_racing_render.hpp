@@ -27,4 +27,10 @@ class CarRacingPhysics;
 // Writes the 96x96x3 observation (row-major HWC, uint8 values) of the physics' current state.
 void render_car_racing_state(const CarRacingPhysics& physics, std::span<std::uint8_t, 96 * 96 * 3> out);
 
+// render: fast. The same scene, each polygon composited into the 96x96 frame with its exact
+// area coverage of each pixel (what smoothscale's box filter would give of an infinitely fine
+// canvas), with no 1000x800 canvas. Equal to Gymnasium's frame inside uniform regions; pixels an
+// edge crosses differ (measured in tests/box2d/car_racing_test.cpp).
+void render_car_racing_state_fast(const CarRacingPhysics& physics, std::span<std::uint8_t, 96 * 96 * 3> out);
+
 }  // namespace erts::envs::box2d

@@ -71,6 +71,12 @@ Schema car_racing_schema() {
                          "random road, background and grass colours drawn at every reset"));
   s.push_back(typed_spec("lap_complete_percent", ParamType::Double, "0.95",
                          "fraction of the tiles visited before reaching tile 0 again ends the lap"));
+  ParamSpec render = typed_spec("render", ParamType::Enum, "exact",
+                                "exact: Gymnasium's pixels (a 1000x800 canvas shrunk to 96x96); fast: each "
+                                "polygon's exact area coverage straight into the 96x96 frame (differs at "
+                                "edges: README, CarRacing)");
+  render.choices = {"exact", "fast"};
+  s.push_back(render);
   // Observation wrappers (envs/image_wrappers.hpp): off by default, so the env is Gymnasium's.
   ParamSpec skip = typed_spec("frame_skip", ParamType::Int, "1",
                               "repeat each action on this many frames, rewards summed (1: off)");
@@ -124,6 +130,7 @@ void register_box2d_envs(EnvRegistry& r) {
            c.continuous = p.get_bool("continuous");
            c.domain_randomize = p.get_bool("domain_randomize");
            c.lap_complete_percent = p.get_double("lap_complete_percent");
+           c.fast_render = p.get_string("render") == "fast";
            auto env = std::make_unique<box2d::CarRacingEnv>(c, static_cast<int>(p.get_int("max_episode_steps")));
            const ImageWrapperConfig w{.frame_skip = static_cast<int>(p.get_int("frame_skip")),
                                       .grayscale = p.get_bool("grayscale"),

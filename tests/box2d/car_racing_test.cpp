@@ -249,6 +249,66 @@ TEST(CarRacing, FramesEqualGymnasiumsOutsideTheText) {
   std::printf("%d/%d frames equal outside the text box; at most %d pixels differ\n", exact, frames, worst);
 }
 
+// render: fast against the same 30 frames: no 1000x800 canvas, each polygon's exact area
+// coverage composited into the 96x96 frame. It differs from pygame's aliased drawing where edges
+// cross pixels; the bounds below are this test's measurement, with a margin.
+TEST(CarRacing, FastRenderAgainstGymnasiumsFrames) {
+  envs::EnvRegistry reg;
+  envs::register_box2d_envs(reg);
+  auto env = reg.make("CarRacing-v3", {{"render", {"fast", "test"}}}, "test");
+  std::vector<float> obs(env->observation_space().flat_size());
+  long pixels = 0, differ = 0, differ8 = 0;
+  double abs_sum = 0, worst_mean = 0;
+  int worst = 0;
+  for (const auto& rec : recordings()) {
+    const auto seed = rec["seed"].get<std::uint64_t>();
+    env->reset(seed, obs);
+    auto check = [&](const std::string& name) {
+      const std::vector<std::uint8_t> ref = load_frame(name);
+      double mean_obs[3] = {0, 0, 0}, mean_ref[3] = {0, 0, 0};
+      for (int r = 0; r < 96; ++r)
+        for (int c = 0; c < 96; ++c) {
+          int m = 0;
+          for (int k = 0; k < 3; ++k) {
+            const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
+            mean_obs[k] += obs[i] / (96.0 * 96.0);
+            mean_ref[k] += ref[i] / (96.0 * 96.0);
+            if (in_text_box(r, c)) continue;
+            const int dd = std::abs(static_cast<int>(obs[i]) - static_cast<int>(ref[i]));
+            abs_sum += dd;
+            m = std::max(m, dd);
+          }
+          if (in_text_box(r, c)) continue;
+          ++pixels;
+          differ += m > 0;
+          differ8 += m > 8;
+          worst = std::max(worst, m);
+        }
+      for (int k = 0; k < 3; ++k) worst_mean = std::max(worst_mean, std::abs(mean_obs[k] - mean_ref[k]));
+    };
+    check(rec["reset_frame"].get<std::string>());
+    const auto& actions = rec["actions"];
+    for (std::size_t t = 0; t < actions.size(); ++t) {
+      std::vector<float> a;
+      for (const auto& v : actions[t]) a.push_back(static_cast<float>(v.get<double>()));
+      env->step(a, obs);
+      const std::string key = std::to_string(t);
+      if (rec["frames"].contains(key)) check(rec["frames"][key].get<std::string>());
+    }
+  }
+  const double f = double(differ) / double(pixels), f8 = double(differ8) / double(pixels);
+  std::printf("render fast: %.2f%% of pixels differ, %.2f%% by more than 8, mean |diff| %.3f a channel, "
+              "max %d; frame means within %.3f\n",
+              100 * f, 100 * f8, abs_sum / (3.0 * double(pixels)), worst, worst_mean);
+  // Measured (Debian 12, this commit): 18.6% of pixels differ, 3.7% by more than 8, mean
+  // |diff| 0.44 a channel, max 60 (the car's and the indicators' aliased edges); frame means
+  // within 0.69 a channel.
+  EXPECT_LT(f, 0.22);
+  EXPECT_LT(f8, 0.05);
+  EXPECT_LT(abs_sum / (3.0 * double(pixels)), 0.6);
+  EXPECT_LT(worst_mean, 0.9);
+}
+
 TEST(CarRacing, SameSeedSameTrajectory) {
   auto a = make_env("CarRacing-v3");
   auto b = make_env("CarRacing-v3");
