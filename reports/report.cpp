@@ -150,13 +150,18 @@ void write_report(const StudyResults& r, const std::string& dir) {
   fs::create_directories(plots_dir);
 
   std::ostringstream md;
-  md << "# " << md_escape(with_run_counts(r.title.empty() ? r.study : r.title, seeds_of(r))) << "\n\n";
   int done = 0, failed = 0;
   double wall = 0;
   for (const TrialResult& t : r.trials) {
     (t.status == "done" ? done : failed) += 1;
     wall += t.wall_s;
   }
+  // The study's title counts the seeds of unfinished trials too (what the run uses); a table's
+  // title counts its finished trials' seeds.
+  std::set<std::uint64_t> all_seeds;
+  for (const TrialResult& t : r.trials) all_seeds.insert(t.seed);
+  for (const UnfinishedTrial& u : r.unfinished) all_seeds.insert(u.trial.seed);
+  md << "# " << md_escape(with_run_counts(r.title.empty() ? r.study : r.title, all_seeds.size())) << "\n\n";
   md << "Study `" << r.study << "`";
   if (!r.manifest_path.empty()) md << " from `" << r.manifest_path << "`";
   md << ": " << r.trials.size() << " trials, " << done << " finished, " << failed << " failed";
@@ -172,7 +177,11 @@ void write_report(const StudyResults& r, const std::string& dir) {
 
   // Tables: computed once, then formatted three ways.
   if (!spec.tables.empty()) md << "## Tables\n\n";
+  if (!spec.tables.empty() && r.trials.empty() && !r.unfinished.empty())
+    md << "No trial has finished yet: the tables over the curves so far are under Unfinished "
+          "trials below.\n\n";
   for (const TableSpec& ts : spec.tables) {
+    if (r.trials.empty() && !r.unfinished.empty()) break;
     const Table t = build_table(r, ts);
     write_file(tables_dir / (t.name + ".tex"), latex_table(t));
     write_file(tables_dir / (t.name + ".csv"), summary_csv(t));

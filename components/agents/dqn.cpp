@@ -5,6 +5,7 @@
 #include <string>
 
 #include "components/agents/boltzmann.hpp"
+#include "components/torso/conv_torso.hpp"
 #include "core/spec_builders.hpp"
 #include "core/budget.hpp"
 #include "core/error.hpp"
@@ -50,6 +51,24 @@ void DqnAgent::build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Gen
                      std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature) {
   n_actions_ = n_actions;
   q_.emplace(torso.network(obs_dim, n_actions), init);
+  finish_build(obs_dim, n_actions, std::move(replay), std::move(temperature));
+}
+
+void DqnAgent::build_conv(const nn::ConvConfig& enc, int n_actions, rng::Generator& init,
+                          std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature) {
+  n_actions_ = n_actions;
+  enc_.emplace(enc, init);
+  target_enc_.emplace(*enc_);
+  enc_adam_.emplace(static_cast<nn::Index>(enc_->params().size()), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps});
+  // The linear head: Nature DQN's last layer on the encoder's features (orthogonal, gain 1).
+  q_.emplace(nn::MLPConfig{.in = enc_->out(), .out = n_actions, .width = 0, .depth = 0,
+                           .activation = nn::Activation::relu},
+             init);
+  finish_build(static_cast<int>(enc_->in()), n_actions, std::move(replay), std::move(temperature));
+}
+
+void DqnAgent::finish_build(int obs_dim, int n_actions, std::unique_ptr<Replay> replay,
+                            std::unique_ptr<Temperature> temperature) {
   target_.emplace(*q_);
   adam_.emplace(q_->param_count(), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps});
   replay_ = std::move(replay);
@@ -71,7 +90,8 @@ void DqnAgent::target_max(const ReplayBatch& b) {
   if (batch_max_.size() != B) batch_max_.assign(B, 0.0f);
   const bool cached = b.source == replay_.get() && !next_version_.empty();
   if (!cached) {  // a hand-made batch: its indices name no replay slot
-    const nn::Matrix<float>& next_q = target_->forward(b.next_obs);
+    const nn::Matrix<float>& next_q =
+        target_enc_ ? target_->forward(target_enc_->forward(b.next_obs)) : target_->forward(b.next_obs);
     target_columns_ += static_cast<std::int64_t>(B);
     for (std::size_t j = 0; j < B; ++j)
       batch_max_[j] = next_q.col(static_cast<nn::Index>(j)).maxCoeff();
@@ -92,7 +112,12 @@ void DqnAgent::target_max(const ReplayBatch& b) {
       stale_obs_.resize(b.next_obs.rows(), n);
     if (stale_q_.cols() < n || stale_q_.rows() != n_actions_) stale_q_.resize(n_actions_, n);
     for (nn::Index k = 0; k < n; ++k) stale_obs_.col(k) = b.next_obs.col(stale_[static_cast<std::size_t>(k)]);
-    target_->infer(stale_obs_.data(), n, stale_q_.data());
+    if (target_enc_) {
+      const nn::Matrix<float>& f = target_enc_->forward(stale_obs_.leftCols(n));
+      target_->infer(f.data(), n, stale_q_.data());
+    } else {
+      target_->infer(stale_obs_.data(), n, stale_q_.data());
+    }
     target_columns_ += n;
     for (nn::Index k = 0; k < n; ++k)
       next_max_[static_cast<std::size_t>(b.index[static_cast<std::size_t>(stale_[static_cast<std::size_t>(k)])])] =
@@ -118,7 +143,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   // Targets y = r + gamma (1 - terminated) max_a' Q_target(s', a'), no gradient.
   target_max(b);
   // Q(s, .) of the online network, kept for backward.
-  const nn::Matrix<float>& q = q_->forward(b.obs);
+  const nn::Matrix<float>& q = enc_ ? q_->forward(enc_->forward(b.obs)) : q_->forward(b.obs);
 
   UpdateStats s;
   double sum_abs = 0.0, sum_loss = 0.0;
@@ -149,8 +174,16 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   replay_->update_priorities(b.index, abs_td_);
 
   q_->zero_grad();
-  q_->backward(dq_);
-  s.grad_norm = nn::clip_grad_norm<float>(q_->grads(), c_.max_grad_norm);
+  if (enc_) {
+    enc_->zero_grad();
+    q_->backward(dq_, &dfeat_);
+    enc_->backward(dfeat_);
+    s.grad_norm = nn::clip_grad_norm<float>({q_->grads(), enc_->grads()}, c_.max_grad_norm);
+    enc_adam_->step(enc_->params(), enc_->grads());
+  } else {
+    q_->backward(dq_);
+    s.grad_norm = nn::clip_grad_norm<float>(q_->grads(), c_.max_grad_norm);
+  }
   adam_->step(q_->params(), q_->grads());
   return s;
 }
@@ -161,22 +194,39 @@ void DqnAgent::update_target() {
     target_->polyak_update(*q_, c_.tau_polyak);
   else
     target_->copy_params_from(*q_);
+  if (enc_) {
+    const auto src = enc_->params();
+    const auto dst = target_enc_->params();
+    const double rho = c_.tau_polyak;
+    for (std::size_t i = 0; i < src.size(); ++i)
+      dst[i] = rho > 0.0 ? static_cast<float>((1.0 - rho) * double(dst[i]) + rho * double(src[i])) : src[i];
+  }
+}
+
+const nn::Vector<float>& DqnAgent::q_single(std::span<const float> obs) {
+  if (!enc_) return q_->forward_single(obs);
+  feat1_ = enc_->forward(nn::ConstMatMap<float>(obs.data(), enc_->in(), 1)).col(0);
+  return q_->forward_single(std::span<const float>(feat1_.data(), static_cast<std::size_t>(feat1_.size())));
 }
 
 void DqnAgent::check_parameters() const {
   for (float v : q_->params())
     if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite Q-network parameter");
+  if (enc_)
+    for (float v : enc_->params())
+      if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite encoder parameter");
 }
 
 int DqnAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
-  const nn::Vector<float>& qv = q_->forward_single(obs);
+  const nn::Vector<float>& qv = q_single(obs);
   return greedy ? argmax(qv) : sample_boltzmann(qv, tau(), g);
 }
 
 std::vector<double> DqnAgent::parameters() const {
   std::vector<double> out;
   if (!q_) return out;
-  out.reserve(q_->params().size());
+  if (enc_)
+    for (float v : enc_->params()) out.push_back(static_cast<double>(v));
   for (float v : q_->params()) out.push_back(static_cast<double>(v));
   return out;
 }
@@ -209,10 +259,18 @@ void DqnAgent::train(TrialContext& ctx) {
          &temp_params}};
     if (const auto unmet = unmet_need(parts)) throw BadInput(temp_cfg.where + ": " + unmet->message);
   }
-  auto torso = reg.make<MlpTorso>("torso", role(config, "torso"), bc);
   rng::Generator init = ctx.stream(Stream::init);
-  build(obs_dim, n_actions, *torso, init, reg.make<Replay>("replay", role(config, "replay"), bc),
-        reg.make<Temperature>("temperature", temp_cfg, bc));
+  const ComponentConfig& torso_cfg = role(config, "torso");
+  if (torso_cfg.type == "conv") {
+    const auto ct = reg.make<ConvTorso>("torso", torso_cfg, bc);
+    build_conv(ct->network(env->observation_space().shape, torso_cfg.where), n_actions, init,
+               reg.make<Replay>("replay", role(config, "replay"), bc),
+               reg.make<Temperature>("temperature", temp_cfg, bc));
+  } else {
+    auto torso = reg.make<MlpTorso>("torso", torso_cfg, bc);
+    build(obs_dim, n_actions, *torso, init, reg.make<Replay>("replay", role(config, "replay"), bc),
+          reg.make<Temperature>("temperature", temp_cfg, bc));
+  }
 
   rng::Generator env_rng = ctx.stream(Stream::env);
   rng::Generator explore = ctx.stream(Stream::explore);
@@ -244,7 +302,7 @@ void DqnAgent::train(TrialContext& ctx) {
     if (t - 1 < c_.learning_starts)
       a = static_cast<int>(explore.integers(0, n_actions));
     else
-      a = sample_boltzmann(q_->forward_single(std::span<const float>(obs)), tau(), explore);
+      a = sample_boltzmann(q_single(std::span<const float>(obs)), tau(), explore);
 
     // --- step, store ---
     const envs::StepResult r = env->step(a, next_obs);
@@ -330,7 +388,7 @@ ComponentInfo DqnAgent::info() {
   i.provides = [](const ParamSet&) { return kProvides; };
   i.uses = {"torso", "replay", "temperature"};
   i.required_roles = {"torso", "replay", "temperature"};
-  i.role_types = {{"torso", {"mlp"}}, {"replay", {"uniform", "prioritized"}}};
+  i.role_types = {{"torso", {"mlp", "conv"}}, {"replay", {"uniform", "prioritized"}}};
   return i;
 }
 

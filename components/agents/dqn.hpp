@@ -32,6 +32,7 @@
 #include "components/agents/agent.hpp"
 #include "components/torso/mlp_torso.hpp"
 #include "components/nn/adam.hpp"
+#include "components/nn/conv.hpp"
 #include "components/nn/mlp.hpp"
 #include "components/replay/replay.hpp"
 #include "components/temperature/temperature.hpp"
@@ -68,6 +69,10 @@ class DqnAgent final : public Agent {
   // replay and the temperature.
   void build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Generator& init,
              std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature);
+  // With torso conv: the encoder (and its target copy) in front of a linear Q head; the
+  // encoder's weights are drawn first, then the head's.
+  void build_conv(const nn::ConvConfig& enc, int n_actions, rng::Generator& init,
+                  std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature);
   struct UpdateStats {
     double loss = 0;         // weighted mean Huber loss of the batch
     double mean_abs_td = 0;  // mean raw |TD error| (the td_error signal)
@@ -100,6 +105,14 @@ class DqnAgent final : public Agent {
   int n_actions_ = 0;
   std::optional<nn::MLP<float>> q_, target_;
   std::optional<nn::Adam<float>> adam_;
+  // torso conv: Q(s) = head(enc(s)); the target network is a copy of both.
+  std::optional<nn::ConvEncoder<float>> enc_, target_enc_;
+  std::optional<nn::Adam<float>> enc_adam_;
+  nn::Matrix<float> dfeat_;
+  nn::Vector<float> feat1_;
+  const nn::Vector<float>& q_single(std::span<const float> obs);
+  void finish_build(int obs_dim, int n_actions, std::unique_ptr<Replay> replay,
+                    std::unique_ptr<Temperature> temperature);
   std::unique_ptr<Replay> replay_;
   std::unique_ptr<Temperature> temperature_;
   // update() scratch, sized once by build()

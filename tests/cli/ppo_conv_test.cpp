@@ -78,6 +78,40 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
   fs::remove_all(dir);
 }
 
+// DQN with torso conv on CarRacing-v3's discrete actions (64 x 64 grayscale, render fast): the
+// encoder and its target copy train, deterministically.
+TEST(DqnConv, RunsDeterministically) {
+  const fs::path dir = erts_test::fresh_dir("dqn_conv");
+  fs::create_directories(dir);
+  const std::string m = (dir / "m.yaml").string();
+  std::ofstream(m) << R"(study: dqn-conv
+base:
+  env: {id: CarRacing-v3, continuous: false, render: fast, grayscale: true, resize: 64, frame_stack: 2}
+  agent: {type: dqn, learning_starts: 200, batch: 16, target_update: 100, train_freq: 4}
+  torso: {type: conv, features: 64}
+  replay: {type: uniform, capacity: 1000}
+  temperature: {type: fixed, tau: 1.0}
+  budget: {env_steps: 800}
+design: {type: variants, variants: {"dqn conv": {}}}
+seeds: 1
+eval: {every: 0}
+metrics: [mean(return)]
+)";
+  auto a = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 1");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  auto b = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "b").string()) + " --jobs 1");
+  ASSERT_EQ(b.rc, 0) << b.err;
+  const auto da = erts_test::digests((dir / "a").string());
+  ASSERT_EQ(da.size(), 1u);
+  EXPECT_NE(da.begin()->second, "failed");
+  EXPECT_EQ(da, erts_test::digests((dir / "b").string()));
+  const auto r = erts::study::load_results((dir / "a").string());
+  const auto* loss = r.trials.at(0).log.find("loss");
+  ASSERT_TRUE(loss && !loss->y.empty());
+  for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
+  fs::remove_all(dir);
+}
+
 TEST(PpoConv, AFlatObservationIsRefused) {
   const fs::path dir = erts_test::fresh_dir("ppo_conv_flat");
   fs::create_directories(dir);

@@ -24,7 +24,7 @@ const Case kCases[] = {
     {"dqn_with_lstm",
      "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
      "  replay: {type: uniform}\n  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
-     "7:11: agent dqn cannot take torso lstm (it takes torso: mlp)"},
+     "7:11: agent dqn cannot take torso lstm (it takes torso: mlp, conv)"},
     {"dqn_without_replay",
      "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
      "  torso: {type: mlp}\n  budget: {env_steps: 100}\n",
@@ -37,10 +37,10 @@ const Case kCases[] = {
      "  env: {id: CartPole-v1}\n  agent: {type: ppo, num_envs: 3, num_minibatches: 2}\n"
      "  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
      "4:35: agent ppo with torso lstm: num_envs (3) must be a multiple of num_minibatches (2)"},
-    {"dqn_with_conv",
-     "  env: {id: CarRacing-v3, continuous: false}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
-     "  replay: {type: uniform}\n  torso: {type: conv}\n  budget: {env_steps: 100}\n",
-     "7:11: agent dqn cannot take torso conv (it takes torso: mlp)"},
+    {"grpo_with_conv",
+     "  env: {id: CarRacing-v3, continuous: false}\n  agent: {type: grpo}\n  temperature: {type: fixed}\n"
+     "  torso: {type: conv}\n  budget: {iterations: 2}\n",
+     "6:11: agent grpo cannot take torso conv (it takes torso: mlp)"},
 };
 
 TEST(RoleRules, LoadTimeErrorsAtTheOffendingKey) {

@@ -121,6 +121,8 @@ TEST(Unfinished, AKilledTrialIsReportedFromItsCheckpointUntilResumed) {
   const std::string md = erts_test::slurp(out + "/report.md");
   EXPECT_NE(md.find("0 trials, 0 finished, 0 failed, 1 unfinished (checkpointed, below)"), std::string::npos) << md;
   EXPECT_NE(md.find("## Unfinished trials"), std::string::npos);
+  EXPECT_NE(md.find("# Unfinished trials, 1 seeds"), std::string::npos) << md;  // the title counts it
+  EXPECT_NE(md.find("No trial has finished yet"), std::string::npos) << md;
   const std::string row = "| Long run | 0 | `" + meta.at("trial_id").get<std::string>() + "` | " +
                           std::to_string(steps) + " | " + std::to_string(episodes) + " | ";
   EXPECT_NE(md.find(row), std::string::npos) << md;
