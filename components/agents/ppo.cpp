@@ -449,6 +449,17 @@ void PpoAgent::train(TrialContext& ctx) {
   {
     rng::Generator init = ctx.stream(Stream::init);
     const ComponentConfig* tc = find_role(cfg, "torso");
+    // Linear actor and critic heads on a torso's `in` features (lstm, conv), CleanRL's
+    // layer_init: std 0.01 for the actor, 1 for the critic; the actor's drawn first.
+    auto linear_heads = [&](int in) {
+      nn::MLPConfig head{.in = in, .out = m.out_dim, .width = 0, .depth = 0,
+                         .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
+                         .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
+      m.actor.emplace(head, init);
+      head.out = 1;
+      head.output_gain = 1.0;
+      m.critic.emplace(head, init);
+    };
     if (tc && tc->type == "lstm") {
       const auto lt = reg.make<LstmTorso>("torso", *tc, bctx);
       m.recurrent = true;
@@ -456,26 +467,13 @@ void PpoAgent::train(TrialContext& ctx) {
       m.lstm.emplace(lt->network(m.obs_dim), init);
       if (!m.shared) m.lstm_c.emplace(lt->network(m.obs_dim), init);
       const int H = lt->config.hidden;
-      nn::MLPConfig head{.in = H, .out = m.out_dim, .width = 0, .depth = 0,
-                         .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
-                         .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
-      m.actor.emplace(head, init);
-      head.out = 1;
-      head.output_gain = 1.0;
-      m.critic.emplace(head, init);
+      linear_heads(H);
       m.eval_h = Vec::Zero(H);
       m.eval_c = Vec::Zero(H);
     } else if (tc && tc->type == "conv") {
       const auto ct = reg.make<ConvTorso>("torso", *tc, bctx);
       m.enc.emplace(ct->network(envs[0]->observation_space().shape, tc->where), init);
-      const int F = static_cast<int>(m.enc->out());
-      nn::MLPConfig head{.in = F, .out = m.out_dim, .width = 0, .depth = 0,
-                         .activation = nn::Activation::relu, .init = nn::Init::orthogonal,
-                         .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
-      m.actor.emplace(head, init);
-      head.out = 1;
-      head.output_gain = 1.0;
-      m.critic.emplace(head, init);
+      linear_heads(static_cast<int>(m.enc->out()));
     } else {
       MlpTorso torso;
       torso.config.activation = nn::Activation::tanh;  // CleanRL's PPO networks

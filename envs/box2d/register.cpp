@@ -1,6 +1,7 @@
 // Registration of the Box2D family under their Gymnasium ids (gymnasium/envs/__init__.py at
 // 3f0476a8c): the walker's `hardcore` and the lander's `continuous` are fixed by the id.
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "envs/box2d/bipedal_walker_env.hpp"
@@ -50,6 +51,13 @@ Schema lander_schema() {
   return s;
 }
 
+ParamSpec int_spec(std::string name, std::string def, double lo, std::optional<double> hi, std::string doc) {
+  ParamSpec p = typed_spec(std::move(name), ParamType::Int, std::move(def), std::move(doc));
+  p.lo = lo;
+  p.hi = hi;
+  return p;
+}
+
 box2d::LunarLanderConfig lander_config(const ParamSet& p, bool continuous) {
   box2d::LunarLanderConfig c;
   c.continuous = continuous;
@@ -78,24 +86,16 @@ Schema car_racing_schema() {
   render.choices = {"exact", "fast"};
   s.push_back(render);
   // Observation wrappers (envs/image_wrappers.hpp): off by default, so the env is Gymnasium's.
-  ParamSpec skip = typed_spec("frame_skip", ParamType::Int, "1",
-                              "repeat each action on this many frames, rewards summed (1: off)");
-  skip.lo = 1;
-  s.push_back(skip);
+  s.push_back(int_spec("frame_skip", "1", 1, std::nullopt,
+                       "repeat each action on this many frames, rewards summed (1: off)"));
   s.push_back(typed_spec("grayscale", ParamType::Bool, "false",
                          "0.299 R + 0.587 G + 0.114 B, rounded (GrayscaleObservation)"));
-  ParamSpec resize = typed_spec("resize", ParamType::Int, "0",
-                                "shrink the frame to resize x resize by area averaging (ResizeObservation, "
-                                "INTER_AREA); 0: keep 96 x 96");
-  resize.lo = 0;
-  resize.hi = 96;
-  s.push_back(resize);
-  ParamSpec stack = typed_spec("frame_stack", ParamType::Int, "1",
-                               "the last n frames along the channel axis (FrameStackObservation, channels "
-                               "last); 1: off");
-  stack.lo = 1;
-  stack.hi = 16;
-  s.push_back(stack);
+  s.push_back(int_spec("resize", "0", 0, 96,
+                       "shrink the frame to resize x resize by area averaging (ResizeObservation, "
+                       "INTER_AREA); 0: keep 96 x 96"));
+  s.push_back(int_spec("frame_stack", "1", 1, 16,
+                       "the last n frames along the channel axis (FrameStackObservation, channels "
+                       "last); 1: off"));
   return s;
 }
 

@@ -4,6 +4,8 @@
 // the recordings' frames are not compared.
 #include <png.h>
 
+#include <functional>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -211,6 +213,25 @@ FrameDiff diff_frame(const std::vector<float>& obs, const std::vector<std::uint8
   return d;
 }
 
+// Replays each recording on `env` and calls check(png, when) with env's observation in `obs`
+// at every recorded frame (after reset and after steps 0, 1, 10, 50, 99).
+void for_each_recorded_frame(envs::Env& env, std::vector<float>& obs,
+                             const std::function<void(const std::string&, const std::string&, std::uint64_t)>& check) {
+  for (const auto& rec : recordings()) {
+    const auto seed = rec["seed"].get<std::uint64_t>();
+    env.reset(seed, obs);
+    check(rec["reset_frame"].get<std::string>(), "reset", seed);
+    const auto& actions = rec["actions"];
+    for (std::size_t t = 0; t < actions.size(); ++t) {
+      std::vector<float> a;
+      for (const auto& v : actions[t]) a.push_back(static_cast<float>(v.get<double>()));
+      env.step(a, obs);
+      const std::string key = std::to_string(t);
+      if (rec["frames"].contains(key)) check(rec["frames"][key].get<std::string>(), "step " + key, seed);
+    }
+  }
+}
+
 // The observation against Gymnasium's frames after reset and after steps 0, 1, 10, 50, 99 of
 // each seed: every pixel outside the text box equal (erts draws no text; inside the box about
 // 43 pixels differ). With pygame 2.6's double-precision draw_fillpoly instead of 2.5's integer
@@ -220,31 +241,16 @@ TEST(CarRacing, FramesEqualGymnasiumsOutsideTheText) {
   auto env = make_env("CarRacing-v3");
   std::vector<float> obs(env->observation_space().flat_size());
   int frames = 0, exact = 0, worst = 0;
-  for (const auto& rec : recordings()) {
-    const auto seed = rec["seed"].get<std::uint64_t>();
-    env->reset(seed, obs);
-    auto check = [&](const std::string& name, const std::string& when) {
-      const FrameDiff d = diff_frame(obs, load_frame(name));
-      ++frames;
-      if (d.outside == 0) ++exact;
-      worst = std::max(worst, d.outside);
-      std::printf("seed %llu %s: %d px differ outside the text box (max %d), %d inside\n",
-                  (unsigned long long)seed, when.c_str(), d.outside, d.max_outside, d.inside);
-      EXPECT_EQ(d.outside, 0) << "seed " << seed << " " << when;
-      EXPECT_GT(d.inside, 0) << "the text box should differ (no text is drawn)";
-    };
-    check(rec["reset_frame"].get<std::string>(), "reset");
-    const auto& actions = rec["actions"];
-    for (std::size_t t = 0; t < actions.size(); ++t) {
-      std::vector<float> a;
-      for (const auto& v : actions[t]) a.push_back(static_cast<float>(v.get<double>()));
-      env->step(a, obs);
-      const std::string key = std::to_string(t);
-      if (rec["frames"].contains(key)) {
-        check(rec["frames"][key].get<std::string>(), "step " + key);
-      }
-    }
-  }
+  for_each_recorded_frame(*env, obs, [&](const std::string& name, const std::string& when, std::uint64_t seed) {
+    const FrameDiff d = diff_frame(obs, load_frame(name));
+    ++frames;
+    if (d.outside == 0) ++exact;
+    worst = std::max(worst, d.outside);
+    std::printf("seed %llu %s: %d px differ outside the text box (max %d), %d inside\n",
+                (unsigned long long)seed, when.c_str(), d.outside, d.max_outside, d.inside);
+    EXPECT_EQ(d.outside, 0) << "seed " << seed << " " << when;
+    EXPECT_GT(d.inside, 0) << "the text box should differ (no text is drawn)";
+  });
   EXPECT_EQ(frames, 30);
   std::printf("%d/%d frames equal outside the text box; at most %d pixels differ\n", exact, frames, worst);
 }
@@ -260,42 +266,29 @@ TEST(CarRacing, FastRenderAgainstGymnasiumsFrames) {
   long pixels = 0, differ = 0, differ8 = 0;
   double abs_sum = 0, worst_mean = 0;
   int worst = 0;
-  for (const auto& rec : recordings()) {
-    const auto seed = rec["seed"].get<std::uint64_t>();
-    env->reset(seed, obs);
-    auto check = [&](const std::string& name) {
-      const std::vector<std::uint8_t> ref = load_frame(name);
-      double mean_obs[3] = {0, 0, 0}, mean_ref[3] = {0, 0, 0};
-      for (int r = 0; r < 96; ++r)
-        for (int c = 0; c < 96; ++c) {
-          int m = 0;
-          for (int k = 0; k < 3; ++k) {
-            const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
-            mean_obs[k] += obs[i] / (96.0 * 96.0);
-            mean_ref[k] += ref[i] / (96.0 * 96.0);
-            if (in_text_box(r, c)) continue;
-            const int dd = std::abs(static_cast<int>(obs[i]) - static_cast<int>(ref[i]));
-            abs_sum += dd;
-            m = std::max(m, dd);
-          }
+  for_each_recorded_frame(*env, obs, [&](const std::string& name, const std::string&, std::uint64_t) {
+    const std::vector<std::uint8_t> ref = load_frame(name);
+    double mean_obs[3] = {0, 0, 0}, mean_ref[3] = {0, 0, 0};
+    for (int r = 0; r < 96; ++r)
+      for (int c = 0; c < 96; ++c) {
+        int m = 0;
+        for (int k = 0; k < 3; ++k) {
+          const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
+          mean_obs[k] += obs[i] / (96.0 * 96.0);
+          mean_ref[k] += ref[i] / (96.0 * 96.0);
           if (in_text_box(r, c)) continue;
-          ++pixels;
-          differ += m > 0;
-          differ8 += m > 8;
-          worst = std::max(worst, m);
+          const int dd = std::abs(static_cast<int>(obs[i]) - static_cast<int>(ref[i]));
+          abs_sum += dd;
+          m = std::max(m, dd);
         }
-      for (int k = 0; k < 3; ++k) worst_mean = std::max(worst_mean, std::abs(mean_obs[k] - mean_ref[k]));
-    };
-    check(rec["reset_frame"].get<std::string>());
-    const auto& actions = rec["actions"];
-    for (std::size_t t = 0; t < actions.size(); ++t) {
-      std::vector<float> a;
-      for (const auto& v : actions[t]) a.push_back(static_cast<float>(v.get<double>()));
-      env->step(a, obs);
-      const std::string key = std::to_string(t);
-      if (rec["frames"].contains(key)) check(rec["frames"][key].get<std::string>());
-    }
-  }
+        if (in_text_box(r, c)) continue;
+        ++pixels;
+        differ += m > 0;
+        differ8 += m > 8;
+        worst = std::max(worst, m);
+      }
+    for (int k = 0; k < 3; ++k) worst_mean = std::max(worst_mean, std::abs(mean_obs[k] - mean_ref[k]));
+  });
   const double f = double(differ) / double(pixels), f8 = double(differ8) / double(pixels);
   std::printf("render fast: %.2f%% of pixels differ, %.2f%% by more than 8, mean |diff| %.3f a channel, "
               "max %d; frame means within %.3f\n",
