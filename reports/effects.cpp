@@ -685,7 +685,22 @@ StudyResults fraction_of(const StudyResults& r, const FractionSpec& f) {
     for (char c : w) word.push_back(letter_of(std::string(1, c)));
     gens.emplace_back(letter_of(g), word);
   }
-  const TrialResult& first = *trials.front();
+  // -1 is each factor's level in the design's first cell (r.cells.front(): its label lists
+  // "factor=level" for every factor), the manifest's first listed level; a study that has not
+  // stored that cell's trials still has its label.
+  const std::string& label0 = r.cells.empty() ? trials.front()->cell : r.cells.front();
+  std::vector<std::string> low(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) {
+    const std::string& f = p.factors[static_cast<std::size_t>(i)];
+    for (const std::string& l : p.levels[static_cast<std::size_t>(i)]) {
+      const std::string key = f + "=" + l;
+      for (std::size_t at = label0.find(key); at != std::string::npos; at = label0.find(key, at + 1)) {
+        const bool starts = at == 0 || label0[at - 1] == ',';
+        const bool ends = at + key.size() == label0.size() || label0[at + key.size()] == ',';
+        if (starts && ends) low[static_cast<std::size_t>(i)] = l;
+      }
+    }
+  }
   for (const auto& [g, word] : gens) {
     std::vector<int> all = word;
     all.push_back(g);
@@ -696,10 +711,17 @@ StudyResults fraction_of(const StudyResults& r, const FractionSpec& f) {
                                     std::to_string(p.levels[static_cast<std::size_t>(i)].size()) +
                                     " levels; a regular fraction needs two");
   }
+  for (const auto& [g, word] : gens) {
+    std::vector<int> all = word;
+    all.push_back(g);
+    for (int i : all)
+      if (low[static_cast<std::size_t>(i)].empty())
+        throw std::invalid_argument("fraction '" + f.name + "': the first cell's label '" + label0 +
+                                    "' names no level of " + p.factors[static_cast<std::size_t>(i)]);
+  }
   auto sign = [&](const TrialResult& t, int i) {
-    const std::string& name = p.factors[static_cast<std::size_t>(i)];
-    auto a = t.factors.find(name), b = first.factors.find(name);
-    return a != t.factors.end() && b != first.factors.end() && a->second == b->second ? -1 : 1;
+    auto a = t.factors.find(p.factors[static_cast<std::size_t>(i)]);
+    return a != t.factors.end() && a->second == low[static_cast<std::size_t>(i)] ? -1 : 1;
   };
   for (const TrialResult* t : trials) {
     bool in = true;

@@ -228,7 +228,8 @@ double evaluate(const Metric& m, const TrialLog& log) {
           at = b + w - 1;
         }
       }
-      return m.kind == Metric::Kind::best_rolling_mean ? best : s->x[at];
+      if (m.kind == Metric::Kind::best_rolling_mean) return best;
+      return best == -kInf ? kNaN : s->x[at];  // no window with a number: undefined
     }
     case Metric::Kind::mean_last: return mean_of(n - w, n);
     case Metric::Kind::frac_last: {

@@ -35,6 +35,7 @@ struct RunArgs {
   int trials_per_task = 1;
   bool dry_run = false;
   std::string reuse;
+  bool allow_dirty = false;
 };
 
 // Run one study into `out` and write its report; the exit code of `erts run` for it.
@@ -48,6 +49,7 @@ int run_one(const study::StudySpec& spec, const std::string& manifest, const std
   for (const auto& s : a.sets) opts.argv += " --set " + s;
   if (n) opts.argv += " --seeds " + std::to_string(*n);
   opts.reuse_dir = a.reuse;
+  opts.reuse_allow_dirty = a.allow_dirty;
   if (!a.reuse.empty()) opts.argv += " --reuse " + a.reuse;
   study::RunSummary sum = study::run_study(spec, out, study::default_registries(), opts);
 
@@ -94,6 +96,9 @@ Command add_run_command(CLI::App& app) {
                   "that are trials of this one (equal trial ids: the same resolved configuration "
                   "and seed), if that store was written by this same build with the same "
                   "evaluation protocol (e.g. a full factorial reusing its half fraction's trials)");
+  sub->add_flag("--allow-dirty", a->allow_dirty,
+                "--reuse: accept trials of a build from a checkout with uncommitted changes (its "
+                "provenance cannot show that those changes leave trials alone)");
   sub->add_option("--backend", a->backend,
                   "local: run here on --jobs workers (default); slurm: submit an sbatch job array "
                   "and a merge job, and return (DIR must be on a filesystem the nodes share)")

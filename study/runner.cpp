@@ -1,6 +1,7 @@
 #include "study/runner.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <cmath>
@@ -82,13 +83,19 @@ class RunnerContext final : public TrialContext {
                               {"cell", trial_.cell->label}, {"factors", trial_.cell->factors},
                               {"seed", trial_.seed}};
     const std::string path = opts_.checkpoint_dir + "/trial.json";
+    // Only the report reads it: a failure to write it does not fail the trial.
+    wrote_trial_json_ = true;
     {
       std::ofstream f(path + ".tmp", std::ios::binary | std::ios::trunc);
       f << j.dump(1) << "\n";
-      if (!f) throw TrialFailure("cannot write " + path + ".tmp");
+      if (!f) {
+        std::fprintf(stderr, "erts: warning: cannot write %s.tmp; `erts report` will not show this "
+                     "trial while it is unfinished\n", path.c_str());
+        return;
+      }
     }
-    std::filesystem::rename(path + ".tmp", path);
-    wrote_trial_json_ = true;
+    std::error_code ec;
+    std::filesystem::rename(path + ".tmp", path, ec);
   }
 
   void save_state(nn::CheckpointWriter& w) const override {

@@ -286,7 +286,8 @@ namespace {
 // how many. Nothing is copied unless every check passes.
 // The checks come first (reusable_trials), before the study's own store is opened, so that a
 // refused --reuse leaves nothing on disk.
-StudyResults reusable_trials(const StudySpec& spec, const std::string& from, std::ostream& err) {
+StudyResults reusable_trials(const StudySpec& spec, const std::string& from, bool allow_dirty,
+                             std::ostream& err) {
   const Store src(from, Store::Mode::read);
   const EvalSpec e = src.eval();
   if (e.every != spec.eval.every || e.episodes != spec.eval.episodes || e.greedy != spec.eval.greedy)
@@ -295,15 +296,24 @@ StudyResults reusable_trials(const StudySpec& spec, const std::string& from, std
   const nlohmann::json mine = build_provenance(nlohmann::json(collect_provenance()).dump());
   for (const RunRow& r : src.runs()) {
     const nlohmann::json theirs = build_provenance(r.provenance);
+    if (theirs.value("git_commit", "unknown") == "unknown")
+      throw BadInput("--reuse " + from + ": run " + std::to_string(r.run_id) +
+                     " was computed by a build of unknown commit (not built in a git checkout): "
+                     "equal provenance cannot show equal code, so its trials are not reused");
+    if (theirs.value("git_dirty", "false") == "true") {
+      if (!allow_dirty)
+        throw BadInput("--reuse " + from + ": run " + std::to_string(r.run_id) +
+                       " was built from a checkout with uncommitted changes, which its provenance "
+                       "cannot tell apart; commit and rebuild, or pass --allow-dirty if the "
+                       "changes cannot touch a trial");
+      err << "erts: warning: --reuse " << from << ": run " << r.run_id
+          << " was built from a checkout with uncommitted changes (--allow-dirty)\n";
+    }
     if (theirs != mine)
       throw BadInput("--reuse " + from + ": its run " + std::to_string(r.run_id) +
                      " was computed by another build (" + theirs.dump() + "; this one: " +
                      mine.dump() + "); a trial is a function of its configuration, seed and "
                      "build, so its trials are not this build's: run them here instead");
-    if (theirs.value("git_dirty", "false") == "true")
-      err << "erts: warning: --reuse " << from << ": run " << r.run_id
-          << " was built from a checkout with uncommitted changes; equal provenance cannot "
-             "prove equal code\n";
   }
   StudyResults sr = src.load();
   const DigestCheck dc = check_stored_digests(sr);
@@ -349,7 +359,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   StoreFile file;
   if (!opts.store_db.empty()) file = {opts.store_db, true};
   std::optional<StudyResults> reusable;
-  if (!opts.reuse_dir.empty()) reusable = reusable_trials(spec, opts.reuse_dir, err);
+  if (!opts.reuse_dir.empty()) reusable = reusable_trials(spec, opts.reuse_dir, opts.reuse_allow_dirty, err);
   Store store(out_dir, Store::Mode::write, file);
   std::set<std::string> done = store.begin_study(spec);
   const std::vector<Trial> trials = spec.trials();

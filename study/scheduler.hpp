@@ -63,8 +63,11 @@ struct SchedulerOptions {
   // instead of run (a trial id is a hash of the resolved configuration and seed, and a trial a
   // pure function of them and the build): e.g. walker_factorial.yaml's 2^6 cells include every
   // cell of walker_half_fraction.yaml's 2^(6-1). Refused (BadInput) when that store was written
-  // by another build, with another evaluation protocol, or fails its digest check.
+  // by another build (or one whose commit is unknown, or, without reuse_allow_dirty, a build from
+  // a checkout with uncommitted changes), with another evaluation protocol, or fails its digest
+  // check.
   std::string reuse_dir;
+  bool reuse_allow_dirty = false;  // reuse trials of a build from a checkout with uncommitted changes
 };
 
 struct FailedTrial {

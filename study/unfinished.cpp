@@ -39,11 +39,11 @@ std::vector<UnfinishedTrial> load_unfinished(const std::string& dir, const Study
     if (t.status == "done") done.insert(t.trial_id);
   std::vector<fs::path> dirs;
   for (const auto& e : fs::directory_iterator(root, ec))
-    if (e.is_directory()) dirs.push_back(e.path());
+    if (e.is_directory(ec)) dirs.push_back(e.path());
   std::sort(dirs.begin(), dirs.end());
   for (const fs::path& d : dirs) {
     const fs::path ckpt = d / "latest.ckpt", meta = d / "trial.json";
-    if (!fs::exists(ckpt) || done.count(d.filename().string())) continue;
+    if (!fs::exists(ckpt, ec) || done.count(d.filename().string())) continue;
     UnfinishedTrial u;
     u.checkpoint_path = ckpt.string();
     try {
@@ -61,6 +61,8 @@ std::vector<UnfinishedTrial> load_unfinished(const std::string& dir, const Study
       t.factors = j.at("factors").get<std::map<std::string, std::string>>();
       t.seed = j.at("seed").get<std::uint64_t>();
       t.status = "unfinished";
+      if (t.trial_id != d.filename().string())
+        throw std::runtime_error("trial.json names trial " + t.trial_id + ", not its directory's");
       const nn::CheckpointReader r(ckpt.string());
       t.env_steps = r.read_int("runner/env_steps");
       for (const std::string& n : r.names()) {

@@ -471,6 +471,9 @@ void PpoAgent::train(TrialContext& ctx) {
       m.eval_h = Vec::Zero(H);
       m.eval_c = Vec::Zero(H);
     } else if (tc && tc->type == "conv") {
+      if (const auto* n = find_role(cfg, "normalize"); n && reg.validate("normalize", *n).get_bool("obs"))
+        throw BadInput(n->where + ": torso conv scales the pixels itself (torso.scale); normalising "
+                       "them too (normalize.obs) would z-score each pixel first: set normalize.obs: false");
       const auto ct = reg.make<ConvTorso>("torso", *tc, bctx);
       m.enc.emplace(ct->network(envs[0]->observation_space().shape, tc->where), init);
       linear_heads(static_cast<int>(m.enc->out()));

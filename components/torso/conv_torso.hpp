@@ -2,9 +2,9 @@
 // observations (a Box of shape H x W x C, HWC: CarRacing-v3's 96 x 96 x 3 frame), shared by
 // the actor and the critic, each a linear head on its `features` outputs (CleanRL's
 // ppo_atari.py: one network, layer_init std 0.01 for the actor, 1 for the critic). The image
-// is scaled by `scale` first (1/255: bytes to [0, 1]). Only ppo takes it so far
-// (ComponentInfo::role_types); a per-state temperature on it needs the latent world model,
-// which does not exist yet, and is refused.
+// is scaled by `scale` first (1/255: bytes to [0, 1]), so ppo refuses normalize.obs with it.
+// Under dqn the linear Q head sits on it and the target network copies both; a per-state
+// temperature under ppo reads its features (the latent), not the pixels (ppo.cpp).
 #pragma once
 #include "components/nn/conv.hpp"
 #include "components/registry.hpp"

@@ -654,8 +654,11 @@ struct UniformShrink {
 class CoverageSink {
  public:
   static constexpr int W = kStateW, H = kStateH;
+  // Every frame starts from zero (the accumulation cells too, so that no rounding residue of
+  // one frame, or of another env rendered on this thread, reaches the next).
   void clear() {
     std::fill(rgb_.begin(), rgb_.end(), 0.0f);
+    std::fill(acc_.begin(), acc_.end(), 0.0f);
     flipped_ = false;
   }
   void road(const Pt* poly, int n, std::uint32_t color, double zoom, Pt tr, double angle, bool clip) {
@@ -697,9 +700,10 @@ class CoverageSink {
     }
     const int r0 = std::max(0, static_cast<int>(std::floor(y_lo)));
     const int r1 = std::min(H, static_cast<int>(std::ceil(y_hi)));
-    // Cells outside [c0, c1] hold nothing: an edge writes at most one cell past its column.
-    const int c0 = std::max(0, static_cast<int>(std::floor(x_lo)));
-    const int c1 = std::min(W + 1, static_cast<int>(std::ceil(x_hi)) + 1);
+    // Cells outside [c0, c1] hold nothing: an edge writes at most one cell past its column (one
+    // more on each side for an interpolated x that rounds past the vertices' range).
+    const int c0 = std::max(0, static_cast<int>(std::floor(x_lo)) - 1);
+    const int c1 = std::min(W + 1, static_cast<int>(std::ceil(x_hi)) + 2);
     for (int k = 0; k < m; ++k) line(a[static_cast<std::size_t>(k)], a[static_cast<std::size_t>((k + 1) % m)]);
     const float cr = float((color >> 16) & 255), cg = float((color >> 8) & 255), cb = float(color & 255);
     for (int y = r0; y < r1; ++y) {

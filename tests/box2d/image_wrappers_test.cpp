@@ -60,6 +60,33 @@ TEST(ImageWrappers, GrayscaleResizeAndStackAgainstTheRawFrames) {
   }
 }
 
+// 96 -> 64 (carracing_erts.yaml's shrink): each output pixel averages a 1.5 x 1.5 area with
+// weights 1, 0.5 at its borders; checked against that sum written out for the four pixel
+// phases of the pattern.
+TEST(ImageWrappers, AFractionalResizeAveragesTheAreaWithBorderWeights) {
+  auto raw = make({{"grayscale", "true"}});
+  auto wrapped = make({{"grayscale", "true"}, {"resize", "64"}});
+  std::vector<float> r(96 * 96), w(64 * 64);
+  raw->reset(5, r);
+  wrapped->reset(5, w);
+  auto in = [&](int y, int x) { return double(r[static_cast<std::size_t>(y * 96 + x)]); };
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      // Output y covers input [1.5 y, 1.5 y + 1.5): an even y takes row 1.5y whole and half of
+      // the next; an odd y half of row floor(1.5y) and the next whole.
+      auto spans = [](int o) {
+        const int i0 = (3 * o) / 2;
+        return o % 2 == 0 ? std::vector<std::pair<int, double>>{{i0, 1.0}, {i0 + 1, 0.5}}
+                          : std::vector<std::pair<int, double>>{{i0, 0.5}, {i0 + 1, 1.0}};
+      };
+      double sum = 0;
+      for (auto [iy, wy] : spans(y))
+        for (auto [ix, wx] : spans(x)) sum += wy * wx * in(iy, ix);
+      ASSERT_EQ(w[static_cast<std::size_t>(y * 64 + x)], static_cast<float>(std::nearbyint(sum / 2.25)))
+          << "pixel " << y << "," << x;
+    }
+}
+
 TEST(ImageWrappers, FrameSkipSumsTheRewardsOfTheRepeatedFrames) {
   auto raw = make({});
   auto wrapped = make({{"frame_skip", "4"}});

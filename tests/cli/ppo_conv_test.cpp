@@ -74,7 +74,7 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
   const auto rest = erts_test::run_erts(run_c);
   ASSERT_EQ(rest.rc, 0) << rest.err;
   EXPECT_EQ(erts_test::digests(c), da);
-  if (!had_checkpoint) std::cerr << "note: no kill landed while a checkpoint existed\n";
+  EXPECT_TRUE(had_checkpoint) << "no kill landed while a checkpoint existed: the resume was not tested";
   fs::remove_all(dir);
 }
 
@@ -109,6 +109,20 @@ metrics: [mean(return)]
   const auto* loss = r.trials.at(0).log.find("loss");
   ASSERT_TRUE(loss && !loss->y.empty());
   for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
+  fs::remove_all(dir);
+}
+
+TEST(PpoConv, NormalisedPixelsAreRefused) {
+  const fs::path dir = erts_test::fresh_dir("ppo_conv_norm");
+  fs::create_directories(dir);
+  const std::string m = (dir / "m.yaml").string();
+  std::string text = kManifest;
+  text.replace(text.find("  torso:"), 0, "  normalize: {type: running}\n");
+  std::ofstream(m) << text;
+  auto r = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 2");
+  EXPECT_NE(r.rc, 0);
+  const std::string all = r.err + erts_test::slurp((dir / "a" / "report.md").string());
+  EXPECT_NE(all.find("torso conv scales the pixels itself"), std::string::npos) << all;
   fs::remove_all(dir);
 }
 

@@ -4,10 +4,13 @@
 // is refused before anything is copied or run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <string>
 
+#include "reports/effects.hpp"
 #include "tests/common/erts_process.hpp"
 
 namespace {
@@ -67,7 +70,7 @@ TEST(Reuse, AFullFactorialReusesItsHalfFractionsTrials) {
 )");
   auto r = erts_test::run_erts("run " + q(half) + " --out " + q(d.out("half")) + " --jobs 2");
   ASSERT_EQ(r.rc, 0) << r.err;
-  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("full")) + " --jobs 2 --reuse " + q(d.out("half")));
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("full")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half")));
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.err.find("reused 8 finished trial(s) of " + d.out("half")), std::string::npos) << r.err;
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("fresh")) + " --jobs 2");
@@ -89,11 +92,34 @@ TEST(Reuse, AFullFactorialReusesItsHalfFractionsTrials) {
   EXPECT_NE(md.find("8 trials in 4 cells (the same trials)"), std::string::npos) << md;
   EXPECT_NE(md.find("aliased with BC"), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(d.out("full") + "/tables/effects_beside.csv"));
+  // The fraction the report analyses is exactly the half fraction study's trials, also when
+  // the design's first cell has not been stored.
+  {
+    erts::StudyResults whole = erts::study::load_results(d.out("full"));
+    const erts::reports::FractionSpec half_spec{"half", {{"C", "AB"}}};
+    std::set<std::string> got, want;
+    for (const auto& t : erts::reports::fraction_of(whole, half_spec).trials) got.insert(t.trial_id);
+    for (const auto& t : erts::study::load_results(d.out("half")).trials) want.insert(t.trial_id);
+    EXPECT_EQ(got, want);
+    const std::string first = whole.cells.front();
+    std::erase_if(whole.trials, [&](const erts::TrialResult& t) { return t.cell == first; });
+    got.clear();
+    for (const auto& t : erts::reports::fraction_of(whole, half_spec).trials) got.insert(t.trial_id);
+    std::set<std::string> want_rest, in_first;
+    for (const auto& t : erts::study::load_results(d.out("full")).trials)
+      if (t.cell == first) in_first.insert(t.trial_id);
+    for (const auto& id : want)
+      if (!in_first.count(id)) want_rest.insert(id);
+    // (The all-low first cell is not in the principal half, C = AB = +1: without it the first
+    // stored trial has C high, which the signs must not be taken from.)
+    EXPECT_FALSE(in_first.empty());
+    EXPECT_EQ(got, want_rest);
+  }
   // The copy is a trial of the full study: verify re-runs one and finds it identical.
   r = erts_test::run_erts("verify " + q(d.out("full")) + " --trials 16");
   EXPECT_EQ(r.rc, 0) << r.out << r.err;
   // A rerun finds everything done.
-  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("full")) + " --jobs 2 --reuse " + q(d.out("half")));
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("full")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half")));
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.err.find("reused 0 finished trial(s)"), std::string::npos) << r.err;
 }
@@ -106,7 +132,7 @@ TEST(Reuse, RefusesAnotherBuildAnotherProtocolOrACorruptStore) {
   auto r = erts_test::run_erts("run " + q(half) + " --out " + q(d.out("half")) + " --jobs 2");
   ASSERT_EQ(r.rc, 0) << r.err;
 
-  r = erts_test::run_erts("run " + q(other_eval) + " --out " + q(d.out("a")) + " --jobs 2 --reuse " + q(d.out("half")));
+  r = erts_test::run_erts("run " + q(other_eval) + " --out " + q(d.out("a")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("its evaluation protocol differs"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.out("a")));
@@ -115,13 +141,29 @@ TEST(Reuse, RefusesAnotherBuildAnotherProtocolOrACorruptStore) {
   fs::copy(d.out("half"), d.out("half_copy"), fs::copy_options::recursive);
   sql(fs::path(d.out("half_copy")) / "results.sqlite",
                  "UPDATE runs SET provenance = json_set(provenance, '$.compiler', 'g++ 0.0')");
-  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("b")) + " --jobs 2 --reuse " + q(d.out("half_copy")));
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("b")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_copy")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("was computed by another build"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.out("b")));
 
+  // A build of unknown commit (not built in a checkout), and a dirty one without --allow-dirty.
+  fs::copy(d.out("half"), d.out("half_unknown"), fs::copy_options::recursive);
+  sql(fs::path(d.out("half_unknown")) / "results.sqlite",
+      "UPDATE runs SET provenance = json_set(provenance, '$.git_commit', 'unknown')");
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("u")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_unknown")));
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("build of unknown commit"), std::string::npos) << r.err;
+  fs::copy(d.out("half"), d.out("half_dirty"), fs::copy_options::recursive);
+  sql(fs::path(d.out("half_dirty")) / "results.sqlite",
+      "UPDATE runs SET provenance = json_set(provenance, '$.git_dirty', 'true')");
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("v")) + " --jobs 2 --reuse " + q(d.out("half_dirty")));
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("uncommitted changes"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d.out("u")));
+  EXPECT_FALSE(fs::exists(d.out("v")));
+
   sql(db, "UPDATE trials SET digest = '0000000000000000' WHERE rowid = 1");
-  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("c")) + " --jobs 2 --reuse " + q(d.out("half")));
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("c")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("do not match their digests"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.out("c")));
