@@ -8,7 +8,8 @@
 # cores. render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon coverage
 # (0.13 ms a frame against 1.4 ms for Gymnasium's exact pixels; it differs at edges: 18.6% of
 # the recorded frames' pixels, mean |difference| 0.44 a channel), which is what a learning
-# study needs; `render: exact` gives Gymnasium's pixels at ~1.2 ms more a frame.
+# study needs; `render: exact` gives Gymnasium's pixels at ~1.2 ms more a frame. Known defect
+# of render fast (README, Status): faint background stripes at shared tile edges.
 #
 # Observation: the 96 x 96 x 3 frame shrunk as the RL Zoo does for CarRacing (64 x 64 by area,
 # grayscale, 2 stacked frames; hyperparams/ppo.yml's CarRacing entry and the sb3/ppo_lstm-
