@@ -58,19 +58,19 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
     EXPECT_GT(spread->y.back(), 0.0);
     for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
   }
-  // Killed after a checkpoint, resumed: the same digest.
+  // Killed once a checkpoint exists (polled: a sanitizer build is slow), resumed: the same
+  // digests.
   const std::string c = (dir / "c").string();
   const std::string run_c = "run " + q(m) + " --out " + q(c) + " --jobs 1 --checkpoint-every 0";
-  bool had_checkpoint = false;
-  for (double delay : {2.0, 4.0, 6.0}) {
-    char cmd[32];
-    std::snprintf(cmd, sizeof cmd, "timeout -s KILL %.1f ", delay);
-    std::system((std::string(cmd) + q(ERTS_BINARY) + " " + run_c + " >/dev/null 2>&1").c_str());
-    std::error_code ec;
-    for (const auto& e : fs::recursive_directory_iterator(c + "/checkpoints", ec))
-      had_checkpoint = had_checkpoint || e.path().filename() == "latest.ckpt";
-    if (had_checkpoint) break;
-  }
+  const bool had_checkpoint = erts_test::run_erts_until(
+      {"run", m, "--out", c, "--jobs", "1", "--checkpoint-every", "0"},
+      [&] {
+        std::error_code ec;
+        for (const auto& e : fs::recursive_directory_iterator(c + "/checkpoints", ec))
+          if (e.path().filename() == "latest.ckpt") return true;
+        return false;
+      },
+      600);
   const auto rest = erts_test::run_erts(run_c);
   ASSERT_EQ(rest.rc, 0) << rest.err;
   EXPECT_EQ(erts_test::digests(c), da);

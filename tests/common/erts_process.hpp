@@ -10,7 +10,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -77,6 +79,37 @@ inline ProcessOut run_erts(const std::string& args, const std::string& input = "
   fs::remove(out);
   fs::remove(err);
   return o;
+}
+
+// Starts build/erts with `args` in a session of its own (stdout and stderr to /dev/null), polls
+// ready() every 50 ms for up to timeout_s, then SIGKILLs the whole session (the run and its
+// workers) and reaps it. True when ready() held before the kill: e.g. "a checkpoint exists",
+// which a fixed delay cannot promise on a slow (sanitizer) build.
+inline bool run_erts_until(const std::vector<std::string>& args, const std::function<bool()>& ready,
+                           double timeout_s) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setsid();
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(ERTS_BINARY));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ERTS_BINARY, argv.data());
+    ::_exit(127);
+  }
+  bool ok = false;
+  for (double waited = 0; waited < timeout_s && !ok; waited += 0.05) {
+    ::usleep(50000);
+    ok = ready();
+  }
+  ::kill(-pid, SIGKILL);
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ::usleep(200000);  // the session's workers
+  return ok;
 }
 
 // "<cell> seed <n>" -> digest ("failed" for a failed trial), for every trial of a store.
