@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "tests/common/erts_process.hpp"
@@ -112,33 +113,31 @@ metrics: [mean(return)]
   fs::remove_all(dir);
 }
 
-TEST(PpoConv, NormalisedPixelsAreRefused) {
-  const fs::path dir = erts_test::fresh_dir("ppo_conv_norm");
+// Runs kManifest edited by `edit` and expects the run to fail with `message` (stderr or report).
+void expect_refused(const std::string& tag, const std::function<void(std::string&)>& edit,
+                    const std::string& message) {
+  const fs::path dir = erts_test::fresh_dir(tag);
   fs::create_directories(dir);
   const std::string m = (dir / "m.yaml").string();
   std::string text = kManifest;
-  text.replace(text.find("  torso:"), 0, "  normalize: {type: running}\n");
+  edit(text);
   std::ofstream(m) << text;
   auto r = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 2");
   EXPECT_NE(r.rc, 0);
   const std::string all = r.err + erts_test::slurp((dir / "a" / "report.md").string());
-  EXPECT_NE(all.find("torso conv scales the pixels itself"), std::string::npos) << all;
+  EXPECT_NE(all.find(message), std::string::npos) << all;
   fs::remove_all(dir);
 }
 
+TEST(PpoConv, NormalisedPixelsAreRefused) {
+  expect_refused("ppo_conv_norm",
+                 [](std::string& t) { t.replace(t.find("  torso:"), 0, "  normalize: {type: running}\n"); },
+                 "torso conv scales the pixels itself");
+}
+
 TEST(PpoConv, AFlatObservationIsRefused) {
-  const fs::path dir = erts_test::fresh_dir("ppo_conv_flat");
-  fs::create_directories(dir);
-  const std::string m = (dir / "m.yaml").string();
-  std::string text = kManifest;
-  text.replace(text.find("CarRacing-v3"), 12, "CartPole-v1");
-  std::ofstream(m) << text;
-  auto r = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 2");
-  EXPECT_NE(r.rc, 0);
-  const std::string all = r.err + erts_test::slurp((dir / "a" / "report.md").string());
-  EXPECT_NE(all.find("torso conv needs image observations (a Box of shape H x W x C), got 1 dimension(s)"),
-            std::string::npos) << all;
-  fs::remove_all(dir);
+  expect_refused("ppo_conv_flat", [](std::string& t) { t.replace(t.find("CarRacing-v3"), 12, "CartPole-v1"); },
+                 "torso conv needs image observations (a Box of shape H x W x C), got 1 dimension(s)");
 }
 
 }  // namespace
