@@ -551,8 +551,12 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
 // ---------------------------------------------------------------------------------------------
 // From a study's results.
 
-EffectsProblem effects_problem(const StudyResults& r, const Metric& m, std::vector<std::string>* notes,
-                               std::vector<std::string>* short_cells) {
+namespace {
+
+// The factors (ordered as the first trial's label lists them) and their levels (numeric-ascending
+// when all are numbers, else in design order) of a study's trials: the problem without seeds and
+// observations, shared by effects_problem and fraction_of.
+EffectsProblem effects_factors(const StudyResults& r) {
   EffectsProblem p;
   const std::vector<const TrialResult*> trials = trials_in_design_order(r);
   // Factors: every factor name of the trials, ordered by where the first trial's label names
@@ -581,6 +585,16 @@ EffectsProblem effects_problem(const StudyResults& r, const Metric& m, std::vect
       std::stable_sort(lv.begin(), lv.end(), [](const std::string& a, const std::string& b) { return *parse_double(a) < *parse_double(b); });
     p.levels.push_back(lv);
   }
+  return p;
+}
+
+}  // namespace
+
+EffectsProblem effects_problem(const StudyResults& r, const Metric& m, std::vector<std::string>* notes,
+                               std::vector<std::string>* short_cells) {
+  EffectsProblem p = effects_factors(r);
+  const std::vector<const TrialResult*> trials = trials_in_design_order(r);
+  const std::vector<std::string>& fs = p.factors;
   std::vector<std::uint64_t> seeds;
   for (const TrialResult* t : trials)
     if (std::find(seeds.begin(), seeds.end(), t->seed) == seeds.end()) seeds.push_back(t->seed);
@@ -671,7 +685,7 @@ StudyResults fraction_of(const StudyResults& r, const FractionSpec& f) {
   out.unfinished.clear();
   if (trials.empty()) return out;
   // Factor order and letters as effects_problem's; -1 is the level of the first cell.
-  const EffectsProblem p = effects_problem(r, parse_metric("final(return)"), nullptr, nullptr);
+  const EffectsProblem p = effects_factors(r);
   const int k = static_cast<int>(p.factors.size());
   auto letter_of = [&](const std::string& l) {
     if (l.size() != 1 || l[0] < 'A' || l[0] >= 'A' + k)
