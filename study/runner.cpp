@@ -104,7 +104,11 @@ class RunnerContext final : public TrialContext {
     w.add_int("runner/env_steps", env_steps_);
     w.add_int("runner/eval_seeded", eval_seeded_ ? 1 : 0);
     if (eval_gen_) w.add("runner/eval_gen", std::span<const std::int64_t>(eval_gen_->save()));
-    if (eval_env_)
+    // The eval env's generator: its own, or (no evaluation yet since a resume) the one restored,
+    // which a checkpoint written before that evaluation must carry on.
+    if (restored_eval_env_gen_)
+      w.add("runner/eval_env_gen", std::span<const std::int64_t>(restored_eval_env_gen_->save()));
+    else if (eval_env_)
       w.add("runner/eval_env_gen", std::span<const std::int64_t>(eval_env_->generator().save()));
     for (const auto& [name, c] : log_.curves()) {
       w.add("log/" + name + "/x", std::span<const double>(c.x));

@@ -82,8 +82,8 @@ inline ProcessOut run_erts(const std::string& args, const std::string& input = "
 }
 
 // Starts build/erts with `args` in a session of its own (stdout and stderr to /dev/null), polls
-// ready() every 50 ms for up to timeout_s, then SIGKILLs the whole session (the run and its
-// workers) and reaps it. True when ready() held before the kill: e.g. "a checkpoint exists",
+// ready() every 50 ms for up to timeout_s or until the run ends on its own, then SIGKILLs the
+// whole session (the run and its workers) and reaps it. True when ready() held before the kill: e.g. "a checkpoint exists",
 // which a fixed delay cannot promise on a slow (sanitizer) build.
 inline bool run_erts_until(const std::vector<std::string>& args, const std::function<bool()>& ready,
                            double timeout_s) {
@@ -99,15 +99,18 @@ inline bool run_erts_until(const std::vector<std::string>& args, const std::func
     ::execv(ERTS_BINARY, argv.data());
     ::_exit(127);
   }
-  bool ok = false;
-  for (double waited = 0; waited < timeout_s && !ok; waited += 0.05) {
+  bool ok = false, exited = false;
+  int st = 0;
+  for (double waited = 0; waited < timeout_s && !ok && !exited; waited += 0.05) {
     ::usleep(50000);
     ok = ready();
+    exited = !ok && ::waitpid(pid, &st, WNOHANG) == pid;  // it ended on its own first
   }
   ::kill(-pid, SIGKILL);
-  ::kill(pid, SIGKILL);
-  int st = 0;
-  ::waitpid(pid, &st, 0);
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &st, 0);
+  }
   ::usleep(200000);  // the session's workers
   return ok;
 }

@@ -6,11 +6,10 @@
 // actions from its reset generator (BipedalWalker-v3: a Box2D world cannot be saved).
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <thread>
+#include <vector>
 
 #include "tests/common/erts_process.hpp"
 
@@ -50,16 +49,26 @@ TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
                                          erts_test::q(a) + " --jobs 2 --checkpoint-every 1000");
   ASSERT_EQ(whole.rc, 0) << whole.err;
 
-  // Kill the same study at growing delays, resuming each time, checkpointing every iteration.
-  int resumed_from_checkpoint = 0;
+  // Kill the same study several times, each time once it has written a checkpoint since it
+  // (re)started (polled: a fixed delay can land before the first checkpoint on a slow build, or
+  // after the end on a fast one), resuming each time, checkpointing every iteration.
+  const std::vector<std::string> run_b_args = {"run", manifest.string(), "--out", b, "--jobs", "2",
+                                               "--checkpoint-every", "0"};
   const std::string run_b = "run " + erts_test::q(manifest.string()) + " --out " + erts_test::q(b) +
                             " --jobs 2 --checkpoint-every 0";
-  for (const double delay : {0.7, 1.3, 2.1, 3.0}) {
-    char cmd[64];
-    std::snprintf(cmd, sizeof cmd, "timeout -s KILL %.1f ", delay);
-    const std::string line = std::string(cmd) + erts_test::q(ERTS_BINARY) + " " + run_b +
-                             " >/dev/null 2>&1";
-    std::system(line.c_str());
+  int resumed_from_checkpoint = 0;
+  for (int round = 0; round < 4; ++round) {
+    const auto started = fs::file_time_type::clock::now();
+    const auto fresh_checkpoint = [&] {
+      std::error_code ec;
+      if (!fs::exists(b + "/checkpoints", ec)) return false;
+      for (auto it = fs::recursive_directory_iterator(b + "/checkpoints", ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+        if (it->path().filename() == "latest.ckpt" && fs::last_write_time(it->path(), ec) > started)
+          return true;
+      return false;
+    };
+    erts_test::run_erts_until(run_b_args, fresh_checkpoint, 120.0);
     for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
       if (e.path().filename() == "latest.ckpt") ++resumed_from_checkpoint;
   }
