@@ -50,6 +50,12 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(box2d REQUIRED)
+find_package(Freetype REQUIRED)  # envs/box2d/car_racing_text: CarRacing's reward counter
+set(ERTS_CAR_RACING_FONT /usr/share/fonts/truetype/freefont/FreeSansBold.ttf)
+if(NOT EXISTS ${ERTS_CAR_RACING_FONT})
+  message(FATAL_ERROR "${ERTS_CAR_RACING_FONT} is missing (CarRacing-v3's reward counter font): "
+                      "install Debian's fonts-freefont-ttf (scripts/install-deps)")
+endif()
 find_package(SUNDIALS REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBYAML REQUIRED IMPORTED_TARGET yaml-0.1)  # libyaml: the manifest parser
@@ -98,7 +104,8 @@ endfunction()
 erts_module(erts_core DIRS core DEPS nlohmann_json::nlohmann_json)
 erts_module(erts_rng DIRS envs/rng DEPS erts_core)
 erts_module(erts_envs DIRS envs envs/classic DEPS erts_rng SUNDIALS::cvode)
-erts_module(erts_box2d DIRS envs/box2d DEPS erts_envs box2d::box2d)
+erts_module(erts_box2d DIRS envs/box2d DEPS erts_envs box2d::box2d Freetype::Freetype)
+target_compile_definitions(erts_box2d PRIVATE ERTS_CAR_RACING_FONT="${ERTS_CAR_RACING_FONT}")
 # envs/box2d/box2d23_*.cpp define libbox2d functions as Box2D 2.3 has them, interposing the
 # library's (see box2d23_toi.hpp). Nothing calls them by name, so every executable linking
 # erts_box2d is made to pull in each of those objects by one of its symbols: b2World::Solve,

@@ -4,9 +4,8 @@
 //
 // The observation (96x96x3 uint8 "state_pixels", flattened HWC into the float buffer, values
 // 0-255) is car_racing_render's port of Gymnasium's pygame drawing: equal to Gymnasium's
-// recorded frames except where the reward counter's digits are (bottom left, ~43 of 9216
-// pixels), which are not drawn (tests/box2d/car_racing_test.cpp). Rewards, termination and the
-// car's motion do not depend on it.
+// recorded frames, every pixel, the reward counter's digits too (tests/box2d/car_racing_test.cpp).
+// Rewards, termination and the car's motion do not depend on it.
 #pragma once
 #include "envs/box2d/car_racing_physics.hpp"
 #include "envs/env.hpp"

@@ -1,4 +1,5 @@
 #include "envs/box2d/car_racing_render.hpp"
+#include "envs/box2d/car_racing_text.hpp"
 
 #include <box2d/box2d.h>
 
@@ -492,6 +493,7 @@ void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
                        {kGrassDim * x + kGrassDim, kGrassDim * y + kGrassDim}};
       sink.road(g, 4, grass, zoom, tr, angle, true);
     }
+  sink.begin_layer();  // the road: tiles and kerbs share edges
   const CarRacingTrack& track = phys.track();
   const auto& rc = phys.road_color();
   const int n = static_cast<int>(track.tiles.size());
@@ -515,6 +517,7 @@ void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
       sink.road(kerb, 4, i % 2 == 0 ? rgb(255, 255, 255) : rgb(255, 0, 0), zoom, tr, angle, true);
     }
   }
+  sink.end_layer();
 
   // Car.draw(..., draw_particles=False): wheels then hull, each fixture as pygame.draw.polygon.
   auto to_screen = [&](Pt v) {
@@ -525,6 +528,7 @@ void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
     const b2Body& body = k < 4 ? phys.wheel_body(k) : hull;
     const b2Transform& xf = body.GetTransform();
     const std::uint32_t color = k < 4 ? rgb(0, 0, 0) : rgb(static_cast<int>(0.8 * 255), 0, 0);
+    if (k == 4) sink.begin_layer();  // the hull's fixtures overlap and share edges
     for (const b2Fixture* f = body.GetFixtureList(); f; f = f->GetNext()) {
       const auto* shape = static_cast<const b2PolygonShape*>(f->GetShape());
       Pt path[8];
@@ -547,6 +551,7 @@ void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
       sink.fill(white, 4, rgb(77, 77, 77));
     }
   }
+  sink.end_layer();
 
   sink.flip();  // pygame.transform.flip(surf, False, True)
 
@@ -555,6 +560,7 @@ void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
     const double W = kW, H = kH, s = W / 40.0, h = H / 40.0;
     const Pt bar[4] = {{W, H}, {W, H - 5 * h}, {0, H - 5 * h}, {0, H}};
     sink.fill(bar, 4, rgb(0, 0, 0));
+    sink.begin_layer();  // the bars: side by side
     auto vertical = [&](double place, double val, std::uint32_t color, double value) {
       if (!(std::abs(value) > 1e-4)) return;
       const Pt p[4] = {{place * s, H - (h + h * val)}, {(place + 1) * s, H - (h + h * val)},
@@ -579,8 +585,10 @@ void car_racing_scene(const CarRacingPhysics& phys, Sink& sink) {
     horizontal(20, -10.0 * steer, rgb(0, 255, 0), steer);
     const double spin = hull.GetAngularVelocity();
     horizontal(30, -0.8 * spin, rgb(255, 0, 0), spin);
+    sink.end_layer();
   }
-  // The reward counter text is not drawn (see the header).
+  // The reward counter (car_racing_text.hpp), an opaque box blitted over the bar.
+  sink.text(score_text(phys.reward_so_far()));
 }
 
 
@@ -594,6 +602,17 @@ struct ExactSink {
     draw_colored_polygon(cv, poly, n, color, zoom, tr, angle, clip);
   }
   void fill(const Pt* pts, int n, std::uint32_t color) { draw_fillpoly(cv, pts, n, color); }
+  // pygame paints each polygon over the last.
+  void begin_layer() {}
+  void end_layer() {}
+  void text(const ScoreText& t) {  // Surface.blit, clipped
+    for (int r = 0; r < t.h; ++r)
+      for (int q = 0; q < t.w; ++q) {
+        const int x = t.x0 + q, y = t.y0 + r;
+        if (x < 0 || x >= kW || y < 0 || y >= kH) continue;
+        cv.at(x, y) = 0x010101u * t.grey[static_cast<std::size_t>(r * t.w + q)];
+      }
+  }
   void flip() {
     for (int y = 0; y < kH / 2; ++y)
       std::swap_ranges(cv.px.begin() + std::ptrdiff_t(y) * kW, cv.px.begin() + std::ptrdiff_t(y + 1) * kW,
@@ -604,8 +623,11 @@ struct ExactSink {
 // render: fast. Each polygon of the scene, in canvas coordinates (continuous; rows flipped as
 // the canvas's flip would flip them), is scaled to the 96x96 frame (x * 96/1000, y * 96/800:
 // smoothscale's box filter, which averages a 10.4 x 8.3 block of canvas pixels into one) and
-// composited with its exact area coverage of each frame pixel: c = c + a (color - c), a in
-// [0, 1]. Coverage is accumulated per polygon from signed edge areas (each edge adds, for every
+// weighted by its exact area coverage of each frame pixel, and composited over what is below:
+// c = c + a (colour - c), a in [0, 1]; the polygons of one layer (the scene's begin_layer() /
+// end_layer(): the road, the hull, the indicator bars) add their coverage first, and the layer
+// is composited as one: c = L + (1 - a) c, L its premultiplied colour. Coverage is
+// accumulated per polygon from signed edge areas (each edge adds, for every
 // row it crosses, the area between it and the row's right end, split over the cells it passes;
 // a prefix sum along the row gives the covered fraction of each pixel: exact for any simple
 // polygon), after clipping the polygon to the frame. What differs from Gymnasium's pixels:
@@ -659,7 +681,11 @@ class CoverageSink {
   void clear() {
     std::fill(rgb_.begin(), rgb_.end(), 0.0f);
     std::fill(acc_.begin(), acc_.end(), 0.0f);
+    std::fill(layer_.begin(), layer_.end(), 0.0f);
+    lr0_ = lc0_ = std::numeric_limits<int>::max();
+    lr1_ = lc1_ = std::numeric_limits<int>::min();
     flipped_ = false;
+    in_layer_ = false;
   }
   void road(const Pt* poly, int n, std::uint32_t color, double zoom, Pt tr, double angle, bool clip) {
     if (angle != angle_) {  // one angle a frame: its sine and cosine once
@@ -714,6 +740,14 @@ class CoverageSink {
         cell[x] = 0;
         const float cov = std::min(std::fabs(acc), 1.0f);
         if (cov <= 0.0f) continue;
+        if (in_layer_) {
+          float* l = &layer_[(std::size_t(y) * W + std::size_t(x)) * 4];
+          l[0] += cov * cr;
+          l[1] += cov * cg;
+          l[2] += cov * cb;
+          l[3] += cov;
+          continue;
+        }
         float* px = &rgb_[(std::size_t(y) * W + std::size_t(x)) * 3];
         if (cov >= 1.0f) {
           px[0] = cr;
@@ -728,6 +762,52 @@ class CoverageSink {
       for (int x = std::max(c0, W); x <= c1; ++x) cell[x] = 0;
       if (c1 < W) cell[c1] = 0;
     }
+    if (in_layer_) {
+      lr0_ = std::min(lr0_, r0);
+      lr1_ = std::max(lr1_, r1);
+      lc0_ = std::min(lc0_, c0);
+      lc1_ = std::max(lc1_, std::min(c1, W));
+    }
+  }
+  // The counter's opaque box: each canvas pixel's area is split over the (at most 2 x 2) frame
+  // pixels it falls in, as a layer of its own (the box's frame-pixel weights are kept for the
+  // last string shown: it changes a few times an episode).
+  void text(const ScoreText& t) {
+    if (t.text != text_shown_) {
+      text_shown_ = t.text;
+      build_text_layer(t);
+    }
+    for (const TextPixel& p : text_pixels_) {
+      float* px = &rgb_[p.index * 3];
+      for (int k = 0; k < 3; ++k) px[k] = p.value + (1.0f - p.alpha) * px[k];
+    }
+  }
+  // A layer: polygons that pygame paints one over another and that share edges (the road's
+  // tiles and kerbs, the hull's fixtures, the indicator bars) but do not overlap or, where they
+  // do, share a colour within a few units. Their coverages add (premultiplied), so two polygons
+  // that share an edge cover the pixels along it completely, as pygame's do; end_layer()
+  // composites the sum over the frame. Compositing them one by one would let what lies below
+  // show through at every shared edge: c = c + a (colour - c) twice with a = 1/2 leaves a
+  // quarter of the background. Outside a layer each polygon is composited at once.
+  void begin_layer() { in_layer_ = true; }
+  void end_layer() {
+    in_layer_ = false;
+    for (int y = lr0_; y < lr1_; ++y)
+      for (int x = lc0_; x < lc1_; ++x) {
+        float* l = &layer_[(std::size_t(y) * W + std::size_t(x)) * 4];
+        const float a = l[3];
+        if (a <= 0.0f) continue;
+        float* px = &rgb_[(std::size_t(y) * W + std::size_t(x)) * 3];
+        if (a >= 1.0f) {  // covered: the layer's (mean) colour
+          const float inv = 1.0f / a;
+          for (int k = 0; k < 3; ++k) px[k] = l[k] * inv;
+        } else {
+          for (int k = 0; k < 3; ++k) px[k] = l[k] + (1.0f - a) * px[k];
+        }
+        l[0] = l[1] = l[2] = l[3] = 0.0f;
+      }
+    lr0_ = lc0_ = std::numeric_limits<int>::max();
+    lr1_ = lc1_ = std::numeric_limits<int>::min();
   }
   void flip() { flipped_ = true; }
   void write(std::span<std::uint8_t, 96 * 96 * 3> out) const {
@@ -812,9 +892,50 @@ class CoverageSink {
     }
   }
 
+  struct TextPixel {
+    std::size_t index;   // y * W + x
+    float value, alpha;  // premultiplied grey, coverage
+  };
+  void build_text_layer(const ScoreText& t) {
+    constexpr double sx = double(W) / kW, sy = double(H) / kH;
+    std::vector<float> value(std::size_t(W) * H, 0.0f), alpha(std::size_t(W) * H, 0.0f);
+    for (int r = 0; r < t.h; ++r) {
+      const int y = t.y0 + r;
+      if (y < 0 || y >= kH) continue;
+      const double ya = y * sy, yb = (y + 1) * sy;
+      const int fy = static_cast<int>(ya), fy2 = std::min(H - 1, static_cast<int>(yb));
+      const double wy0 = fy2 > fy ? fy2 - ya : yb - ya, wy1 = fy2 > fy ? yb - fy2 : 0.0;
+      for (int q = 0; q < t.w; ++q) {
+        const int x = t.x0 + q;
+        if (x < 0 || x >= kW) continue;
+        const double xa = x * sx, xb = (x + 1) * sx;
+        const int fx = static_cast<int>(xa), fx2 = std::min(W - 1, static_cast<int>(xb));
+        const double wx0 = fx2 > fx ? fx2 - xa : xb - xa, wx1 = fx2 > fx ? xb - fx2 : 0.0;
+        const double v = t.grey[static_cast<std::size_t>(r * t.w + q)];
+        const std::pair<std::size_t, double> parts[4] = {
+            {std::size_t(fy) * W + std::size_t(fx), wx0 * wy0}, {std::size_t(fy) * W + std::size_t(fx2), wx1 * wy0},
+            {std::size_t(fy2) * W + std::size_t(fx), wx0 * wy1}, {std::size_t(fy2) * W + std::size_t(fx2), wx1 * wy1}};
+        for (const auto& [i, a] : parts) {
+          if (a <= 0) continue;
+          value[i] += static_cast<float>(a * v);
+          alpha[i] += static_cast<float>(a);
+        }
+      }
+    }
+    text_pixels_.clear();
+    for (std::size_t i = 0; i < alpha.size(); ++i)
+      if (alpha[i] > 0) text_pixels_.push_back({i, value[i], std::min(alpha[i], 1.0f)});
+  }
+
+  std::string text_shown_;
+  std::vector<TextPixel> text_pixels_;
+  bool in_layer_ = false;
   double angle_ = std::numeric_limits<double>::quiet_NaN(), sin_ = 0, cos_ = 1;
   std::vector<float> rgb_ = std::vector<float>(std::size_t(W) * H * 3, 0.0f);
   std::vector<float> acc_ = std::vector<float>(std::size_t(W + 2) * H, 0.0f);
+  std::vector<float> layer_ = std::vector<float>(std::size_t(W) * H * 4, 0.0f);  // premultiplied rgb, coverage
+  int lr0_ = std::numeric_limits<int>::max(), lr1_ = std::numeric_limits<int>::min();
+  int lc0_ = std::numeric_limits<int>::max(), lc1_ = std::numeric_limits<int>::min();
   bool flipped_ = false;
 };
 

@@ -8,14 +8,10 @@
 // Pipeline, as Gymnasium's: a 1000x800 XRGB8888 canvas; the background, grass patches and road
 // tiles (and kerbs) rotated and zoomed around the car, each drawn by gfxdraw.aapolygon then
 // gfxdraw.filled_polygon; the wheels (with their white phase marks) and hull by
-// pygame.draw.polygon; a vertical flip; the indicator bar (pygame.draw.polygon); then
-// pygame.transform.smoothscale to 96x96.
-//
-// NOT reproduced: the reward counter text (pygame.font, FreeSansBold 42 px, drawn at the bottom
-// left of the canvas): its pixels are left as the black indicator bar under it. So the frames
-// cannot equal Gymnasium's where the digits are (rows 87-91, columns 1-10 of the 96x96 frame:
-// about 43 pixels). Everywhere else, Gymnasium's 30 recorded frames (seeds 0-4, after reset and
-// steps 0, 1, 10, 50, 99) are reproduced exactly (tests/box2d/car_racing_test.cpp).
+// pygame.draw.polygon; a vertical flip; the indicator bar (pygame.draw.polygon) and the reward counter; then
+// pygame.transform.smoothscale to 96x96. The reward counter (pygame.font) is drawn with
+// FreeType (car_racing_text.hpp). Gymnasium's 30 recorded frames (seeds 0-4, after reset and
+// steps 0, 1, 10, 50, 99) are reproduced exactly, every pixel (tests/box2d/car_racing_test.cpp).
 #pragma once
 #include <cstdint>
 #include <span>

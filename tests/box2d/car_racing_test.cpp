@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "envs/box2d/car_racing_env.hpp"
+#include "envs/box2d/car_racing_text.hpp"
 #include "envs/box2d/car_racing_track.hpp"
 #include "gymnasium_data.hpp"
 
@@ -184,14 +185,16 @@ std::vector<std::uint8_t> load_frame(const std::string& name) {
   return buf;
 }
 
-// The reward counter's digits (pygame.font, not drawn by erts) cover rows 87-91, columns 1-10
-// of the 96x96 frame; this box (with a margin) is compared apart.
+// The reward counter's digits (pygame.font; car_racing_text.hpp) cover rows 87-91, columns 1-10
+// of the 96x96 frame; this box (with a margin) is counted apart.
 bool in_text_box(int row, int col) { return row >= 84 && col <= 14; }
 
 struct FrameDiff {
   int outside = 0;       // pixels differing outside the text box
   int inside = 0;        // inside it
   int max_outside = 0;   // largest channel difference outside it
+  int max_inside = 0;    // and inside it
+  long abs_inside = 0;   // the sum of |difference| over the box's channels
 };
 FrameDiff diff_frame(const std::vector<float>& obs, const std::vector<std::uint8_t>& ref) {
   FrameDiff d;
@@ -205,6 +208,11 @@ FrameDiff diff_frame(const std::vector<float>& obs, const std::vector<std::uint8
       if (m == 0) continue;
       if (in_text_box(r, c)) {
         ++d.inside;
+        d.max_inside = std::max(d.max_inside, m);
+        for (int k = 0; k < 3; ++k) {
+          const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
+          d.abs_inside += std::abs(static_cast<int>(obs[i]) - static_cast<int>(ref[i]));
+        }
       } else {
         ++d.outside;
         d.max_outside = std::max(d.max_outside, m);
@@ -233,11 +241,12 @@ void for_each_recorded_frame(envs::Env& env, std::vector<float>& obs,
 }
 
 // The observation against Gymnasium's frames after reset and after steps 0, 1, 10, 50, 99 of
-// each seed: every pixel outside the text box equal (erts draws no text; inside the box about
-// 43 pixels differ). With pygame 2.6's double-precision draw_fillpoly instead of 2.5's integer
+// each seed: every pixel equal, the reward counter's too (counted apart: Debian's FreeSansBold
+// is not pygame's copy of it, yet their hinted digits come out the same after the shrink; with
+// no counter drawn, about 43 pixels differed in each frame). With pygame 2.6's double-precision draw_fillpoly instead of 2.5's integer
 // one, 20 of these 30 frames differed in 1-21 pixels of the car; with the generic C smoothscale
 // filters instead of the SSE ones, every frame differed by 1 in 15-40 pixels.
-TEST(CarRacing, FramesEqualGymnasiumsOutsideTheText) {
+TEST(CarRacing, FramesEqualGymnasiums) {
   auto env = make_env("CarRacing-v3");
   std::vector<float> obs(env->observation_space().flat_size());
   int frames = 0, exact = 0, worst = 0;
@@ -246,10 +255,11 @@ TEST(CarRacing, FramesEqualGymnasiumsOutsideTheText) {
     ++frames;
     if (d.outside == 0) ++exact;
     worst = std::max(worst, d.outside);
-    std::printf("seed %llu %s: %d px differ outside the text box (max %d), %d inside\n",
-                (unsigned long long)seed, when.c_str(), d.outside, d.max_outside, d.inside);
+    std::printf("seed %llu %s: %d px differ outside the text box (max %d), %d inside (max %d, sum %ld)\n",
+                (unsigned long long)seed, when.c_str(), d.outside, d.max_outside, d.inside, d.max_inside,
+                d.abs_inside);
     EXPECT_EQ(d.outside, 0) << "seed " << seed << " " << when;
-    EXPECT_GT(d.inside, 0) << "the text box should differ (no text is drawn)";
+    EXPECT_EQ(d.inside, 0) << "seed " << seed << " " << when << ": the reward counter";
   });
   EXPECT_EQ(frames, 30);
   std::printf("%d/%d frames equal outside the text box; at most %d pixels differ\n", exact, frames, worst);
@@ -265,6 +275,8 @@ TEST(CarRacing, FastRenderAgainstGymnasiumsFrames) {
   std::vector<float> obs(env->observation_space().flat_size());
   long pixels = 0, differ = 0, differ8 = 0;
   double abs_sum = 0, worst_mean = 0;
+  std::string worst_frame;
+  long interior = 0, interior_differ = 0;
   int worst = 0;
   for_each_recorded_frame(*env, obs, [&](const std::string& name, const std::string&, std::uint64_t) {
     const std::vector<std::uint8_t> ref = load_frame(name);
@@ -276,30 +288,68 @@ TEST(CarRacing, FastRenderAgainstGymnasiumsFrames) {
           const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
           mean_obs[k] += obs[i] / (96.0 * 96.0);
           mean_ref[k] += ref[i] / (96.0 * 96.0);
-          if (in_text_box(r, c)) continue;
           const int dd = std::abs(static_cast<int>(obs[i]) - static_cast<int>(ref[i]));
           abs_sum += dd;
           m = std::max(m, dd);
         }
-        if (in_text_box(r, c)) continue;
         ++pixels;
         differ += m > 0;
         differ8 += m > 8;
         worst = std::max(worst, m);
       }
-    for (int k = 0; k < 3; ++k) worst_mean = std::max(worst_mean, std::abs(mean_obs[k] - mean_ref[k]));
+    // Pixels inside a uniform region of the reference (its 3x3 neighbourhood one colour): no
+    // polygon edge of pygame's reaches them, so they must come out exact, whatever the
+    // polygons that tile the region (the road's tiles share edges: compositing them one by one
+    // would leave a seam of what lies below at every shared edge).
+    for (int r = 1; r < 95; ++r)
+      for (int c = 1; c < 95; ++c) {
+        bool uniform = true;
+        for (int dr = -1; dr <= 1 && uniform; ++dr)
+          for (int dc = -1; dc <= 1 && uniform; ++dc)
+            for (int k = 0; k < 3; ++k)
+              uniform = uniform && ref[((std::size_t(r + dr) * 96 + std::size_t(c + dc)) * 3) + std::size_t(k)] ==
+                                       ref[(std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k)];
+        if (!uniform) continue;
+        ++interior;
+        bool same = true;
+        for (int k = 0; k < 3; ++k) {
+          const std::size_t i = (std::size_t(r) * 96 + std::size_t(c)) * 3 + std::size_t(k);
+          same = same && static_cast<int>(obs[i]) == static_cast<int>(ref[i]);
+        }
+        interior_differ += !same;
+      }
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(mean_obs[k] - mean_ref[k]) > worst_mean) {
+        worst_mean = std::abs(mean_obs[k] - mean_ref[k]);
+        worst_frame = name + " channel " + std::to_string(k);
+      }
   });
   const double f = double(differ) / double(pixels), f8 = double(differ8) / double(pixels);
   std::printf("render fast: %.2f%% of pixels differ, %.2f%% by more than 8, mean |diff| %.3f a channel, "
-              "max %d; frame means within %.3f\n",
-              100 * f, 100 * f8, abs_sum / (3.0 * double(pixels)), worst, worst_mean);
-  // Measured (Debian 12, this commit): 18.6% of pixels differ, 3.7% by more than 8, mean
-  // |diff| 0.44 a channel, max 60 (the car's and the indicators' aliased edges); frame means
-  // within 0.69 a channel.
-  EXPECT_LT(f, 0.22);
-  EXPECT_LT(f8, 0.05);
-  EXPECT_LT(abs_sum / (3.0 * double(pixels)), 0.6);
-  EXPECT_LT(worst_mean, 0.9);
+              "max %d; frame means within %.3f (%s)\n",
+              100 * f, 100 * f8, abs_sum / (3.0 * double(pixels)), worst, worst_mean, worst_frame.c_str());
+  std::printf("render fast: %ld of %ld pixels inside uniform regions differ\n", interior_differ, interior);
+  // Measured (Debian 12, this commit; the whole frame, the counter's digits too): 17.6% of
+  // pixels differ, 1.1% by more than 8, mean |diff| 0.26 a channel, max 60 (the car's and the
+  // indicators' aliased edges); frame means within 0.55 a channel; no pixel inside a uniform
+  // region differs (of 156,873). Before the road was composited as one layer: 18.6%, 3.7%, 0.44, and 333 pixels
+  // inside uniform regions differed (the seams between tiles); both without the counter.
+  EXPECT_EQ(interior_differ, 0);
+  EXPECT_LT(f, 0.20);
+  EXPECT_LT(f8, 0.02);
+  EXPECT_LT(abs_sum / (3.0 * double(pixels)), 0.35);
+  EXPECT_LT(worst_mean, 0.7);
+}
+
+// The counter's text is Python's f"{reward:04.0f}": ties to even, the sign inside the width.
+TEST(CarRacing, ScoreStringIsPythons04_0f) {
+  EXPECT_EQ(envs::box2d::score_string(-0.1), "-000");
+  EXPECT_EQ(envs::box2d::score_string(0.0), "0000");
+  EXPECT_EQ(envs::box2d::score_string(11.5), "0012");
+  EXPECT_EQ(envs::box2d::score_string(12.5), "0012");
+  EXPECT_EQ(envs::box2d::score_string(-5.6), "-006");
+  EXPECT_EQ(envs::box2d::score_string(907.4), "0907");
+  EXPECT_EQ(envs::box2d::score_string(12345.0), "12345");
 }
 
 TEST(CarRacing, SameSeedSameTrajectory) {
