@@ -896,21 +896,32 @@ class CoverageSink {
     std::size_t index;   // y * W + x
     float value, alpha;  // premultiplied grey, coverage
   };
+  // Where canvas pixel c (scale: frame pixels per canvas pixel, < 1) falls in the frame's n
+  // pixels: the first and last frame pixel it overlaps and the share of it in each.
+  struct Split {
+    int lo, hi;
+    double w_lo, w_hi;
+  };
+  static Split split(int c, double scale, int n) {
+    const double a = c * scale, b = (c + 1) * scale;
+    const int lo = static_cast<int>(a), hi = std::min(n - 1, static_cast<int>(b));
+    return hi > lo ? Split{lo, hi, hi - a, b - hi} : Split{lo, hi, b - a, 0.0};
+  }
   void build_text_layer(const ScoreText& t) {
     constexpr double sx = double(W) / kW, sy = double(H) / kH;
     std::vector<float> value(std::size_t(W) * H, 0.0f), alpha(std::size_t(W) * H, 0.0f);
     for (int r = 0; r < t.h; ++r) {
       const int y = t.y0 + r;
       if (y < 0 || y >= kH) continue;
-      const double ya = y * sy, yb = (y + 1) * sy;
-      const int fy = static_cast<int>(ya), fy2 = std::min(H - 1, static_cast<int>(yb));
-      const double wy0 = fy2 > fy ? fy2 - ya : yb - ya, wy1 = fy2 > fy ? yb - fy2 : 0.0;
+      const Split sy_ = split(y, sy, H);
+      const int fy = sy_.lo, fy2 = sy_.hi;
+      const double wy0 = sy_.w_lo, wy1 = sy_.w_hi;
       for (int q = 0; q < t.w; ++q) {
         const int x = t.x0 + q;
         if (x < 0 || x >= kW) continue;
-        const double xa = x * sx, xb = (x + 1) * sx;
-        const int fx = static_cast<int>(xa), fx2 = std::min(W - 1, static_cast<int>(xb));
-        const double wx0 = fx2 > fx ? fx2 - xa : xb - xa, wx1 = fx2 > fx ? xb - fx2 : 0.0;
+        const Split sx_ = split(x, sx, W);
+        const int fx = sx_.lo, fx2 = sx_.hi;
+        const double wx0 = sx_.w_lo, wx1 = sx_.w_hi;
         const double v = t.grey[static_cast<std::size_t>(r * t.w + q)];
         const std::pair<std::size_t, double> parts[4] = {
             {std::size_t(fy) * W + std::size_t(fx), wx0 * wy0}, {std::size_t(fy) * W + std::size_t(fx2), wx1 * wy0},
