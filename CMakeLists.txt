@@ -133,6 +133,19 @@ erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_jso
 erts_module(erts_study DIRS study
   DEPS erts_components erts_box2d erts_reports PkgConfig::LIBYAML SQLite::SQLite3 Threads::Threads CLI11::CLI11)
 
+# The checkout's git commit, fixed into the binary at every build (study/build_info.hpp): the
+# provenance each run records and --reuse compares. The generated source is rewritten only when
+# the commit or the checkout's cleanliness changed.
+find_package(Git QUIET)
+set(ERTS_BUILD_INFO "${CMAKE_BINARY_DIR}/generated/build_info.cpp")
+add_custom_target(erts_build_info
+  COMMAND ${CMAKE_COMMAND} "-DSOURCE_DIR=${CMAKE_SOURCE_DIR}" "-DGIT=${GIT_EXECUTABLE}"
+          "-DOUT=${ERTS_BUILD_INFO}" -P "${CMAKE_SOURCE_DIR}/cmake/build_info.cmake"
+  BYPRODUCTS "${ERTS_BUILD_INFO}"
+  COMMENT "Provenance: the checkout's git commit")
+target_sources(erts_study PRIVATE "${ERTS_BUILD_INFO}")
+add_dependencies(erts_study erts_build_info)
+
 add_executable(erts study/main.cpp)
 target_link_libraries(erts PRIVATE erts_study)
 set_target_properties(erts PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -170,6 +183,8 @@ foreach(folder rng envs box2d nn components reports study cli learn)
       WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+target_compile_definitions(build_info_test PRIVATE
+  ERTS_CMAKE="${CMAKE_COMMAND}" ERTS_GIT="${GIT_EXECUTABLE}")
 
 # tests/slurm: the Slurm backend against a real single-node Slurm (label slurm). The daemons are
 # a ctest fixture (tests/slurm/slurm-fixture.sh start|stop), so ctest stops them and removes

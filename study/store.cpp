@@ -26,6 +26,7 @@
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/params.hpp"
+#include "study/build_info.hpp"
 
 namespace erts::study {
 namespace fs = std::filesystem;
@@ -95,17 +96,6 @@ struct Stmt {
 static_assert(sizeof(double) == 8 && std::endian::native == std::endian::little,
               "curves are stored as little-endian float64");
 
-std::string run_command(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  std::array<char, 256> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
-  if (pclose(p) != 0) return {};
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
-}
-
 nlohmann::json eval_json(const EvalSpec& e) {
   return {{"every", e.every}, {"episodes", e.episodes}, {"greedy", e.greedy}};
 }
@@ -123,25 +113,12 @@ nlohmann::json build_provenance(const std::string& prov_text) {
 
 std::map<std::string, std::string> collect_provenance() {
   std::map<std::string, std::string> p;
-  // The git commit of the checkout this binary was built in: looked up from the executable's
-  // directory (build/ lives inside the clone), at run time, since the build has no hook.
+  // The checkout this binary was compiled from, fixed at build time (study/build_info.hpp).
+  p["git_commit"] = kBuildGitCommit;
+  if (p["git_commit"] != "unknown") p["git_dirty"] = kBuildGitDirty ? "true" : "false";
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    std::string dir = exe.parent_path().string();
-    std::string q = "'" + dir + "'";
-    if (dir.find('\'') == std::string::npos) {
-      std::string commit = run_command("git -C " + q + " rev-parse HEAD 2>/dev/null");
-      if (!commit.empty()) {
-        p["git_commit"] = commit;
-        std::string dirty =
-            run_command("git -C " + q + " status --porcelain --untracked-files=no 2>/dev/null");
-        p["git_dirty"] = dirty.empty() ? "false" : "true";
-      }
-    }
-    p["executable"] = exe.string();
-  }
-  if (!p.count("git_commit")) p["git_commit"] = "unknown";
+  if (!ec) p["executable"] = exe.string();
   p["compiler"] = std::string("g++ ") + __VERSION__;
   p["cplusplus"] = std::to_string(__cplusplus);
   std::string flags;
