@@ -1,5 +1,7 @@
 #include "study/runner.hpp"
 
+#include <signal.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -42,7 +44,14 @@ class RunnerContext final : public TrialContext {
 
   TrialLog& log() override { return log_; }
 
+  // g_trial_stop_requested: an agent that checkpoints runs on to its next checkpoint (its
+  // iteration's end), then stops here; any other stops at once.
+  void stop_if_requested() const {
+    if (g_trial_stop_requested && (!agent_checkpoints_ || final_checkpoint_)) throw TrialStopped();
+  }
+
   bool on_env_steps(std::int64_t total, Agent& agent) override {
+    stop_if_requested();
     if (budget_.env_steps <= 0)
       throw TrialFailure("budget.env_steps is not set: the agent counts env steps");
     step(total, agent);
@@ -50,6 +59,7 @@ class RunnerContext final : public TrialContext {
   }
 
   bool on_iteration(std::int64_t iteration, std::int64_t total, Agent& agent) override {
+    stop_if_requested();
     if (budget_.iterations <= 0 && budget_.env_steps <= 0)
       throw TrialFailure("budget has neither iterations nor env_steps");
     step(total, agent);
@@ -68,9 +78,14 @@ class RunnerContext final : public TrialContext {
   }
   bool checkpoint_due() override {
     if (opts_.checkpoint_dir.empty()) return false;
+    agent_checkpoints_ = true;
     const auto now = Clock::now();
-    if (std::chrono::duration<double>(now - last_checkpoint_).count() < opts_.checkpoint_every_s)
+    if (g_trial_stop_requested) {
+      final_checkpoint_ = true;  // the trial stops at its next step, this checkpoint written
+    } else if (std::chrono::duration<double>(now - last_checkpoint_).count() <
+               opts_.checkpoint_every_s) {
       return false;
+    }
     std::filesystem::create_directories(opts_.checkpoint_dir);
     if (!wrote_trial_json_) write_trial_json();
     last_checkpoint_ = now;
@@ -232,6 +247,8 @@ class RunnerContext final : public TrialContext {
   Clock::time_point start_;
   const RunTrialOptions& opts_;
   Clock::time_point last_checkpoint_;
+  bool agent_checkpoints_ = false;  // the agent has asked checkpoint_due(): it checkpoints
+  bool final_checkpoint_ = false;   // the checkpoint asked for by a stop request is written
   bool wrote_trial_json_ = false;
   std::optional<rng::Generator> restored_eval_env_gen_;
   rng::SeedSequence root_;
@@ -251,6 +268,21 @@ std::string first_non_finite_param(const std::vector<double>& p) {
 }
 
 }  // namespace
+
+volatile std::sig_atomic_t g_trial_stop_requested = 0;
+
+namespace {
+extern "C" void on_trial_stop_signal(int) { g_trial_stop_requested = 1; }
+}  // namespace
+
+void request_trial_stop_on_sigusr1() {
+  g_trial_stop_requested = 0;
+  struct sigaction sa{};
+  sa.sa_handler = on_trial_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  ::sigaction(SIGUSR1, &sa, nullptr);
+}
 
 TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries& reg,
                       const RunTrialOptions& opts) {
@@ -292,6 +324,8 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     agent = reg.components->make<Agent>("agent", cell.config.at("agent"), bc);
     agent->train(*ctx);
     params = agent->parameters();
+  } catch (const TrialStopped&) {
+    throw;  // neither done nor failed: its latest checkpoint stays for the rerun
   } catch (const TrialFailure& e) {
     r.status = "failed";
     r.error = e.what();

@@ -5,7 +5,9 @@
 // A trial is a pure function of (resolved config, seed, build) (docs/architecture.md, Determinism rules): the
 // runner keeps no state between trials, and everything random comes from SeedSequence(seed).
 #pragma once
+#include <csignal>
 #include <cstdint>
+#include <stdexcept>
 #include <optional>
 
 #include "components/registry.hpp"
@@ -38,7 +40,21 @@ struct RunTrialOptions {
   double checkpoint_every_s = 60;
 };
 
-// Run one trial to completion. Never throws for a trial that fails: a thrown exception
+// Asked of a trial in a worker process by the pool (SIGUSR1: its parent was interrupted): an
+// agent that checkpoints writes its latest checkpoint at its next iteration's end and the trial
+// stops by throwing TrialStopped; any other trial stops at its next env step. Set only from a
+// signal handler (request_trial_stop_on_sigusr1) or a test.
+extern volatile std::sig_atomic_t g_trial_stop_requested;
+// Installs the SIGUSR1 handler that sets g_trial_stop_requested (in each pool worker).
+void request_trial_stop_on_sigusr1();
+
+// Thrown out of run_trial (and only for that) when g_trial_stop_requested stopped the trial: it
+// is neither done nor failed, and its latest checkpoint (if any) is kept for the rerun.
+struct TrialStopped : std::runtime_error {
+  TrialStopped() : std::runtime_error("trial stopped on request (its checkpoint kept)") {}
+};
+
+// Run one trial to completion. Never throws for a trial that fails (only TrialStopped): a thrown exception
 // (TrialFailure or any other), a non-finite value in the log or the final parameters, or the
 // wall-time limit give status "failed" with the reason in `error`. The digest is computed
 // for failed trials too (over what was logged), so a deterministic failure verifies as well.

@@ -31,8 +31,15 @@ using Clock = std::chrono::steady_clock;
 
 // SIGINT / SIGTERM during `erts run`: the handler only records the signal; the pool sees it
 // within its 100 ms poll and stops (workers killed, everything finished already stored).
+// A first signal lets the trials in flight write a checkpoint (run_pool's on_stopping); a second
+// one, or kStopGraceS, ends them at once.
 volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+volatile std::sig_atomic_t g_stop_count = 0;
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal = sig;
+  g_stop_count = g_stop_count + 1;
+}
+constexpr double kStopGraceS = 30;  // Slurm's default KillWait between SIGTERM and SIGKILL
 
 // Installs on_stop_signal for SIGINT and SIGTERM for its lifetime (run_study only: verify and
 // tests keep the default actions).
@@ -40,6 +47,7 @@ struct StopSignals {
   struct sigaction old_int{}, old_term{};
   StopSignals() {
     g_stop_signal = 0;
+    g_stop_count = 0;
     struct sigaction sa{};
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
@@ -148,7 +156,8 @@ TrialResult decode_result(const std::vector<std::uint8_t>& bytes) {
 void run_pool(const std::vector<PoolJob>& jobs, int workers,
               const std::function<void(std::size_t, TrialResult)>& on_result,
               const std::function<void(std::size_t)>& on_tick,
-              const std::function<void()>& in_child) {
+              const std::function<void()>& in_child,
+              const std::function<void(std::size_t, double)>& on_stopping) {
   const std::size_t n_workers = static_cast<std::size_t>(std::max(1, workers));
   const pid_t parent = ::getpid();
   std::vector<Running> running;
@@ -173,6 +182,7 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
       ::signal(SIGTERM, SIG_IGN);
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(3);  // the parent died before prctl
+      request_trial_stop_on_sigusr1();  // the parent's on_stopping: checkpoint and stop
       ::close(fds[0]);
       int rc = 0;
       try {
@@ -180,6 +190,8 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
         TrialResult r = jobs[i].run();
         auto bytes = encode_result(r);
         if (!write_all(fds[1], bytes.data(), bytes.size())) rc = 4;
+      } catch (const TrialStopped&) {
+        rc = 6;  // stopped on request, its checkpoint written: no result
       } catch (const std::exception& e) {
         std::fprintf(stderr, "erts worker: %s\n", e.what());
         rc = 5;
@@ -197,6 +209,12 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
   // A finished worker's result, decoded; handed to on_result only after the free slots have
   // been refilled, so that storing it (an SQLite commit) does not hold up the next trial.
   std::vector<std::pair<std::size_t, TrialResult>> finished;
+  // Stopping (a first SIGINT/SIGTERM, with on_stopping): no new trial starts, the running ones
+  // were asked to checkpoint and stop; one that finishes meanwhile is still stored, one that
+  // stops (or dies) leaves no result, so that a rerun resumes it.
+  bool stopping = false;
+  Clock::time_point stop_deadline{};
+  std::sig_atomic_t stop_count_seen = 0;
   auto finish = [&](std::size_t k) {
     Running r = std::move(running[k]);
     running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
@@ -214,13 +232,25 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
         r.killed = std::string("worker sent an unreadable result: ") + e.what();
       }
     }
+    if (!ok && stopping) return;
     if (!ok) result = jobs[r.job].failed(r.killed.empty() ? describe_exit(status) : r.killed);
     finished.emplace_back(r.job, std::move(result));
   };
 
   while (next < jobs.size() || !running.empty()) {
-    if (g_stop_signal) throw Interrupted(g_stop_signal, "interrupted");
-    while (running.size() < n_workers && next < jobs.size()) spawn(next++);
+    if (g_stop_signal && !stopping) {
+      if (!on_stopping || running.empty()) throw Interrupted(g_stop_signal, "interrupted");
+      stopping = true;
+      stop_count_seen = g_stop_count;
+      stop_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(kStopGraceS));
+      for (const auto& r : running) ::kill(r.pid, SIGUSR1);
+      on_stopping(running.size(), kStopGraceS);
+    }
+    if (stopping && (running.empty() || g_stop_count != stop_count_seen ||
+                     Clock::now() > stop_deadline))
+      throw Interrupted(g_stop_signal, "interrupted");
+    while (!stopping && running.size() < n_workers && next < jobs.size()) spawn(next++);
     std::vector<pollfd> pfds;
     for (const auto& r : running) pfds.push_back({r.fd, POLLIN, 0});
     int rc = ::poll(pfds.data(), pfds.size(), 100);
@@ -248,12 +278,13 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
       }
     }
     if (!finished.empty()) {
-      while (running.size() < n_workers && next < jobs.size()) spawn(next++);
+      while (!stopping && running.size() < n_workers && next < jobs.size()) spawn(next++);
       for (auto& [job, result] : finished) on_result(job, std::move(result));
       finished.clear();
     }
     if (on_tick) on_tick(running.size());
   }
+  if (stopping) throw Interrupted(g_stop_signal, "interrupted");  // the last ones finished
 }
 
 namespace {
@@ -405,7 +436,14 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
         progress.finished(r);
       },
       [&](std::size_t running) { progress.tick(running); },
-      [&] { store.forget_in_child(); });
+      [&] { store.forget_in_child(); },
+      [&](std::size_t running, double grace_s) {
+        progress.interrupted();
+        err << "erts: stopping: the " << running << " trial(s) in flight write a checkpoint at "
+            << "their next iteration and stop (killed after " << grace_s
+            << " s; signal again to stop at once)\n";
+        err.flush();
+      });
   } catch (const Interrupted& e) {
     progress.interrupted();
     throw Interrupted(e.signal, "interrupted: " + std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +

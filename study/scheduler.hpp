@@ -37,10 +37,16 @@ struct PoolJob {
 // Runs `jobs` on `workers` forked processes; `on_result(i, result)` is called in the parent as
 // each finishes (completion order), `on_tick(running)` a few times a second, and `in_child()`
 // first thing in every worker (to drop the parent's resources).
+// A SIGINT/SIGTERM caught by run_study's handler throws Interrupted, the workers killed; with
+// `on_stopping`, the first one instead asks every running worker to checkpoint and stop
+// (SIGUSR1: study/runner.hpp, g_trial_stop_requested), calls on_stopping(running, grace_s),
+// starts nothing new, stores what still finishes, and throws Interrupted once they are all
+// gone, or at a second signal, or after grace_s seconds (the rest killed).
 void run_pool(const std::vector<PoolJob>& jobs, int workers,
               const std::function<void(std::size_t, TrialResult)>& on_result,
               const std::function<void(std::size_t)>& on_tick,
-              const std::function<void()>& in_child);
+              const std::function<void()>& in_child,
+              const std::function<void(std::size_t, double)>& on_stopping = {});
 
 // The worker -> parent encoding of a result (CBOR of the record, curves included).
 std::vector<std::uint8_t> encode_result(const TrialResult& r);

@@ -115,6 +115,60 @@ inline bool run_erts_until(const std::vector<std::string>& args, const std::func
   return ok;
 }
 
+// Starts build/erts with `args` in a session of its own (stdout to /dev/null, stderr kept),
+// polls ready() every 50 ms for up to timeout_s; once it holds, sends `sig` to the run (its
+// parent process only, as `kill PID` does) and waits up to wait_s for it to end (then SIGKILLs
+// the session). A terminal's Ctrl-C reaches the workers too, which ignore it.
+struct Signalled {
+  bool ready = false;              // ready() held and the signal was sent
+  int status = 0;                  // waitpid's status (WIFSIGNALED / WTERMSIG...)
+  std::string err;                 // the run's stderr
+  fs::file_time_type signalled_at;  // when the signal was sent (file clock)
+};
+inline Signalled run_erts_signalled(const std::vector<std::string>& args,
+                                    const std::function<bool()>& ready, int sig,
+                                    double timeout_s, double wait_s) {
+  static int n = 0;
+  const fs::path err_path = fs::temp_directory_path() /
+                            ("erts_sig_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setsid();
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen(err_path.c_str(), "w", stderr);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(ERTS_BINARY));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ERTS_BINARY, argv.data());
+    ::_exit(127);
+  }
+  Signalled s;
+  bool exited = false;
+  for (double waited = 0; waited < timeout_s && !s.ready && !exited; waited += 0.05) {
+    ::usleep(50000);
+    s.ready = ready();
+    exited = !s.ready && ::waitpid(pid, &s.status, WNOHANG) == pid;
+  }
+  if (s.ready) {
+    s.signalled_at = fs::file_time_type::clock::now();
+    ::kill(pid, sig);
+    for (double waited = 0; waited < wait_s && !exited; waited += 0.05) {
+      ::usleep(50000);
+      exited = ::waitpid(pid, &s.status, WNOHANG) == pid;
+    }
+  }
+  ::kill(-pid, SIGKILL);
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &s.status, 0);
+  }
+  ::usleep(200000);  // the session's workers
+  s.err = slurp(err_path);
+  fs::remove(err_path);
+  return s;
+}
+
 // "<cell> seed <n>" -> digest ("failed" for a failed trial), for every trial of a store.
 // Runs one SQL statement on a store file (as a shard is opened: the unix-dotfile VFS); a test
 // failure if it cannot be opened or the statement fails.

@@ -6,11 +6,14 @@
 // actions from its reset generator (BipedalWalker-v3: a Box2D world cannot be saved).
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "components/nn/checkpoint.hpp"
 #include "tests/common/erts_process.hpp"
 
 namespace {
@@ -81,6 +84,81 @@ TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
   // A finished trial leaves no latest checkpoint, and keeps its best policy.
   for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
     EXPECT_NE(e.path().filename(), "latest.ckpt") << e.path();
+  fs::remove_all(dir);
+}
+
+// SIGINT (Ctrl-C, or Slurm's SIGTERM) lets the trials in flight write a last checkpoint: a ppo
+// trial checkpoints at its iteration's end and stops, a dqn trial (no checkpoints) stops at
+// once; nothing half-done is stored, and the rerun resumes to the unbroken digests.
+const char* kStopManifest = R"(study: ppo-stop
+base:
+  env: {id: CartPole-v1}
+  agent: {type: ppo, num_envs: 2, num_steps: 64, num_minibatches: 2, update_epochs: 2}
+  budget: {env_steps: 300000}
+design:
+  type: variants
+  variants:
+    "ppo mlp": {}
+    "dqn":
+      {agent: {type: dqn, lr: 1e-3, gamma: 0.99, batch: 32, target_update: 500,
+               learning_starts: 500, train_freq: 1},
+       torso: {type: mlp, width: 32, depth: 2}, replay: {type: uniform, capacity: 5000},
+       temperature: {type: fixed, tau: 1.0}, budget.env_steps: 100000}
+seeds: 1
+eval: {every: 0}
+metrics: [final(episode_return)]
+)";
+
+TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
+  const fs::path dir = erts_test::fresh_dir("ppo_stop");
+  fs::create_directories(dir);
+  const fs::path manifest = dir / "m.yaml";
+  std::ofstream(manifest) << kStopManifest;
+  const std::string a = (dir / "unbroken").string(), b = (dir / "stopped").string();
+  const auto whole = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
+                                         erts_test::q(a) + " --jobs 2 --checkpoint-every 1000");
+  ASSERT_EQ(whole.rc, 0) << whole.err;
+
+  // Checkpoints every 0.5 s: SIGINT once the ppo trial has written its first, so that a checkpoint
+  // written after the signal can only be the last one the signal asked for.
+  std::optional<fs::path> ckpt;
+  std::int64_t steps_before = 0;
+  const auto first_checkpoint = [&] {
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(b + "/checkpoints", ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+      if (it->path().filename() == "latest.ckpt") {
+        try {
+          steps_before = erts::nn::CheckpointReader(it->path().string()).read_int("runner/env_steps");
+        } catch (const std::exception&) {
+          return false;  // being renamed into place
+        }
+        ckpt = it->path();
+        return true;
+      }
+    return false;
+  };
+  const auto s = erts_test::run_erts_signalled(
+      {"run", manifest.string(), "--out", b, "--jobs", "2", "--checkpoint-every", "0.5"},
+      first_checkpoint, SIGINT, 300.0, 120.0);
+  ASSERT_TRUE(s.ready) << "no checkpoint appeared (or the study ended first): " << s.err;
+  EXPECT_TRUE(WIFSIGNALED(s.status) && WTERMSIG(s.status) == SIGINT) << s.status << "\n" << s.err;
+  EXPECT_NE(s.err.find("erts: stopping: the 2 trial(s) in flight write a checkpoint"),
+            std::string::npos) << s.err;
+  EXPECT_NE(s.err.find("interrupted: 0 of 2 trials stored"), std::string::npos) << s.err;
+  ASSERT_TRUE(ckpt && fs::exists(*ckpt)) << "the ppo trial's checkpoint is gone";
+  EXPECT_GT(fs::last_write_time(*ckpt), s.signalled_at) << "no checkpoint written after SIGINT";
+  EXPECT_GT(erts::nn::CheckpointReader(ckpt->string()).read_int("runner/env_steps"), steps_before);
+  std::size_t checkpoints = 0;
+  for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
+    if (e.path().filename() == "latest.ckpt") ++checkpoints;
+  EXPECT_EQ(checkpoints, 1u) << "dqn writes no checkpoint";
+  EXPECT_EQ(erts_test::stored_rows(b), 0u) << "a stopped trial is neither done nor failed";
+
+  const auto rest = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
+                                        erts_test::q(b) + " --jobs 2 --checkpoint-every 1000");
+  ASSERT_EQ(rest.rc, 0) << rest.err;
+  EXPECT_EQ(erts_test::digests(a), erts_test::digests(b));
   fs::remove_all(dir);
 }
 
