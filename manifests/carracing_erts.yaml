@@ -2,17 +2,16 @@
 # torso, a fixed temperature against per-state ERTS on the encoder's latent, 3 seeds.
 # Not part of `make study`: its own run,
 #   build/erts run manifests/carracing_erts.yaml --checkpoint-every 300
-# resumable (rerun the same command). Measured (a pilot of 4,096 agent steps a variant, on a
-# loaded machine): about 4.6 ms of CPU an agent step, most of it the encoder's update (4 epochs
-# of forward + backward), so 9 trials x 250,000 agent steps are ~2.9 h of CPU, ~1.5 h on two
-# idle cores. render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon
+# resumable (rerun the same command). Measured: the 9 trials x 250,000 agent steps ran in
+# 31 min on 2 cores (338-442 s a trial, 566-739 agent steps/s, most of it the encoder's
+# update: 4 epochs of forward + backward; a loaded pilot had guessed ~1.5 h). render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon
 # coverage (0.16 ms a frame against 1.5 ms for Gymnasium's exact pixels; it differs at edges:
 # 17.6% of the recorded frames' pixels, mean |difference| 0.26 a channel; exact inside uniform
 # regions), which is what a learning study needs; `render: exact` gives Gymnasium's pixels at
-# ~1.3 ms more a frame. docs/carracing-erts/ was run before render fast composited the road as
-# one layer (faint background stripes at tile seams) and drew the reward counter, and without
-# the fixed-tau-0.47 control: the frames have changed, so it is rerun into a new directory
-# (trial ids name configurations, not renderers: the old store would be reused as finished).
+# ~1.3 ms more a frame. docs/carracing-erts/ is this manifest's run (session 10) with render
+# fast as it is now; a first run (session 8) drew faint stripes at tile seams and no reward
+# counter (README, Status). Trial ids name configurations, not renderers: a renderer change
+# must be rerun into a new --out, or the old store's trials are taken as finished.
 #
 # Observation: the 96 x 96 x 3 frame shrunk as the RL Zoo does for CarRacing (64 x 64 by area,
 # grayscale, 2 stacked frames; hyperparams/ppo.yml's CarRacing entry and the sb3/ppo_lstm-
@@ -50,7 +49,7 @@ design:
       {temperature: {type: erts_per_state, tau_min: 0.3, tau_max: 1.0, kappa: 0.5},
        world_model: {type: dynamics, horizon: 5}, uncertainty: {type: state_uncertainty_net}}
     # The control for "less noise overall": the first run's per-state ERTS ended at a mean
-    # tau(s) of 0.47 (docs/carracing-erts), so a fixed tau there, without the state dependence.
+    # tau(s) of 0.47 (this run's: 0.471), so a fixed tau there, without the state dependence.
     "PPO, fixed tau = 0.47 (control)": {temperature: {type: fixed, tau: 0.47}}
 seeds: 3
 eval: {every: 0}
