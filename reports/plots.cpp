@@ -115,7 +115,9 @@ std::string axis_label(const std::string& curve) {
 // The legend sits right of the plot; with long labels (over 28 characters) it goes below it, in
 // columns, so that the plot area and the title keep the canvas's width.
 std::string header(const std::string& title, std::size_t longest_label = 0) {
-  const std::string key = longest_label > 28 ? "set key outside center bottom horizontal box maxcols 2\n"
+  // (height 1: gnuplot's margin for a boxed key below the plot is a line short, and the box
+  // covered the x label.)
+  const std::string key = longest_label > 28 ? "set key outside center bottom horizontal box maxcols 2 height 1\n"
                                              : "set key outside right top box\n";
   return "set terminal " + terminal() + "\nset termoption noenhanced\nset encoding utf8\n" +
          "set title " + gq(wrap_title(title)) + "\nset grid\n" + key +
@@ -137,8 +139,34 @@ std::string cell_colour(const std::vector<std::string>& cells, const std::string
   return std::string("rgb \"") + kColours[i % n] + "\"";
 }
 
+// Steps in the millions print as "4.5e+06" on gnuplot's axis: a curve's x reaching 10,000 is
+// drawn in thousands, one reaching 10^6 in millions (the .dat keeps the exact values; the
+// plot's `using` divides), and the axis label says so.
+struct XScale {
+  double divisor = 1;
+  std::string word;  // "", "thousands", "millions"
+};
+
+XScale x_scale(const std::vector<Band>& a, const std::vector<Band>& b) {
+  double m = 0;
+  for (const auto* bands : {&a, &b})
+    for (const Band& band : *bands)
+      for (double x : band.x)
+        if (std::isfinite(x)) m = std::max(m, std::fabs(x));
+  if (m >= 1e6) return {1e6, "millions"};
+  if (m >= 1e4) return {1e3, "thousands"};
+  return {};
+}
+
+std::string scaled_label(const std::string& label, const XScale& sc) {
+  if (sc.word.empty()) return label;
+  if (!label.empty() && label.back() == ')') return label + ", " + sc.word;
+  return label + " (" + sc.word + ")";
+}
+
 std::string bands_data(std::ostream& dat, const std::vector<Band>& bands, const std::string& file,
-                       int index0, const std::vector<std::string>& cells) {
+                       int index0, const std::vector<std::string>& cells, const XScale& sc) {
+  const std::string x = sc.divisor == 1 ? "1" : "($1/" + num(sc.divisor) + ")";
   std::string cmd;
   for (std::size_t i = 0; i < bands.size(); ++i) {
     const Band& b = bands[i];
@@ -150,8 +178,8 @@ std::string bands_data(std::ostream& dat, const std::vector<Band>& bands, const 
     const std::string idx = std::to_string(index0 + static_cast<int>(i));
     const std::string lc = cell_colour(cells, b.label, i);
     cmd += std::string(cmd.empty() ? "" : ", \\\n     ") + gq(file) + " index " + idx +
-           " using 1:3:4 with filledcurves lc " + lc + " notitle, \\\n     " + gq(file) + " index " +
-           idx + " using 1:2 with lines lw 2 lc " + lc + " title " + gq(b.label);
+           " using " + x + ":3:4 with filledcurves lc " + lc + " notitle, \\\n     " + gq(file) +
+           " index " + idx + " using " + x + ":2 with lines lw 2 lc " + lc + " title " + gq(b.label);
   }
   return cmd;
 }
@@ -258,14 +286,17 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
     }
     std::vector<Band> bottom;
     if (p.kind == PlotSpec::Kind::trace && !p.beside.empty()) bottom = curve_bands(trials, p.beside);
-    const std::string xlabel = p.xlabel.empty() ? default_xlabel(trials, p.curve) : p.xlabel;
-    const std::string cmd_top = bands_data(dat, top, dat_name, 0, r.cells);
+    const XScale sc = x_scale(top, bottom);
+    const std::string xlabel =
+        scaled_label(p.xlabel.empty() ? default_xlabel(trials, p.curve) : p.xlabel, sc);
+    const std::string cmd_top = bands_data(dat, top, dat_name, 0, r.cells, sc);
     gp << "set xlabel " << gq(xlabel) << "\n";
     gp << "set ylabel " << gq(p.ylabel.empty() ? axis_label(p.curve) : p.ylabel) << "\n";
     if (bottom.empty()) {
       gp << "plot " << cmd_top << "\n";
     } else {
-      const std::string cmd_bottom = bands_data(dat, bottom, dat_name, static_cast<int>(top.size()), r.cells);
+      const std::string cmd_bottom =
+          bands_data(dat, bottom, dat_name, static_cast<int>(top.size()), r.cells, sc);
       gp << "set terminal " << terminal(900) << "\n";  // taller canvas for two panels
       gp << "set output " << gq(out.png) << "\n";
       gp << "set size 1,1\nset multiplot layout 2,1 title " << gq(wrap_title(title)) << "\nunset title\n";

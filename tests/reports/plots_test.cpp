@@ -153,7 +153,46 @@ TEST_F(Plots, ColoursFollowTheCellAcrossPlotsAndLongLegendsGoBelow) {
   for (auto& t : r.trials) t.cell += " with a variant name long enough to crowd the plot";
   for (auto& c : r.cells) c += " with a variant name long enough to crowd the plot";
   write_plot(r, all, d.string());
-  EXPECT_NE(erts_test_slurp(d / "all.gp").find("set key outside center bottom"), std::string::npos);
+  // height 1: without it the boxed key covers the x label (seen on docs/walker-solve's plots).
+  EXPECT_NE(erts_test_slurp(d / "all.gp").find("set key outside center bottom horizontal box maxcols 2 height 1\n"),
+            std::string::npos);
+  fs::remove_all(d);
+}
+
+// Env steps reaching 10,000 are drawn in thousands, 10^6 in millions (not gnuplot's "4.5e+06"),
+// the label saying so; the .dat keeps the exact steps.
+TEST_F(Plots, LongAxesAreDrawnInThousandsOrMillions) {
+  StudyResults r = testing::small_study();
+  const fs::path d = fresh_dir("xscale");
+  PlotSpec lc;
+  lc.kind = PlotSpec::Kind::learning_curve;
+  lc.curve = "eval_return";
+  lc.name = "lc";
+  write_plot(r, lc, d.string());
+  std::string gp = erts_test_slurp(d / "lc.gp");
+  EXPECT_NE(gp.find("set xlabel \"env steps\"\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("using 1:2 with lines"), std::string::npos) << gp;
+
+  for (auto& t : r.trials)
+    if (t.log.curves().count("eval_return"))
+      for (double& x : t.log.series("eval_return").x) x *= 2500;  // up to 5,000,000
+  write_plot(r, lc, d.string());
+  gp = erts_test_slurp(d / "lc.gp");
+  EXPECT_NE(gp.find("set xlabel \"env steps (millions)\"\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("using ($1/1000000):3:4 with filledcurves"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("using ($1/1000000):2 with lines"), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("using 1:"), std::string::npos) << gp;
+  EXPECT_NE(erts_test_slurp(d / "lc.dat").find("\n5000000 "), std::string::npos);
+  EXPECT_TRUE(is_png(d / "lc.png"));
+
+  lc.xlabel = "agent steps (2 frames each)";
+  for (auto& t : r.trials)
+    if (t.log.curves().count("eval_return"))
+      for (double& x : t.log.series("eval_return").x) x /= 100;  // up to 50,000
+  write_plot(r, lc, d.string());
+  gp = erts_test_slurp(d / "lc.gp");
+  EXPECT_NE(gp.find("set xlabel \"agent steps (2 frames each), thousands\"\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("using ($1/1000):2 with lines"), std::string::npos) << gp;
   fs::remove_all(d);
 }
 
