@@ -4,6 +4,7 @@
 #include <Eigen/SPQRSupport>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -361,13 +362,24 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
     }
     return s;
   };
-  std::vector<std::vector<int>> words;  // all words of length 1..3 (for the alias lists)
-  for (int i = 0; i < k; ++i) {
-    words.push_back({i});
-    for (int j = i + 1; j < k; ++j) {
-      words.push_back({i, j});
-      for (int l = j + 1; l < k; ++l) words.push_back({i, j, l});
-    }
+  // The words the alias lists are made of: every interaction when there are at most
+  // kAllAliasFactors factors (2^k - 1 words: a half fraction's A = BCDEF is named), else those
+  // of up to three factors; by length, then letters.
+  out.alias_max_len = k <= kAllAliasFactors ? k : 3;
+  std::vector<std::vector<int>> words;
+  if (two_level && !out.one_factor_at_a_time) {
+    std::vector<int> w;
+    const std::function<void(int)> grow = [&](int from) {
+      for (int i = from; i < k; ++i) {
+        w.push_back(i);
+        words.push_back(w);
+        if (static_cast<int>(w.size()) < out.alias_max_len) grow(i + 1);
+        w.pop_back();
+      }
+    };
+    grow(0);
+    std::stable_sort(words.begin(), words.end(),
+                     [](const auto& a, const auto& b) { return a.size() < b.size(); });
   }
   std::map<std::vector<int>, std::vector<std::vector<int>>> by_column;  // |column| -> words
   if (two_level && !out.one_factor_at_a_time) {

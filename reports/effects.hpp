@@ -111,12 +111,18 @@ struct Effect {
   double estimate = 0, se = 0, ci_lo = 0, ci_hi = 0;
   bool share_shown = false;    // the first contrast of its term carries the term's share
   double ss = 0, share = 0;    // Type II SS of the whole term, and SS / SS_total
-  std::vector<std::string> aliases;  // two-level: words of length <= 3 with the same +-1 column
+  std::vector<std::string> aliases;  // two-level: the words with the same +-1 column (every
+                                     // length up to kAllAliasFactors factors, else <= 3)
   std::string status;          // "" (estimated), "aliased with ...", "not estimable from this design"
 };
 
+// Up to this many factors an effect's alias list names interactions of every order (2^k - 1
+// words); beyond it, of up to three factors.
+constexpr int kAllAliasFactors = 10;
+
 struct EffectsResult {
   std::string metric;
+  int alias_max_len = 3;       // the longest word the alias lists consider
   int order = 2;               // the model's order (1 for a one-factor-at-a-time design)
   bool one_factor_at_a_time = false;
   std::vector<std::string> factors, letters_legend;

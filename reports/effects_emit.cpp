@@ -74,8 +74,11 @@ std::string markdown_effects(const EffectsResult& r) {
   }
   o << model_text(r) << "\n\nFactors: " << md(join(r.letters_legend, ", ")) << ".";
   if (std::any_of(r.effects.begin(), r.effects.end(), [](const Effect& e) { return !e.aliases.empty(); }))
-    o << " Higher-order aliases: interactions of up to three factors whose +-1 column over the cells that ran "
-         "equals this effect's (two-level designs); the estimate assumes they are negligible.";
+    o << " Higher-order aliases: interactions "
+      << (r.alias_max_len >= static_cast<int>(r.factors.size()) ? std::string("")
+                                                                 : "of up to " + std::to_string(r.alias_max_len) + " factors ")
+      << "whose +-1 column over the cells that ran equals this effect's (two-level designs); the "
+         "estimate assumes they are negligible.";
   o << "\n\n";
   const int d = digits_of(r);
   o << "| effect | word | contrast | estimate | 95% CI | share of variance | higher-order aliases |\n"

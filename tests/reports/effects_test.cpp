@@ -204,8 +204,29 @@ TEST(Effects, NumericalRankAgreesWithTheAlgebra) {
     }
     EXPECT_NEAR(find(r, "A").estimate, 1.0, 0.2);
     EXPECT_NEAR(find(r, "D").estimate, -2.0, 0.2);
-    // Main effects' three-factor aliases are listed.
-    EXPECT_EQ(find(r, "A").aliases, (std::vector<std::string>{"BCE", "DEF"}));
+    // Main effects' higher-order aliases are listed, every length (I = ABCE = ADEF = BCDF:
+    // A = BCE = DEF = ABCDF), shortest first.
+    EXPECT_EQ(find(r, "A").aliases, (std::vector<std::string>{"BCE", "DEF", "ABCDF"}));
+    EXPECT_EQ(find(r, "AB").aliases, (std::vector<std::string>{"ACDF", "BDEF"}));
+  }
+  {  // 2^(6-1) F = ABCDE (resolution VI, walker_half_fraction.yaml's design): nothing of order
+     // 2 is aliased, and the five-factor aliases are named (A = BCDEF, AB = CDEF).
+    auto p = two_level_problem(6, fraction_runs(6, {{5, parse_word("ABCDE", 6)}}), seeds);
+    std::mt19937_64 rng(4);
+    fill(p, {{"A", 1.0}}, {0, 0.3, -0.2}, 0.1, rng);
+    const EffectsResult r = analyse_effects(p, 2);
+    EXPECT_EQ(r.alias_max_len, 6);
+    for (const Effect& e : r.effects) {
+      EXPECT_TRUE(e.estimable) << e.word;
+      std::string complement;
+      for (char c = 'A'; c <= 'F'; ++c)
+        if (e.word.find(c) == std::string::npos) complement += c;
+      EXPECT_EQ(e.aliases, (std::vector<std::string>{complement})) << e.word;
+    }
+    std::ostringstream md;
+    md << markdown_effects(r);
+    EXPECT_NE(md.str().find("| BCDEF |"), std::string::npos) << md.str();
+    EXPECT_NE(md.str().find("Higher-order aliases: interactions whose"), std::string::npos);
   }
 }
 
