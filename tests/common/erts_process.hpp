@@ -85,13 +85,15 @@ inline ProcessOut run_erts(const std::string& args, const std::string& input = "
 // ready() every 50 ms for up to timeout_s or until the run ends on its own, then SIGKILLs the
 // whole session (the run and its workers) and reaps it. True when ready() held before the kill: e.g. "a checkpoint exists",
 // which a fixed delay cannot promise on a slow (sanitizer) build.
-inline bool run_erts_until(const std::vector<std::string>& args, const std::function<bool()>& ready,
-                           double timeout_s) {
+// Starts build/erts with `args` in a session of its own, stdout to /dev/null and stderr to
+// `err_path`; returns its pid.
+inline pid_t spawn_erts_session(const std::vector<std::string>& args,
+                                const std::string& err_path = "/dev/null") {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setsid();
     std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    std::freopen(err_path.c_str(), "w", stderr);
     std::vector<char*> argv;
     argv.push_back(const_cast<char*>(ERTS_BINARY));
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -99,6 +101,12 @@ inline bool run_erts_until(const std::vector<std::string>& args, const std::func
     ::execv(ERTS_BINARY, argv.data());
     ::_exit(127);
   }
+  return pid;
+}
+
+inline bool run_erts_until(const std::vector<std::string>& args, const std::function<bool()>& ready,
+                           double timeout_s) {
+  const pid_t pid = spawn_erts_session(args);
   bool ok = false, exited = false;
   int st = 0;
   for (double waited = 0; waited < timeout_s && !ok && !exited; waited += 0.05) {
@@ -131,18 +139,7 @@ inline Signalled run_erts_signalled(const std::vector<std::string>& args,
   static int n = 0;
   const fs::path err_path = fs::temp_directory_path() /
                             ("erts_sig_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setsid();
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen(err_path.c_str(), "w", stderr);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(ERTS_BINARY));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(ERTS_BINARY, argv.data());
-    ::_exit(127);
-  }
+  const pid_t pid = spawn_erts_session(args, err_path.string());
   Signalled s;
   bool exited = false;
   for (double waited = 0; waited < timeout_s && !s.ready && !exited; waited += 0.05) {

@@ -42,15 +42,24 @@ eval: {every: 4096, episodes: 1, policy: behaviour}
 metrics: [peak(eval_return)]
 )";
 
-TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
-  const fs::path dir = erts_test::fresh_dir("ppo_resume");
+// Writes `text` to dir/m.yaml and runs it unbroken into dir/unbroken (no checkpoint written);
+// returns the manifest's path.
+fs::path manifest_run_unbroken(const fs::path& dir, const char* text) {
   fs::create_directories(dir);
   const fs::path manifest = dir / "m.yaml";
-  std::ofstream(manifest) << kManifest;
-  const std::string a = (dir / "unbroken").string(), b = (dir / "killed").string();
+  std::ofstream(manifest) << text;
   const auto whole = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
-                                         erts_test::q(a) + " --jobs 2 --checkpoint-every 1000");
-  ASSERT_EQ(whole.rc, 0) << whole.err;
+                                         erts_test::q((dir / "unbroken").string()) +
+                                         " --jobs 2 --checkpoint-every 1000");
+  EXPECT_EQ(whole.rc, 0) << whole.err;
+  return manifest;
+}
+
+TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
+  const fs::path dir = erts_test::fresh_dir("ppo_resume");
+  const fs::path manifest = manifest_run_unbroken(dir, kManifest);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const std::string a = (dir / "unbroken").string(), b = (dir / "killed").string();
 
   // Kill the same study several times, each time once it has written a checkpoint since it
   // (re)started (polled: a fixed delay can land before the first checkpoint on a slow build, or
@@ -111,13 +120,9 @@ metrics: [final(episode_return)]
 
 TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
   const fs::path dir = erts_test::fresh_dir("ppo_stop");
-  fs::create_directories(dir);
-  const fs::path manifest = dir / "m.yaml";
-  std::ofstream(manifest) << kStopManifest;
+  const fs::path manifest = manifest_run_unbroken(dir, kStopManifest);
+  ASSERT_FALSE(::testing::Test::HasFailure());
   const std::string a = (dir / "unbroken").string(), b = (dir / "stopped").string();
-  const auto whole = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
-                                         erts_test::q(a) + " --jobs 2 --checkpoint-every 1000");
-  ASSERT_EQ(whole.rc, 0) << whole.err;
 
   // Checkpoints every 0.5 s: SIGINT once the ppo trial has written its first, so that a checkpoint
   // written after the signal can only be the last one the signal asked for.
