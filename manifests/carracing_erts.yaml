@@ -67,8 +67,11 @@ report:
         - {metric: "mean_last(20, true_return)", label: "Final rolling-20 return"}
         - {metric: "best_rolling_mean(20, true_return)", label: "Best rolling-20 return"}
         - {metric: "peak(true_return)", label: "Best episode"}
+        - {metric: "mean(true_return)", label: "Mean return over training"}
         - {metric: "final(tau_s_mean)", label: "Final mean tau(s)", digits: 3}
   plots:
     - {type: learning_curve, curve: true_return, xlabel: "agent steps (2 frames each)"}
-    - {type: learning_curve, curve: tau_s_mean, cells: ["PPO + per-state ERTS on the latent, tau in [0.3, 1.0]"]}
-    - {type: learning_curve, curve: tau_s_std, cells: ["PPO + per-state ERTS on the latent, tau in [0.3, 1.0]"]}
+    - {type: learning_curve, curve: tau_s_mean, xlabel: "agent steps (2 frames each)",
+       cells: ["PPO + per-state ERTS on the latent, tau in [0.3, 1.0]"]}
+    - {type: learning_curve, curve: tau_s_std, xlabel: "agent steps (2 frames each)",
+       cells: ["PPO + per-state ERTS on the latent, tau in [0.3, 1.0]"]}

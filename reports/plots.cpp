@@ -105,6 +105,9 @@ std::string axis_label(const std::string& curve) {
       {"true_return", "training episode return (unshaped)"},
       {"length", "training episode length (steps)"},
       {"tau", "temperature tau"},
+      {"tau_s_mean", "per-state tau(s): mean over the rollout's states"},
+      {"tau_s_std", "per-state tau(s): std over the rollout's states"},
+      {"u_mean", "uncertainty u(s): mean over the rollout's states"},
       {"signal", "signal d"},
       {"loss", "loss"},
       {"group_mean_return", "group mean return"}};
