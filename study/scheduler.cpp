@@ -327,7 +327,8 @@ StudyResults reusable_trials(const StudySpec& spec, const std::string& from, boo
   const nlohmann::json mine = build_provenance(nlohmann::json(collect_provenance()).dump());
   for (const RunRow& r : src.runs()) {
     const nlohmann::json theirs = build_provenance(r.provenance);
-    if (theirs.value("git_commit", "unknown") == "unknown")
+    const nlohmann::json raw = nlohmann::json::parse(r.provenance.empty() ? "{}" : r.provenance);
+    if (raw.value("git_commit", "unknown") == "unknown")
       throw BadInput("--reuse " + from + ": run " + std::to_string(r.run_id) +
                      " was computed by a build of unknown commit (not built in a git checkout): "
                      "equal provenance cannot show equal code, so its trials are not reused");

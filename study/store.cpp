@@ -105,9 +105,12 @@ nlohmann::json eval_json(const EvalSpec& e) {
 nlohmann::json build_provenance(const std::string& prov_text) {
   const nlohmann::json p = nlohmann::json::parse(prov_text.empty() ? "{}" : prov_text);
   nlohmann::json b = nlohmann::json::object();
-  for (const char* k : {"git_commit", "git_dirty", "compiler", "cplusplus", "flags", "eigen",
-                        "sqlite", "nlohmann_json", "cli11"})
+  for (const char* k : {"git_commit", "code_tree", "git_dirty", "compiler", "cplusplus", "flags",
+                        "eigen", "sqlite", "nlohmann_json", "cli11"})
     if (p.contains(k)) b[k] = p[k];
+  // The code, not the commit, makes the build (a docs-only commit changes nothing); stores
+  // written before code_tree was recorded are compared by commit.
+  if (b.contains("code_tree") && b["code_tree"] != "unknown") b.erase("git_commit");
   return b;
 }
 
@@ -115,7 +118,10 @@ std::map<std::string, std::string> collect_provenance() {
   std::map<std::string, std::string> p;
   // The checkout this binary was compiled from, fixed at build time (study/build_info.hpp).
   p["git_commit"] = kBuildGitCommit;
-  if (p["git_commit"] != "unknown") p["git_dirty"] = kBuildGitDirty ? "true" : "false";
+  if (p["git_commit"] != "unknown") {
+    p["code_tree"] = kBuildCodeTree;
+    p["git_dirty"] = kBuildGitDirty ? "true" : "false";
+  }
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) p["executable"] = exe.string();

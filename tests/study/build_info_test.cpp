@@ -53,10 +53,12 @@ struct ScratchRepo {
     root = erts_test::fresh_dir("build_info_" + tag);
     repo = root / "checkout";
     fs::create_directories(repo / "sub");
-    std::ofstream(repo / "a.txt") << "one\n";
+    fs::create_directories(repo / "core");
+    std::ofstream(repo / "core" / "a.cpp") << "one\n";
+    std::ofstream(repo / "README.md") << "readme\n";
     const std::string g = "'" + kGit + "' -C '" + repo.string() + "' ";
     EXPECT_EQ(sh(g + "init -q"), 0);
-    EXPECT_EQ(sh(g + "add a.txt"), 0);
+    EXPECT_EQ(sh(g + "add core/a.cpp README.md"), 0);
     EXPECT_EQ(sh(g + "-c user.name=t -c user.email=t@t commit -q -m one"), 0);
   }
   ~ScratchRepo() { fs::remove_all(root); }
@@ -75,15 +77,44 @@ TEST(BuildInfo, NamesTheCommitAndWhetherTrackedFilesDiffered) {
   EXPECT_NE(text.find("kBuildGitCommit = \"" + head + "\""), std::string::npos) << text;
   EXPECT_NE(text.find("kBuildGitDirty = false"), std::string::npos) << text;
 
-  // An untracked file leaves the checkout clean; an edit to a tracked one does not.
+  // Files outside the code leave the build clean, committed or not; a code file edited, or new
+  // beside the globbed sources, does not.
   std::ofstream(r.repo / "untracked.txt") << "x\n";
+  std::ofstream(r.repo / "README.md") << "edited\n";
   run_script(r.repo, out, kGit);
-  EXPECT_NE(slurp(out).find("kBuildGitDirty = false"), std::string::npos);
-  std::ofstream(r.repo / "a.txt") << "two\n";
+  EXPECT_NE(slurp(out).find("kBuildGitDirty = false"), std::string::npos) << slurp(out);
+  std::ofstream(r.repo / "core" / "new.cpp") << "// new\n";
+  run_script(r.repo, out, kGit);
+  EXPECT_NE(slurp(out).find("kBuildGitDirty = true"), std::string::npos) << slurp(out);
+  fs::remove(r.repo / "core" / "new.cpp");
+  std::ofstream(r.repo / "core" / "a.cpp") << "two\n";
   run_script(r.repo, out, kGit);
   text = slurp(out);
   EXPECT_NE(text.find("kBuildGitCommit = \"" + head + "\""), std::string::npos) << text;
   EXPECT_NE(text.find("kBuildGitDirty = true"), std::string::npos) << text;
+}
+
+// The code hash: equal across a commit of docs, changed by a commit of code.
+TEST(BuildInfo, TheCodeTreeIgnoresCommitsOutsideTheCode) {
+  if (kGit.empty()) GTEST_SKIP() << "git was not found when the build was configured";
+  ScratchRepo r("tree");
+  const fs::path out = r.root / "build_info.cpp";
+  const auto tree = [&] {
+    run_script(r.repo, out, kGit);
+    const std::string t = slurp(out);
+    const auto a = t.find("kBuildCodeTree = \"");
+    EXPECT_NE(a, std::string::npos) << t;
+    return a == std::string::npos ? std::string() : t.substr(a + 18, 40);
+  };
+  const std::string g = "'" + kGit + "' -C '" + r.repo.string() + "' -c user.name=t -c user.email=t@t ";
+  const std::string t0 = tree();
+  EXPECT_EQ(t0.size(), 40u);
+  std::ofstream(r.repo / "README.md") << "more\n";
+  ASSERT_EQ(sh(g + "commit -q -am docs"), 0);
+  EXPECT_EQ(tree(), t0);
+  std::ofstream(r.repo / "core" / "a.cpp") << "two\n";
+  ASSERT_EQ(sh(g + "commit -q -am code"), 0);
+  EXPECT_NE(tree(), t0);
 }
 
 TEST(BuildInfo, LeavesAnUnchangedFileAloneSoNothingRecompiles) {
@@ -96,7 +127,7 @@ TEST(BuildInfo, LeavesAnUnchangedFileAloneSoNothingRecompiles) {
   run_script(r.repo, out, kGit);
   EXPECT_EQ(fs::last_write_time(out), old);
   // A new commit rewrites it.
-  std::ofstream(r.repo / "a.txt") << "two\n";
+  std::ofstream(r.repo / "core" / "a.cpp") << "two\n";
   ASSERT_EQ(sh("'" + kGit + "' -C '" + r.repo.string() +
                "' -c user.name=t -c user.email=t@t commit -q -am two"),
             0);
@@ -121,8 +152,14 @@ TEST(BuildInfo, UnknownOutsideTheTopOfAGitCheckout) {
 TEST(BuildInfo, RunsRecordTheBuildsCommit) {
   const auto p = erts::study::collect_provenance();
   EXPECT_EQ(p.at("git_commit"), erts::kBuildGitCommit);
-  if (std::string(erts::kBuildGitCommit) != "unknown")
+  if (std::string(erts::kBuildGitCommit) != "unknown") {
     EXPECT_EQ(p.at("git_dirty"), erts::kBuildGitDirty ? "true" : "false");
-  else
+    EXPECT_EQ(p.at("code_tree"), erts::kBuildCodeTree);
+    // The build's identity is its code: the commit is left out of it.
+    const auto b = erts::study::build_provenance(nlohmann::json(p).dump());
+    EXPECT_EQ(b.count("git_commit"), 0u);
+    EXPECT_EQ(b.at("code_tree"), erts::kBuildCodeTree);
+  } else {
     EXPECT_EQ(p.count("git_dirty"), 0u);
+  }
 }

@@ -146,6 +146,23 @@ TEST(Reuse, RefusesAnotherBuildAnotherProtocolOrACorruptStore) {
   EXPECT_NE(r.err.find("was computed by another build"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.out("b")));
 
+  // Another commit of the same code (a commit of docs or manifests): the same build.
+  fs::copy(d.out("half"), d.out("half_docs"), fs::copy_options::recursive);
+  sql(fs::path(d.out("half_docs")) / "results.sqlite",
+      "UPDATE runs SET provenance = json_set(provenance, '$.git_commit', "
+      "'0123456789012345678901234567890123456789')");
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("docs")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_docs")));
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err.find("reused 0 finished"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("reused "), std::string::npos) << r.err;
+  // Other code is another build, whatever the commit says.
+  fs::copy(d.out("half"), d.out("half_code"), fs::copy_options::recursive);
+  sql(fs::path(d.out("half_code")) / "results.sqlite",
+      "UPDATE runs SET provenance = json_set(provenance, '$.code_tree', 'another')");
+  r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("code")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_code")));
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("was computed by another build"), std::string::npos) << r.err;
+
   // A build of unknown commit (not built in a checkout), and a dirty one without --allow-dirty.
   fs::copy(d.out("half"), d.out("half_unknown"), fs::copy_options::recursive);
   sql(fs::path(d.out("half_unknown")) / "results.sqlite",

@@ -145,10 +145,10 @@ TEST(SlurmLocal, DryRunTasksByHandMergeByHandIdempotentAndChecked) {
     EXPECT_FALSE(fs::exists(c + "/results.sqlite"));
     fs::remove_all(c);
   }
-  {  // Another build: refused, naming the shards of each.
+  {  // Another build (other code): refused, naming the shards of each.
     const std::string c = fresh_copy("build");
     sql(c + "/shards/" + s[1].filename().string(),
-        "UPDATE runs SET provenance = json_set(provenance, '$.git_commit', 'another')");
+        "UPDATE runs SET provenance = json_set(provenance, '$.code_tree', 'another')");
     auto o = erts_test::run_erts("merge " + q(c));
     EXPECT_EQ(o.rc, 1) << o.err;
     EXPECT_NE(o.err.find("different builds"), std::string::npos) << o.err;
