@@ -20,26 +20,14 @@
 #include "reports/plots.hpp"
 #include "reports/report.hpp"
 #include "reports/spec.hpp"
+#include "golden.hpp"
 
 namespace erts::reports {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kGolden = fs::path(ERTS_SOURCE_DIR) / "tests/reports/golden";
-
-void check_golden(const std::string& name, const std::string& text) {
-  const fs::path p = kGolden / name;
-  const char* update = std::getenv("ERTS_UPDATE_GOLDEN");
-  if (update && std::string(update) == "1") {
-    std::ofstream(p, std::ios::binary) << text;
-    GTEST_SKIP() << "updated " << p;
-  }
-  std::ifstream f(p, std::ios::binary);
-  ASSERT_TRUE(f) << "missing golden " << p << " (ERTS_UPDATE_GOLDEN=1 writes it)";
-  std::stringstream ss;
-  ss << f.rdbuf();
-  EXPECT_EQ(text, ss.str()) << "differs from " << p << "; ERTS_UPDATE_GOLDEN=1 rewrites it";
-}
+using testing::check_golden;
+using testing::kGolden;
 
 std::set<std::string> chain_set(const Fraction& f, const std::string& e) {
   std::set<std::string> s;

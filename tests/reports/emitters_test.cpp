@@ -1,7 +1,5 @@
-// Golden outputs: the Markdown and LaTeX of small hand-built studies, compared as text.
-// To regenerate the goldens on purpose (after a deliberate format change), run
-//   ERTS_UPDATE_GOLDEN=1 build/emitters_test
-// and review the diff of tests/reports/golden/ before committing it.
+// Golden outputs: the Markdown and LaTeX of small hand-built studies, compared as text
+// (tests/reports/golden.hpp: ERTS_UPDATE_GOLDEN=1 rewrites them, to be reviewed as a diff).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -10,6 +8,7 @@
 #include <sstream>
 
 #include "fixture.hpp"
+#include "golden.hpp"
 #include "reports/latex.hpp"
 #include "reports/markdown.hpp"
 #include "reports/spec.hpp"
@@ -19,21 +18,8 @@ namespace erts::reports {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kGolden = fs::path(ERTS_SOURCE_DIR) / "tests/reports/golden";
-
-void check_golden(const std::string& name, const std::string& text) {
-  const fs::path p = kGolden / name;
-  const char* update = std::getenv("ERTS_UPDATE_GOLDEN");
-  if (update && std::string(update) == "1") {
-    std::ofstream(p, std::ios::binary) << text;
-    GTEST_SKIP() << "updated " << p;
-  }
-  std::ifstream f(p, std::ios::binary);
-  ASSERT_TRUE(f) << "missing golden " << p << " (ERTS_UPDATE_GOLDEN=1 writes it)";
-  std::stringstream ss;
-  ss << f.rdbuf();
-  EXPECT_EQ(text, ss.str()) << "differs from " << p << "; ERTS_UPDATE_GOLDEN=1 rewrites it";
-}
+using testing::check_golden;
+using testing::kGolden;
 
 Table table_of(const StudyResults& r, std::size_t i = 0) {
   return build_table(r, parse_report_spec(r.metrics, r.report).tables.at(i));
