@@ -133,9 +133,10 @@ erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_jso
 erts_module(erts_study DIRS study
   DEPS erts_components erts_box2d erts_reports PkgConfig::LIBYAML SQLite::SQLite3 Threads::Threads CLI11::CLI11)
 
-# The checkout's git commit, fixed into the binary at every build (study/build_info.hpp): the
-# provenance each run records and --reuse compares. The generated source is rewritten only when
-# the commit or the checkout's cleanliness changed.
+# The checkout's git commit, its code's hash and whether the code had uncommitted changes, fixed
+# into the binary at every build (study/build_info.hpp): the provenance each run records, whose
+# code hash --reuse and `erts merge` compare. The generated source is rewritten only when one
+# of them changed.
 find_package(Git QUIET)
 set(ERTS_BUILD_INFO "${CMAKE_BINARY_DIR}/generated/build_info.cpp")
 add_custom_target(erts_build_info

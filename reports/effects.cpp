@@ -351,7 +351,8 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
   const double ybar = y.mean();
   out.ss_total = (y.array() - ybar).square().sum();
 
-  // +-1 columns over the cells that ran, for the algebraic aliases of two-level designs.
+  // +-1 columns over the cells that ran, for the algebraic aliases of two-level designs, up to
+  // sign (first entry +1): words with equal columns here are aliases.
   std::vector<std::vector<int>> cell_list(cells.begin(), cells.end());
   auto sign_col = [&](const std::vector<int>& fs) {
     std::vector<int> s;
@@ -360,6 +361,8 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
       for (int f : fs) v *= c[static_cast<std::size_t>(f)] == 1 ? 1 : -1;
       s.push_back(v);
     }
+    if (!s.empty() && s[0] < 0)
+      for (int& v : s) v = -v;
     return s;
   };
   // The words the alias lists are made of: every interaction when there are at most
@@ -367,6 +370,7 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
   // of up to three factors; by length, then letters.
   out.alias_max_len = k <= kAllAliasFactors ? k : 3;
   std::vector<std::vector<int>> words;
+  std::map<std::vector<int>, std::vector<std::vector<int>>> by_column;  // |column| -> words
   if (two_level && !out.one_factor_at_a_time) {
     std::vector<int> w;
     const std::function<void(int)> grow = [&](int from) {
@@ -380,15 +384,7 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
     grow(0);
     std::stable_sort(words.begin(), words.end(),
                      [](const auto& a, const auto& b) { return a.size() < b.size(); });
-  }
-  std::map<std::vector<int>, std::vector<std::vector<int>>> by_column;  // |column| -> words
-  if (two_level && !out.one_factor_at_a_time) {
-    for (const auto& w : words) {
-      auto s = sign_col(w);
-      if (!s.empty() && s[0] < 0)
-        for (int& v : s) v = -v;
-      by_column[s].push_back(w);
-    }
+    for (const auto& word : words) by_column[sign_col(word)].push_back(word);
   }
 
   // Effects: every contrast of every term (the intercept excluded), in model order, and the
@@ -430,10 +426,7 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
       e.share_shown = first;
       first = false;
       if (two_level && !by_column.empty()) {
-        auto s = sign_col(fs);
-        if (!s.empty() && s[0] < 0)
-          for (int& v : s) v = -v;
-        for (const auto& w : by_column[s])
+        for (const auto& w : by_column[sign_col(fs)])
           if (w != fs) e.aliases.push_back(letters_of(w));
       }
       if (!in_model) {
@@ -453,10 +446,7 @@ EffectsResult analyse_effects(const EffectsProblem& p, int order, EffectsSpec::C
       } else {
         std::string with;
         if (two_level && !by_column.empty()) {
-          auto s = sign_col(fs);
-          if (!s.empty() && s[0] < 0)
-            for (int& v : s) v = -v;
-          for (const auto& w : by_column[s])
+          for (const auto& w : by_column[sign_col(fs)])
             if (w != fs && static_cast<int>(w.size()) <= out.order)
               with += (with.empty() ? "" : ", ") + letters_of(w);
         }

@@ -51,7 +51,6 @@ class RunnerContext final : public TrialContext {
   }
 
   bool on_env_steps(std::int64_t total, Agent& agent) override {
-    stop_if_requested();
     if (budget_.env_steps <= 0)
       throw TrialFailure("budget.env_steps is not set: the agent counts env steps");
     step(total, agent);
@@ -59,7 +58,6 @@ class RunnerContext final : public TrialContext {
   }
 
   bool on_iteration(std::int64_t iteration, std::int64_t total, Agent& agent) override {
-    stop_if_requested();
     if (budget_.iterations <= 0 && budget_.env_steps <= 0)
       throw TrialFailure("budget has neither iterations nor env_steps");
     step(total, agent);
@@ -175,6 +173,7 @@ class RunnerContext final : public TrialContext {
 
  private:
   void step(std::int64_t total, Agent& agent) {
+    stop_if_requested();
     env_steps_ = total;
     // An agent that calls every step hits each multiple exactly; one that calls per iteration
     // is evaluated once when it crosses a multiple, at its actual step count.

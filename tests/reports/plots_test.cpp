@@ -23,6 +23,15 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// A learning curve of eval_return named `name`.
+PlotSpec eval_return_curve(const std::string& name) {
+  PlotSpec p;
+  p.kind = PlotSpec::Kind::learning_curve;
+  p.curve = "eval_return";
+  p.name = name;
+  return p;
+}
+
 bool is_png(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   char magic[8] = {};
@@ -95,10 +104,7 @@ class Plots : public ::testing::Test {
 TEST_F(Plots, LearningCurveAndTraceProducePngs) {
   const StudyResults r = testing::small_study();
   const fs::path d = fresh_dir("lc");
-  PlotSpec lc;
-  lc.kind = PlotSpec::Kind::learning_curve;
-  lc.curve = "eval_return";
-  lc.name = "learning_curve_eval_return";
+  PlotSpec lc = eval_return_curve("learning_curve_eval_return");
   auto out = write_plot(r, lc, d.string());
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].error, "");
@@ -164,10 +170,7 @@ TEST_F(Plots, ColoursFollowTheCellAcrossPlotsAndLongLegendsGoBelow) {
 TEST_F(Plots, LongAxesAreDrawnInThousandsOrMillions) {
   StudyResults r = testing::small_study();
   const fs::path d = fresh_dir("xscale");
-  PlotSpec lc;
-  lc.kind = PlotSpec::Kind::learning_curve;
-  lc.curve = "eval_return";
-  lc.name = "lc";
+  PlotSpec lc = eval_return_curve("lc");
   write_plot(r, lc, d.string());
   std::string gp = erts_test_slurp(d / "lc.gp");
   EXPECT_NE(gp.find("set xlabel \"env steps\"\n"), std::string::npos) << gp;
@@ -201,10 +204,7 @@ TEST_F(Plots, LongAxesAreDrawnInThousandsOrMillions) {
 TEST_F(Plots, LongTitlesWrapAtEightyCharacters) {
   StudyResults r = testing::small_study();
   const fs::path d = fresh_dir("title");
-  PlotSpec lc;
-  lc.kind = PlotSpec::Kind::learning_curve;
-  lc.curve = "eval_return";
-  lc.name = "lc";
+  PlotSpec lc = eval_return_curve("lc");
   write_plot(r, lc, d.string());
   const std::string short_gp = erts_test_slurp(d / "lc.gp");
   const auto st = short_gp.find("set title \"");

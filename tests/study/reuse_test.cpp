@@ -138,41 +138,36 @@ TEST(Reuse, RefusesAnotherBuildAnotherProtocolOrACorruptStore) {
   EXPECT_FALSE(fs::exists(d.out("a")));
 
   const fs::path db = fs::path(d.out("half")) / "results.sqlite";
-  fs::copy(d.out("half"), d.out("half_copy"), fs::copy_options::recursive);
-  sql(fs::path(d.out("half_copy")) / "results.sqlite",
-                 "UPDATE runs SET provenance = json_set(provenance, '$.compiler', 'g++ 0.0')");
+  // A copy of the half fraction's store, its runs' provenance edited by one json_set.
+  const auto edited_copy = [&](const std::string& name, const std::string& set) {
+    fs::copy(d.out("half"), d.out(name), fs::copy_options::recursive);
+    sql(fs::path(d.out(name)) / "results.sqlite",
+        "UPDATE runs SET provenance = json_set(provenance, " + set + ")");
+  };
+  edited_copy("half_copy", "'$.compiler', 'g++ 0.0'");
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("b")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_copy")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("was computed by another build"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.out("b")));
 
   // Another commit of the same code (a commit of docs or manifests): the same build.
-  fs::copy(d.out("half"), d.out("half_docs"), fs::copy_options::recursive);
-  sql(fs::path(d.out("half_docs")) / "results.sqlite",
-      "UPDATE runs SET provenance = json_set(provenance, '$.git_commit', "
-      "'0123456789012345678901234567890123456789')");
+  edited_copy("half_docs", "'$.git_commit', '0123456789012345678901234567890123456789'");
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("docs")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_docs")));
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.err.find("reused 0 finished"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("reused "), std::string::npos) << r.err;
   // Other code is another build, whatever the commit says.
-  fs::copy(d.out("half"), d.out("half_code"), fs::copy_options::recursive);
-  sql(fs::path(d.out("half_code")) / "results.sqlite",
-      "UPDATE runs SET provenance = json_set(provenance, '$.code_tree', 'another')");
+  edited_copy("half_code", "'$.code_tree', 'another'");
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("code")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_code")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("was computed by another build"), std::string::npos) << r.err;
 
   // A build of unknown commit (not built in a checkout), and a dirty one without --allow-dirty.
-  fs::copy(d.out("half"), d.out("half_unknown"), fs::copy_options::recursive);
-  sql(fs::path(d.out("half_unknown")) / "results.sqlite",
-      "UPDATE runs SET provenance = json_set(provenance, '$.git_commit', 'unknown')");
+  edited_copy("half_unknown", "'$.git_commit', 'unknown'");
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("u")) + " --jobs 2 --allow-dirty --reuse " + q(d.out("half_unknown")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("build of unknown commit"), std::string::npos) << r.err;
-  fs::copy(d.out("half"), d.out("half_dirty"), fs::copy_options::recursive);
-  sql(fs::path(d.out("half_dirty")) / "results.sqlite",
-      "UPDATE runs SET provenance = json_set(provenance, '$.git_dirty', 'true')");
+  edited_copy("half_dirty", "'$.git_dirty', 'true'");
   r = erts_test::run_erts("run " + q(full) + " --out " + q(d.out("v")) + " --jobs 2 --reuse " + q(d.out("half_dirty")));
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("uncommitted changes"), std::string::npos) << r.err;
