@@ -122,10 +122,12 @@ struct StoreView {
   std::map<std::string, std::string> meta;
   std::vector<RunRow> runs;
   std::vector<TrialRow> rows;
+  bool has_schema = true;  // false: a task's shard its writer has created but not yet set up
 };
 
 StoreView view(const std::string& dir, const fs::path& db) {
   Store s(dir, Store::Mode::read, {db.string(), true});
+  if (!s.has_schema()) return {short_name(dir, db), db, {}, {}, {}, false};
   return {short_name(dir, db), db, s.all_meta(), s.runs(), s.trial_rows()};
 }
 
@@ -453,7 +455,12 @@ int merge(const std::string& dir, std::ostream& out, std::ostream& err) {
   const std::vector<fs::path> shards = shard_files(dir);
   if (shards.empty()) throw BadInput(dir + ": no shards to merge (" + shards_dir(dir).string() + "/*.sqlite)");
   std::vector<StoreView> views;
-  for (const auto& p : shards) views.push_back(view(dir, p));
+  // A shard with no tables or no study recorded yet (a task that is starting, or one killed
+  // while it started) holds nothing to merge.
+  for (const auto& p : shards)
+    if (auto v = view(dir, p); v.has_schema && (v.meta.count("manifest_hash") || !v.rows.empty()))
+      views.push_back(std::move(v));
+  if (views.empty()) throw BadInput(dir + ": no shards to merge (the shards under " + shards_dir(dir).string() + " hold no study yet)");
   std::optional<StoreView> merged_before;
   if (fs::exists(fs::path(dir) / "results.sqlite"))
     merged_before = view(dir, fs::path(dir) / "results.sqlite");

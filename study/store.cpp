@@ -281,6 +281,9 @@ Store::Store(const std::string& dir, Mode mode, const StoreFile& file)
       // WAL + NORMAL survives a killed process (a power loss may lose the last commits).
       exec("PRAGMA synchronous=NORMAL");
     }
+    // The schema and its version in one transaction: a reader sees no tables or all of them
+    // (has_schema), never a store with a meta table and no trials table.
+    exec("BEGIN IMMEDIATE");
     exec(
         "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);"
         "CREATE TABLE IF NOT EXISTS runs(run_id INTEGER PRIMARY KEY, started_at TEXT,"
@@ -297,9 +300,9 @@ Store::Store(const std::string& dir, Mode mode, const StoreFile& file)
           "CREATE TABLE IF NOT EXISTS merged_runs(shard TEXT, shard_run_id INTEGER,"
           " run_id INTEGER, PRIMARY KEY(shard, shard_run_id));");
     auto v = meta("schema_version");
-    if (!v) {
-      set_meta("schema_version", kSchemaVersion);
-    } else if (*v != kSchemaVersion) {
+    if (!v) set_meta("schema_version", kSchemaVersion);
+    exec("COMMIT");
+    if (v && *v != kSchemaVersion) {
       sqlite3_close(db_);
       db_ = nullptr;
       if (lock_fd_ >= 0) ::close(lock_fd_);
@@ -687,6 +690,11 @@ std::map<std::string, std::string> Store::all_meta() const {
   Stmt q(db_, "SELECT key, value FROM meta");
   while (q.step()) m[q.col_text(0)] = q.col_text(1);
   return m;
+}
+
+bool Store::has_schema() const {
+  Stmt q(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'trials'");
+  return q.step() && q.col_i64(0) > 0;
 }
 
 std::vector<RunRow> Store::runs() const {

@@ -127,6 +127,9 @@ class Store {
   std::vector<TrialRow> trial_rows() const;
   std::map<std::string, std::string> all_meta() const;
   std::vector<RunRow> runs() const;
+  // Whether the tables exist: false for the empty file a writer's open has just created and
+  // whose schema it has not yet committed (a reader listing the shards can meet one).
+  bool has_schema() const;
   // Replaces the meta table by `meta` (a shard's), in one transaction.
   void set_all_meta(const std::map<std::string, std::string>& meta);
   // Copies run `r` of shard `shard` into this store once (idempotent); returns its run id here.

@@ -166,7 +166,6 @@ inline Signalled run_erts_signalled(const std::vector<std::string>& args,
   return s;
 }
 
-// "<cell> seed <n>" -> digest ("failed" for a failed trial), for every trial of a store.
 // Runs one SQL statement on a store file (as a shard is opened: the unix-dotfile VFS); a test
 // failure if it cannot be opened or the statement fails.
 inline void sql(const fs::path& db_path, const std::string& statement) {
@@ -178,6 +177,7 @@ inline void sql(const fs::path& db_path, const std::string& statement) {
   sqlite3_close(db);
 }
 
+// "<cell> seed <n>" -> digest ("failed" for a failed trial), for every trial of a store.
 inline std::map<std::string, std::string> digests(const std::string& dir) {
   std::map<std::string, std::string> d;
   for (const auto& t : erts::study::load_results(dir).trials)

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <cstdlib>
@@ -197,6 +198,19 @@ std::map<std::string, int> done_in_shards(const std::string& dir) {
   return n;
 }
 
+// Every task and merge log of the study's submissions (slurm/<k>/logs/*.out), for a failure
+// message: a trial missing from the shards is explained by its task's log.
+std::string task_logs(const std::string& dir) {
+  std::vector<fs::path> logs;
+  std::error_code ec;
+  for (const auto& e : fs::recursive_directory_iterator(dir + "/slurm", ec))
+    if (e.path().extension() == ".out") logs.push_back(e.path());
+  std::sort(logs.begin(), logs.end());
+  std::string s;
+  for (const auto& p : logs) s += "\n--- " + p.lexically_relative(dir).string() + "\n" + erts_test::slurp(p.string());
+  return s;
+}
+
 int status_count(const std::string& status_out, const std::string& what) {
   std::smatch m;
   if (std::regex_search(status_out, m, std::regex("  " + what + " +([0-9]+)"))) return std::stoi(m[1]);
@@ -342,10 +356,10 @@ TEST_F(SlurmBackend, CancelledTaskIsResumedByRerunNothingLostNothingTwice) {
   EXPECT_EQ(status_count(after.out, "done"), 6) << after.out;
   // Nothing lost, nothing run twice: every trial done in exactly one shard.
   const auto n = done_in_shards(dir);
-  EXPECT_EQ(n.size(), 6u);
+  EXPECT_EQ(n.size(), 6u) << task_logs(dir);
   for (const auto& [id, k] : n) EXPECT_EQ(k, 1) << id << " is done in " << k << " shards";
   EXPECT_EQ(erts_test::stored_rows(dir), 6u);
-  EXPECT_EQ(erts_test::digests(dir), erts_test::digests(local));
+  EXPECT_EQ(erts_test::digests(dir), erts_test::digests(local)) << task_logs(dir);
   fs::remove_all(local);
   fs::remove_all(dir);
 }
@@ -370,7 +384,7 @@ TEST_F(SlurmBackend, RerunWhileTheArrayRunsSubmitsOnlyWhatNoTaskWillRun) {
   wait_for({array, merge, array2, merge2});
 
   const auto n = done_in_shards(dir);
-  EXPECT_EQ(n.size(), 6u);
+  EXPECT_EQ(n.size(), 6u) << task_logs(dir);
   for (const auto& [id, k] : n) EXPECT_EQ(k, 1) << id << " is done in " << k << " shards";
   const auto golden = nlohmann::json::parse(erts_test::slurp(std::string(ERTS_SOURCE_DIR) +
                                                              "/tests/golden/smoke_digests.json"))

@@ -227,3 +227,38 @@ TEST(SlurmLocal, SharedLockRefusesALiveOwnerAndTakesOverADeadOne) {
   }
   fs::remove_all(dir);
 }
+
+// Another task's shard as a starting task leaves it for a moment: the empty file SQLite's open
+// creates, then the tables with no study recorded yet. Every reader of the folder lists the
+// shards (a task skips trials done elsewhere, a rerun, status, merge): none may fail on it.
+// The clean-clone CI of session 10 lost a trial to this (a task started beside another).
+TEST(SlurmLocal, AShardItsTaskIsStillCreatingStopsNoReader) {
+  const std::string dir = erts_test::fresh_dir("slurm_starting");
+  auto d = erts_test::run_erts("run " + q(kSmoke) + " --out " + q(dir) +
+                               " --backend slurm --dry-run --trials-per-task 4");
+  ASSERT_EQ(d.rc, 0) << d.err;
+  fs::create_directories(dir + "/shards");
+  std::ofstream(dir + "/shards/1000_0.sqlite").flush();  // 0 bytes: opened, nothing written yet
+  ASSERT_EQ(fs::file_size(dir + "/shards/1000_0.sqlite"), 0u);
+  auto t0 = erts_test::run_erts("slurm-task " + q(dir) + " --submission 1 --task 0");
+  ASSERT_EQ(t0.rc, 0) << t0.err;
+  // Tables and no study yet: a copy of task 0's shard, emptied.
+  const auto s = shards(dir);
+  ASSERT_EQ(s.size(), 2u);
+  fs::copy_file(s[1], dir + "/shards/1000_1.sqlite");
+  sql(dir + "/shards/1000_1.sqlite", "DELETE FROM meta; DELETE FROM runs; DELETE FROM trials;");
+  auto t1 = erts_test::run_erts("slurm-task " + q(dir) + " --submission 1 --task 1");
+  ASSERT_EQ(t1.rc, 0) << t1.err;
+
+  auto st = erts_test::run_erts("status " + q(dir));
+  EXPECT_EQ(st.rc, 0) << st.err;
+  EXPECT_NE(st.out.find("  done         6\n"), std::string::npos) << st.out;
+  auto rerun = erts_test::run_erts("run " + q(kSmoke) + " --out " + q(dir) + " --backend slurm --dry-run");
+  EXPECT_EQ(rerun.rc, 0) << rerun.err;
+  EXPECT_EQ(rerun.out, "submitted nothing\n") << rerun.err;
+  auto m = erts_test::run_erts("merge " + q(dir));
+  ASSERT_EQ(m.rc, 0) << m.err;
+  EXPECT_EQ(erts_test::digests(dir), goldens());
+  EXPECT_EQ(erts_test::stored_rows(dir), 6u);
+  fs::remove_all(dir);
+}
