@@ -2,7 +2,8 @@
 // the manifest's slurm: block changes no id or hash; the new flags' bad input; a --dry-run
 // submission whose tasks are run by hand (`erts slurm-task`, as array.sh would) and merged by
 // hand (`erts merge`, idempotent, the smoke goldens); merge refusing conflicting digests, a mix
-// of manifests and a mix of builds; the mkdir lock (study/shared_lock.hpp).
+// of manifests and a mix of builds; the mkdir lock (study/shared_lock.hpp); readers (a task,
+// a rerun, status, merge) meeting a shard another task is still creating.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
