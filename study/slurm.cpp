@@ -126,9 +126,15 @@ struct StoreView {
 };
 
 StoreView view(const std::string& dir, const fs::path& db) {
-  Store s(dir, Store::Mode::read, {db.string(), true});
-  if (!s.has_schema()) return {short_name(dir, db), db, {}, {}, {}, false};
-  return {short_name(dir, db), db, s.all_meta(), s.runs(), s.trial_rows()};
+  try {
+    Store s(dir, Store::Mode::read, {db.string(), true});
+    if (!s.has_schema()) return {short_name(dir, db), db, {}, {}, {}, false};
+    return {short_name(dir, db), db, s.all_meta(), s.runs(), s.trial_rows()};
+  } catch (const BadInput&) {
+    throw;
+  } catch (const std::exception& e) {  // SQLite's message alone would not say which store
+    throw BadInput(db.string() + ": cannot read the store (corrupt, or not written by erts): " + e.what());
+  }
 }
 
 // Every store of DIR holding trials: results.sqlite first, then the shards in name order.

@@ -540,8 +540,7 @@ void Store::set_digest(const std::string& trial_id, const std::string& digest) {
 }
 
 void Store::unreadable(const std::exception& e) const {
-  throw BadInput((fs::path(dir_) / kDbName).string() +
-                 ": cannot read the store (corrupt, or not written by erts): " + e.what());
+  throw BadInput(db_path_ + ": cannot read the store (corrupt, or not written by erts): " + e.what());
 }
 
 namespace {

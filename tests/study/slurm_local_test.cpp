@@ -261,5 +261,12 @@ TEST(SlurmLocal, AShardItsTaskIsStillCreatingStopsNoReader) {
   ASSERT_EQ(m.rc, 0) << m.err;
   EXPECT_EQ(erts_test::digests(dir), goldens());
   EXPECT_EQ(erts_test::stored_rows(dir), 6u);
+  // A shard that is not a store at all is an error naming it (SQLite's message alone names
+  // no file), and merge writes nothing.
+  std::ofstream(dir + "/shards/zz_9.sqlite") << "not a database, and longer than SQLite's header\n";
+  auto bad = erts_test::run_erts("merge " + q(dir));
+  EXPECT_EQ(bad.rc, 2) << bad.err;
+  EXPECT_NE(bad.err.find("shards/zz_9.sqlite: cannot read the store"), std::string::npos) << bad.err;
+  EXPECT_EQ(erts_test::stored_rows(dir), 6u);
   fs::remove_all(dir);
 }
