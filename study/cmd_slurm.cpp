@@ -21,7 +21,8 @@ Command add_merge_command(CLI::App& app) {
 Command add_status_command(CLI::App& app) {
   auto dir = std::make_shared<std::string>();
   auto* sub = app.add_subcommand(
-      "status", "Trials done, running, queued, failed and not started of a Slurm study (stores and squeue)");
+      "status", "Trials done, running, queued, failed and not started of a study folder (a Slurm study's "
+      "stores and squeue, or a local run's store)");
   sub->add_option("DIR", *dir, "the study folder")->required();
   return {sub, [dir] { return study::slurm::status(*dir, std::cout, std::cerr); }};
 }

@@ -125,9 +125,12 @@ struct StoreView {
   bool has_schema = true;  // false: a task's shard its writer has created but not yet set up
 };
 
-StoreView view(const std::string& dir, const fs::path& db) {
+// `shared`: how the store is locked (StoreFile::shared): a shard always through SQLite's
+// unix-dotfile VFS; DIR/results.sqlite as its folder says (a local run's is WAL, which that
+// VFS cannot open).
+StoreView view(const std::string& dir, const fs::path& db, std::optional<bool> shared) {
   try {
-    Store s(dir, Store::Mode::read, {db.string(), true});
+    Store s(dir, Store::Mode::read, {db.string(), shared});
     if (!s.has_schema()) return {short_name(dir, db), db, {}, {}, {}, false};
     return {short_name(dir, db), db, s.all_meta(), s.runs(), s.trial_rows()};
   } catch (const BadInput&) {
@@ -141,8 +144,8 @@ StoreView view(const std::string& dir, const fs::path& db) {
 std::vector<StoreView> all_stores(const std::string& dir) {
   std::vector<StoreView> v;
   if (fs::exists(fs::path(dir) / "results.sqlite"))
-    v.push_back(view(dir, fs::path(dir) / "results.sqlite"));
-  for (const auto& p : shard_files(dir)) v.push_back(view(dir, p));
+    v.push_back(view(dir, fs::path(dir) / "results.sqlite", std::nullopt));
+  for (const auto& p : shard_files(dir)) v.push_back(view(dir, p, true));
   return v;
 }
 
@@ -464,12 +467,12 @@ int merge(const std::string& dir, std::ostream& out, std::ostream& err) {
   // A shard with no tables or no study recorded yet (a task that is starting, or one killed
   // while it started) holds nothing to merge.
   for (const auto& p : shards)
-    if (auto v = view(dir, p); v.has_schema && (v.meta.count("manifest_hash") || !v.rows.empty()))
+    if (auto v = view(dir, p, true); v.has_schema && (v.meta.count("manifest_hash") || !v.rows.empty()))
       views.push_back(std::move(v));
   if (views.empty()) throw BadInput(dir + ": no shards to merge (the shards under " + shards_dir(dir).string() + " hold no study yet)");
   std::optional<StoreView> merged_before;
   if (fs::exists(fs::path(dir) / "results.sqlite"))
-    merged_before = view(dir, fs::path(dir) / "results.sqlite");
+    merged_before = view(dir, fs::path(dir) / "results.sqlite", std::nullopt);
 
   // One manifest and one build, or nothing is merged.
   std::vector<std::string> problems;
@@ -687,7 +690,11 @@ int status(const std::string& dir, std::ostream& out, std::ostream& err) {
       << "  queued       " << n_queued << "\n"
       << "  failed       " << n_failed << "\n"
       << "  not started  " << (total > counted ? total - counted : 0) << "\n";
-  if (!squeue_ok) err << "erts status: squeue is not on PATH: running and queued trials are not known\n";
+  if (plans.empty())
+    job_lines.push_back("no Slurm submissions (" + slurm_dir(dir).string() +
+                        "): a local run, whose running trials enter the store as they finish");
+  else if (!squeue_ok)
+    err << "erts status: squeue is not on PATH: running and queued trials are not known\n";
   for (const auto& l : job_lines) out << l << "\n";
   // sacct (only with accounting: slurmdbd) says how finished tasks ended.
   if (!plans.empty() && run_shell("command -v sacct >/dev/null 2>&1").rc == 0) {

@@ -270,3 +270,29 @@ TEST(SlurmLocal, AShardItsTaskIsStillCreatingStopsNoReader) {
   EXPECT_EQ(erts_test::stored_rows(dir), 6u);
   fs::remove_all(dir);
 }
+
+// `erts status` on a local run's folder: its store is WAL, which the shards' unix-dotfile VFS
+// cannot open ("unable to open database file", before session 11), so it is read as the
+// folder says; finished, and while a writer holds it open (a run in progress).
+TEST(SlurmLocal, StatusReadsALocalRunsStoreFinishedAndWhileItIsWritten) {
+  const std::string dir = erts_test::fresh_dir("status_local");
+  auto r = erts_test::run_erts("run " + q(kSmoke) + " --out " + q(dir) + " --jobs 2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto st = erts_test::run_erts("status " + q(dir));
+  EXPECT_EQ(st.rc, 0) << st.err;
+  EXPECT_NE(st.out.find("  done         6\n"), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("a local run"), std::string::npos) << st.out;
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir + "/results.sqlite").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "BEGIN IMMEDIATE; UPDATE meta SET value = value WHERE key = 'study';",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  ASSERT_TRUE(fs::exists(dir + "/results.sqlite-wal"));
+  auto during = erts_test::run_erts("status " + q(dir));
+  EXPECT_EQ(during.rc, 0) << during.err;
+  EXPECT_NE(during.out.find("  done         6\n"), std::string::npos) << during.out;
+  sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  fs::remove_all(dir);
+}
