@@ -314,7 +314,18 @@ Store::Store(const std::string& dir, Mode mode, const StoreFile& file)
   } catch (const BadInput&) {
     throw;
   } catch (const std::exception& e) {
-    write_failed("open it for writing", e);
+    // A throwing constructor runs no destructor: close the connection (rolling back the schema
+    // transaction, releasing SQLite's lock) and the flock here, once write_failed has read the
+    // connection's error codes.
+    try {
+      write_failed("open it for writing", e);
+    } catch (...) {
+      sqlite3_close(db_);
+      db_ = nullptr;
+      if (lock_fd_ >= 0) ::close(lock_fd_);
+      lock_fd_ = -1;
+      throw;
+    }
   }
 }
 
