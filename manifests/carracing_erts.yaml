@@ -7,8 +7,10 @@
 # update: 4 epochs of forward + backward; a loaded pilot had guessed ~1.5 h). render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon
 # coverage (0.16 ms a frame against 1.5 ms for Gymnasium's exact pixels; it differs at edges:
 # 17.6% of the recorded frames' pixels, mean |difference| 0.26 a channel; exact inside uniform
-# regions), which is what a learning study needs; `render: exact` gives Gymnasium's pixels at
-# ~1.3 ms more a frame. docs/carracing-erts/ is this manifest's run (session 10) with render
+# regions); `render: exact` gives Gymnasium's pixels at ~1.3 ms more a frame. The renderer is
+# not neutral: manifests/carracing_render.yaml (session 11) trained the fixed tau = 1 cell on
+# both, and on exact frames it ended lower (final rolling-20 509.5 against 737.7): compare
+# temperatures within one renderer, and use exact for claims about Gymnasium's env. docs/carracing-erts/ is this manifest's run (session 10) with render
 # fast as it is now; a first run (session 8) drew faint stripes at tile seams and no reward
 # counter (README, Status). Trial ids name configurations, not renderers: a renderer change
 # must be rerun into a new --out, or the old store's trials are taken as finished.
