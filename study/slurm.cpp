@@ -122,22 +122,16 @@ struct StoreView {
   std::map<std::string, std::string> meta;
   std::vector<RunRow> runs;
   std::vector<TrialRow> rows;
-  bool has_schema = true;  // false: a task's shard its writer has created but not yet set up
 };
 
 // `shared`: how the store is locked (StoreFile::shared): a shard always through SQLite's
 // unix-dotfile VFS; DIR/results.sqlite as its folder says (a local run's is WAL, which that
 // VFS cannot open).
+// A shard with no tables yet (its task has just created it) is an empty view.
 StoreView view(const std::string& dir, const fs::path& db, std::optional<bool> shared) {
-  try {
-    Store s(dir, Store::Mode::read, {db.string(), shared});
-    if (!s.has_schema()) return {short_name(dir, db), db, {}, {}, {}, false};
-    return {short_name(dir, db), db, s.all_meta(), s.runs(), s.trial_rows()};
-  } catch (const BadInput&) {
-    throw;
-  } catch (const std::exception& e) {  // SQLite's message alone would not say which store
-    throw BadInput(db.string() + ": cannot read the store (corrupt, or not written by erts): " + e.what());
-  }
+  Store s(dir, Store::Mode::read, {db.string(), shared});
+  if (!s.has_schema()) return {short_name(dir, db), db, {}, {}, {}};
+  return {short_name(dir, db), db, s.all_meta(), s.runs(), s.trial_rows()};
 }
 
 // Every store of DIR holding trials: results.sqlite first, then the shards in name order.
@@ -467,7 +461,7 @@ int merge(const std::string& dir, std::ostream& out, std::ostream& err) {
   // A shard with no tables or no study recorded yet (a task that is starting, or one killed
   // while it started) holds nothing to merge.
   for (const auto& p : shards)
-    if (auto v = view(dir, p, true); v.has_schema && (v.meta.count("manifest_hash") || !v.rows.empty()))
+    if (auto v = view(dir, p, true); v.meta.count("manifest_hash") || !v.rows.empty())
       views.push_back(std::move(v));
   if (views.empty()) throw BadInput(dir + ": no shards to merge (the shards under " + shards_dir(dir).string() + " hold no study yet)");
   std::optional<StoreView> merged_before;

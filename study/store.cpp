@@ -265,9 +265,7 @@ Store::Store(const std::string& dir, Mode mode, const StoreFile& file)
   if (sqlite3_open_v2(db_path.c_str(), &db_, flags, shared_ ? "unix-dotfile" : nullptr) !=
       SQLITE_OK) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
-    sqlite3_close(db_);
-    db_ = nullptr;
-    if (lock_fd_ >= 0) ::close(lock_fd_);
+    release();
     throw BadInput(db_path.string() + ": " + msg);
   }
   sqlite3_busy_timeout(db_, 10000);
@@ -303,30 +301,31 @@ Store::Store(const std::string& dir, Mode mode, const StoreFile& file)
     if (!v) set_meta("schema_version", kSchemaVersion);
     exec("COMMIT");
     if (v && *v != kSchemaVersion) {
-      sqlite3_close(db_);
-      db_ = nullptr;
-      if (lock_fd_ >= 0) ::close(lock_fd_);
-      lock_fd_ = -1;
-      shared_lock_.reset();
+      release();
       throw BadInput(db_path.string() + ": store schema version " + *v + ", this erts writes " +
                      kSchemaVersion);
     }
   } catch (const BadInput&) {
     throw;
   } catch (const std::exception& e) {
-    // A throwing constructor runs no destructor: close the connection (rolling back the schema
-    // transaction, releasing SQLite's lock) and the flock here, once write_failed has read the
-    // connection's error codes.
+    // release() only once write_failed has read the connection's error codes.
     try {
       write_failed("open it for writing", e);
     } catch (...) {
-      sqlite3_close(db_);
-      db_ = nullptr;
-      if (lock_fd_ >= 0) ::close(lock_fd_);
-      lock_fd_ = -1;
+      release();
       throw;
     }
   }
+}
+
+// A throwing constructor runs no destructor: it calls this instead (closing the connection
+// rolls back an open transaction and releases SQLite's lock).
+void Store::release() {
+  sqlite3_close(db_);
+  db_ = nullptr;
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+  lock_fd_ = -1;
+  shared_lock_.reset();
 }
 
 Store::~Store() {
@@ -678,9 +677,10 @@ DigestCheck check_stored_digests(const StudyResults& r) {
   return c;
 }
 
-std::vector<TrialRow> Store::trial_rows() const {
+namespace {
+std::vector<TrialRow> trial_rows_of(sqlite3* db) {
   std::vector<TrialRow> rows;
-  Stmt q(db_, "SELECT trial_id, cell, status, digest, finished_at, seed, ord FROM trials ORDER BY ord, trial_id");
+  Stmt q(db, "SELECT trial_id, cell, status, digest, finished_at, seed, ord FROM trials ORDER BY ord, trial_id");
   while (q.step()) {
     TrialRow r;
     r.trial_id = q.col_text(0);
@@ -695,21 +695,21 @@ std::vector<TrialRow> Store::trial_rows() const {
   return rows;
 }
 
-std::map<std::string, std::string> Store::all_meta() const {
+std::map<std::string, std::string> all_meta_of(sqlite3* db) {
   std::map<std::string, std::string> m;
-  Stmt q(db_, "SELECT key, value FROM meta");
+  Stmt q(db, "SELECT key, value FROM meta");
   while (q.step()) m[q.col_text(0)] = q.col_text(1);
   return m;
 }
 
-bool Store::has_schema() const {
-  Stmt q(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'trials'");
+bool has_schema_of(sqlite3* db) {
+  Stmt q(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'trials'");
   return q.step() && q.col_i64(0) > 0;
 }
 
-std::vector<RunRow> Store::runs() const {
+std::vector<RunRow> runs_of(sqlite3* db) {
   std::vector<RunRow> v;
-  Stmt q(db_, "SELECT run_id, started_at, finished_at, jobs, argv, provenance FROM runs ORDER BY run_id");
+  Stmt q(db, "SELECT run_id, started_at, finished_at, jobs, argv, provenance FROM runs ORDER BY run_id");
   while (q.step()) {
     RunRow r;
     r.run_id = q.col_i64(0);
@@ -721,6 +721,24 @@ std::vector<RunRow> Store::runs() const {
     v.push_back(std::move(r));
   }
   return v;
+}
+}  // namespace
+
+// The readers above, reporting an unreadable store as load() does, naming its file.
+std::vector<TrialRow> Store::trial_rows() const {
+  return guarded([&] { return trial_rows_of(db_); }, [&](const std::exception& e) { unreadable(e); });
+}
+
+std::map<std::string, std::string> Store::all_meta() const {
+  return guarded([&] { return all_meta_of(db_); }, [&](const std::exception& e) { unreadable(e); });
+}
+
+bool Store::has_schema() const {
+  return guarded([&] { return has_schema_of(db_); }, [&](const std::exception& e) { unreadable(e); });
+}
+
+std::vector<RunRow> Store::runs() const {
+  return guarded([&] { return runs_of(db_); }, [&](const std::exception& e) { unreadable(e); });
 }
 
 void Store::set_all_meta(const std::map<std::string, std::string>& meta) {

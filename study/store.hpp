@@ -136,6 +136,8 @@ class Store {
   std::int64_t import_run(const std::string& shard, const RunRow& r);
 
  private:
+  // Closes the connection, the flock and the shared lock (a failing constructor's cleanup).
+  void release();
   void exec(const char* sql) const;
   EvalSpec eval_rows() const;
   StudyResults load_rows() const;
