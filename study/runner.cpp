@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "components/agents/agent.hpp"
+#include "components/nn/checkpoint.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "envs/rng/seed_sequence.hpp"
@@ -25,12 +26,16 @@ class RunnerContext final : public TrialContext {
  public:
   RunnerContext(const Trial& trial, const EvalSpec& eval, const Registries& reg, Budget budget,
                 Clock::time_point start, const RunTrialOptions& opts)
-      : trial_(trial), eval_(eval), reg_(reg), budget_(budget), start_(start), opts_(opts),
-        last_checkpoint_(start),
+      : trial_(trial), eval_(eval), reg_(reg), config_(trial.cell->config), budget_(budget),
+        start_(start), opts_(opts), last_checkpoint_(start),
         root_(trial.seed), next_eval_(eval.every > 0 ? eval.every
-                                                      : std::numeric_limits<std::int64_t>::max()) {}
+                                                      : std::numeric_limits<std::int64_t>::max()) {
+    // A configuration the loader resolved has them already; one built otherwise (a test's, a
+    // stored one) gets them here, the same.
+    apply_role_defaults(config_, *reg.components);
+  }
 
-  const TrialConfig& config() const override { return trial_.cell->config; }
+  const TrialConfig& config() const override { return config_; }
   const ComponentRegistry& registry() const override { return *reg_.components; }
 
   std::unique_ptr<envs::Env> make_env() const override {
@@ -47,7 +52,8 @@ class RunnerContext final : public TrialContext {
   // g_trial_stop_requested: an agent that checkpoints runs on to its next checkpoint (its
   // iteration's end), then stops here; any other stops at once.
   void stop_if_requested() const {
-    if (g_trial_stop_requested && (!agent_checkpoints_ || final_checkpoint_)) throw TrialStopped();
+    if (g_trial_stop_requested && (!agent_checkpoints_ || final_written_))
+      throw TrialStopped(final_written_);
   }
 
   bool on_env_steps(std::int64_t total, Agent& agent) override {
@@ -69,7 +75,7 @@ class RunnerContext final : public TrialContext {
   std::int64_t env_steps() const { return env_steps_; }
 
   std::string checkpoint_path() const override {
-    return opts_.checkpoint_dir.empty() ? "" : opts_.checkpoint_dir + "/latest.ckpt";
+    return opts_.checkpoint_dir.empty() ? "" : latest_checkpoint(opts_.checkpoint_dir);
   }
   std::string best_checkpoint_path() const override {
     return opts_.checkpoint_dir.empty() ? "" : opts_.checkpoint_dir + "/best.ckpt";
@@ -79,7 +85,7 @@ class RunnerContext final : public TrialContext {
     agent_checkpoints_ = true;
     const auto now = Clock::now();
     if (g_trial_stop_requested) {
-      final_checkpoint_ = true;  // the trial stops at its next step, this checkpoint written
+      final_checkpoint_ = true;  // the trial stops at its next step, once this one is written
     } else if (std::chrono::duration<double>(now - last_checkpoint_).count() <
                opts_.checkpoint_every_s) {
       return false;
@@ -111,7 +117,24 @@ class RunnerContext final : public TrialContext {
     std::filesystem::rename(path + ".tmp", path, ec);
   }
 
-  void save_state(nn::CheckpointWriter& w) const override {
+  // The runner's part, whether a stop asked for this checkpoint, then the file: the one it
+  // replaces is kept as previous.ckpt (a hard link renamed into place, so that latest.ckpt
+  // exists at every moment and a kill anywhere leaves a whole file under each name).
+  void write_checkpoint(nn::CheckpointWriter& w) override {
+    save_state(w);
+    w.add_int("runner/stop_requested", final_checkpoint_ ? 1 : 0);
+    const std::string latest = checkpoint_path(), previous = previous_checkpoint(opts_.checkpoint_dir);
+    std::error_code ec;
+    if (std::filesystem::exists(latest, ec)) {
+      std::filesystem::remove(previous + ".tmp", ec);
+      std::filesystem::create_hard_link(latest, previous + ".tmp", ec);
+      if (!ec) std::filesystem::rename(previous + ".tmp", previous, ec);
+    }
+    w.write(latest);
+    if (final_checkpoint_) final_written_ = true;
+  }
+
+  void save_state(nn::CheckpointWriter& w) const {
     w.add_int("runner/trial_seed", static_cast<std::int64_t>(trial_.seed));
     w.add_int("runner/next_eval", next_eval_);
     w.add_int("runner/env_steps", env_steps_);
@@ -133,6 +156,9 @@ class RunnerContext final : public TrialContext {
       throw TrialFailure("checkpoint of another trial (seed differs)");
     next_eval_ = r.read_int("runner/next_eval");
     env_steps_ = r.read_int("runner/env_steps");
+    std::fprintf(stderr, "erts: %s seed %llu resumes from its checkpoint at %lld env steps\n",
+                 trial_.cell->label.c_str(), static_cast<unsigned long long>(trial_.seed),
+                 static_cast<long long>(env_steps_));
     eval_seeded_ = r.read_int("runner/eval_seeded") != 0;
     auto words = [&](const std::string& n) {
       std::vector<std::int64_t> v(r.size(n));
@@ -242,12 +268,14 @@ class RunnerContext final : public TrialContext {
   const Trial& trial_;
   const EvalSpec& eval_;
   const Registries& reg_;
+  TrialConfig config_;  // the cell's, with its agent's role defaults
   Budget budget_;
   Clock::time_point start_;
   const RunTrialOptions& opts_;
   Clock::time_point last_checkpoint_;
   bool agent_checkpoints_ = false;  // the agent has asked checkpoint_due(): it checkpoints
-  bool final_checkpoint_ = false;   // the checkpoint asked for by a stop request is written
+  bool final_checkpoint_ = false;   // the checkpoint being written is the one a stop asked for
+  bool final_written_ = false;      // ... and it is written: the trial stops at its next step
   bool wrote_trial_json_ = false;
   std::optional<rng::Generator> restored_eval_env_gen_;
   rng::SeedSequence root_;
@@ -273,6 +301,40 @@ volatile std::sig_atomic_t g_trial_stop_requested = 0;
 namespace {
 extern "C" void on_trial_stop_signal(int) { g_trial_stop_requested = 1; }
 }  // namespace
+
+std::string latest_checkpoint(const std::string& dir) { return dir + "/latest.ckpt"; }
+std::string previous_checkpoint(const std::string& dir) { return dir + "/previous.ckpt"; }
+
+std::string usable_checkpoint(const std::string& dir, const std::string& who, std::FILE* warn) {
+  namespace fs = std::filesystem;
+  const std::string latest = latest_checkpoint(dir), previous = previous_checkpoint(dir);
+  // Why `path` cannot be resumed from ("" if it can); a damaged one is moved aside.
+  auto damaged = [&](const std::string& path) -> std::string {
+    try {
+      nn::CheckpointReader r(path);
+      return "";
+    } catch (const nn::CheckpointError& e) {
+      std::error_code ec;
+      fs::rename(path, path + ".corrupt", ec);
+      return e.what();
+    }
+  };
+  std::error_code ec;
+  if (!fs::exists(latest, ec)) return "";
+  const std::string why = damaged(latest);
+  if (why.empty()) return latest;
+  if (fs::exists(previous, ec) && damaged(previous).empty()) {
+    fs::rename(previous, latest, ec);
+    if (!ec) {
+      std::fprintf(warn, "erts: warning: %s; kept as %s.corrupt, and %s resumes from its previous "
+                   "checkpoint\n", why.c_str(), latest.c_str(), who.c_str());
+      return latest;
+    }
+  }
+  std::fprintf(warn, "erts: warning: %s; kept as %s.corrupt, and %s restarts from its start (no "
+               "whole checkpoint before it)\n", why.c_str(), latest.c_str(), who.c_str());
+  return "";
+}
 
 void request_trial_stop_on_sigusr1() {
   g_trial_stop_requested = 0;
@@ -302,6 +364,8 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
   try {
     Budget budget = parse_budget(cell.config);
     if (opts.wall_s) budget.wall_s = *opts.wall_s;
+    if (!opts.checkpoint_dir.empty())
+      usable_checkpoint(opts.checkpoint_dir, cell.label + " seed " + std::to_string(trial.seed), stderr);
     ctx = std::make_unique<RunnerContext>(trial, eval, reg, budget, start, opts);
     auto probe = ctx->make_env();
     const envs::Space& obs = probe->observation_space();
@@ -310,17 +374,17 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     bc.obs_dim = obs.flat_size();
     bc.n_actions = act.discrete ? act.n : 0;
     bc.action_dim = act.discrete ? 0 : act.flat_size();
-    bc.config = &cell.config;
+    bc.config = &ctx->config();
     probe.reset();
     {
-      const ComponentConfig& ac = cell.config.at("agent");
+      const ComponentConfig& ac = ctx->config().at("agent");
       std::vector<RoleChoice> present;
-      for (const auto& [role, cc] : cell.config) present.push_back({role, cc.type});
+      for (const auto& [role, cc] : ctx->config()) present.push_back({role, cc.type});
       if (auto bad = role_misuse(reg.components->info("agent", ac.type, ac.where),
                                  reg.components->validate("agent", ac), present))
         throw BadInput(bad->message);
     }
-    agent = reg.components->make<Agent>("agent", cell.config.at("agent"), bc);
+    agent = reg.components->make<Agent>("agent", ctx->config().at("agent"), bc);
     agent->train(*ctx);
     params = agent->parameters();
   } catch (const TrialStopped&) {
@@ -360,7 +424,8 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
   r.params = std::move(params);
   if (!opts.checkpoint_dir.empty()) {
     std::error_code ec;
-    std::filesystem::remove(opts.checkpoint_dir + "/latest.ckpt", ec);  // the trial is over
+    std::filesystem::remove(latest_checkpoint(opts.checkpoint_dir), ec);  // the trial is over
+    std::filesystem::remove(previous_checkpoint(opts.checkpoint_dir), ec);
   }
   return r;
 }

@@ -7,8 +7,10 @@
 #pragma once
 #include <csignal>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <optional>
+#include <string>
 
 #include "components/registry.hpp"
 #include "core/budget.hpp"
@@ -50,9 +52,29 @@ void request_trial_stop_on_sigusr1();
 
 // Thrown out of run_trial (and only for that) when g_trial_stop_requested stopped the trial: it
 // is neither done nor failed, and its latest checkpoint (if any) is kept for the rerun.
+// checkpointed: the checkpoint the stop asked for was written (its runner/stop_requested entry
+// is 1); false: the trial stopped at once (its agent keeps no checkpoints, or the request came
+// before its first one since it started).
 struct TrialStopped : std::runtime_error {
-  TrialStopped() : std::runtime_error("trial stopped on request (its checkpoint kept)") {}
+  explicit TrialStopped(bool checkpointed)
+      : std::runtime_error(checkpointed ? "trial stopped on request, its final checkpoint written"
+                                        : "trial stopped on request, no checkpoint written"),
+        checkpointed(checkpointed) {}
+  bool checkpointed;
 };
+
+// The checkpoint files of a trial's checkpoint directory (RunTrialOptions::checkpoint_dir):
+// latest.ckpt, and previous.ckpt, the one it replaced (a resume falls back to it when latest.ckpt
+// does not read back whole: its checksum).
+std::string latest_checkpoint(const std::string& checkpoint_dir);
+std::string previous_checkpoint(const std::string& checkpoint_dir);
+
+// Makes latest.ckpt of `checkpoint_dir` one that reads back whole, or removes it: a damaged
+// file (truncated, corrupted: CheckpointReader's checksum) is moved aside to NAME.corrupt and
+// named on `warn`, and previous.ckpt, if whole, takes its place. `who` names the trial in the
+// messages ("cell seed 0"). Returns what the trial resumes from: "" (its start) or the path.
+std::string usable_checkpoint(const std::string& checkpoint_dir, const std::string& who,
+                              std::FILE* warn);
 
 // Run one trial to completion. Never throws for a trial that fails (only TrialStopped): a thrown exception
 // (TrialFailure or any other), a non-finite value in the log or the final parameters, or the

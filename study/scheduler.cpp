@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "components/nn/checkpoint.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "study/manifest.hpp"
@@ -40,6 +41,10 @@ extern "C" void on_stop_signal(int sig) {
   g_stop_count = g_stop_count + 1;
 }
 constexpr double kStopGraceS = 30;  // Slurm's default KillWait between SIGTERM and SIGKILL
+// A worker's exit status when it stopped on request (TrialStopped): with its final checkpoint
+// written, or at once without one.
+constexpr int kExitCheckpointed = 6;
+constexpr int kExitStopped = 7;
 
 // Installs on_stop_signal for SIGINT and SIGTERM for its lifetime (run_study only: verify and
 // tests keep the default actions).
@@ -157,7 +162,8 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
               const std::function<void(std::size_t, TrialResult)>& on_result,
               const std::function<void(std::size_t)>& on_tick,
               const std::function<void()>& in_child,
-              const std::function<void(std::size_t, double)>& on_stopping) {
+              const std::function<void(std::size_t, double)>& on_stopping,
+              const std::function<void(std::size_t, StopOutcome)>& on_stopped) {
   const std::size_t n_workers = static_cast<std::size_t>(std::max(1, workers));
   const pid_t parent = ::getpid();
   std::vector<Running> running;
@@ -169,7 +175,14 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
     if (::pipe2(fds, O_CLOEXEC) != 0)
       throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
     std::fflush(nullptr);  // nothing buffered may be written twice
+    // SIGUSR1 (the stop request) is held from before the fork until the worker has installed
+    // its handler: sent earlier, its default action would kill the worker before its checkpoint.
+    sigset_t usr1, before;
+    sigemptyset(&usr1);
+    sigaddset(&usr1, SIGUSR1);
+    ::sigprocmask(SIG_BLOCK, &usr1, &before);
     pid_t pid = ::fork();
+    if (pid != 0) ::sigprocmask(SIG_SETMASK, &before, nullptr);
     if (pid < 0) {
       ::close(fds[0]);
       ::close(fds[1]);
@@ -183,6 +196,7 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(3);  // the parent died before prctl
       request_trial_stop_on_sigusr1();  // the parent's on_stopping: checkpoint and stop
+      ::sigprocmask(SIG_SETMASK, &before, nullptr);  // a request sent meanwhile arrives now
       ::close(fds[0]);
       int rc = 0;
       try {
@@ -190,8 +204,8 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
         TrialResult r = jobs[i].run();
         auto bytes = encode_result(r);
         if (!write_all(fds[1], bytes.data(), bytes.size())) rc = 4;
-      } catch (const TrialStopped&) {
-        rc = 6;  // stopped on request, its checkpoint written: no result
+      } catch (const TrialStopped& e) {
+        rc = e.checkpointed ? kExitCheckpointed : kExitStopped;  // no result
       } catch (const std::exception& e) {
         std::fprintf(stderr, "erts worker: %s\n", e.what());
         rc = 5;
@@ -232,7 +246,14 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
         r.killed = std::string("worker sent an unreadable result: ") + e.what();
       }
     }
-    if (!ok && stopping) return;
+    if (!ok && stopping) {
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      if (on_stopped)
+        on_stopped(r.job, code == kExitCheckpointed ? StopOutcome::checkpointed
+                          : code == kExitStopped    ? StopOutcome::stopped
+                                                    : StopOutcome::killed);
+      return;
+    }
     if (!ok) result = jobs[r.job].failed(r.killed.empty() ? describe_exit(status) : r.killed);
     finished.emplace_back(r.job, std::move(result));
   };
@@ -248,8 +269,11 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
       on_stopping(running.size(), kStopGraceS);
     }
     if (stopping && (running.empty() || g_stop_count != stop_count_seen ||
-                     Clock::now() > stop_deadline))
+                     Clock::now() > stop_deadline)) {
+      if (on_stopped)  // the Reaper kills them as the exception unwinds
+        for (const auto& r : running) on_stopped(r.job, StopOutcome::killed);
       throw Interrupted(g_stop_signal, "interrupted");
+    }
     while (!stopping && running.size() < n_workers && next < jobs.size()) spawn(next++);
     std::vector<pollfd> pfds;
     for (const auto& r : running) pfds.push_back({r.fd, POLLIN, 0});
@@ -301,6 +325,32 @@ TrialResult failed_result(const Trial& t, const std::string& why) {
   r.error = why;
   r.digest = trial_digest(r.log, {});
   return r;
+}
+
+// What a trial stopped by a signal left for the rerun, as `erts run` reports it: the outcome,
+// and the checkpoint on disk (its env steps and whether the stop asked for it).
+std::string stop_outcome_words(StopOutcome o, const std::string& checkpoint_dir) {
+  std::int64_t steps = -1, final = 0;
+  try {
+    const nn::CheckpointReader r(latest_checkpoint(checkpoint_dir));
+    steps = r.read_int("runner/env_steps");
+    if (r.has("runner/stop_requested")) final = r.read_int("runner/stop_requested");
+  } catch (const std::exception&) {  // none, or not whole: the rerun says which
+  }
+  const std::string from = steps < 0 ? "the rerun starts it from the beginning"
+                                     : "the rerun resumes from its checkpoint at " +
+                                           std::to_string(steps) + " env steps";
+  switch (o) {
+    case StopOutcome::checkpointed:
+      if (steps >= 0 && final == 1)
+        return "final checkpoint written at " + std::to_string(steps) + " env steps (" + from + ")";
+      return "said it wrote its final checkpoint, but none is on disk; " + from;
+    case StopOutcome::stopped:
+      return "stopped before writing a checkpoint; " + from;
+    case StopOutcome::killed:
+      break;
+  }
+  return "killed before its final checkpoint; " + from;
 }
 
 double kill_after(const Cell& c, std::optional<double> override_wall) {
@@ -443,6 +493,12 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
         err << "erts: stopping: the " << running << " trial(s) in flight write a checkpoint at "
             << "their next iteration and stop (killed after " << grace_s
             << " s; signal again to stop at once)\n";
+        err.flush();
+      },
+      [&](std::size_t j, StopOutcome o) {
+        const Trial& t = trials[pending[j]];
+        err << "erts:   " << t.cell->label << " seed " << t.seed << ": "
+            << stop_outcome_words(o, out_dir + "/checkpoints/" + t.id) << "\n";
         err.flush();
       });
   } catch (const Interrupted& e) {

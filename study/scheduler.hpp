@@ -42,11 +42,18 @@ struct PoolJob {
 // (SIGUSR1: study/runner.hpp, g_trial_stop_requested), calls on_stopping(running, grace_s),
 // starts nothing new, stores what still finishes, and throws Interrupted once they are all
 // gone, or at a second signal, or after grace_s seconds (the rest killed).
+// Then on_stopped(job, outcome) tells, per trial in flight, how it ended.
+enum class StopOutcome {
+  checkpointed,  // it wrote the final checkpoint the stop asked for
+  stopped,       // it stopped at once, writing none (no checkpoints, or none yet since it started)
+  killed,        // a second signal, the grace period or a crash ended it first
+};
 void run_pool(const std::vector<PoolJob>& jobs, int workers,
               const std::function<void(std::size_t, TrialResult)>& on_result,
               const std::function<void(std::size_t)>& on_tick,
               const std::function<void()>& in_child,
-              const std::function<void(std::size_t, double)>& on_stopping = {});
+              const std::function<void(std::size_t, double)>& on_stopping = {},
+              const std::function<void(std::size_t, StopOutcome)>& on_stopped = {});
 
 // The worker -> parent encoding of a result (CBOR of the record, curves included).
 std::vector<std::uint8_t> encode_result(const TrialResult& r);

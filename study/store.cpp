@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/files.hpp"
 #include "core/params.hpp"
 #include "study/build_info.hpp"
@@ -537,6 +538,7 @@ void Store::put_trial(const TrialResult& r, std::int64_t ord, std::int64_t run_i
       p.text(1, r.trial_id).i64(2, static_cast<std::int64_t>(r.params.size())).blob(3, r.params);
       p.step();
     }
+    fault_point("store-commit");  // the fault soak: die inside the transaction
     exec("COMMIT");
   } catch (const std::exception& e) {
     write_failed("store trial " + r.trial_id + " (" + r.cell + " seed " + std::to_string(r.seed) + ")", e);

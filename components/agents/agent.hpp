@@ -54,13 +54,15 @@ class TrialContext {
   // Checkpoints of long trials. checkpoint_path(): the file of this trial's latest checkpoint
   // ("" when the runner keeps none); best_checkpoint_path(): the best policy so far.
   // checkpoint_due(): whether to write one now (a wall-clock interval: resuming is exact, so
-  // when a checkpoint is taken cannot change results). save_state / restore_state: the
-  // runner's own part of the trial's state (the curves logged so far, the evaluation schedule,
-  // the evaluation env's generator), written into and read from the agent's checkpoint.
+  // when a checkpoint is taken cannot change results). write_checkpoint: adds the runner's own
+  // part of the trial's state (the curves logged so far, the evaluation schedule, the
+  // evaluation env's generator, whether a stop request asked for this checkpoint) to the
+  // agent's entries and writes the file at checkpoint_path(), keeping the one before it;
+  // restore_state reads the runner's part back.
   virtual std::string checkpoint_path() const { return ""; }
   virtual std::string best_checkpoint_path() const { return ""; }
   virtual bool checkpoint_due() { return false; }
-  virtual void save_state(nn::CheckpointWriter& /*w*/) const {}
+  virtual void write_checkpoint(nn::CheckpointWriter& w) { w.write(checkpoint_path()); }
   virtual void restore_state(const nn::CheckpointReader& /*r*/) {}
 };
 

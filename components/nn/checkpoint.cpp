@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "core/fault.hpp"
+
 namespace erts::nn {
 
 static_assert(std::endian::native == std::endian::little, "checkpoints are little-endian");
@@ -76,7 +78,11 @@ void CheckpointWriter::write(const std::string& path) const {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(all.data(), static_cast<std::streamsize>(all.size()));
+    const std::size_t half = all.size() / 2;
+    f.write(all.data(), static_cast<std::streamsize>(half));
+    f.flush();
+    fault_point("checkpoint-write");  // the fault soak: die with the .tmp half written
+    f.write(all.data() + half, static_cast<std::streamsize>(all.size() - half));
     f.flush();
     if (!f) throw CheckpointError(tmp + ": cannot write checkpoint");
   }

@@ -7,9 +7,11 @@
 #pragma once
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <functional>
@@ -81,14 +83,13 @@ inline ProcessOut run_erts(const std::string& args, const std::string& input = "
   return o;
 }
 
-// Starts build/erts with `args` in a session of its own (stdout and stderr to /dev/null), polls
-// ready() every 50 ms for up to timeout_s or until the run ends on its own, then SIGKILLs the
-// whole session (the run and its workers) and reaps it. True when ready() held before the kill: e.g. "a checkpoint exists",
-// which a fixed delay cannot promise on a slow (sanitizer) build.
 // Starts build/erts with `args` in a session of its own, stdout to /dev/null and stderr to
-// `err_path`; returns its pid.
+// `err_path`; returns its pid (which is the session's process group). This process becomes a
+// child subreaper, so that the run's workers, orphaned when it dies, are reaped by
+// end_session.
 inline pid_t spawn_erts_session(const std::vector<std::string>& args,
                                 const std::string& err_path = "/dev/null") {
+  ::prctl(PR_SET_CHILD_SUBREAPER, 1);
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setsid();
@@ -104,6 +105,25 @@ inline pid_t spawn_erts_session(const std::vector<std::string>& args,
   return pid;
 }
 
+// SIGKILLs the session `pid` (the run and its workers) and waits until every process of it is
+// gone: the run (unless `exited`: already reaped, its status in `status`) and each worker,
+// reparented to this subreaper. Nothing of the run is left to touch its folder afterwards.
+inline void end_session(pid_t pid, bool exited, int& status) {
+  ::kill(-pid, SIGKILL);
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  int st = 0;
+  while (::waitpid(-pid, &st, 0) > 0 || errno == EINTR) {
+  }
+}
+
+// Starts build/erts with `args` in a session of its own (stdout and stderr to /dev/null), polls
+// ready() every 50 ms for up to timeout_s or until the run ends on its own, then SIGKILLs the
+// whole session (the run and its workers) and reaps it. True when ready() held before the kill:
+// e.g. "a checkpoint exists", which a fixed delay cannot promise on a slow (sanitizer) build.
 inline bool run_erts_until(const std::vector<std::string>& args, const std::function<bool()>& ready,
                            double timeout_s) {
   const pid_t pid = spawn_erts_session(args);
@@ -114,12 +134,7 @@ inline bool run_erts_until(const std::vector<std::string>& args, const std::func
     ok = ready();
     exited = !ok && ::waitpid(pid, &st, WNOHANG) == pid;  // it ended on its own first
   }
-  ::kill(-pid, SIGKILL);
-  if (!exited) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &st, 0);
-  }
-  ::usleep(200000);  // the session's workers
+  end_session(pid, exited, st);
   return ok;
 }
 
@@ -128,10 +143,9 @@ inline bool run_erts_until(const std::vector<std::string>& args, const std::func
 // parent process only, as `kill PID` does) and waits up to wait_s for it to end (then SIGKILLs
 // the session). A terminal's Ctrl-C reaches the workers too, which ignore it.
 struct Signalled {
-  bool ready = false;              // ready() held and the signal was sent
-  int status = 0;                  // waitpid's status (WIFSIGNALED / WTERMSIG...)
-  std::string err;                 // the run's stderr
-  fs::file_time_type signalled_at;  // when the signal was sent (file clock)
+  bool ready = false;  // ready() held and the signal was sent
+  int status = 0;      // waitpid's status (WIFSIGNALED / WTERMSIG...)
+  std::string err;     // the run's stderr
 };
 inline Signalled run_erts_signalled(const std::vector<std::string>& args,
                                     const std::function<bool()>& ready, int sig,
@@ -148,19 +162,13 @@ inline Signalled run_erts_signalled(const std::vector<std::string>& args,
     exited = !s.ready && ::waitpid(pid, &s.status, WNOHANG) == pid;
   }
   if (s.ready) {
-    s.signalled_at = fs::file_time_type::clock::now();
     ::kill(pid, sig);
     for (double waited = 0; waited < wait_s && !exited; waited += 0.05) {
       ::usleep(50000);
       exited = ::waitpid(pid, &s.status, WNOHANG) == pid;
     }
   }
-  ::kill(-pid, SIGKILL);
-  if (!exited) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &s.status, 0);
-  }
-  ::usleep(200000);  // the session's workers
+  end_session(pid, exited, s.status);
   s.err = slurp(err_path);
   fs::remove(err_path);
   return s;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <optional>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -69,15 +70,31 @@ TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
   const std::string run_b = "run " + erts_test::q(manifest.string()) + " --out " + erts_test::q(b) +
                             " --jobs 2 --checkpoint-every 0";
   int resumed_from_checkpoint = 0;
+  // Each trial's latest checkpoint and how far it is (runner/env_steps; -1 while being renamed
+  // into place): a fresh checkpoint is one further than at the (re)start. File times cannot
+  // tell (the kernel stamps a new file with its coarse clock).
+  const auto checkpoints = [&] {
+    std::map<std::string, std::int64_t> steps;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(b + "/checkpoints", ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+      if (it->path().filename() == "latest.ckpt") {
+        try {
+          steps[it->path().string()] =
+              erts::nn::CheckpointReader(it->path().string()).read_int("runner/env_steps");
+        } catch (const std::exception&) {
+          steps[it->path().string()] = -1;
+        }
+      }
+    return steps;
+  };
   for (int round = 0; round < 4; ++round) {
-    const auto started = fs::file_time_type::clock::now();
+    const auto at_start = checkpoints();
     const auto fresh_checkpoint = [&] {
-      std::error_code ec;
-      if (!fs::exists(b + "/checkpoints", ec)) return false;
-      for (auto it = fs::recursive_directory_iterator(b + "/checkpoints", ec);
-           !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
-        if (it->path().filename() == "latest.ckpt" && fs::last_write_time(it->path(), ec) > started)
-          return true;
+      for (const auto& [path, steps] : checkpoints()) {
+        const auto before = at_start.find(path);
+        if (steps >= 0 && (before == at_start.end() || steps > before->second)) return true;
+      }
       return false;
     };
     erts_test::run_erts_until(run_b_args, fresh_checkpoint, 120.0);
@@ -90,9 +107,11 @@ TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
   const auto da = erts_test::digests(a), db = erts_test::digests(b);
   EXPECT_EQ(da.size(), 3u);
   EXPECT_EQ(da, db);
-  // A finished trial leaves no latest checkpoint, and keeps its best policy.
-  for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
+  // A finished trial leaves no latest (or previous) checkpoint, and keeps its best policy.
+  for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints")) {
     EXPECT_NE(e.path().filename(), "latest.ckpt") << e.path();
+    EXPECT_NE(e.path().filename(), "previous.ckpt") << e.path();
+  }
   fs::remove_all(dir);
 }
 
@@ -124,8 +143,10 @@ TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
   ASSERT_FALSE(::testing::Test::HasFailure());
   const std::string a = (dir / "unbroken").string(), b = (dir / "stopped").string();
 
-  // Checkpoints every 0.5 s: SIGINT once the ppo trial has written its first, so that a checkpoint
-  // written after the signal can only be the last one the signal asked for.
+  // Checkpoints every 0.5 s; SIGINT once the ppo trial has written its first. The checkpoint left
+  // behind must be the one the signal asked for, which says so itself (runner/stop_requested):
+  // a file's modification time cannot tell (a new file's is the kernel's coarse clock, which
+  // can read earlier than a signal sent a moment before the write).
   std::optional<fs::path> ckpt;
   std::int64_t steps_before = 0;
   const auto first_checkpoint = [&] {
@@ -152,8 +173,18 @@ TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
             std::string::npos) << s.err;
   EXPECT_NE(s.err.find("interrupted: 0 of 2 trials stored"), std::string::npos) << s.err;
   ASSERT_TRUE(ckpt && fs::exists(*ckpt)) << "the ppo trial's checkpoint is gone";
-  EXPECT_GT(fs::last_write_time(*ckpt), s.signalled_at) << "no checkpoint written after SIGINT";
-  EXPECT_GT(erts::nn::CheckpointReader(ckpt->string()).read_int("runner/env_steps"), steps_before);
+  const erts::nn::CheckpointReader last(ckpt->string());
+  EXPECT_EQ(last.read_int("runner/stop_requested"), 1) << "the checkpoint left is not the final one";
+  const std::int64_t final_steps = last.read_int("runner/env_steps");
+  EXPECT_GT(final_steps, steps_before);
+  // erts run says, per trial in flight, what it left for the rerun.
+  EXPECT_NE(s.err.find("erts:   ppo mlp seed 0: final checkpoint written at " +
+                       std::to_string(final_steps) + " env steps (the rerun resumes from its "
+                       "checkpoint at " + std::to_string(final_steps) + " env steps)"),
+            std::string::npos) << s.err;
+  EXPECT_NE(s.err.find("erts:   dqn seed 0: stopped before writing a checkpoint; the rerun starts "
+                       "it from the beginning"),
+            std::string::npos) << s.err;
   std::size_t checkpoints = 0;
   for (const auto& e : fs::recursive_directory_iterator(b + "/checkpoints"))
     if (e.path().filename() == "latest.ckpt") ++checkpoints;
@@ -163,6 +194,9 @@ TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
   const auto rest = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
                                         erts_test::q(b) + " --jobs 2 --checkpoint-every 1000");
   ASSERT_EQ(rest.rc, 0) << rest.err;
+  EXPECT_NE(rest.err.find("erts: ppo mlp seed 0 resumes from its checkpoint at " +
+                          std::to_string(final_steps) + " env steps"),
+            std::string::npos) << rest.err;
   EXPECT_EQ(erts_test::digests(a), erts_test::digests(b));
   fs::remove_all(dir);
 }

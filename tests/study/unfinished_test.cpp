@@ -50,36 +50,22 @@ std::string manifest_with(std::int64_t budget) {
 // Starts `erts run` in a session of its own, waits until a trial has a latest checkpoint with
 // some episodes in it, then SIGKILLs the whole session (the run and its workers).
 bool run_until_checkpointed(const std::string& manifest, const std::string& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setsid();
-    const std::string null = "/dev/null";
-    std::freopen(null.c_str(), "w", stdout);
-    std::freopen(null.c_str(), "w", stderr);
-    ::execl(ERTS_BINARY, ERTS_BINARY, "run", manifest.c_str(), "--out", out.c_str(), "--jobs", "1",
-            "--checkpoint-every", "0", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  bool found = false;
-  for (int i = 0; i < 1200 && !found; ++i) {  // up to 120 s
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto has_episodes = [&] {
     std::error_code ec;
-    if (!fs::is_directory(out + "/checkpoints", ec)) continue;
+    if (!fs::is_directory(out + "/checkpoints", ec)) return false;
     for (const auto& e : fs::recursive_directory_iterator(out + "/checkpoints", ec))
       if (e.path().filename() == "latest.ckpt") {
         try {
           const erts::nn::CheckpointReader r(e.path().string());
-          found = r.has("log/return/y") && r.size("log/return/y") >= 20;
+          if (r.has("log/return/y") && r.size("log/return/y") >= 20) return true;
         } catch (const std::exception&) {  // being renamed into place
         }
       }
-  }
-  ::kill(-pid, SIGKILL);
-  ::kill(pid, SIGKILL);
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the session's workers
-  return found;
+    return false;
+  };
+  return erts_test::run_erts_until({"run", manifest, "--out", out, "--jobs", "1",
+                                    "--checkpoint-every", "0"},
+                                   has_episodes, 120.0);
 }
 
 TEST(Unfinished, AKilledTrialIsReportedFromItsCheckpointUntilResumed) {
