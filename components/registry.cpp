@@ -61,6 +61,23 @@ std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet
   return std::nullopt;
 }
 
+std::string role_default_where(const std::string& agent, const RoleDefault& d) {
+  return "default of agent " + agent + (d.source.empty() ? "" : " (" + d.source + ")");
+}
+
+void apply_role_defaults(TrialConfig& cfg, const ComponentRegistry& reg) {
+  const auto agent = cfg.find("agent");
+  if (agent == cfg.end() || !reg.has("agent", agent->second.type)) return;
+  const ComponentInfo& info = reg.info("agent", agent->second.type);
+  for (const auto& [role, d] : info.role_defaults) {
+    const std::string where = role_default_where(info.name, d);
+    auto it = cfg.find(role);
+    if (it == cfg.end()) it = cfg.emplace(role, ComponentConfig{d.type, where, {}}).first;
+    if (it->second.type != d.type) continue;
+    for (const auto& [k, v] : d.params) it->second.params.emplace(k, RawValue{v, where});
+  }
+}
+
 bool ComponentRegistry::has(const std::string& role, const std::string& name) const {
   return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) {
     return e.info.role == role && e.info.name == name;

@@ -46,6 +46,15 @@ struct RoleMisuse {
   std::string where;    // a more precise place than the role's, when known (file:line:col)
 };
 
+// An agent's default for one of its roles (ComponentInfo::role_defaults).
+struct RoleDefault {
+  std::string type;  // the component used when the role is left out
+  // Parameters (key, value as a manifest writes it) given to a component of `type` that leaves
+  // them unset: the role left out, or written with that type.
+  std::vector<std::pair<std::string, std::string>> params;
+  std::string source;  // where the default comes from ("CleanRL ppo.py's networks")
+};
+
 struct ComponentInfo {
   std::string role;
   std::string name;
@@ -69,6 +78,13 @@ struct ComponentInfo {
   // Agents only: for a role, the component types the agent can take (a role not listed takes
   // any), e.g. dqn: torso {mlp} (no recurrent path), replay {uniform, prioritized}.
   std::map<std::string, std::vector<std::string>> role_types;
+  // Agents only: what the agent uses for a role the configuration leaves out, and the
+  // parameters it gives a component of that type which the configuration leaves unset (ppo:
+  // torso mlp with tanh, CleanRL's networks). Applied when a cell is resolved (the manifest
+  // loader) and to every configuration a trial is built from (apply_role_defaults), so that
+  // they are part of the canonical configuration, `erts explain` and the trial id: a manifest
+  // that omits them and one that writes them out name the same trial.
+  std::map<std::string, RoleDefault> role_defaults;
   // Agents only: rules across the agent's parameters and the other roles' types (ppo with an
   // lstm torso: num_envs a multiple of num_minibatches).
   std::function<std::optional<RoleMisuse>(const ParamSet&, const std::vector<RoleChoice>&)>
@@ -99,6 +115,17 @@ std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts);
 // the message, or nothing.
 std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet& agent_params,
                                       const std::vector<RoleChoice>& roles_present);
+
+class ComponentRegistry;
+
+// The agent's role defaults (ComponentInfo::role_defaults) applied to a configuration: a role
+// it leaves out gets the default component, a component of the default's type the parameters
+// it leaves unset. Each value applied is marked in its `where` as "default of agent NAME
+// (SOURCE)". A configuration without an agent, or with an unknown one, is left as it is (its
+// validation reports it).
+void apply_role_defaults(TrialConfig& cfg, const ComponentRegistry& reg);
+// The `where` of a value applied by apply_role_defaults.
+std::string role_default_where(const std::string& agent, const RoleDefault& d);
 
 class ComponentRegistry {
  public:

@@ -14,6 +14,7 @@
 #include <optional>
 #include <set>
 
+#include "components/registry.hpp"
 #include "reports/report.hpp"
 #include "study/cli.hpp"
 #include "study/manifest.hpp"
@@ -91,6 +92,17 @@ class CellSettings {
     for (std::uint32_t k = 0; k < names_.size(); ++k)
       if (differs[k]) out.push_back(k);
     std::sort(out.begin(), out.end(), [&](auto a, auto b) { return names_[a] < names_[b]; });
+    return out;
+  }
+
+  // The values `name` ("role.key") takes in any cell, sorted.
+  std::set<std::string> values_of(const std::string& name) const {
+    std::set<std::string> out;
+    const auto k = std::find(names_.begin(), names_.end(), name);
+    if (k == names_.end()) return out;
+    const auto i = static_cast<std::size_t>(k - names_.begin());
+    for (const auto& row : rows_)
+      if (i < row.size() && row[i] != kAbsent) out.insert(values_[row[i]]);
     return out;
   }
 
@@ -213,6 +225,19 @@ void print_explain(const study::LoadedStudy& loaded, const CellSettings& setting
 
   out << "\nbase (after includes and --set; defaults are filled in per cell)\n";
   print_node(loaded.base, out, 1);
+
+  // What each agent of the study gives a role its cells leave out (part of their ids).
+  bool header = false;
+  for (const auto& a : settings.values_of("agent.type")) {
+    if (!component_registry().has("agent", a)) continue;
+    for (const auto& [role, d] : component_registry().info("agent", a).role_defaults) {
+      if (!header) out << "\nrole defaults (applied where a cell leaves the role or key out)\n";
+      header = true;
+      out << "  agent " << a << ": " << role << " " << d.type;
+      for (const auto& [k, v] : d.params) out << ", " << k << " " << v;
+      out << (d.source.empty() ? "" : "  # " + d.source) << "\n";
+    }
+  }
 }
 
 }  // namespace

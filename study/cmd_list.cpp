@@ -1,5 +1,6 @@
-// `erts list [components|envs]`: every registered name with its parameters (name, type,
-// default, range, doc), as aligned columns.
+// `erts list [components|envs] [--format text|markdown]`: every registered name with its
+// parameters (name, type, default, range, doc) and an agent's role defaults, as aligned
+// columns, or as the Markdown of docs/components.md.
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -33,6 +34,16 @@ std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
+}
+
+// What a component needs and provides at its defaults (they may depend on the parameters), as
+// lists ("" for none, or when a parameter has no default).
+std::pair<std::string, std::string> at_defaults(const ComponentInfo& c) {
+  const bool complete = std::none_of(c.schema.begin(), c.schema.end(),
+                                     [](const ParamSpec& p) { return p.required; });
+  if (!complete || (!c.needs && !c.provides)) return {};
+  const ParamSet p = ParamSet::parse(c.schema, {}, c.role + " " + c.name);
+  return {c.needs ? join(c.needs(p)) : "", c.provides ? join(c.provides(p)) : ""};
 }
 
 }  // namespace
@@ -70,14 +81,13 @@ void print_component_list(const ComponentRegistry& reg, std::ostream& out) {
       out << "  " << name;
       if (!c.alias_of.empty()) out << " (alias of " << c.alias_of << ")";
       out << ": " << c.doc << "\n";
-      // needs / provides at the defaults (they may depend on the parameters).
-      bool defaults_complete = std::none_of(c.schema.begin(), c.schema.end(),
-                                            [](const ParamSpec& p) { return p.required; });
-      if (defaults_complete && (c.needs || c.provides)) {
-        ParamSet p = ParamSet::parse(c.schema, {}, role + " " + name);
-        if (c.needs && !c.needs(p).empty()) out << "    needs (at defaults): " << join(c.needs(p)) << "\n";
-        if (c.provides && !c.provides(p).empty())
-          out << "    provides (at defaults): " << join(c.provides(p)) << "\n";
+      const auto [needs, provides] = at_defaults(c);
+      if (!needs.empty()) out << "    needs (at defaults): " << needs << "\n";
+      if (!provides.empty()) out << "    provides (at defaults): " << provides << "\n";
+      for (const auto& [r, d] : c.role_defaults) {
+        out << "    default " << r << ": " << d.type;
+        for (const auto& [k, v] : d.params) out << ", " << k << " " << v;
+        out << (d.source.empty() ? "" : " (" + d.source + ")") << "\n";
       }
       print_schema_table(c.schema, out, "    ");
     }
@@ -85,13 +95,86 @@ void print_component_list(const ComponentRegistry& reg, std::ostream& out) {
   }
 }
 
+namespace {
+
+// A table cell of Markdown: no pipe may end the cell early.
+std::string md(const std::string& s) {
+  std::string r;
+  for (char c : s) {
+    if (c == '|') r += '\\';
+    r += c;
+  }
+  return r;
+}
+
+void markdown_schema(const Schema& schema, std::ostream& out) {
+  if (schema.empty()) {
+    out << "No parameters.\n\n";
+    return;
+  }
+  out << "| parameter | type | default | range | doc |\n|---|---|---|---|---|\n";
+  for (const auto& p : schema)
+    out << "| `" << p.name << "` | " << to_string(p.type) << " | "
+        << (p.required ? "(required)" : "`" + md(p.def) + "`") << " | " << md(range_of(p)) << " | "
+        << md(p.doc) << " |\n";
+  out << "\n";
+}
+
+}  // namespace
+
+void print_components_markdown(const ComponentRegistry& reg, const envs::EnvRegistry& envs,
+                               std::ostream& out) {
+  out << "# Components\n\n"
+         "Every registered component and env: its parameters, types, defaults, ranges and where "
+         "each default comes from, and what an agent uses for a role a manifest leaves out. "
+         "Generated from the registry by `erts list components --format markdown > "
+         "docs/components.md`; `make test` checks that this file is what the registry prints.\n\n";
+  auto roles = reg.roles();
+  std::sort(roles.begin(), roles.end());
+  for (const auto& role : roles) {
+    out << "## " << role << "\n\n";
+    for (const auto& name : reg.names(role)) {
+      const ComponentInfo& c = reg.info(role, name);
+      out << "### " << role << " " << name << "\n\n" << md(c.doc);
+      if (!c.alias_of.empty()) out << " (alias of " << c.alias_of << ")";
+      out << "\n\n";
+      const auto [needs, provides] = at_defaults(c);
+      if (!needs.empty()) out << "- needs (at its defaults): " << needs << "\n";
+      if (!provides.empty()) out << "- provides (at its defaults): " << provides << "\n";
+      if (!c.uses.empty()) out << "- roles it uses: " << join(c.uses) << "\n";
+      if (!c.required_roles.empty()) out << "- roles it needs: " << join(c.required_roles) << "\n";
+      for (const auto& [r, d] : c.role_defaults) {
+        out << "- a manifest without `" << r << "` gets " << r << " " << d.type;
+        for (const auto& [k, v] : d.params) out << ", " << k << " " << v;
+        out << (d.params.empty() ? "" : " (also where it writes " + r + " " + d.type + " without them)")
+            << (d.source.empty() ? "" : ": " + d.source) << "\n";
+      }
+      out << "\n";
+      markdown_schema(c.schema, out);
+    }
+  }
+  out << "## env\n\n";
+  for (const auto& id : envs.ids()) {
+    const auto& info = envs.info(id);
+    out << "### env " << id << "\n\n" << md(info.doc) << "\n\n";
+    markdown_schema(info.schema, out);
+  }
+}
+
 Command add_list_command(CLI::App& app) {
   auto what = std::make_shared<std::string>("components");
+  auto format = std::make_shared<std::string>("text");
   auto* sub = app.add_subcommand("list", "List registered components or envs with their parameters");
   sub->add_option("what", *what, "components | envs (default: components)")
       ->check(CLI::IsMember({"components", "envs"}));
-  return {sub, [what] {
-            if (*what == "envs")
+  sub->add_option("--format", *format,
+                  "text (aligned columns, default) or markdown (components and envs: "
+                  "docs/components.md)")
+      ->check(CLI::IsMember({"text", "markdown"}));
+  return {sub, [what, format] {
+            if (*format == "markdown")
+              print_components_markdown(component_registry(), envs::env_registry(), std::cout);
+            else if (*what == "envs")
               print_env_list(envs::env_registry(), std::cout);
             else
               print_component_list(component_registry(), std::cout);

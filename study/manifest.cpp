@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -754,6 +755,49 @@ struct RoleEntry {
 };
 using RoleView = std::vector<RoleEntry>;
 
+// The agent's role defaults (ComponentInfo::role_defaults, as apply_role_defaults applies them
+// to a TrialConfig) applied to a cell's view: a role it leaves out becomes the default
+// component, a component of the default's type gets the parameters it leaves unset. The nodes
+// made are kept in `made` (stable addresses); their places say whose default they are.
+void apply_role_defaults(RoleView& view, const ComponentRegistry& reg,
+                         std::deque<std::pair<std::string, Node>>& made) {
+  const auto agent = std::find_if(view.begin(), view.end(),
+                                  [](const RoleEntry& e) { return *e.role == "agent"; });
+  if (agent == view.end() || !agent->comp->is_map()) return;
+  const Node* type = agent->comp->find("type");
+  if (!type || !type->is_scalar() || !reg.has("agent", type->text)) return;
+  const ComponentInfo& info = reg.info("agent", type->text);
+  auto scalar = [](const std::string& text, const std::string& where) {
+    Node n;
+    n.kind = Node::Kind::Scalar;
+    n.text = text;
+    n.where = n.key_where = where;
+    return n;
+  };
+  for (const auto& [role, d] : info.role_defaults) {
+    const std::string where = role_default_where(info.name, d);
+    auto it = std::find_if(view.begin(), view.end(), [&](const RoleEntry& e) { return *e.role == role; });
+    if (it == view.end()) {
+      Node comp;
+      comp.kind = Node::Kind::Map;
+      comp.where = comp.key_where = where;
+      comp.map.emplace_back("type", scalar(d.type, where));
+      made.emplace_back(role, std::move(comp));
+      view.push_back({&made.back().first, &made.back().second, false});
+      it = view.end() - 1;
+    }
+    const Node* t = it->comp->is_map() ? it->comp->find("type") : nullptr;
+    if (!t || !t->is_scalar() || t->text != d.type) continue;
+    std::vector<const std::pair<std::string, std::string>*> missing;
+    for (const auto& kv : d.params)
+      if (!it->comp->find(kv.first)) missing.push_back(&kv);
+    if (missing.empty()) continue;
+    made.emplace_back(role, *it->comp);
+    for (const auto* kv : missing) made.back().second.map.emplace_back(kv->first, scalar(kv->second, where));
+    *it = {&made.back().first, &made.back().second, false};
+  }
+}
+
 RoleView view_of(const Node& cfg) {
   RoleView v;
   v.reserve(cfg.map.size());
@@ -1221,6 +1265,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
   spec.cells.reserve(cells.size());
   RoleMemo memo;
   std::string hash_text;
+  std::deque<std::pair<std::string, Node>> made;  // a cell's role defaults (apply_role_defaults)
   // A cell copies only the roles its overrides name (an override's key starts with its role);
   // the others it reads from the base in place.
   std::unordered_set<std::string_view> touched;
@@ -1268,6 +1313,8 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     }
     for (const auto& [role, comp] : cfg.map)
       if (!base->find(role)) view.push_back({&role, &comp, false});
+    made.clear();
+    apply_role_defaults(view, components, made);
     Validated v = validate_cell(view, base->key_where, components, envs, false, &memo, &hash_text,
                                 want_config);
     Cell c;

@@ -25,15 +25,10 @@ std::int64_t budget_iterations(const TrialConfig& cfg) {
 }
 
 // The policy network from the trial's `torso` component (components/torso/mlp_torso), with
-// CleanRL's small policy-logit head; a trial without a torso gets the mlp torso's defaults
-// but tanh, as CleanRL's PPO actor.
+// CleanRL's small policy-logit head; a trial that leaves the torso, or its activation, out has
+// the agent's role default (tanh, as CleanRL's PPO actor).
 nn::MLPConfig torso_config(const TrialContext& ctx, const BuildContext& b) {
-  auto it = ctx.config().find("torso");
-  MlpTorso torso;
-  if (it != ctx.config().end())
-    torso = *ctx.registry().make<MlpTorso>("torso", it->second, b);
-  else
-    torso.config.activation = nn::Activation::tanh;
+  const MlpTorso torso = *ctx.registry().make<MlpTorso>("torso", ctx.config().at("torso"), b);
   nn::MLPConfig m = torso.network(b.obs_dim, b.n_actions);
   m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
   return m;
@@ -88,6 +83,7 @@ ComponentInfo GrpoAgent::info() {
   i.uses = {"torso", "temperature"};
   i.required_roles = {"temperature"};
   i.role_types = {{"torso", {"mlp"}}};
+  i.role_defaults = {{"torso", {"mlp", {{"activation", "tanh"}}, "CleanRL ppo.py's tanh actor"}}};
   return i;
 }
 

@@ -301,6 +301,13 @@ ComponentInfo PpoAgent::info() {
   i.uses = {"torso",     "objective",   "advantage",   "entropy",    "replay",
             "normalize", "temperature", "world_model", "uncertainty"};
   i.role_types = {{"torso", {"mlp", "lstm", "conv"}}, {"replay", {"none", "prioritized"}}};
+  i.role_defaults = {
+      {"torso", {"mlp", {{"activation", "tanh"}}, "CleanRL ppo.py's tanh actor and critic"}},
+      {"objective", {"ppo_clip", {}, "PPO's clipped surrogate, CleanRL ppo.py"}},
+      {"advantage", {"gae", {}, "CleanRL ppo.py"}},
+      {"entropy", {"none", {}, "CleanRL ppo_continuous_action.py's ent_coef 0"}},
+      {"replay", {"none", {}, "on-policy PPO: the current rollout only"}},
+  };
   i.check_roles = [](const ParamSet& p, const std::vector<RoleChoice>& roles)
       -> std::optional<RoleMisuse> {
     const std::int64_t n = p.get_int("num_envs"), t = p.get_int("num_steps"),
@@ -405,18 +412,11 @@ void PpoAgent::train(TrialContext& ctx) {
   }
   BuildContext bctx{.obs_dim = m.obs_dim, .n_actions = m.discrete ? as.n : 0,
                     .action_dim = m.act_dim, .config = &cfg};
-  if (const auto* o = find_role(cfg, "objective"))
-    m.objective = reg.make<Objective>("objective", *o, bctx);
-  else
-    m.objective = std::make_unique<PpoClipObjective>(PpoClipObjective::Config{});
-  if (const auto* a = find_role(cfg, "advantage"))
-    m.advantage = reg.make<Advantage>("advantage", *a, bctx);
-  else
-    m.advantage = std::make_unique<GaeAdvantage>(GaeAdvantage::Config{});
-  if (const auto* e = find_role(cfg, "entropy"))
-    m.entropy = reg.make<EntropyBonus>("entropy", *e, bctx);
-  else
-    m.entropy = std::make_unique<EntropyBonus>(EntropyBonus::Kind::none, EntropyBonus::Config{});
+  // objective, advantage, entropy and torso are always there: a configuration that leaves one
+  // out has the agent's role default (i.role_defaults, applied when the trial is resolved).
+  m.objective = reg.make<Objective>("objective", cfg.at("objective"), bctx);
+  m.advantage = reg.make<Advantage>("advantage", cfg.at("advantage"), bctx);
+  m.entropy = reg.make<EntropyBonus>("entropy", cfg.at("entropy"), bctx);
   std::string signal;
   const ComponentConfig* torso_cfg = find_role(cfg, "torso");
   if (const auto* t = find_role(cfg, "temperature")) {
@@ -478,13 +478,7 @@ void PpoAgent::train(TrialContext& ctx) {
       m.enc.emplace(ct->network(envs[0]->observation_space().shape, tc->where), init);
       linear_heads(static_cast<int>(m.enc->out()));
     } else {
-      MlpTorso torso;
-      torso.config.activation = nn::Activation::tanh;  // CleanRL's PPO networks
-      if (tc) {
-        torso = *reg.make<MlpTorso>("torso", *tc, bctx);
-        const ParamSet tp = reg.validate("torso", *tc);
-        if (!tp.was_given("activation")) torso.config.activation = nn::Activation::tanh;
-      }
+      const MlpTorso torso = *reg.make<MlpTorso>("torso", *tc, bctx);
       nn::MLPConfig a = torso.network(m.obs_dim, m.out_dim);
       a.output_gain = 0.01;  // CleanRL: actor head layer_init(std=0.01)
       m.actor.emplace(a, init);
@@ -673,8 +667,7 @@ void PpoAgent::train(TrialContext& ctx) {
       w.add("tree", std::span<const double>(leaves));
     }
     if (m.temperature) w.add("temperature", std::span<const double>(m.temperature->state()));
-    ctx.save_state(w);
-    w.write(ckpt);
+    ctx.write_checkpoint(w);
   };
   auto restore = [&](const nn::CheckpointReader& r) {
     start_iter = r.read_int("ppo/iter");

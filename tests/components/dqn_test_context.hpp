@@ -44,7 +44,9 @@ class TestContext final : public TrialContext {
   TestContext(TrialConfig config, std::uint64_t seed, std::int64_t budget,
               std::int64_t eval_every = 0, int eval_episodes = 10)
       : config_(std::move(config)), root_(seed), budget_(budget), eval_every_(eval_every),
-        eval_episodes_(eval_episodes) {}
+        eval_episodes_(eval_episodes) {
+    apply_role_defaults(config_, component_registry());  // as the runner does
+  }
 
   const TrialConfig& config() const override { return config_; }
   const ComponentRegistry& registry() const override { return component_registry(); }

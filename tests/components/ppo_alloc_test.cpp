@@ -1,4 +1,4 @@
-// ppo's rollout allocates nothing on the heap per env step (issue 10, Performance): after a
+// ppo's rollout allocates nothing on the heap per env step (docs/performance.md): after a
 // warm-up rollout, no heap allocation between two consecutive env steps of one rollout, for
 // the mlp and lstm torsos, discrete (CartPole-v1) and continuous (Pendulum-v1, with
 // normalize running). Measured through the context's on_env_steps, which ppo calls after every
@@ -34,7 +34,9 @@ using erts::testing::heap_allocations;
 class AllocContext final : public TrialContext {
  public:
   AllocContext(TrialConfig config, std::int64_t budget, std::int64_t per_iter)
-      : config_(std::move(config)), root_(1), budget_(budget), per_iter_(per_iter) {}
+      : config_(std::move(config)), root_(1), budget_(budget), per_iter_(per_iter) {
+    apply_role_defaults(config_, component_registry());  // as the runner does
+  }
 
   const TrialConfig& config() const override { return config_; }
   const ComponentRegistry& registry() const override { return component_registry(); }
