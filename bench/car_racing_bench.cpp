@@ -3,8 +3,8 @@
 // measures it: 184 steps/s on this machine kind), and the same split into its two parts on the
 // same states: the physics step alone and the rasteriser alone (render_car_racing_state), so
 // the rasteriser's share of a step is their ratio in one run; each with render exact (argument
-// 0: Gymnasium's pixels) and fast (1: coverage straight into 96x96). Issue 15's target: >= 20x
-// Gymnasium's 184 steps/s with rendering.
+// 0: Gymnasium's pixels) and fast (1: coverage straight into 96x96). The target
+// (docs/performance.md): >= 20x Gymnasium's 184 steps/s with rendering.
 #include <benchmark/benchmark.h>
 
 #include <array>

@@ -2,8 +2,9 @@
 // 512; ReLU) on 64 x 64 x 4 inputs (CarRacing downscaled to 64x64 grayscale, 4 stacked frames),
 // batch 64, float: forward + backward (weight gradients, and the input gradients of every layer
 // above the first, as an agent's update needs them) per sample, beside the same GEMMs alone
-// (the same shapes through the same kernel on preallocated buffers). Issue 15's target: the
-// encoder within 2x of its own matrix products; the ratio of the two times in one run is it.
+// (the same shapes through the same kernel on preallocated buffers). The target
+// (docs/performance.md): the encoder within 2x of its own matrix products; the ratio of the
+// two times in one run is it.
 #include <benchmark/benchmark.h>
 
 #include <vector>

@@ -1,7 +1,7 @@
-// The effects analysis at scale (issue 12): a synthetic 2^12-cell, 10-seed study (40,960
-// trials) with every two-way interaction: 1 + 12 + 66 = 79 effects, 299 indicator columns.
-// One iteration = the whole analyse_effects call (SuiteSparseQR fit, 78 contrasts with their
-// standard errors, Type II sums of squares of every term, t-intervals).
+// The effects analysis at scale (docs/performance.md): a synthetic 2^12-cell, 10-seed study
+// (40,960 trials) with every two-way interaction: 1 + 12 + 66 = 79 effects, 299 indicator
+// columns. One iteration = the whole analyse_effects call (SuiteSparseQR fit, 78 contrasts with
+// their standard errors, Type II sums of squares of every term, t-intervals).
 //   build/effects_bench --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 

@@ -1,9 +1,9 @@
-// GRPO's update throughput (issue 4: "update samples/s on one core"): one minibatch step of
-// components/agents/grpo exactly as it runs it with manifests/defaults/grpo.yaml (policy MLP
+// GRPO's update throughput (update samples/s on one core, docs/performance.md): one minibatch step
+// of components/agents/grpo exactly as it runs it with manifests/defaults/grpo.yaml (policy MLP
 // 4-64-64-2 tanh, minibatch 512, CartPole's shapes): forward, log-probabilities at tau, the
 // surrogate's gradient through the categorical head, backward, global-norm clip, Adam. Reports
-// update samples/s (items_per_second). The forward-only variant is what an iteration whose
-// group returns are all equal costs (A = 0: grpo.cpp skips the backward pass).
+// update samples/s (items_per_second). The forward-only variant is what an iteration whose group
+// returns are all equal costs (A = 0: grpo.cpp skips the backward pass).
 #include <benchmark/benchmark.h>
 
 #include <vector>

@@ -1,7 +1,7 @@
 // components/nn: forward+backward time per sample for the MLP 64x64 (batch 64, CartPole
 // input 4, output 2) and an LSTM 128 (input 4, batch 16 x 32 steps), each beside the same-
-// shaped GEMMs alone (issue 2 section 6: MLP within 1.5x of its GEMMs), in float and double;
-// plus the per-step single-observation forward. The MLP runs on erts's kernels
+// shaped GEMMs alone (the target, docs/performance.md: MLP within 1.5x of its GEMMs), in float
+// and double; plus the per-step single-observation forward. The MLP runs on erts's kernels
 // (nn/kernels.hpp) at each instruction set this CPU has (argument 0 sse2, 1 avx2, 2 avx512f:
 // the same bits, different speed), beside the same products through the kernel and through
 // Eigen's GEMM.

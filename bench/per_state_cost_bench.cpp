@@ -1,11 +1,11 @@
-// Issue 11's cost split: in a ppo trial with per-state ERTS (erts_per_state, world_model
-// dynamics, uncertainty state_uncertainty_net at their defaults), the wall time spent training
-// the world model (and computing its chained errors) and the uncertainty net, against the
-// policy's own update (ppo's wall_policy_update_s), summed over the trial's rollouts. The
-// models must not cost more than the policy update: counter models_over_policy < 1.
-// CleanRL's ppo_continuous_action.py settings (1 env x 2048 steps, 10 epochs x 32 minibatches,
-// MLP 64x64) with observation normalisation, 4 rollouts; and the same with the LSTM 128 torso
-// of Table 4's full stack (num_minibatches 1: a minibatch is whole env rollouts).
+// The per-state models' cost split (docs/performance.md): in a ppo trial with per-state ERTS
+// (erts_per_state, world_model dynamics, uncertainty state_uncertainty_net at their defaults), the
+// wall time spent training the world model (and computing its chained errors) and the uncertainty
+// net, against the policy's own update (ppo's wall_policy_update_s), summed over the trial's
+// rollouts. The models must not cost more than the policy update: counter models_over_policy < 1.
+// CleanRL's ppo_continuous_action.py settings (1 env x 2048 steps, 10 epochs x 32 minibatches, MLP
+// 64x64) with observation normalisation, 4 rollouts; and the same with the LSTM 128 torso of Table
+// 4's full stack (num_minibatches 1: a minibatch is whole env rollouts).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>

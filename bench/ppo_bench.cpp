@@ -1,4 +1,4 @@
-// PPO's end-to-end throughput on BipedalWalker-v3, one core (issue 10, Performance): env steps
+// PPO's end-to-end throughput on BipedalWalker-v3, one core (docs/performance.md): env steps
 // per second of a whole trial (rollout + update, as study::run_trial runs it from a manifest)
 // against the same build's env-only steps per second (the walker stepped with uniform random
 // actions, auto-reset, as box2d_bench does it).
@@ -11,7 +11,7 @@
 //                      512, num_minibatches 4, update_epochs 10: 2 rollouts = kSteps env steps
 //   BM_PpoMlpRatio     env-only and BM_PpoMlp's trial alternated kRounds times; counter `ratio`
 //                      (and a printed line) is the median of the per-round ratios
-//                      (PPO steps/s / env-only steps/s). Issue 10 asks for >= 0.6.
+//                      (PPO steps/s / env-only steps/s). The target is >= 0.6.
 //                      `cpu_ratio` is the same from this thread's CPU time, which a core
 //                      shared with other processes distorts less than wall time.
 //
@@ -167,7 +167,7 @@ void BM_PpoMlpRatio(benchmark::State& state) {
     std::sort(ratios.begin(), ratios.end());
     std::sort(cpu_ratios.begin(), cpu_ratios.end());
     const double median = ratios[kRounds / 2], cpu_median = cpu_ratios[kRounds / 2];
-    std::printf("median ratio ppo mlp / env-only: %.3f wall, %.3f cpu (issue 10 asks >= 0.6)\n",
+    std::printf("median ratio ppo mlp / env-only: %.3f wall, %.3f cpu (target >= 0.6)\n",
                 median, cpu_median);
     state.counters["ratio"] = median;
     state.counters["cpu_ratio"] = cpu_median;

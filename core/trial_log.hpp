@@ -1,6 +1,6 @@
 // What one trial records: named curves of (x, y) points, and the digest over them.
 //
-// Stable curve names (they become metric arguments and table columns; see README):
+// Stable curve names (they become metric arguments and table columns; see docs/manifests.md):
 //   eval_return, eval_length   x = env steps at the evaluation point, y = mean over episodes
 //   return, length             x = env steps at the end of a training episode
 //   true_return                x as `return`: the unshaped return where reward shaping is on

@@ -1,19 +1,20 @@
-# CarRacing-v3 from pixels (issue 15; the paper's unfinished Section 6.4): PPO with the conv
-# torso, a fixed temperature against per-state ERTS on the encoder's latent, 3 seeds.
+# CarRacing-v3 from pixels (the paper's unfinished Section 6.4): PPO with the conv torso, a
+# fixed temperature against per-state ERTS on the encoder's latent and a fixed-tau control at
+# per-state ERTS's mean tau, 3 seeds.
+# Cost: 9 trials x 250,000 agent steps, about 31 min on 2 cores (338-442 s a trial, 566-739
+# agent steps/s, most of it the encoder's update: 4 epochs of forward + backward).
 # Not part of `make study`: its own run,
 #   build/erts run manifests/carracing_erts.yaml --checkpoint-every 300
-# resumable (rerun the same command). Measured: the 9 trials x 250,000 agent steps ran in
-# 31 min on 2 cores (338-442 s a trial, 566-739 agent steps/s, most of it the encoder's
-# update: 4 epochs of forward + backward; a loaded pilot had guessed ~1.5 h). render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon
+# resumable (rerun the same command). Report: docs/carracing-erts/ (docs/results.md).
+#
+# Renderer: render: fast (envs/box2d/car_racing_render.hpp) draws the frame from polygon
 # coverage (0.16 ms a frame against 1.5 ms for Gymnasium's exact pixels; it differs at edges:
 # 17.6% of the recorded frames' pixels, mean |difference| 0.26 a channel; exact inside uniform
-# regions); `render: exact` gives Gymnasium's pixels at ~1.3 ms more a frame. The renderer is
-# not neutral: manifests/carracing_render.yaml (session 11) trained the fixed tau = 1 cell on
-# both, and on exact frames it ended lower (final rolling-20 509.5 against 737.7): compare
-# temperatures within one renderer, and use exact for claims about Gymnasium's env. docs/carracing-erts/ is this manifest's run (session 10) with render
-# fast as it is now; a first run (session 8) drew faint stripes at tile seams and no reward
-# counter (README, Status). Trial ids name configurations, not renderers: a renderer change
-# must be rerun into a new --out, or the old store's trials are taken as finished.
+# regions; docs/fidelity.md); `render: exact` gives Gymnasium's pixels at ~1.3 ms more a frame.
+# The renderer is not neutral (manifests/carracing_render.yaml, docs/carracing-render/):
+# compare temperatures within one renderer, and use exact for claims about Gymnasium's env.
+# Trial ids name configurations, not renderers: a renderer change must be rerun into a new
+# --out, or the old store's trials are taken as finished.
 #
 # Observation: the 96 x 96 x 3 frame shrunk as the RL Zoo does for CarRacing (64 x 64 by area,
 # grayscale, 2 stacked frames; hyperparams/ppo.yml's CarRacing entry and the sb3/ppo_lstm-

@@ -4,13 +4,11 @@
 # `render: exact` (Gymnasium's pixels, all 30 recorded frames equal, ~1.5 ms a frame). This runs
 # carracing_erts.yaml's fixed tau = 1 cell on both, 3 seeds: the fast cell's configuration is
 # that manifest's, so its trials have the same ids and must reproduce the digests of
-# docs/carracing-erts/ (session 10); the exact cell is the same agent on Gymnasium's frames.
-# Not part of `make study`:
+# docs/carracing-erts/; the exact cell is the same agent on Gymnasium's frames.
+# Cost: 6 trials x 250,000 agent steps; an exact trial takes ~2.4x a fast one (834 s against
+# ~350 s on one core). Not part of `make study`:
 #   build/erts run manifests/carracing_render.yaml --checkpoint-every 300
-# resumable. Report: docs/carracing-render/ (session 11): the fast trials reproduced session
-# 10's digests; on exact frames the agent ends lower (final rolling-20 509.5 against 737.7,
-# best rolling-20 719.1 against 818.3, every seed), the curves parting after ~225k agent
-# steps. An exact trial takes ~2.4x a fast one (834 s against ~350 s on an idle core).
+# resumable. Report: docs/carracing-render/ (docs/results.md).
 study: carracing-render
 title: "CarRacing-v3: PPO + conv torso (fixed tau = 1) on render fast vs exact, {seeds} seeds"
 base:

@@ -1,5 +1,5 @@
 # Which of DQN's unstated settings move ERTS's final tau and DQN's learning speed toward the
-# paper's Table 1 (issue 12)? The paper gives none of DQN's settings. Its ERTS (kappa = 0.5)
+# paper's Table 1? The paper gives none of DQN's settings. Its ERTS (kappa = 0.5)
 # ends at tau 1.378 in [0.1, 2.0]; with tau = tau_min + (tau_max - tau_min) d / (d + kappa)
 # (Eq. 1) that is a window-mean |TD error| d = 1.03, where ours is near 0.24 with the defaults
 # of defaults/dqn.yaml. Six open settings, two levels each (the first listed
@@ -7,8 +7,8 @@
 #   A loss                  Huber (delta 1, SB3) | squared (delta 1e6: never clipped, CleanRL)
 #   B agent.lr              1e-3 (torch's Adam) | 2.5e-4 (CleanRL dqn.py)
 #   C agent.target_update   500 (CleanRL) | 100
-#   D agent.learning_starts 500 (issue 3) | 1000
-#   E agent.train_freq      1 (issue 3) | 4 (SB3)
+#   D agent.learning_starts 500 (erts's default) | 1000
+#   E agent.train_freq      1 (erts's default) | 4 (SB3)
 #   F torso.width           64 (SB3) | 128
 # A 2^(6-1) half fraction, F = ABCDE (I = ABCDEF, resolution VI): 32 cells x 5 seeds = 160
 # trials of 10,000 env steps (Table 1's budget), ERTS kappa = 0.5 as in the paper's row.
@@ -20,6 +20,10 @@
 # Responses: final(tau) and the typical |TD error| d at the end (mean_last(5, signal)): the
 # TD-error scale the paper's final tau pins down; mean(eval_return) over the 20 evaluation
 # points: learning speed (area under the learning curve / 20); peak(eval_return).
+#
+# Cost: 160 trials, about 6.5 min with 2 workers:
+#   make study MANIFEST=manifests/dqn_protocol_factorial.yaml
+# Report: docs/dqn-protocol-factorial/; docs/results.md.
 study: dqn-protocol-factorial
 title: "DQN protocol factorial: 2^(6-1) over DQN's open settings, ERTS kappa = 0.5, CartPole-v1"
 include: [defaults/dqn.yaml]

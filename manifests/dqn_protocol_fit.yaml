@@ -1,4 +1,4 @@
-# Which DQN protocol fits the paper's Table 1 best? (issue 12). The paper states none of DQN's
+# Which DQN protocol fits the paper's Table 1 best? The paper states none of DQN's
 # settings; dqn_protocol_factorial.yaml showed which of them move ERTS's final tau and the
 # learning speed, for one strategy. This study is the search for all six strategies of Table 1:
 # the six open settings of dqn_protocol_factorial.yaml in a full 2^6 (64 protocols) x Table 1's
@@ -16,6 +16,8 @@
 # of D on purpose: it is the claim the fitted table then tests, not a target to fit.
 #   make study MANIFEST=manifests/dqn_protocol_fit.yaml OUT=out/dqn-protocol-fit
 #   scripts/dqn-protocol-fit out/dqn-protocol-fit
+# Cost: 1,152 trials, about 22 min with 2 workers. Its ranking is in docs/results.md (no
+# report folder of its own).
 study: dqn-protocol-fit
 title: "Table 1's six strategies over DQN's 2^6 open settings, fit seeds 100-102"
 include: [table1_cartpole_dqn.yaml]

@@ -1,4 +1,4 @@
-# The paper's Table 1 at the DQN protocol that fits it best (issue 12): the same six strategies,
+# The paper's Table 1 at the DQN protocol that fits it best: the same six strategies,
 # budget and evaluation as table1_cartpole_dqn.yaml (included; its defaults stay the committed
 # Table 1), with the protocol that manifests/dqn_protocol_fit.yaml's search ranked first by the
 # criterion stated there, on fit seeds 100-102 (`scripts/dqn-protocol-fit out/dqn-protocol-fit`:
@@ -6,6 +6,9 @@
 # 0-9, which the fit never saw. The protocol: squared TD loss (CleanRL), Adam lr 2.5e-4
 # (CleanRL), hard target update every 100 steps, 1,000 random steps first, one update per step,
 # two hidden layers of 128.
+# Cost: 60 trials, 166 s of trial wall time:
+#   make study MANIFEST=manifests/table1_cartpole_dqn_fitted.yaml
+# Report: docs/table1-fitted/; docs/results.md.
 study: table1-cartpole-dqn-fitted
 title: "CartPole-v1, DQN, 10,000 env steps (paper Table 1) at the fitted protocol"
 include: [table1_cartpole_dqn.yaml]

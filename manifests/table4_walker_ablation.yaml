@@ -27,6 +27,11 @@
 #                     (on in every cell, so "No prioritized replay" removes the policy's replay
 #                     only); the chained error is cut at episode ends (components/world_model).
 #   uncertainty       state_uncertainty_net defaults.
+#
+# Cost: 35 trials, 20.0M env steps, about 1 h on 2 cores. Part of `make study`; alone
+# (resumable from each trial's checkpoint):
+#   build/erts run manifests/table4_walker_ablation.yaml
+# Report: docs/table4/; docs/results.md.
 study: table4-walker-ablation
 title: "Per-state ERTS stack on BipedalWalker-v3 (Table 4): leave-one-out, 400 episodes, {seeds} seeds"
 base:

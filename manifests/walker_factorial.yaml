@@ -1,4 +1,4 @@
-# The six factors of Table 4 in a full 2^6 factorial (issue 12): 64 cells x 3 seeds = 192
+# The six factors of Table 4 in a full 2^6 factorial: 64 cells x 3 seeds = 192
 # trials of Table 4's protocol (400 episodes, max_episode_steps 2000; every setting pinned in
 # table4_walker_ablation.yaml, included below). A leave-one-out design (Table 4) measures each
 # component against the full stack only; the factorial also estimates every two-way
@@ -11,6 +11,7 @@
 # Levels: the first listed is the full stack's ("on"), the second the Table 4 "off" level.
 # "Small network" depends on the torso: the LSTM's 128 hidden units -> 32 (as Table 4), the
 # MLP's 64 -> 16 (the same quarter), through a conditional override (study/manifest.hpp).
+# Report: docs/walker-factorial/ (with the half fraction's estimates beside); docs/results.md.
 study: walker-factorial
 title: "Table 4's six factors, full 2^6 factorial, 400 episodes, {seeds} seeds"
 include: [table4_walker_ablation.yaml]

@@ -1,4 +1,4 @@
-# Table 4's six factors in a 2^(6-1) half fraction (issue 12): F = ABCDE (F = width, the
+# Table 4's six factors in a 2^(6-1) half fraction: F = ABCDE (F = width, the
 # sixth listed factor), defining relation I = ABCDEF, resolution VI: main effects are aliased
 # with five-factor interactions and two-way interactions with four-factor ones, so every main
 # effect and two-way interaction is estimable from 32 cells x 3 seeds = 96 trials, half of
@@ -6,6 +6,7 @@
 # levels as walker_factorial.yaml (see there); about 2.7 h on two cores, its own target:
 #   make study MANIFEST=manifests/walker_half_fraction.yaml OUT=out/walker-half-fraction
 # Once both have run, their effects tables side by side show what the half fraction gives up.
+# Report: docs/walker-half-fraction/; docs/results.md.
 study: walker-half-fraction
 title: "Table 4's six factors, half fraction 2^(6-1) (I = ABCDEF, resolution VI), {seeds} seeds"
 include: [table4_walker_ablation.yaml]

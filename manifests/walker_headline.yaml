@@ -1,10 +1,13 @@
 # The paper's long run (Section 6): the full per-state ERTS stack of Table 4 on
 # BipedalWalker-v3 (2,000-step cap) for 20,000 episodes, 3 seeds. The paper's best 50-episode
-# rolling mean was 289.1 (never solved). Up to 40M env steps a seed: hours per seed on one
-# core. Not part of `make study`; each trial checkpoints (latest.ckpt every 5 minutes,
-# best.ckpt by rolling-50 return) and resumes when the command is run again:
+# rolling mean was 289.1 (never solved).
+# Cost: 22-40M env steps a seed at the episode lengths measured so far (the budget caps it at
+# 40M), 2-4 h a seed on one core (docs/results.md). Not part of `make study`; each trial
+# checkpoints (latest.ckpt every 5 minutes, best.ckpt by rolling-50 return) and resumes when
+# the command is run again:
 #   build/erts run manifests/walker_headline.yaml --checkpoint-every 300
-# Status: written and validated (`erts explain`), not yet run.
+# Report: docs/walker-headline/ (a partial run, to about 6.2M env steps a seed, reported from
+# its checkpoints; docs/results.md).
 study: walker-headline
 title: "The per-state ERTS stack on BipedalWalker-v3, 20,000 episodes, {seeds} seeds"
 base:

@@ -2,11 +2,15 @@
 # a seed, with and without per-state ERTS, using the RL Baselines3 Zoo's PPO hyperparameters
 # for it (hyperparams/ppo.yml: n_envs 32, n_steps 2048, batch 64, gamma 0.999, gae_lambda
 # 0.95, 10 epochs, lr 3e-4, clip 0.18, ent_coef 0, obs and reward normalisation), the
-# standard 1,600-step limit. Not part of `make study`: about 5M x 2 x 5 = 50M env steps,
-# hours on 2 cores (resumable: `erts run` again continues each trial from its checkpoint).
+# standard 1,600-step limit. Four variants: the Zoo's PPO, with per-state ERTS in [0.5, 1.5],
+# with the range walker_tune.yaml chose ([0.3, 1.0]), and its fixed-tau control.
+# Cost: 4 x 5 seeds x 5M = 100M env steps; a trial takes 360-394 s without and ~485 s with the
+# world model and uncertainty net on one core. Not part of `make study` (resumable: `erts run`
+# again continues each trial from its checkpoint):
+#   build/erts run manifests/walker_solve.yaml --checkpoint-every 300
 # Anchors: the paper never solved it (289.1 best rolling-50); the Zoo's benchmark reports PPO
 # 287.9 at 5M steps (deterministic evaluation); CleanRL reports PPO 172 +- 96 at 8M (10 seeds).
-# Status: all four variants run, seeds 0-4 (docs/walker-solve/, README "Status"); none solved.
+# Report: docs/walker-solve/ (docs/results.md).
 study: walker-solve
 title: "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without per-state ERTS"
 base:

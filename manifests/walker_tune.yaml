@@ -7,8 +7,10 @@
 # minibatches); per-state ERTS as walker_solve.yaml has it; a lower tau range [0.3, 1.0] (a
 # narrower policy at states the world model knows, which is where the training return is lost
 # to noise: the greedy evaluation scores ~30 above it); and both.
-# Status (session 7): 10 of 12 trials run (docs/walker-tune/); the last cell (ERTS [0.3, 1.0]
-# with 8 envs) was stopped to give its cores to walker_solve's tuned variant: `erts run` resumes it.
+# Not part of `make study`; resumable:
+#   build/erts run manifests/walker_tune.yaml --checkpoint-every 300
+# Report: docs/walker-tune/, 10 of the 12 trials (the cell "Zoo + ERTS [0.3, 1.0], 8 envs" has
+# not run; the same command runs it); docs/results.md.
 study: walker-tune
 title: "BipedalWalker-v3 tuning search (seeds 100-101, 5M env steps)"
 base:

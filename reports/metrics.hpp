@@ -1,7 +1,7 @@
 // Per-trial metrics: one number from one trial's logged curves, named by an expression string
 // that a manifest's `metrics:` list and a table's `columns:` use verbatim.
 //
-// Definitions (README quotes this block). C is a curve name from core/trial_log.hpp
+// Definitions (docs/manifests.md quotes this block). C is a curve name from core/trial_log.hpp
 // (eval_return, return, length, tau, signal, ...); its points (x_i, y_i), i = 1..n, are taken
 // in logged order. X is a number (e.g. 200, -100, 0.5, 2e3); N a positive integer; `op` one of
 // >  >=  <  <=  and "y op X" is the comparison of a point's y with X.

@@ -1,5 +1,5 @@
 // Trials that have not finished but have a checkpoint: a long trial (the walker's 20,000-episode
-// run) stopped by a time limit, a kill or the end of a session. `erts report` shows their curves
+// run) stopped by a time limit, a kill or a logout. `erts report` shows their curves
 // so far in a section of its own, apart from the finished trials' tables, so that "how far did
 // it get" is answered from the disk alone. A trial's checkpoint directory
 // (DIR/checkpoints/<trial id>/) holds latest.ckpt (the runner's log curves and env-step count,

@@ -365,11 +365,12 @@ ComponentInfo DqnAgent::info() {
       spec::integer("batch", "64", "transitions per update; default: rl-zoo CartPole DQN")
           .at_least(1),
       spec::integer("learning_starts", "500",
-                    "env steps of uniform random actions before learning; default: issue 3 "
-                    "(the paper's anneal final taus fit 500)")
+                    "env steps of uniform random actions before learning; default: the "
+                    "paper's anneal final taus (0.195, 0.293) fit 500 (CleanRL 10000, SB3 100)")
           .at_least(1),
-      spec::integer("train_freq", "1", "env steps per update; default: issue 3 (train every "
-                                       "step)")
+      spec::integer("train_freq", "1", "env steps per update; default: every step, erts's "
+                                       "choice (CleanRL 10, SB3 4; its effect is measured: "
+                                       "docs/results.md, DQN protocol factorial)")
           .at_least(1),
       spec::integer("target_update", "500",
                     "env steps between target updates; default: CleanRL dqn.py "

@@ -10,7 +10,7 @@ namespace erts {
 class UniformReplay final : public Replay {
  public:
   struct Config {
-    std::int64_t capacity = 10000;  // CleanRL dqn.py buffer_size (also issue 3's default)
+    std::int64_t capacity = 10000;  // CleanRL dqn.py buffer_size
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

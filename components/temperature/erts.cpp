@@ -15,8 +15,8 @@ Schema erts_schema(bool with_signal) {
               spec::real("kappa", "1.0", "signal scale at which tau is mid-range (Eq. 1); the "
                                          "paper tunes it per env (0.5..50), gives no default")
                   .above(0.0),
-              spec::integer("window", "100", "W: signals averaged into d (paper Sec. 3.1; 100 "
-                                             "as issue 3 fixes)")
+              spec::integer("window", "100", "W: signals averaged into d (paper Sec. 3.1, which "
+                                             "gives no W; 100: erts's choice)")
                   .at_least(1)};
   if (with_signal)
     s.push_back(spec::choice("signal", "td_error", kSignals,

@@ -27,7 +27,8 @@ class ErtsTemperature final : public Temperature {
     double tau_max = 2.0;
     double kappa = 1.0;    // > 0; the paper sweeps it per env (0.5, 2.0 on CartPole; 1, 5 on
                            // MountainCar; 50 and 0.5 for GRPO): no paper-wide default
-    int window = 100;      // W: number of recent signals averaged (issue 3: 100)
+    int window = 100;      // W: number of recent signals averaged (the paper gives
+                           // no W; 100 is erts's choice)
     std::string signal = "td_error";  // td_error | reward_std | mean_abs_advantage
     static Config from(const ParamSet& p);
   };

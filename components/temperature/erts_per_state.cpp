@@ -91,7 +91,8 @@ void ErtsPerStateTemperature::log(TrialLog& log, double x) const {
   log.series("u_std").add(x, u_std_);
   log.series("tau_s_mean").add(x, tau_mean_);
   log.series("tau_s_std").add(x, tau_std_);
-  // Wall-clock (kept out of the digest by its wall_ prefix): the cost split of issue 11.
+  // Wall-clock (kept out of the digest by its wall_ prefix): the models' cost split
+  // (bench/per_state_cost_bench.cpp, docs/performance.md).
   log.series("wall_world_model_s").add(x, wall_wm_);
   log.series("wall_uncertainty_s").add(x, wall_un_);
 }

@@ -1,4 +1,4 @@
-// `erts_per_state`: per-state ERTS (issue 11; the paper, Sec. 6). Eq. 1 with the state's own
+// `erts_per_state`: per-state ERTS (the paper, Sec. 3.3 and 6). Eq. 1 with the state's own
 // uncertainty in place of a global error signal:
 //     tau(s) = tau_min + (tau_max - tau_min) u(s) / (u(s) + kappa),
 // u(s) >= 0 the `uncertainty` role's estimate (state_uncertainty_net) of the `world_model`

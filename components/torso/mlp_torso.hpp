@@ -13,7 +13,7 @@ namespace erts {
 
 struct MlpTorso {
   struct Config {
-    int width = 64;  // SB3's DQN/PPO net_arch [64, 64] (issue 3: MLP 64x64)
+    int width = 64;  // SB3's DQN/PPO net_arch [64, 64]
     int depth = 2;
     nn::Activation activation = nn::Activation::relu;  // SB3 DQN and CleanRL dqn.py use ReLU
     static Config from(const ParamSet& p);

@@ -1,7 +1,7 @@
 // World model `dynamics` (role world_model; provides "world_model"): an MLP f(s, a) that
 // predicts the state change, s' ~ s + f(s, a), trained after every rollout on the agent's
 // recent transitions, and the signal it gives per-state ERTS: the H-step chained prediction
-// error (issue 11; the paper, Sec. 6, H = 5).
+// error (the paper, Sec. 6, H = 5).
 //
 // Data. The transitions a per-state agent shows its temperature (RolloutTransitions): s_t and
 // s_{t+1} in the observation space the policy sees (normalised by ppo's `normalize` role when

@@ -82,7 +82,7 @@ Schema car_racing_schema() {
   ParamSpec render = typed_spec("render", ParamType::Enum, "exact",
                                 "exact: Gymnasium's pixels (a 1000x800 canvas shrunk to 96x96); fast: each "
                                 "polygon's exact area coverage straight into the 96x96 frame (differs at "
-                                "edges: README, CarRacing)");
+                                "edges: docs/fidelity.md, CarRacing-v3)");
   render.choices = {"exact", "fast"};
   s.push_back(render);
   // Observation wrappers (envs/image_wrappers.hpp): off by default, so the env is Gymnasium's.

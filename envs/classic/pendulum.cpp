@@ -74,10 +74,10 @@ StepResult Pendulum::do_step_continuous(std::span<const float> a, std::span<floa
   // (np.float32 ** int) is promoted to float64 by the power ufunc: float64 pow of the float32
   // value, whose square is exact in float64, taken here as u * u (on AVX512_SKX numpy's loop is
   // SVML's pow, assumed exact on squares, not ported); the sum is left to right.
-  // Issue 16 (a 1-ulp reward difference with full-precision actions) is not in this expression:
+  // A 1-ulp reward difference seen with full-precision actions is not in this expression:
   // it is np.sin in the dynamics below, SVML's on AVX512_SKX (the recordings, and erts) but
   // libm's on CPUs without AVX-512, which moves the float64 state by ulps
-  // (tests/envs/classic_box_action_reward_test.cpp reproduces the issue's value that way).
+  // (tests/envs/classic_box_action_reward_test.cpp reproduces that value that way).
   const double costs = np::pow2(angle_normalize(th)) + 0.1 * np::pow2(thdot) + 0.001 * (u * u);
   if (cfg_.ode.integrator == Integrator::Cvode) {
     cvode_->advance(s_, u, dt);

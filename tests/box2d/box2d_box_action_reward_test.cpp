@@ -1,4 +1,4 @@
-// Issue 16 for the Box2D envs with a Box action space (BipedalWalker-v3,
+// Full-precision actions for the Box2D envs with a Box action space (BipedalWalker-v3,
 // BipedalWalkerHardcore-v3, LunarLanderContinuous-v3): driven with full-precision float32
 // actions, each reward checked bit for bit against a reference evaluated here from Gymnasium's
 // reward expression (3f0476a8c) on the env's own bodies, numpy 1.24's promotions spelled out.

@@ -2,9 +2,9 @@
 // system against its closed form (episode ends and the rollout's end included), Eq. 1 of
 // tau(s) at u = 0, u = kappa and u -> inf, the two models' losses and whole-chain gradients
 // against finite differences, ppo on Pendulum-v1 with erts_per_state (runs, pure function of
-// its seed, logs its curves, tau varies across states), and the cost split of issue 11 (the
-// models' wall time against the policy update's). The composition rules are checked through
-// the binary in tests/cli/erts_per_state_rules_test.cpp.
+// its seed, logs its curves, tau varies across states), and the cost split (the models' wall
+// time against the policy update's; per_state_cost_bench measures it, docs/performance.md).
+// The composition rules are checked through the binary in tests/cli/erts_per_state_rules_test.cpp.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -327,9 +327,10 @@ TEST(ErtsPerStatePpo, MissingRolesAreClearErrors) {
                BadInput);
 }
 
-// Issue 11: the world model and the uncertainty net must not cost more than the policy's own
-// update. CleanRL's Pendulum settings (1 env x 2048 steps, 10 epochs x 32 minibatches, MLP 64x64)
-// with the models' defaults; prints the split (wall clock: asserted with a margin, below).
+// The cost split: the world model and the uncertainty net must not cost more than the policy's
+// own update. CleanRL's Pendulum settings (1 env x 2048 steps, 10 epochs x 32 minibatches,
+// MLP 64x64) with the models' defaults; prints the split (wall clock: asserted with a margin,
+// below).
 TEST(ErtsPerStateCost, ModelsCostLessThanThePolicyUpdate) {
   const TrialConfig cfg = pendulum_config(4 * 2048, {{"agent.num_envs", "1"},
                                                      {"agent.num_steps", "2048"},
@@ -350,8 +351,8 @@ TEST(ErtsPerStateCost, ModelsCostLessThanThePolicyUpdate) {
   std::printf("cost split over 4 rollouts of 2048 steps (Pendulum-v1): policy update %.3f s, "
               "world model %.3f s, uncertainty net %.3f s, models / policy = %.2f\n",
               pol, wm, un, (wm + un) / pol);
-  // Printed, not asserted: a timing is a benchmark's figure (per_state_cost_bench, README),
-  // never a test's pass condition.
+  // Printed, not asserted: a timing is a benchmark's figure (per_state_cost_bench,
+  // docs/performance.md), never a test's pass condition.
   EXPECT_GT(pol, 0.0);
   EXPECT_GT(wm, 0.0);
   EXPECT_GT(un, 0.0);

@@ -1,11 +1,12 @@
-// Issue 16: the Box-action classic envs (Pendulum-v1, MountainCarContinuous-v0) driven with
+// The Box-action classic envs (Pendulum-v1, MountainCarContinuous-v0) driven with
 // full-precision float32 actions, each reward checked bit for bit against a reference written
 // here from Gymnasium's expression (3f0476a8c) with numpy 1.24's promotions spelled out.
 //
 // Honesty note: the recorded test data (tests/data) has no Gymnasium recording with full-precision actions (the
 // recorded rollouts use actions rounded to six decimals). The only Gymnasium value for
-// full-precision actions is issue 16's data point, and that one was produced on a CPU where
-// numpy 1.24 computes float64 np.sin with libm rather than with SVML (see
+// full-precision actions is one step recorded by hand (Pendulum-v1, reset(seed=7), step 23),
+// and that one was produced on a CPU where numpy 1.24 computes float64 np.sin with libm
+// rather than with SVML (see
 // Issue16.StepTwentyThree below): the references here are therefore evaluations of Gymnasium's
 // expressions, not Gymnasium's own numbers, except where a recording is named.
 #include <gtest/gtest.h>
@@ -87,9 +88,9 @@ void pendulum_dynamics_reference(double* s, float action, Sin sin64) {
   s[1] = newthdot;
 }
 
-// The issue's action sequence: action_space.seed(7) then sample() per step. Box.sample on a
-// bounded float32 box: np_random.uniform(low, high, size=shape) in float64 (low -2.0, high 2.0),
-// then astype(float32).
+// The hand-recorded step's action sequence: action_space.seed(7) then sample() per step.
+// Box.sample on a bounded float32 box: np_random.uniform(low, high, size=shape) in float64
+// (low -2.0, high 2.0), then astype(float32).
 std::vector<float> issue16_actions(int n) {
   Generator g(7);
   std::vector<float> a(n);
@@ -98,7 +99,7 @@ std::vector<float> issue16_actions(int n) {
 }
 
 TEST(Issue16, StepTwentyThree) {
-  // reset(seed=7), actions from action_space.seed(7): the issue's step-23 action.
+  // reset(seed=7), actions from action_space.seed(7): the hand-recorded step-23 action.
   const auto actions = issue16_actions(24);
   ASSERT_EQ(double(actions[23]), -1.8242319822311401);
 
@@ -117,14 +118,14 @@ TEST(Issue16, StepTwentyThree) {
     pendulum_dynamics_reference(libm_state, actions[t], [](double x) { return std::sin(x); });
     const StepResult r = env.step(std::span<const float>(&actions[t], 1), obs);
     // The float32 observations agree although the float64 states differ in the last bits:
-    // the issue's "observations stay identical".
+    // the observations stay identical, as recorded.
     EXPECT_EQ(obs[0], static_cast<float>(std::cos(libm_state[0])));
     EXPECT_EQ(obs[1], static_cast<float>(std::sin(libm_state[0])));
     EXPECT_EQ(obs[2], static_cast<float>(libm_state[1]));
     erts_r23 = r.reward;
     libm_r23 = -libm_costs;
   }
-  // The issue's Gymnasium value (printed with %.17g), reproduced bit for bit by Gymnasium's
+  // The hand-recorded Gymnasium value (printed with %.17g), reproduced bit for bit by Gymnasium's
   // expressions once np.sin is libm's: the one ulp is in the state (np.sin in the dynamics),
   // not in the cost expression, which erts evaluates as Gymnasium does.
   EXPECT_EQ(libm_r23, -0.4473827828232019);

@@ -1,8 +1,8 @@
-// Does dqn learn? CartPole-v1 with the defaults of manifests/defaults/dqn.yaml (issue 3's
-// hyperparameters), seeds 0..9; the median over seeds of each trial's peak evaluation mean
-// (10 episodes per evaluation point) must reach a floor.
+// Does dqn learn? CartPole-v1 with the defaults of manifests/defaults/dqn.yaml, seeds 0..9;
+// the median over seeds of each trial's peak evaluation mean (10 episodes per evaluation
+// point) must reach a floor.
 //
-// 1. Issue 3's check: fixed tau 1.0 reaches a median peak of at least 400. The issue gives no
+// 1. The learn check: fixed tau 1.0 reaches a median peak of at least 400. A floor alone fixes no
 //    budget or evaluation policy. With Table 1's protocol (10,000 steps, behaviour policy) it
 //    cannot: softmax(Q / 1) over CartPole's small Q-gaps stays close to a coin flip, so the
 //    behaviour policy's return stays low however well the network has learned (measured:

@@ -2,7 +2,7 @@
 //
 // 1. Discrete: manifests/ppo_cartpole.yaml (the RL Zoo's CartPole-v1 hyperparameters), seeds
 //    0-4, 100,000 env steps: the median over seeds of the final rolling-10 training return
-//    (raw, unnormalised) must reach 450 (issue 10: within 150,000 steps).
+//    (raw, unnormalised) must reach 450 (the check allows up to 150,000 steps).
 // 2. Continuous: manifests/ppo_pendulum.yaml (the Zoo's Pendulum-v1 hyperparameters without
 //    gSDE), seeds 0-4, 200,000 env steps: the median final rolling-10 return must reach -400.
 //    A uniform random policy scores about -1,200 (tests/testdata random_episodes.json: Gymnasium's

@@ -1,6 +1,6 @@
 // Finite-difference gradient checking for tests/nn: the fourth-order central difference
 // (-f(2h) + 8f(h) - 8f(-h) + f(-2h)) / 12h in double, so truncation (O(h^4)) and rounding
-// (O(eps/h)) both stay far below the 1e-6 relative tolerance of issue 2.
+// (O(eps/h)) both stay far below the 1e-6 relative tolerance the nn tests require.
 #pragma once
 #include <gtest/gtest.h>
 

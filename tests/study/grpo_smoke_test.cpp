@@ -1,4 +1,4 @@
-// GRPO end to end on build/erts (issue 4): manifests/smoke_grpo.yaml run with --jobs 1 and
+// GRPO end to end on build/erts: manifests/smoke_grpo.yaml run with --jobs 1 and
 // --jobs 2 gives identical digests for every trial, `erts verify` re-runs them bit for bit, and
 // the logged curves obey the agent's contract (tau of iteration 0 is tau_max for ERTS, the
 // anneal follows i / N, group statistics are consistent).

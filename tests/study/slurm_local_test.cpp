@@ -232,7 +232,7 @@ TEST(SlurmLocal, SharedLockRefusesALiveOwnerAndTakesOverADeadOne) {
 // Another task's shard as a starting task leaves it for a moment: the empty file SQLite's open
 // creates, then the tables with no study recorded yet. Every reader of the folder lists the
 // shards (a task skips trials done elsewhere, a rerun, status, merge): none may fail on it.
-// The clean-clone CI of session 10 lost a trial to this (a task started beside another).
+// A task that started beside another once lost its trials to this ("no such table: meta").
 TEST(SlurmLocal, AShardItsTaskIsStillCreatingStopsNoReader) {
   const std::string dir = erts_test::fresh_dir("slurm_starting");
   auto d = erts_test::run_erts("run " + q(kSmoke) + " --out " + q(dir) +
@@ -272,7 +272,7 @@ TEST(SlurmLocal, AShardItsTaskIsStillCreatingStopsNoReader) {
 }
 
 // `erts status` on a local run's folder: its store is WAL, which the shards' unix-dotfile VFS
-// cannot open ("unable to open database file", before session 11), so it is read as the
+// cannot open ("unable to open database file"), so it is read as the
 // folder says; finished, and while a writer holds it open (a run in progress).
 TEST(SlurmLocal, StatusReadsALocalRunsStoreFinishedAndWhileItIsWritten) {
   const std::string dir = erts_test::fresh_dir("status_local");

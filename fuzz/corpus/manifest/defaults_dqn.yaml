@@ -1,10 +1,9 @@
 # DQN defaults for the paper's Tables 1-2 (include: [defaults/dqn.yaml]).
 #
 # The paper gives none of these values: it says only that every method shares "identical
-# network architecture, replay buffer, batch size, optimizer, and random seed". Each value
-# below is issue 3's choice, and the comment says which standard implementation it follows
-# (CleanRL's dqn.py, Stable-Baselines3's DQN, or PyTorch's own defaults) or that it follows
-# none. Override any of them in a study's base or with --set (e.g. --set agent.lr=3e-4).
+# network architecture, replay buffer, batch size, optimizer, and random seed". Each comment
+# below says which standard implementation a value follows (CleanRL's dqn.py,
+# Stable-Baselines3's DQN, or PyTorch's own defaults), or that it is erts's own choice. Override any of them in a study's base or with --set (e.g. --set agent.lr=3e-4).
 base:
   agent:
     type: dqn
@@ -13,9 +12,9 @@ base:
     batch: 64             # minibatch: SB3 rl-zoo's CartPole-v1 DQN (CleanRL 128, SB3 default 32)
     target_update: 500    # hard target copy every 500 env steps: CleanRL dqn.py target_network_frequency
     tau_polyak: 0         # 0 = hard copy (CleanRL dqn.py tau 1.0); > 0 = Polyak rate as SB3's tau
-    learning_starts: 500  # uniform random actions for the first 500 steps: issue 3's choice (CleanRL
+    learning_starts: 500  # uniform random actions for the first 500 steps: erts's choice (CleanRL
                           # 10000, SB3 100); the paper's anneal final taus (0.195, 0.293) fit 500
-    train_freq: 1         # one update per env step: issue 3's choice (CleanRL 10, SB3 4)
+    train_freq: 1         # one update per env step: erts's choice (CleanRL 10, SB3 4)
     huber_delta: 1.0      # Huber (smooth L1) loss, delta 1: SB3 DQN (F.smooth_l1_loss; CleanRL uses MSE)
     max_grad_norm: 10     # global gradient-norm clip: SB3 DQN max_grad_norm (CleanRL does not clip)
   torso:

@@ -6,6 +6,10 @@
 # exceeds 200; "(3 times)" = count of evaluation points at 500. Final tau = tau at the end.
 # The anneal runs over the budget counted from learning_starts: progress (t - 500) / 10,000,
 # so it ends at 2.0 - 1.9 * 0.95 = 0.195, as the paper prints.
+#
+# Cost: 60 trials, about 9 s with 2 workers. Part of `make study`; alone:
+#   build/erts run manifests/table1_cartpole_dqn.yaml
+# Report: docs/paper-run/table1-cartpole-dqn/; docs/results.md.
 study: table1-cartpole-dqn
 title: "CartPole-v1, DQN, 10,000 env steps (paper Table 1)"
 include: [defaults/dqn.yaml]

@@ -9,6 +9,10 @@
 # the paper's kappa = 1 and 5. Measured with 2 seeds, 15,000 steps: scale 100 and 1000 never
 # leave -200 (the shaping is drowned by the -1 per step), 20000 peaks at -130 to -200, 100000
 # at -100 to -155, the paper's range.
+#
+# Cost: 60 trials, about 15 s with 2 workers. Part of `make study`; alone:
+#   build/erts run manifests/table2_mountaincar_dqn.yaml
+# Report: docs/paper-run/table2-mountaincar-dqn/; docs/results.md.
 study: table2-mountaincar-dqn
 title: "MountainCar-v0 with shaped reward, DQN, 15,000 env steps (paper Table 2)"
 include: [defaults/dqn.yaml]

@@ -4,7 +4,11 @@
 # Peak = the best group-mean return over the iterations (the paper's 406.1 or -153.2 are no
 # single episode's return). Final tau = the tau the last group was sampled with.
 # The ERTS temperatures read one group's signal: window 1, so that the tau of iteration i
-# comes from group i-1 alone (issue 4).
+# comes from group i-1 alone.
+#
+# Cost: 100 trials, 99.3M env steps, 86 s with 2 workers. Part of `make study`; alone:
+#   build/erts run manifests/table3_grpo.yaml
+# Report: docs/paper-run/table3-grpo/; docs/results.md.
 study: table3-grpo
 title: "GRPO + ERTS (Table 3): CartPole-v1 150 iterations, MountainCar-v0 200 iterations, G = 20"
 include: [defaults/grpo.yaml]

@@ -27,6 +27,11 @@
 #                     (on in every cell, so "No prioritized replay" removes the policy's replay
 #                     only); the chained error is cut at episode ends (components/world_model).
 #   uncertainty       state_uncertainty_net defaults.
+#
+# Cost: 35 trials, 20.0M env steps, about 1 h on 2 cores. Part of `make study`; alone
+# (resumable from each trial's checkpoint):
+#   build/erts run manifests/table4_walker_ablation.yaml
+# Report: docs/table4/; docs/results.md.
 study: table4-walker-ablation
 title: "Per-state ERTS stack on BipedalWalker-v3 (Table 4): leave-one-out, 400 episodes, {seeds} seeds"
 base:
@@ -73,7 +78,7 @@ report:
       columns:
         - {metric: mean(length), label: "Mean length (all)"}
         - {metric: "mean_last(100, length)", label: "Mean length (last 100)"}
-        # No direction: a walker at the cap neither fell nor finished (docs/table4-seed0).
+        # No direction: a walker at the cap neither fell nor finished (docs/table4).
         - {metric: "frac_last(100, length >= 2000)", label: "Fraction at cap (last 100)", digits: 2,
            better: none}
       paper:
