@@ -34,7 +34,12 @@ if(ERTS_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(ERTS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 -g1 (after the build type's flags, so they win): ASan's own recommendation for speed
+  # with usable reports (line tables for its stack traces); measured on the project's 2-core
+  # machine, it halves a sanitized translation unit's compile time against -O2 -g
+  # (docs/performance.md). Results do not depend on it: no contraction, no fast-math.
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -151,7 +156,11 @@ add_executable(erts study/main.cpp)
 target_link_libraries(erts PRIVATE erts_study)
 set_target_properties(erts PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-# Tests: tests/<folder>/*_test.cpp, one executable per file, linked to that folder's module.
+# Tests: tests/<folder>/*_test.cpp, one executable per folder (<folder>_tests), linked to that
+# folder's module; ctest still runs every test case as a process of its own (gtest filters).
+# One executable a folder, not a file: each links the static libraries once (the links were
+# most of a clean build's test targets), and the heavy headers every test includes are
+# precompiled once for all of them (ERTS_TEST_PCH: gtest, the json library, Eigen).
 enable_testing()
 include(GoogleTest)
 set(_test_deps_rng erts_rng)
@@ -163,29 +172,41 @@ set(_test_deps_reports erts_reports)
 set(_test_deps_study erts_study)
 set(_test_deps_cli erts_study)
 set(_test_deps_learn erts_study)
+set(ERTS_TEST_PCH <gtest/gtest.h> <gmock/gmock.h> <nlohmann/json.hpp> <Eigen/Core> <filesystem>
+    <fstream> <functional> <map> <memory> <sstream> <string> <vector>)
+set(_pch_target "")
 foreach(folder rng envs box2d nn components reports study cli learn)
   file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${folder}/*_test.cpp")
-  foreach(t ${_tests})
-    get_filename_component(tn ${t} NAME_WE)
-    add_executable(${tn} ${t})
-    target_link_libraries(${tn} PRIVATE ${_test_deps_${folder}} GTest::gtest GTest::gtest_main GTest::gmock)
-    target_compile_definitions(${tn} PRIVATE
-      ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_TESTDATA_DIR="${ERTS_TESTDATA_DIR}"
-      ERTS_BINARY="$<TARGET_FILE:erts>")
-    if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn")
-      add_dependencies(${tn} erts)
-    endif()
-    if(folder STREQUAL "learn")
-      set(_label learn)
-    else()
-      set(_label unit)
-    endif()
-    gtest_discover_tests(${tn} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${_label}
-      WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
-  endforeach()
+  set(tn ${folder}_tests)
+  add_executable(${tn} ${_tests})
+  target_link_libraries(${tn} PRIVATE ${_test_deps_${folder}} Eigen3::Eigen GTest::gtest
+                        GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${tn} PRIVATE
+    ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_TESTDATA_DIR="${ERTS_TESTDATA_DIR}"
+    ERTS_BINARY="$<TARGET_FILE:erts>")
+  # One precompiled header for every test executable (their flags are the same).
+  if(_pch_target STREQUAL "")
+    target_precompile_headers(${tn} PRIVATE ${ERTS_TEST_PCH})
+    set(_pch_target ${tn})
+  else()
+    target_precompile_headers(${tn} REUSE_FROM ${_pch_target})
+  endif()
+  if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn")
+    add_dependencies(${tn} erts)
+  endif()
+  if(folder STREQUAL "learn")
+    set(_label learn)
+  else()
+    set(_label unit)
+  endif()
+  gtest_discover_tests(${tn} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${_label}
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endforeach()
-target_compile_definitions(build_info_test PRIVATE
-  ERTS_CMAKE="${CMAKE_COMMAND}" ERTS_GIT="${GIT_EXECUTABLE}")
+# The executables whose tests count heap allocations (tests/common/alloc_counter.hpp).
+target_sources(nn_tests PRIVATE tests/common/alloc_counter.cpp)
+target_sources(components_tests PRIVATE tests/common/alloc_counter.cpp)
+set_source_files_properties(tests/study/build_info_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "ERTS_CMAKE=\"${CMAKE_COMMAND}\";ERTS_GIT=\"${GIT_EXECUTABLE}\"")
 
 # tests/slurm: the Slurm backend against a real single-node Slurm (label slurm). The daemons are
 # a ctest fixture (tests/slurm/slurm-fixture.sh start|stop), so ctest stops them and removes
@@ -209,10 +230,10 @@ set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABEL
 
 # tests/box2d/car_racing_test.cpp decodes Gymnasium's recorded CarRacing frames (PNG).
 find_package(PNG REQUIRED)
-target_link_libraries(car_racing_test PRIVATE PNG::PNG)
+target_link_libraries(box2d_tests PRIVATE PNG::PNG)
 
 # tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
-add_dependencies(box2d23_interpose_test erts)
+add_dependencies(box2d_tests erts)
 
 # Fuzz targets: fuzz/<target>_fuzz.cpp, each defining LLVMFuzzerTestOneInput (fuzz/README.md).
 # Every build has each target's replay driver, <target>_fuzz_replay (fuzz/replay_main.cpp, no
