@@ -172,10 +172,11 @@ set(_test_deps_reports erts_reports)
 set(_test_deps_study erts_study)
 set(_test_deps_cli erts_study)
 set(_test_deps_learn erts_study)
+set(_test_deps_soak erts_study)
 set(ERTS_TEST_PCH <gtest/gtest.h> <gmock/gmock.h> <nlohmann/json.hpp> <Eigen/Core> <filesystem>
     <fstream> <functional> <map> <memory> <sstream> <string> <vector>)
 set(_pch_target "")
-foreach(folder rng envs box2d nn components reports study cli learn)
+foreach(folder rng envs box2d nn components reports study cli learn soak)
   file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${folder}/*_test.cpp")
   set(tn ${folder}_tests)
   add_executable(${tn} ${_tests})
@@ -191,11 +192,18 @@ foreach(folder rng envs box2d nn components reports study cli learn)
   else()
     target_precompile_headers(${tn} REUSE_FROM ${_pch_target})
   endif()
-  if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn")
+  # The tests' own code is glue around the libraries, which keep the build type's flags:
+  # compiled at -O1 (-O0 under the sanitizers), a test file takes about 0.7x (0.5x) the time,
+  # measured on the project's 2-core machine; its results do not depend on it (no contraction,
+  # no fast-math).
+  target_compile_options(${tn} PRIVATE $<IF:$<BOOL:${ERTS_SANITIZE}>,-O0,-O1>)
+  if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn" OR folder STREQUAL "soak")
     add_dependencies(${tn} erts)
   endif()
-  if(folder STREQUAL "learn")
-    set(_label learn)
+  # Labels: learn (does it learn: make test, not the sanitizers), soak (the fault soak: make
+  # test; under the sanitizers it takes 10 minutes of the 2 cores), unit (the rest).
+  if(folder STREQUAL "learn" OR folder STREQUAL "soak")
+    set(_label ${folder})
   else()
     set(_label unit)
   endif()

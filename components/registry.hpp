@@ -66,6 +66,14 @@ struct ComponentInfo {
   std::function<std::vector<std::string>(const ParamSet&)> needs;
   std::function<std::vector<std::string>(const ParamSet&)> provides;
   std::string alias_of;  // non-empty for an alias (erts_variance -> erts)
+  // The discount of the trial's returns, declared by the one component that sets it (dqn's
+  // gamma, ppo's advantage's gamma; grpo's returns are undiscounted sums: 1). What rules about
+  // "the discount" (a potential-based shaping's own) compare with, under every agent.
+  struct Discount {
+    std::string key;     // the parameter that holds it; "" when it is fixed
+    double fixed = 1.0;  // its value when key is ""
+  };
+  std::optional<Discount> discount;
   // Rules across keys that a per-key range cannot say (tau_min <= tau_max). Throws BadInput
   // whose message starts with the place of the offending key (ParamSet::where). Run by
   // validate() and make(), so a bad combination is rejected before any training starts.

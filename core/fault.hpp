@@ -1,4 +1,4 @@
-// Fault injection for the fault soak (scripts/fault-soak, tests/study/fault_soak_test.cpp): a
+// Fault injection for the fault soak (scripts/fault-soak, tests/soak/fault_soak_test.cpp): a
 // named point in a write path where the process can be made to die as a machine, an OOM killer
 // or a scheduler's time limit would kill it. Unset (every normal run), a point costs one load
 // of a flag.

@@ -983,26 +983,35 @@ Validated validate_cell(const RoleView& base, const std::string& where, const Co
       }
     }
   }
-  // Potential-based shaping keeps the optimal policy only with the agent's own discount
-  // (Ng, Harada & Russell 1999: F = gamma * phi(s') - phi(s)).
-  const Checked* agent = nullptr;
+  // Potential-based shaping keeps the optimal policy only with the discount the returns use
+  // (Ng, Harada & Russell 1999: F = gamma * phi(s') - phi(s)): the one a component of this
+  // configuration declares (ComponentInfo::discount: dqn's gamma, ppo's advantage's, grpo 1).
+  const Checked* discounter = nullptr;
   for (const auto& c : checked)
-    if (c.role == "agent") agent = &c;
+    if (c.info && c.info->discount) discounter = &c;
   for (const auto& c : checked) {
     const auto& can = c.params().canonical();
     auto sg = can.find("shaping_gamma");
-    if (sg == can.end() || !agent) continue;
+    if (sg == can.end() || !discounter) continue;
     auto on = can.find("reward_shaping");
     if (on != can.end() && on->second != "true") continue;
-    auto g = agent->params().canonical().find("gamma");
-    if (g == agent->params().canonical().end()) continue;
-    auto sgv = parse_double(sg->second), gv = parse_double(g->second);
+    const ComponentInfo::Discount& d = *discounter->info->discount;
+    std::optional<double> gv = d.fixed;
+    std::string what = discounter->owner + "'s discount (" + short_number(d.fixed) +
+                       ": its returns are undiscounted)";
+    if (!d.key.empty()) {
+      gv = parse_double(discounter->params().canonical().at(d.key));
+      const std::string gw = discounter->params().where(d.key);
+      what = discounter->owner + "." + d.key + " (" + short_number(gv.value_or(0)) + ", " +
+             (gw.empty() ? where_of(discounter->role) : gw) + ")";
+    }
+    auto sgv = parse_double(sg->second);
     if (sgv && gv && *sgv != *gv) {
       std::string w = c.params().was_given("shaping_gamma") ? c.params().where("shaping_gamma")
                                                           : where_of(c.role);
-      fail(w, c.owner + ".shaping_gamma (" + short_number(*sgv) + ") must equal " + agent->owner +
-                  ".gamma (" + short_number(*gv) + ") when reward shaping is on (potential-based "
-                  "shaping keeps the optimal policy only with the agent's discount)");
+      fail(w, c.owner + ".shaping_gamma (" + short_number(*sgv) + ") must equal " + what +
+                  ", the discount of this trial's returns, when reward shaping is on "
+                  "(potential-based shaping keeps the optimal policy only with that discount)");
     }
   }
   return out;

@@ -38,6 +38,7 @@ ComponentInfo GaeAdvantage::info() {
   ComponentInfo i;
   i.role = "advantage";
   i.name = "gae";
+  i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.doc = "generalized advantage estimation (Schulman et al. 2016)";
   i.schema = {
       spec::real("gamma", "0.99", "discount; default: CleanRL ppo_continuous_action.py").at_least(0.0).at_most(1.0),
@@ -54,6 +55,7 @@ ComponentInfo MonteCarloAdvantage::info() {
   ComponentInfo i;
   i.role = "advantage";
   i.name = "monte_carlo";
+  i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.doc = "discounted return minus V(s), bootstrapped at rollout cuts and truncations "
           "(= GAE with lambda 1; the paper's \"No GAE\")";
   i.schema = {spec::real("gamma", "0.99", "discount; default: CleanRL").at_least(0.0).at_most(1.0)};

@@ -387,6 +387,7 @@ ComponentInfo DqnAgent::info() {
                                         "paper's 500-step evaluation grid")
           .at_least(1)};
   i.provides = [](const ParamSet&) { return kProvides; };
+  i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.uses = {"torso", "replay", "temperature"};
   i.required_roles = {"torso", "replay", "temperature"};
   i.role_types = {{"torso", {"mlp", "conv"}}, {"replay", {"uniform", "prioritized"}}};

@@ -80,6 +80,7 @@ ComponentInfo GrpoAgent::info() {
   i.provides = [](const ParamSet&) {
     return std::vector<std::string>{"reward_std", "mean_abs_advantage"};
   };
+  i.discount = ComponentInfo::Discount{.key = "", .fixed = 1.0};  // a group's returns: plain sums
   i.uses = {"torso", "temperature"};
   i.required_roles = {"temperature"};
   i.role_types = {{"torso", {"mlp"}}};

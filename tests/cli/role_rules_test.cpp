@@ -1,6 +1,7 @@
 // The role rules, through the real binary and registries (`erts explain`): a role the agent
-// does not use, a component type the agent cannot take, and ppo's lstm minibatch rule are
-// load-time errors at the offending key (exit 2), before anything runs.
+// does not use, a component type the agent cannot take, ppo's lstm minibatch rule, and a
+// shaping discount that is not the discount the returns use (under every agent) are load-time
+// errors at the offending key (exit 2), before anything runs.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -37,6 +38,23 @@ const Case kCases[] = {
      "  env: {id: CartPole-v1}\n  agent: {type: ppo, num_envs: 3, num_minibatches: 2}\n"
      "  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
      "4:35: agent ppo with torso lstm: num_envs (3) must be a multiple of num_minibatches (2)"},
+    // The shaping discount against the discount the returns use, under every agent: ppo's is
+    // its advantage's (here the role default's), grpo's returns are undiscounted.
+    {"ppo_shaping_gamma",
+     "  env: {id: MountainCar-v0, reward_shaping: true, shaping_gamma: 0.5}\n"
+     "  agent: {type: ppo}\n  budget: {env_steps: 100}\n",
+     "3:51: env MountainCar-v0.shaping_gamma (0.5) must equal advantage gae.gamma (0.99, default "
+     "of agent ppo (CleanRL ppo.py)), the discount of this trial's returns"},
+    {"ppo_shaping_gamma_advantage",
+     "  env: {id: MountainCar-v0, reward_shaping: true, shaping_gamma: 0.5}\n"
+     "  agent: {type: ppo}\n  advantage: {type: monte_carlo, gamma: 0.9}\n"
+     "  budget: {env_steps: 100}\n",
+     "3:51: env MountainCar-v0.shaping_gamma (0.5) must equal advantage monte_carlo.gamma (0.9, "},
+    {"grpo_shaping_gamma",
+     "  env: {id: MountainCar-v0, reward_shaping: true}\n  agent: {type: grpo}\n"
+     "  temperature: {type: fixed}\n  budget: {iterations: 2}\n",
+     "3:9: env MountainCar-v0.shaping_gamma (0.99) must equal agent grpo's discount (1: its "
+     "returns are undiscounted)"},
     {"grpo_with_conv",
      "  env: {id: CarRacing-v3, continuous: false}\n  agent: {type: grpo}\n  temperature: {type: fixed}\n"
      "  torso: {type: conv}\n  budget: {iterations: 2}\n",

@@ -41,6 +41,7 @@ inline const ComponentRegistry& components() {
                      spec::integer("batch", "64", "minibatch").at_least(1),
                      spec::integer("target_update", "500", "target period").at_least(1)});
     dqn.provides = [](const ParamSet&) { return std::vector<std::string>{"td_error"}; };
+    dqn.discount = ComponentInfo::Discount{.key = "gamma"};
     r.add<Agent>(dqn, never<Agent>());
     auto grpo = info("agent", "grpo", {spec::real("gamma", "1.0", "discount").at_least(0.0),
                                        spec::integer("group", "8", "group size").at_least(2)});

@@ -227,7 +227,7 @@ TEST(ManifestLoad, ShapingGammaFollowsAgentGamma) {
   EXPECT_EQ(load(ok).cells.size(), 2u);
   // An agent gamma changed by --set without the env's shaping_gamma is caught too.
   std::string msg = message_of([&] { load(ok, {"agent.gamma=0.9"}); });
-  EXPECT_NE(msg.find("shaping_gamma (0.99) must equal agent dqn.gamma (0.9)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("shaping_gamma (0.99) must equal agent dqn.gamma (0.9, "), std::string::npos) << msg;
 }
 
 TEST(ManifestLoad, ReportJsonTypes) {

@@ -1,4 +1,4 @@
-# expect: 4:51: env MountainCar-v0.shaping_gamma (0.9) must equal agent dqn.gamma (0.99)
+# expect: 4:51: env MountainCar-v0.shaping_gamma (0.9) must equal agent dqn.gamma (0.99,
 study: bad
 base:
   env: {id: MountainCar-v0, reward_shaping: true, shaping_gamma: 0.9}
