@@ -73,6 +73,7 @@ void apply_role_defaults(TrialConfig& cfg, const ComponentRegistry& reg) {
     const std::string where = role_default_where(info.name, d);
     auto it = cfg.find(role);
     if (it == cfg.end()) it = cfg.emplace(role, ComponentConfig{d.type, where, {}}).first;
+    else if (!d.when_written) continue;
     if (it->second.type != d.type) continue;
     for (const auto& [k, v] : d.params) it->second.params.emplace(k, RawValue{v, where});
   }

@@ -49,10 +49,12 @@ struct RoleMisuse {
 // An agent's default for one of its roles (ComponentInfo::role_defaults).
 struct RoleDefault {
   std::string type;  // the component used when the role is left out
-  // Parameters (key, value as a manifest writes it) given to a component of `type` that leaves
-  // them unset: the role left out, or written with that type.
+  // Parameters (key, value as a manifest writes it) given to the default component, and, with
+  // when_written, to a component of `type` the manifest writes without them (ppo: torso mlp
+  // means tanh however it is written; grpo: only a torso left out is tanh).
   std::vector<std::pair<std::string, std::string>> params;
   std::string source;  // where the default comes from ("CleanRL ppo.py's networks")
+  bool when_written = true;
 };
 
 struct ComponentInfo {

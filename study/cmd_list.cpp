@@ -87,6 +87,7 @@ void print_component_list(const ComponentRegistry& reg, std::ostream& out) {
       for (const auto& [r, d] : c.role_defaults) {
         out << "    default " << r << ": " << d.type;
         for (const auto& [k, v] : d.params) out << ", " << k << " " << v;
+        if (!d.params.empty() && !d.when_written) out << " (when " << r << " is left out)";
         out << (d.source.empty() ? "" : " (" + d.source + ")") << "\n";
       }
       print_schema_table(c.schema, out, "    ");
@@ -146,7 +147,7 @@ void print_components_markdown(const ComponentRegistry& reg, const envs::EnvRegi
       for (const auto& [r, d] : c.role_defaults) {
         out << "- a manifest without `" << r << "` gets " << r << " " << d.type;
         for (const auto& [k, v] : d.params) out << ", " << k << " " << v;
-        out << (d.params.empty() ? "" : " (also where it writes " + r + " " + d.type + " without them)")
+        out << (d.params.empty() || !d.when_written ? "" : " (also where it writes " + r + " " + d.type + " without them)")
             << (d.source.empty() ? "" : ": " + d.source) << "\n";
       }
       out << "\n";

@@ -785,6 +785,8 @@ void apply_role_defaults(RoleView& view, const ComponentRegistry& reg,
       made.emplace_back(role, std::move(comp));
       view.push_back({&made.back().first, &made.back().second, false});
       it = view.end() - 1;
+    } else if (!d.when_written) {
+      continue;
     }
     const Node* t = it->comp->is_map() ? it->comp->find("type") : nullptr;
     if (!t || !t->is_scalar() || t->text != d.type) continue;

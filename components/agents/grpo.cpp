@@ -84,7 +84,8 @@ ComponentInfo GrpoAgent::info() {
   i.uses = {"torso", "temperature"};
   i.required_roles = {"temperature"};
   i.role_types = {{"torso", {"mlp"}}};
-  i.role_defaults = {{"torso", {"mlp", {{"activation", "tanh"}}, "CleanRL ppo.py's tanh actor"}}};
+  i.role_defaults = {{"torso", {.type = "mlp", .params = {{"activation", "tanh"}},
+                                .source = "CleanRL ppo.py's tanh actor", .when_written = false}}};
   return i;
 }
 

@@ -128,8 +128,9 @@ TEST(TrialId, ARoleLeftOutIsTheAgentsDeclaredDefault) {
       {kPpo, "  advantage: {type: gae, gamma: 0.99, lambda: 0.95}\n", "  advantage: {type: monte_carlo}\n"},
       {kPpo, "  entropy: {type: none}\n", "  entropy: {type: fixed}\n"},
       {kPpo, "  replay: {type: none}\n", "  replay: {type: prioritized}\n"},
-      {kGrpo, "  torso: {type: mlp}\n", "  torso: {type: mlp, activation: relu}\n"},
-      {kGrpo, "  torso: {type: mlp, activation: tanh}\n", "  torso: {type: mlp, depth: 1}\n"},
+      // grpo: a torso left out is mlp with tanh; one written is as written (its schema's relu).
+      {kGrpo, "  torso: {type: mlp, activation: tanh}\n", "  torso: {type: mlp}\n"},
+      {kGrpo, "  torso: {type: mlp, activation: tanh, width: 64}\n", "  torso: {type: mlp, depth: 1}\n"},
   };
   int k = 0;
   for (const auto& c : cases) {
@@ -157,11 +158,16 @@ TEST(TrialId, TrialsThatShareAnIdTrainToTheSameDigest) {
     return t.empty() ? std::pair<std::string, std::string>{} : std::pair{t[0].trial_id, t[0].digest};
   };
   for (const char* base : {kPpo, kGrpo}) {
+    const bool ppo = base == kPpo;
     const auto omitted = run("omitted", base);
     const auto mlp = run("mlp", std::string(base) + "  torso: {type: mlp}\n");
     const auto tanh = run("tanh", std::string(base) + "  torso: {type: mlp, activation: tanh}\n");
     const auto relu = run("relu", std::string(base) + "  torso: {type: mlp, activation: relu}\n");
-    EXPECT_EQ(mlp, omitted);
+    if (ppo) {
+      EXPECT_EQ(mlp, omitted);  // ppo: torso mlp is tanh however it is written
+    } else {
+      EXPECT_EQ(mlp, relu);  // grpo: a torso written is as written (relu, the schema's default)
+    }
     EXPECT_EQ(tanh, omitted);
     EXPECT_NE(relu.first, omitted.first);
     EXPECT_NE(relu.second, omitted.second);
