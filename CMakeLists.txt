@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(erts LANGUAGES CXX)
+project(erts VERSION 0.1.0 LANGUAGES CXX)  # CHANGELOG.md
 
 # Release by default: the golden digests hold for the default Release flags on Debian 12.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -154,6 +154,7 @@ add_dependencies(erts_study erts_build_info)
 
 add_executable(erts study/main.cpp)
 target_link_libraries(erts PRIVATE erts_study)
+target_compile_definitions(erts PRIVATE ERTS_VERSION="${PROJECT_VERSION}")
 set_target_properties(erts PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Tests: tests/<folder>/*_test.cpp, one executable per folder (<folder>_tests), linked to that
@@ -193,10 +194,10 @@ foreach(folder rng envs box2d nn components reports study cli learn soak)
     target_precompile_headers(${tn} REUSE_FROM ${_pch_target})
   endif()
   # The tests' own code is glue around the libraries, which keep the build type's flags:
-  # compiled at -O1 (-O0 under the sanitizers), a test file takes about 0.7x (0.5x) the time,
-  # measured on the project's 2-core machine; its results do not depend on it (no contraction,
-  # no fast-math).
-  target_compile_options(${tn} PRIVATE $<IF:$<BOOL:${ERTS_SANITIZE}>,-O0,-O1>)
+  # compiled at -O0, a test file takes about 0.6x the time of -O3 (0.5x of -O1 under the
+  # sanitizers), measured on the project's 2-core machine; its results do not depend on it (no
+  # contraction, no fast-math).
+  target_compile_options(${tn} PRIVATE -O0)
   if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn" OR folder STREQUAL "soak")
     add_dependencies(${tn} erts)
   endif()

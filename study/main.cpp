@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "study/build_info.hpp"
 #include "study/cli.hpp"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,12 @@ int main(int argc, char** argv) {
   // cannot be written, instead of killing the process mid-transaction.
   std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"erts: ablation and reproducibility studies for exploration-temperature RL"};
+  // --version: the release (CHANGELOG.md) and the build's identity, as a run's provenance
+  // records it: the hash of the code it was compiled from, its commit, uncommitted changes.
+  app.set_version_flag("--version", std::string("erts ") + ERTS_VERSION + " (code " +
+                                        erts::kBuildCodeTree + ", commit " + erts::kBuildGitCommit +
+                                        (erts::kBuildGitDirty ? ", with uncommitted changes" : "") +
+                                        ")");
   app.require_subcommand(1);
   erts::cli::add_commands(app);
   try {
