@@ -1084,8 +1084,9 @@ void PpoAgent::train(TrialContext& ctx) {
         st.updates += 1;
       }
     }
-    // The policy update's wall time (kept out of the digest by its wall_ prefix): issue 11's
-    // cost split against a learning temperature's own wall_ curves.
+    // The policy update's wall time (kept out of the digest by its wall_ prefix): the per-state
+    // cost split (bench/per_state_cost_bench.cpp) against a learning temperature's own wall_
+    // curves.
     const double wall_update =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_update).count();
     check_finite(st.pg + st.vl, "loss", iter);

@@ -7,7 +7,7 @@
 // full-precision actions is one step recorded by hand (Pendulum-v1, reset(seed=7), step 23),
 // and that one was produced on a CPU where numpy 1.24 computes float64 np.sin with libm
 // rather than with SVML (see
-// Issue16.StepTwentyThree below): the references here are therefore evaluations of Gymnasium's
+// PendulumHandRecording.StepTwentyThree below): the references here are therefore evaluations of Gymnasium's
 // expressions, not Gymnasium's own numbers, except where a recording is named.
 #include <gtest/gtest.h>
 
@@ -91,16 +91,16 @@ void pendulum_dynamics_reference(double* s, float action, Sin sin64) {
 // The hand-recorded step's action sequence: action_space.seed(7) then sample() per step.
 // Box.sample on a bounded float32 box: np_random.uniform(low, high, size=shape) in float64
 // (low -2.0, high 2.0), then astype(float32).
-std::vector<float> issue16_actions(int n) {
+std::vector<float> hand_recorded_actions(int n) {
   Generator g(7);
   std::vector<float> a(n);
   for (float& x : a) x = static_cast<float>(g.uniform(-2.0, 2.0));
   return a;
 }
 
-TEST(Issue16, StepTwentyThree) {
+TEST(PendulumHandRecording, StepTwentyThree) {
   // reset(seed=7), actions from action_space.seed(7): the hand-recorded step-23 action.
-  const auto actions = issue16_actions(24);
+  const auto actions = hand_recorded_actions(24);
   ASSERT_EQ(double(actions[23]), -1.8242319822311401);
 
   Pendulum env;
@@ -136,7 +136,7 @@ TEST(Issue16, StepTwentyThree) {
 }
 
 // Every recorded Pendulum step, observations and rewards compared with ==, not within 1e-6.
-TEST(Issue16, PendulumRecordingsStillBitExact) {
+TEST(PendulumHandRecording, PendulumRecordingsStillBitExact) {
   int steps = 0;
   for (const auto& rec : td::load_jsonl("Pendulum-v1.jsonl")) {
     Pendulum env;
