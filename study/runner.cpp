@@ -305,7 +305,7 @@ extern "C" void on_trial_stop_signal(int) { g_trial_stop_requested = 1; }
 std::string latest_checkpoint(const std::string& dir) { return dir + "/latest.ckpt"; }
 std::string previous_checkpoint(const std::string& dir) { return dir + "/previous.ckpt"; }
 
-std::string usable_checkpoint(const std::string& dir, const std::string& who, std::FILE* warn) {
+void usable_checkpoint(const std::string& dir, const std::string& who, std::FILE* warn) {
   namespace fs = std::filesystem;
   const std::string latest = latest_checkpoint(dir), previous = previous_checkpoint(dir);
   // Why `path` cannot be resumed from ("" if it can); a damaged one is moved aside.
@@ -320,20 +320,19 @@ std::string usable_checkpoint(const std::string& dir, const std::string& who, st
     }
   };
   std::error_code ec;
-  if (!fs::exists(latest, ec)) return "";
+  if (!fs::exists(latest, ec)) return;
   const std::string why = damaged(latest);
-  if (why.empty()) return latest;
+  if (why.empty()) return;
   if (fs::exists(previous, ec) && damaged(previous).empty()) {
     fs::rename(previous, latest, ec);
     if (!ec) {
       std::fprintf(warn, "erts: warning: %s; kept as %s.corrupt, and %s resumes from its previous "
                    "checkpoint\n", why.c_str(), latest.c_str(), who.c_str());
-      return latest;
+      return;
     }
   }
   std::fprintf(warn, "erts: warning: %s; kept as %s.corrupt, and %s restarts from its start (no "
                "whole checkpoint before it)\n", why.c_str(), latest.c_str(), who.c_str());
-  return "";
 }
 
 void request_trial_stop_on_sigusr1() {

@@ -72,8 +72,8 @@ std::string previous_checkpoint(const std::string& checkpoint_dir);
 // Makes latest.ckpt of `checkpoint_dir` one that reads back whole, or removes it: a damaged
 // file (truncated, corrupted: CheckpointReader's checksum) is moved aside to NAME.corrupt and
 // named on `warn`, and previous.ckpt, if whole, takes its place. `who` names the trial in the
-// messages ("cell seed 0"). Returns what the trial resumes from: "" (its start) or the path.
-std::string usable_checkpoint(const std::string& checkpoint_dir, const std::string& who,
+// messages ("cell seed 0").
+void usable_checkpoint(const std::string& checkpoint_dir, const std::string& who,
                               std::FILE* warn);
 
 // Run one trial to completion. Never throws for a trial that fails (only TrialStopped): a thrown exception
