@@ -63,16 +63,19 @@ ERTS_INLINE void rows_scalar(Idx i0, Idx m, Idx j, Idx k, const T* a, Idx lda, c
   }
 }
 
-// Row vectors per register block: MR x NC accumulators plus MR loaded vectors must fit the
-// register file (32 vector registers with AVX-512, 16 below it) or the block spills.
-template <int VB>
-constexpr int kRowVectors = VB == 64 ? 4 : 2;
+// Row vectors per register block of NC columns: the MR x NC accumulators plus the MR loaded
+// vectors must fit the register file (32 vector registers with AVX-512, 16 below it), and there
+// must be enough independent accumulators (at least 8) to hide the add's latency. A narrow
+// product (the recurrences' W_h h at a few sequences) is bound by reading A, so its columns go
+// through A together, not one pass per column.
+template <int VB, int NC>
+constexpr int kRowVectors = VB == 64 ? (NC >= 4 ? 4 : 8) : (NC >= 4 ? 2 : NC == 1 ? 6 : 4);
 
 template <class T, int VB, int NC>
 ERTS_INLINE void panel(Idx m, Idx j, Idx k, const T* a, Idx lda, const T* b, Idx b_rs, Idx b_cs,
                        T* c, Idx ldc, GemmInit init, const T* bias) {
   constexpr Idx L = VB / static_cast<int>(sizeof(T));
-  constexpr int MR = kRowVectors<VB>;
+  constexpr int MR = kRowVectors<VB, NC>;
   Idx i = 0;
   for (; i + MR * L <= m; i += MR * L)
     block<T, VB, MR, NC>(i, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
@@ -86,12 +89,18 @@ ERTS_INLINE void panel(Idx m, Idx j, Idx k, const T* a, Idx lda, const T* b, Idx
   rows_scalar<T, NC>(i, m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
 }
 
+// Columns four at a time, then the two or three left over in one panel.
 template <class T, int VB>
 ERTS_INLINE void gemm_impl(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b, Idx b_rs,
                            Idx b_cs, T* c, Idx ldc, GemmInit init, const T* bias) {
   Idx j = 0;
   for (; j + 4 <= n; j += 4) panel<T, VB, 4>(m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
-  for (; j < n; ++j) panel<T, VB, 1>(m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias);
+  switch (n - j) {
+    case 3: panel<T, VB, 3>(m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias); break;
+    case 2: panel<T, VB, 2>(m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias); break;
+    case 1: panel<T, VB, 1>(m, j, k, a, lda, b, b_rs, b_cs, c, ldc, init, bias); break;
+    default: break;
+  }
 }
 
 

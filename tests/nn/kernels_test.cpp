@@ -72,8 +72,8 @@ void check_all_shapes() {
     return v;
   };
   int cases = 0;
-  for (Idx m : {1, 2, 3, 5, 8, 16, 17, 31, 64, 65, 130})
-    for (Idx n : {1, 3, 4, 5, 9, 64})
+  for (Idx m : {1, 2, 3, 5, 8, 16, 17, 31, 64, 65, 130, 259})
+    for (Idx n : {1, 2, 3, 4, 5, 6, 7, 9, 64})
       for (Idx k : {0, 1, 4, 7, 64})
         for (bool transposed_b : {false, true})
           for (GemmInit init : {GemmInit::zero, GemmInit::accumulate, GemmInit::bias}) {
@@ -98,7 +98,7 @@ void check_all_shapes() {
             }
             ++cases;
           }
-  EXPECT_EQ(cases, 11 * 6 * 5 * 2 * 3);
+  EXPECT_EQ(cases, 12 * 9 * 5 * 2 * 3);
 }
 
 TEST(Gemm, FloatEveryIsaEqualsTheScalarOrderBitForBit) { check_all_shapes<float>(); }
