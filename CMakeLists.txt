@@ -174,10 +174,11 @@ set(_test_deps_study erts_study)
 set(_test_deps_cli erts_study)
 set(_test_deps_learn erts_study)
 set(_test_deps_soak erts_study)
+set(_test_deps_committed erts_study)
 set(ERTS_TEST_PCH <gtest/gtest.h> <gmock/gmock.h> <nlohmann/json.hpp> <Eigen/Core> <filesystem>
     <fstream> <functional> <map> <memory> <sstream> <string> <vector>)
 set(_pch_target "")
-foreach(folder rng envs box2d nn components reports study cli learn soak)
+foreach(folder rng envs box2d nn components reports study cli learn soak committed)
   file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${folder}/*_test.cpp")
   set(tn ${folder}_tests)
   add_executable(${tn} ${_tests})
@@ -198,12 +199,13 @@ foreach(folder rng envs box2d nn components reports study cli learn soak)
   # sanitizers), measured on the project's 2-core machine; its results do not depend on it (no
   # contraction, no fast-math).
   target_compile_options(${tn} PRIVATE -O0)
-  if(folder STREQUAL "cli" OR folder STREQUAL "study" OR folder STREQUAL "learn" OR folder STREQUAL "soak")
+  if(folder MATCHES "^(cli|study|learn|soak|committed)$")
     add_dependencies(${tn} erts)
   endif()
   # Labels: learn (does it learn: make test, not the sanitizers), soak (the fault soak: make
-  # test; under the sanitizers it takes 10 minutes of the 2 cores), unit (the rest).
-  if(folder STREQUAL "learn" OR folder STREQUAL "soak")
+  # test; under the sanitizers it takes 10 minutes of the 2 cores), committed (the committed
+  # reports' digests re-run: make test, not the sanitizers), unit (the rest).
+  if(folder MATCHES "^(learn|soak|committed)$")
     set(_label ${folder})
   else()
     set(_label unit)
@@ -238,8 +240,10 @@ set_tests_properties(slurm_fixture_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS
 set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 900)
 
 # tests/box2d/car_racing_test.cpp decodes Gymnasium's recorded CarRacing frames (PNG).
+# tests/reports read the plots they render (tests/reports/png_ink.hpp).
 find_package(PNG REQUIRED)
 target_link_libraries(box2d_tests PRIVATE PNG::PNG)
+target_link_libraries(reports_tests PRIVATE PNG::PNG)
 
 # tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
 add_dependencies(box2d_tests erts)

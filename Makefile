@@ -26,7 +26,7 @@ test-sanitize: deps
 	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DERTS_SANITIZE=ON $(CMAKE_FLAGS)
 	cmake --build build-sanitize -j $(JOBS)
 	cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS) -LE 'learn|soak' --timeout 1800
+	  ctest --output-on-failure -j $(JOBS) -LE 'learn|soak|committed' --timeout 1800
 
 # libFuzzer (Debian's clang; fuzz/README.md): builds build-fuzz/<target>_fuzz with ASan + UBSan
 # and fuzzes each target in turn for FUZZ_SECONDS (default 60), new corpus units going to

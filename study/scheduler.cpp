@@ -311,8 +311,6 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
   if (stopping) throw Interrupted(g_stop_signal, "interrupted");  // the last ones finished
 }
 
-namespace {
-
 TrialResult failed_result(const Trial& t, const std::string& why) {
   TrialResult r;
   r.trial_id = t.id;
@@ -326,6 +324,8 @@ TrialResult failed_result(const Trial& t, const std::string& why) {
   r.digest = trial_digest(r.log, {});
   return r;
 }
+
+namespace {
 
 // What a trial stopped by a signal left for the rerun, as `erts run` reports it: the outcome,
 // and the checkpoint on disk (its env steps and whether the stop asked for it).

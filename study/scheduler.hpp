@@ -83,6 +83,9 @@ struct SchedulerOptions {
   bool reuse_allow_dirty = false;  // reuse trials of a build from a checkout with uncommitted changes
 };
 
+// The result stored for a trial whose worker died or could not run it: status failed, `why`.
+TrialResult failed_result(const Trial& t, const std::string& why);
+
 struct FailedTrial {
   std::string trial_id, cell, error;
   std::uint64_t seed = 0;

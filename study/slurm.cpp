@@ -23,6 +23,7 @@
 #include "study/scheduler.hpp"
 #include "study/shared_lock.hpp"
 #include "study/store.hpp"
+#include "study/unfinished.hpp"
 
 namespace erts::study::slurm {
 namespace fs = std::filesystem;
@@ -677,12 +678,25 @@ int status(const std::string& dir, std::ostream& out, std::ostream& err) {
   }
   for (const auto& [id, s] : live)
     if (!seen.count(id)) (s == "running" ? n_running : n_queued) += 1;
-  const std::size_t counted = n_done + n_failed + n_running + n_queued;
+  // Trials under way or stopped part-way: how far their latest checkpoints got.
+  StudyResults finished;
+  for (const auto& [id, s] : state)
+    if (s == "done") {
+      finished.trials.emplace_back();
+      finished.trials.back().trial_id = id;
+      finished.trials.back().status = "done";
+    }
+  const auto partial = load_unfinished(dir, finished, err);
+  std::size_t n_partial = 0;  // checkpointed, neither done nor live
+  for (const auto& u : partial)
+    if (!live.count(u.trial.trial_id) && !state.count(u.trial.trial_id)) ++n_partial;
+  const std::size_t counted = n_done + n_failed + n_running + n_queued + n_partial;
   out << "study " << study << " in " << dir << ": " << total << " trials\n"
       << "  done         " << n_done << "\n"
       << "  running      " << n_running << "\n"
       << "  queued       " << n_queued << "\n"
       << "  failed       " << n_failed << "\n"
+      << "  checkpointed " << n_partial << " (under way or stopped part-way: below)\n"
       << "  not started  " << (total > counted ? total - counted : 0) << "\n";
   if (plans.empty())
     job_lines.push_back("no Slurm submissions (" + slurm_dir(dir).string() +
@@ -690,6 +704,16 @@ int status(const std::string& dir, std::ostream& out, std::ostream& err) {
   else if (!squeue_ok)
     err << "erts status: squeue is not on PATH: running and queued trials are not known\n";
   for (const auto& l : job_lines) out << l << "\n";
+  if (!partial.empty()) {
+    out << "checkpointed, not finished (" << (fs::path(dir) / "checkpoints").string()
+        << "): " << partial.size() << "\n";
+    for (const auto& u : partial) {
+      const auto* ret = u.trial.log.find("return");
+      out << "  " << u.trial.cell << " seed " << u.trial.seed << " (" << u.trial.trial_id
+          << "): " << u.trial.env_steps << " env steps, " << (ret ? ret->y.size() : 0)
+          << " episodes, checkpoint written " << u.written_utc << "\n";
+    }
+  }
   // sacct (only with accounting: slurmdbd) says how finished tasks ended.
   if (!plans.empty() && run_shell("command -v sacct >/dev/null 2>&1").rc == 0) {
     const std::string job = plans.back().array_job();

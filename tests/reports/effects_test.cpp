@@ -21,6 +21,7 @@
 #include "reports/report.hpp"
 #include "reports/spec.hpp"
 #include "golden.hpp"
+#include "png_ink.hpp"
 
 namespace erts::reports {
 namespace {
@@ -621,9 +622,13 @@ TEST(Effects, ReportWritesTablesAndPlotsByteIdentically) {
   EXPECT_NE(md.find("## Effects"), std::string::npos);
   EXPECT_NE(md.find("### Effects on final(tau)"), std::string::npos);
   if (gnuplot_available()) {
-    EXPECT_TRUE(fs::exists(dir / "a" / "plots/effects_final_tau_pareto.png"));
-    EXPECT_TRUE(fs::exists(dir / "a" / "plots/effects_final_tau_halfnormal.png"));
-    EXPECT_TRUE(fs::exists(dir / "a" / "plots/effects_final_tau_interaction_AB.png"));
+    // Drawn, and every label fits the canvas: the bars and points are labelled by factor name
+    // ("agent.train_freq x agent.huber_delta", the longest here), not by letter.
+    for (const char* png : {"plots/effects_final_tau_pareto.png", "plots/effects_final_tau_halfnormal.png",
+                            "plots/effects_final_tau_interaction_AB.png"}) {
+      ASSERT_TRUE(fs::exists(dir / "a" / png)) << png;
+      EXPECT_EQ(testing::ink_on_edges(dir / "a" / png), "") << png;
+    }
   }
   check_golden("effects_pareto.dat", slurp(dir / "a" / "plots/effects_final_tau_pareto.dat"));
   check_golden("effects_interaction_AB.dat", slurp(dir / "a" / "plots/effects_final_tau_interaction_AB.dat"));

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "fixture.hpp"
+#include "png_ink.hpp"
 #include "reports/curves.hpp"
 #include "reports/table.hpp"
 
@@ -229,6 +230,15 @@ TEST_F(Plots, LongTitlesWrapAtEightyCharacters) {
   EXPECT_NE(line.find("\\\"per-state\\\""), std::string::npos) << line;
   EXPECT_EQ(parts[0].rfind("BipedalWalker-v3", 0), 0u);
   EXPECT_TRUE(is_png(d / "lc.png"));
+  // Drawn, the title and the legend fit the canvas (nothing runs off an edge), for a long
+  // title and for one of 200 characters with long cell labels (the legend below the plot).
+  EXPECT_EQ(testing::ink_on_edges(d / "lc.png"), "");
+  r.title = std::string(
+      "The per-state ERTS stack on BipedalWalker-v3 with prioritized replay, GAE, an LSTM torso "
+      "and the tau-coupled entropy bonus, 20,000 episodes of the hardcore variant, every seed");
+  for (auto& t : r.trials) t.cell += " with a label long enough to send the legend below";
+  write_plot(r, lc, d.string());
+  EXPECT_EQ(testing::ink_on_edges(d / "lc.png"), "");
   fs::remove_all(d);
 }
 

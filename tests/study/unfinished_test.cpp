@@ -117,6 +117,17 @@ TEST(Unfinished, AKilledTrialIsReportedFromItsCheckpointUntilResumed) {
     EXPECT_NE(md.find("](plots/unfinished_"), std::string::npos) << md;
   }
 
+  // `erts status`: the trial counted as checkpointed and listed with how far it got.
+  const auto st = erts_test::run_erts("status " + erts_test::q(out));
+  ASSERT_EQ(st.rc, 0) << st.err;
+  EXPECT_NE(st.out.find("  checkpointed 1 "), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("  not started  0\n"), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("  Long run seed 0 (" + meta.at("trial_id").get<std::string>() + "): " +
+                        std::to_string(steps) + " env steps, " + std::to_string(episodes) +
+                        " episodes, checkpoint written "),
+            std::string::npos)
+      << st.out;
+
   // A corrupt checkpoint is skipped with a warning naming it, and the report still writes.
   {
     const std::string bytes = erts_test::slurp(ckpt);
