@@ -18,6 +18,7 @@ std::string_view to_string(ParamType t) {
     case ParamType::Bool: return "bool";
     case ParamType::String: return "string";
     case ParamType::Enum: return "enum";
+    case ParamType::IntList: return "int list";
   }
   return "?";
 }
@@ -53,6 +54,24 @@ std::optional<bool> parse_bool(std::string_view s) {
   if (s == "true" || s == "True" || s == "yes" || s == "on") return true;
   if (s == "false" || s == "False" || s == "no" || s == "off") return false;
   return std::nullopt;
+}
+
+std::optional<std::vector<std::int64_t>> parse_int_list(std::string_view s) {
+  std::string t(s);
+  const auto b = t.find_first_not_of(' '), e = t.find_last_not_of(' ');
+  t = b == std::string::npos ? "" : t.substr(b, e - b + 1);
+  if (t.size() >= 2 && t.front() == '[' && t.back() == ']') t = t.substr(1, t.size() - 2);
+  std::vector<std::int64_t> out;
+  if (t.find_first_not_of(' ') == std::string::npos) return out;
+  std::stringstream ss(t);
+  for (std::string item; std::getline(ss, item, ',');) {
+    const auto ib = item.find_first_not_of(' '), ie = item.find_last_not_of(' ');
+    if (ib == std::string::npos) return std::nullopt;
+    const auto v = parse_int(item.substr(ib, ie - ib + 1));
+    if (!v) return std::nullopt;
+    out.push_back(*v);
+  }
+  return out;
 }
 
 std::string format_double(double v) {
@@ -196,6 +215,29 @@ ParamSet ParamSet::parse(const Schema& schema, const RawParams& raw, std::string
         v.s = text;
         out.canonical_[p.name] = text;
         break;
+      case ParamType::IntList: {
+        auto l = parse_int_list(text);
+        if (!l) throw bad("a list of integers, e.g. [120, 84]");
+        std::string can = "[";
+        for (std::size_t k = 0; k < l->size(); ++k) {
+          check_range(static_cast<double>((*l)[k]));
+          can += (k ? "," : "") + std::to_string((*l)[k]);
+        }
+        v.list = std::move(*l);
+        out.canonical_[p.name] = can + "]";
+        break;
+      }
+    }
+    if (!p.in_id_at_default) {
+      bool at_default = !v.given;
+      if (!at_default) {  // given: equal to the default's canonical text?
+        ParamSpec d = p;
+        d.in_id_at_default = true;
+        d.required = false;
+        at_default = ParamSet::parse({d}, {}, owner, where).canonical_.at(p.name) ==
+                     out.canonical_.at(p.name);
+      }
+      if (at_default) out.canonical_.erase(p.name);
     }
     out.values_.emplace(p.name, std::move(v));
   }
@@ -218,6 +260,10 @@ bool ParamSet::get_bool(std::string_view n) const { return at(n, ParamType::Bool
 const std::string& ParamSet::get_string(std::string_view n) const {
   return at(n, ParamType::String).s;
 }
+const std::vector<std::int64_t>& ParamSet::get_int_list(std::string_view n) const {
+  return at(n, ParamType::IntList).list;
+}
+bool ParamSet::has(std::string_view n) const { return values_.find(n) != values_.end(); }
 bool ParamSet::was_given(std::string_view n) const {
   auto it = values_.find(n);
   return it != values_.end() && it->second.given;

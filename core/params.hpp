@@ -16,7 +16,8 @@
 
 namespace erts {
 
-enum class ParamType { Int, Double, Bool, String, Enum };
+// IntList: a manifest's sequence of integers ("widths: [120, 84]"), each element in [lo, hi].
+enum class ParamType { Int, Double, Bool, String, Enum, IntList };
 std::string_view to_string(ParamType t);
 
 struct ParamSpec {
@@ -28,6 +29,15 @@ struct ParamSpec {
   std::vector<std::string> choices;  // for Enum
   std::string doc;                   // one line; say where the default comes from
   bool required = false;
+  // false: at its default the key is left out of the canonical configuration (hence of the
+  // trial id), given or not. For a parameter added after trials were stored whose default
+  // changes nothing they computed (ppo's target_kl off): their ids stay what they were, and a
+  // value other than the default still names another trial.
+  bool in_id_at_default = true;
+  // Where this default departs from the reference implementation the docs name for the
+  // component ("CleanRL ppo.py: false, a truncation ends the return"); `erts explain` lists it
+  // for every cell that runs with the default.
+  std::string departs;
 };
 using Schema = std::vector<ParamSpec>;
 
@@ -49,6 +59,8 @@ class ParamSet {
   std::int64_t get_int(std::string_view name) const;
   bool get_bool(std::string_view name) const;
   const std::string& get_string(std::string_view name) const;  // String and Enum
+  const std::vector<std::int64_t>& get_int_list(std::string_view name) const;
+  bool has(std::string_view name) const;        // the schema declares it
   bool was_given(std::string_view name) const;  // set by the user, not defaulted
   std::string where(std::string_view name) const;
 
@@ -63,6 +75,7 @@ class ParamSet {
     std::int64_t i = 0;
     bool b = false;
     std::string s;
+    std::vector<std::int64_t> list;
     bool given = false;
     std::string where;  // given values only; a default is at default_where_
   };
@@ -77,6 +90,8 @@ std::optional<double> parse_double(std::string_view s);
 std::optional<std::int64_t> parse_int(std::string_view s);
 std::optional<bool> parse_bool(std::string_view s);
 std::string format_double(double v);  // %.17g, shortest form that round-trips is not required
+// "[120, 84]" or "120, 84" -> {120, 84}; "[]" -> {}; nullopt when an element is not an integer.
+std::optional<std::vector<std::int64_t>> parse_int_list(std::string_view s);
 
 // The closest candidate by edit distance, if close enough to be a plausible typo.
 std::optional<std::string> did_you_mean(std::string_view name,

@@ -18,6 +18,11 @@ struct Builder {
   Builder& at_least(double v) { s.lo = v; s.lo_open = false; return *this; }
   Builder& below(double v) { s.hi = v; s.hi_open = true; return *this; }
   Builder& at_most(double v) { s.hi = v; s.hi_open = false; return *this; }
+  // Left out of the canonical configuration (and the trial id) at its default: a parameter
+  // added later whose default changes nothing (ParamSpec::in_id_at_default).
+  Builder& not_in_id_at_default() { s.in_id_at_default = false; return *this; }
+  // The default departs from the reference the docs name (ParamSpec::departs).
+  Builder& departs(std::string note) { s.departs = std::move(note); return *this; }
   operator ParamSpec() const { return s; }  // NOLINT: implicit on purpose (Schema lists)
 };
 
@@ -37,6 +42,9 @@ inline Builder integer(std::string name, std::string def, std::string doc) {
 }
 inline Builder boolean(std::string name, std::string def, std::string doc) {
   return make(std::move(name), ParamType::Bool, std::move(def), std::move(doc));
+}
+inline Builder int_list(std::string name, std::string def, std::string doc) {
+  return make(std::move(name), ParamType::IntList, std::move(def), std::move(doc));
 }
 inline Builder choice(std::string name, std::string def, std::vector<std::string> choices,
                       std::string doc) {

@@ -185,8 +185,19 @@ void print_explain(const study::LoadedStudy& loaded, const CellSettings& setting
   out << "hash     " << s.manifest_hash << "\n";
   out << "trials   " << s.cells.size() << " cells x " << s.seeds.size() << " seeds = "
       << trials.size() << "\n";
-  out << "eval     every " << s.eval.every << " env steps, " << s.eval.episodes << " episodes, "
-      << (s.eval.greedy ? "greedy" : "behaviour") << " policy\n";
+  const study::EvalSpec default_eval;
+  const bool eval_default = s.eval.every == default_eval.every &&
+                            s.eval.episodes == default_eval.episodes &&
+                            s.eval.greedy == default_eval.greedy;
+  if (s.eval.every == 0)
+    out << "eval     none (eval: {every: 0})\n";
+  else
+    out << "eval     every " << s.eval.every << " env steps, " << s.eval.episodes << " episodes, "
+        << (s.eval.greedy ? "greedy" : "behaviour") << " policy"
+        << (eval_default ? " (erts's default protocol: eval: {every: 0} turns it off, and its "
+                           "episodes cost CPU beside the training)"
+                         : "")
+        << "\n";
   if (s.wall_s > 0) out << "limit    " << s.wall_s << " s wall per trial\n";
   if (!s.design_notes.empty()) {
     out << "\n";
@@ -238,6 +249,24 @@ void print_explain(const study::LoadedStudy& loaded, const CellSettings& setting
       out << (d.source.empty() ? "" : "  # " + d.source) << "\n";
     }
   }
+  // Defaults the cells run with that depart from the reference their component names
+  // (ParamSpec::departs): what a reader comparing with that reference must know.
+  header = false;
+  for (const auto& role : component_registry().roles())
+    for (const auto& type : settings.values_of(role + ".type")) {
+      if (!component_registry().has(role, type)) continue;
+      for (const auto& p : component_registry().info(role, type).schema) {
+        if (p.departs.empty()) continue;
+        const auto values = settings.values_of(role + "." + p.name);
+        if (!values.count(p.def)) continue;
+        if (!header)
+          out << "\ndefaults that depart from the reference the component names (set them to "
+                 "run the reference's algorithm)\n";
+        header = true;
+        out << "  " << role << " " << type << ": " << p.name << " " << p.def << "  # " << p.departs
+            << "\n";
+      }
+    }
 }
 
 }  // namespace

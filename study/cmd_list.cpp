@@ -56,7 +56,7 @@ void print_schema_table(const Schema& schema, std::ostream& out, const std::stri
   std::vector<std::vector<std::string>> rows = {{"name", "type", "default", "range", "doc"}};
   for (const auto& p : schema)
     rows.push_back({p.name, std::string(to_string(p.type)), p.required ? "(required)" : p.def,
-                    range_of(p), p.doc});
+                    range_of(p), p.departs.empty() ? p.doc : p.doc + " [departs from the reference: " + p.departs + "]"});
   std::vector<std::size_t> w(4, 0);
   for (const auto& r : rows)
     for (std::size_t i = 0; i < 4; ++i) w[i] = std::max(w[i], r[i].size());
@@ -117,7 +117,7 @@ void markdown_schema(const Schema& schema, std::ostream& out) {
   for (const auto& p : schema)
     out << "| `" << p.name << "` | " << to_string(p.type) << " | "
         << (p.required ? "(required)" : "`" + md(p.def) + "`") << " | " << md(range_of(p)) << " | "
-        << md(p.doc) << " |\n";
+        << md(p.departs.empty() ? p.doc : p.doc + ". Departs from the reference: " + p.departs) << " |\n";
   out << "\n";
 }
 

@@ -618,11 +618,23 @@ std::vector<std::uint64_t> parse_seeds(const Node& n) {
   return out;
 }
 
-// A flat mapping of scalars as raw parameters (component bodies, eval, budget).
+// A flat mapping of scalars as raw parameters (component bodies, eval, budget); a sequence of
+// scalars is one value, "[a, b]" (a list parameter's text: MlpTorso's widths).
 RawParams raw_params(const Node& comp, const std::string& owner, std::string_view skip) {
   RawParams raw;
   for (const auto& [k, v] : comp.map) {
     if (k == skip) continue;
+    if (v.kind == Node::Kind::Seq) {
+      std::string text = "[";
+      for (std::size_t i = 0; i < v.seq.size(); ++i) {
+        if (!v.seq[i].is_scalar())
+          fail(v.seq[i].where, owner + "." + k + ": a list's elements are single values, got " +
+                                   v.seq[i].describe());
+        text += (i ? ", " : "") + v.seq[i].text;
+      }
+      raw[k] = RawValue{text + "]", v.key_where};
+      continue;
+    }
     if (!v.is_scalar())
       fail(v.key_where, owner + "." + k + ": expected a single value, got " + v.describe());
     raw[k] = RawValue{v.text, v.key_where};

@@ -164,11 +164,14 @@ struct PpoAgent::Impl {
 
   struct Stats {
     double kl = 0, clip = 0, ent = 0, pg = 0, vl = 0, n = 0, grad_norm = 0, updates = 0;
+    double mb_kl = 0, mb_n = 0;  // the last minibatch's approx_kl sum and size (target_kl)
   };
 
   // The loss of one gathered minibatch given the heads' outputs `out` (out_dim x m) and
   // values `v` (1 x m): fills dout and dv (dL/d outputs) and log_std_grad, adds to stats.
   void loss_grads(const Mat& out, const Mat& v, double vf_coef, bool norm_adv, Stats& st) {
+    st.mb_kl = 0;
+    st.mb_n = 0;
     const Eigen::Index m = out.cols();
     const auto M = static_cast<std::size_t>(m);
     // Per-minibatch advantage normalisation (CleanRL: mean, unbiased std, + 1e-8).
@@ -218,6 +221,8 @@ struct PpoAgent::Impl {
       const double logratio = static_cast<double>(logp[j]) - mb_logp_old[j];
       const double ratio = std::exp(logratio);
       st.kl += (ratio - 1.0) - logratio;  // CleanRL's approx_kl (Schulman's k3)
+      st.mb_kl += (ratio - 1.0) - logratio;
+      st.mb_n += 1;
       st.clip += clip > 0 && std::abs(ratio - 1.0) > clip ? 1.0 : 0.0;
       st.ent += ent[j];
       st.pg += pg;
@@ -259,6 +264,7 @@ PpoAgent::Config PpoAgent::Config::from(const ParamSet& p) {
   c.bootstrap_truncation = p.get_bool("bootstrap_truncation");
   c.replay_rollouts = static_cast<int>(p.get_int("replay_rollouts"));
   c.max_episodes = p.get_int("max_episodes");
+  c.target_kl = p.get_double("target_kl");
   return c;
 }
 
@@ -285,7 +291,10 @@ ComponentInfo PpoAgent::info() {
       spec::real("vf_coef", "0.5", "value-loss coefficient; default: CleanRL").at_least(0.0),
       spec::boolean("bootstrap_truncation", "true",
                     "a time-limit truncation bootstraps from V(final observation) instead of "
-                    "ending the return (SB3; CleanRL treats it as terminal)"),
+                    "ending the return (SB3; CleanRL treats it as terminal)")
+          .departs("CleanRL's ppo.py and ppo_continuous_action.py: false (a time-limit "
+                   "truncation ends the return as a termination does); set "
+                   "agent.bootstrap_truncation: false to run CleanRL's algorithm"),
       spec::integer("replay_rollouts", "1",
                     "K: rollouts kept for replay prioritized (1: the current one only)")
           .at_least(1),
@@ -294,6 +303,11 @@ ComponentInfo PpoAgent::info() {
                     "have ended (the paper's Table 4: 400); budget.env_steps stays the cap; "
                     "0: no episode budget")
           .at_least(0),
+      spec::real("target_kl", "0",
+                 "stop a rollout's epochs once the last minibatch's approx_kl exceeds it "
+                 "(CleanRL's --target-kl); default 0: off, as CleanRL's None")
+          .at_least(0.0)
+          .not_in_id_at_default(),
   };
   i.provides = [](const ParamSet&) {
     return std::vector<std::string>{"td_error", "mean_abs_advantage", "per_state"};
@@ -981,7 +995,9 @@ void PpoAgent::train(TrialContext& ctx) {
     std::vector<std::pair<int, int>> mb_units;
     std::vector<float> unit_w;
     Impl::Stats st;
+    int epochs_run = 0;
     for (int epoch = 0; epoch < epochs; ++epoch) {
+      ++epochs_run;
       if (!m.prioritized) {
         for (int u = 0; u < units_per; ++u) order[static_cast<std::size_t>(u)] = {slot, u};
         for (std::size_t i = order.size(); i > 1; --i) {
@@ -1083,6 +1099,8 @@ void PpoAgent::train(TrialContext& ctx) {
         st.grad_norm += m.clip_and_step(c_.max_grad_norm, lr);
         st.updates += 1;
       }
+      // CleanRL's target_kl: the epochs stop once the last minibatch's approx_kl exceeds it.
+      if (c_.target_kl > 0 && st.mb_n > 0 && st.mb_kl / st.mb_n > c_.target_kl) break;
     }
     // The policy update's wall time (kept out of the digest by its wall_ prefix): the per-state
     // cost split (bench/per_state_cost_bench.cpp) against a learning temperature's own wall_
@@ -1093,6 +1111,7 @@ void PpoAgent::train(TrialContext& ctx) {
     const double x = static_cast<double>(env_steps);
     const double cnt = std::max(st.n, 1.0);
     log.series("approx_kl").add(x, st.kl / cnt);
+    if (c_.target_kl > 0) log.series("update_epochs_run").add(x, epochs_run);
     log.series("clip_frac").add(x, st.clip / cnt);
     log.series("entropy").add(x, st.ent / cnt);
     log.series("policy_loss").add(x, st.pg / cnt);

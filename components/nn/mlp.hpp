@@ -1,5 +1,5 @@
-// Multi-layer perceptron: depth hidden affine+activation layers of `width` units, then an
-// affine output layer (no activation). Torso, Q-network, policy logits and value head.
+// Multi-layer perceptron: depth hidden affine+activation layers of `width` units (or one layer
+// per entry of `widths`), then an affine output layer (no activation). Torso, Q-network, policy logits and value head.
 //
 //   erts::nn::MLPConfig cfg{.in = 4, .out = 2, .width = 64, .depth = 2,
 //                           .activation = erts::nn::Activation::relu};
@@ -30,6 +30,9 @@ struct MLPConfig {
   Init init = Init::orthogonal;
   double hidden_gain = 1.4142135623730951;  // sqrt(2): CleanRL's layer_init default
   double output_gain = 1.0;                 // CleanRL: 0.01 for policy logits, 1 for values
+  // Per-layer hidden widths (CleanRL dqn.py's Q-network: [120, 84]); when non-empty it is the
+  // network's hidden layers and width / depth are not read.
+  std::vector<Index> widths = {};
 };
 
 template <class T>
@@ -129,10 +132,15 @@ class MLP {
 
 template <class T>
 MLP<T>::MLP(const MLPConfig& cfg) : cfg_(cfg) {
-  if (cfg.in <= 0 || cfg.out <= 0 || cfg.depth < 0 || (cfg.depth > 0 && cfg.width <= 0))
+  const bool listed = !cfg.widths.empty();
+  if (cfg.in <= 0 || cfg.out <= 0 || (!listed && (cfg.depth < 0 || (cfg.depth > 0 && cfg.width <= 0))) ||
+      std::any_of(cfg.widths.begin(), cfg.widths.end(), [](Index w) { return w <= 0; }))
     throw std::invalid_argument("MLP: in, out and width must be positive, depth >= 0");
   dims_.push_back(cfg.in);
-  for (Index d = 0; d < cfg.depth; ++d) dims_.push_back(cfg.width);
+  if (listed)
+    dims_.insert(dims_.end(), cfg.widths.begin(), cfg.widths.end());
+  else
+    for (Index d = 0; d < cfg.depth; ++d) dims_.push_back(cfg.width);
   dims_.push_back(cfg.out);
   Index off = 0;
   for (Index l = 0; l + 1 < static_cast<Index>(dims_.size()); ++l) {

@@ -33,7 +33,7 @@ ErtsTemperature::Config ErtsTemperature::Config::from(const ParamSet& p) {
   c.kappa = p.get_double("kappa");
   c.window = static_cast<int>(p.get_int("window"));
   // The aliases have no `signal` key: their factory sets the signal they fix.
-  if (p.canonical().contains("signal")) c.signal = p.get_string("signal");
+  if (p.has("signal")) c.signal = p.get_string("signal");
   return c;
 }
 

@@ -14,6 +14,7 @@ MlpTorso::Config MlpTorso::Config::from(const ParamSet& p) {
   c.width = static_cast<int>(p.get_int("width"));
   c.depth = static_cast<int>(p.get_int("depth"));
   c.activation = nn::activation_from_name(p.get_string("activation"));
+  for (const auto w : p.get_int_list("widths")) c.widths.push_back(static_cast<int>(w));
   return c;
 }
 
@@ -24,6 +25,7 @@ nn::MLPConfig MlpTorso::network(int in, int out) const {
   m.width = config.width;
   m.depth = config.depth;
   m.activation = config.activation;
+  m.widths.assign(config.widths.begin(), config.widths.end());
   // Orthogonal init with gain sqrt(2) on hidden layers and 1 on the head: CleanRL's
   // layer_init (nn::MLPConfig's defaults).
   return m;
@@ -39,7 +41,19 @@ ComponentInfo MlpTorso::info() {
               spec::integer("depth", "2", "hidden layers; default: SB3 net_arch [64, 64]")
                   .at_least(0),
               spec::choice("activation", "relu", {"relu", "tanh"},
-                           "hidden activation; default relu (SB3 DQN, CleanRL dqn.py)")};
+                           "hidden activation; default relu (SB3 DQN, CleanRL dqn.py)"),
+              spec::int_list("widths", "[]",
+                             "one width per hidden layer, in place of width and depth (CleanRL "
+                             "dqn.py's Q-network: [120, 84]); default: width x depth")
+                  .at_least(1)
+                  .not_in_id_at_default()};
+  i.check = [](const ParamSet& p) {
+    if (!p.was_given("widths")) return;
+    for (const char* k : {"width", "depth"})
+      if (p.was_given(k))
+        throw BadInput(p.where(k) + ": torso mlp: give either widths (" + p.where("widths") +
+                       ") or width and depth, not both");
+  };
   return i;
 }
 

@@ -1,4 +1,5 @@
-// Torso `mlp`: `depth` hidden layers of `width` units with `activation`, between the
+// Torso `mlp`: `depth` hidden layers of `width` units (or `widths`, one per layer: CleanRL
+// dqn.py's [120, 84]) with `activation`, between the
 // observation and an agent's heads. A torso component is a description: the agent builds its
 // networks from it (dqn builds the online Q-network and its target from one torso, the heads
 // sized by the env).
@@ -16,6 +17,7 @@ struct MlpTorso {
     int width = 64;  // SB3's DQN/PPO net_arch [64, 64]
     int depth = 2;
     nn::Activation activation = nn::Activation::relu;  // SB3 DQN and CleanRL dqn.py use ReLU
+    std::vector<int> widths;  // per-layer widths; when given, in place of width x depth
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -70,6 +70,37 @@ TEST_P(MLPGrad, TanhGradientsMatchFiniteDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(Depths, MLPGrad, ::testing::Values(0, 1, 2, 3));
 
+// Per-layer widths (CleanRL dqn.py's 120-84 Q-network, here 7-3): the layout follows them and
+// the backward pass matches finite differences.
+TEST(MLP, PerLayerWidthsLayoutAndGradients) {
+  rng::Generator g(77);
+  MLPConfig cfg{.in = 4, .out = 2, .activation = Activation::relu, .widths = {7, 3}};
+  MLP<double> net(cfg, g);
+  ASSERT_EQ(net.num_layers(), 3);
+  EXPECT_EQ(net.param_count(), (4 * 7 + 7) + (7 * 3 + 3) + (3 * 2 + 2));
+  EXPECT_EQ(net.weight(0).rows(), 7);
+  EXPECT_EQ(net.weight(1).rows(), 3);
+  EXPECT_EQ(net.weight(1).cols(), 7);
+  for (Index l = 0; l < net.num_layers(); ++l)
+    for (auto& b : net.bias(l)) b = 0.1 * g.standard_normal();
+  Matrix<double> x = random_matrix(4, 5, g);
+  const Matrix<double> r = random_matrix(2, 5, g);
+  auto loss = [&] { return net.forward(x).cwiseProduct(r).sum(); };
+  net.zero_grad();
+  net.forward(x);
+  Matrix<double> dx;
+  net.backward(r, &dx);
+  std::vector<double> grads(net.grads().begin(), net.grads().end());
+  expect_gradient(net.params(), grads, loss, "MLP params");
+  expect_gradient(span_of(x), span_of(dx), loss, "MLP input");
+  // Uniform widths are the width x depth network, draw for draw.
+  rng::Generator g1(5), g2(5);
+  MLP<float> listed(MLPConfig{.in = 4, .out = 2, .widths = {16, 16}}, g1);
+  MLP<float> shaped(MLPConfig{.in = 4, .out = 2, .width = 16, .depth = 2}, g2);
+  EXPECT_TRUE(std::equal(listed.params().begin(), listed.params().end(), shaped.params().begin(),
+                         shaped.params().end()));
+}
+
 TEST(MLP, ReluBackwardMatchesHandDerivative) {
   // ReLU has a kink, so instead of finite differences: compare with an explicit chain rule.
   rng::Generator g(3);

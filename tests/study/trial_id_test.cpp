@@ -43,6 +43,10 @@ std::optional<std::string> another_value(const ParamSpec& p) {
         if (in_range(static_cast<double>(v))) return std::to_string(v);
       return std::nullopt;
     }
+    case ParamType::IntList:
+      for (std::int64_t v : {7, 1, 100})
+        if (in_range(static_cast<double>(v))) return "[" + std::to_string(v) + ", " + std::to_string(v) + "]";
+      return std::nullopt;
     case ParamType::Double: {
       const double d = parse_double(p.def).value_or(0.0);
       for (double v : {d * 0.5, d + 0.25, d - 0.25, d * 2, d + 1})
@@ -173,6 +177,101 @@ TEST(TrialId, TrialsThatShareAnIdTrainToTheSameDigest) {
     EXPECT_NE(relu.second, omitted.second);
     for (const char* d : {"omitted", "mlp", "tanh", "relu"}) fs::remove_all(dir / d);
   }
+  fs::remove_all(dir);
+}
+
+// A list parameter: "[120, 84]" from a manifest's sequence, its elements range-checked; a
+// parameter left out of the id at its default (ppo's target_kl, torso mlp's widths) is absent
+// from the canonical configuration whether it is omitted or written at its default, and present
+// at any other value.
+TEST(TrialId, ListParametersAndKeysAddedWithoutMovingOldIds) {
+  const ComponentRegistry& reg = component_registry();
+  const Schema& torso = reg.info("torso", "mlp").schema;
+  const auto listed = ParamSet::parse(torso, {{"widths", {"[120, 84]", "m.yaml:3:4"}}}, "torso mlp");
+  EXPECT_EQ(listed.get_int_list("widths"), (std::vector<std::int64_t>{120, 84}));
+  EXPECT_EQ(listed.canonical().at("widths"), "[120,84]");
+  EXPECT_FALSE(ParamSet::parse(torso, {}, "torso mlp").canonical().contains("widths"));
+  EXPECT_FALSE(ParamSet::parse(torso, {{"widths", {"[]", "x"}}}, "torso mlp").canonical().contains("widths"));
+  auto error = [&](const char* text) {
+    try {
+      ParamSet::parse(torso, {{"widths", {text, "m.yaml:3:4"}}}, "torso mlp");
+    } catch (const BadInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error("[120, x]").find("m.yaml:3:4: torso mlp.widths = '[120, x]': expected a list of integers"),
+            std::string::npos);
+  EXPECT_NE(error("[120, 0]").find("expected int list in >= 1"), std::string::npos) << error("[120, 0]");
+
+  const Schema& ppo = reg.info("agent", "ppo").schema;
+  EXPECT_FALSE(ParamSet::parse(ppo, {}, "agent ppo").canonical().contains("target_kl"));
+  EXPECT_FALSE(ParamSet::parse(ppo, {{"target_kl", {"0.0", "x"}}}, "agent ppo").canonical().contains("target_kl"));
+  EXPECT_EQ(ParamSet::parse(ppo, {{"target_kl", {"0.015", "x"}}}, "agent ppo").canonical().at("target_kl"),
+            "0.014999999999999999");
+
+  // Through a manifest: the sequence, the id, and both shapes of the torso refused together.
+  const char* dqn =
+      "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  replay: {type: uniform}\n"
+      "  temperature: {type: fixed, tau: 1.0}\n  budget: {env_steps: 1000}\n";
+  EXPECT_NE(trial_id(std::string(dqn) + "  torso: {type: mlp, widths: [120, 84]}\n", "w1"),
+            trial_id(std::string(dqn) + "  torso: {type: mlp}\n", "w2"));
+  EXPECT_EQ(trial_id(std::string(dqn) + "  torso: {type: mlp, widths: []}\n", "w3"),
+            trial_id(std::string(dqn) + "  torso: {type: mlp}\n", "w4"));
+  std::string with_kl = kPpo;
+  with_kl.replace(with_kl.find("update_epochs: 2}"), 17, "update_epochs: 2, target_kl: 0}");
+  EXPECT_EQ(trial_id(with_kl, "k1"), trial_id(kPpo, "k2"));
+  try {
+    trial_id(std::string(dqn) + "  torso: {type: mlp, width: 32, widths: [120, 84]}\n", "w5");
+    ADD_FAILURE() << "widths beside width was accepted";
+  } catch (const BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("give either widths"), std::string::npos) << e.what();
+  }
+}
+
+// Trained: dqn and ppo on a 120-84 torso, and ppo's target_kl stopping epochs early.
+TEST(TrialId, WidthsAndTargetKlTrain) {
+  const fs::path dir = erts_test::fresh_dir("widths_train");
+  fs::create_directories(dir);
+  const fs::path m = dir / "m.yaml";
+  std::ofstream(m) << R"(study: widths
+base:
+  env: {id: CartPole-v1}
+  agent: {type: ppo, num_envs: 2, num_steps: 64, num_minibatches: 2, update_epochs: 8}
+  budget: {env_steps: 2048}
+design:
+  type: variants
+  variants:
+    "ppo": {}
+    "ppo target_kl": {agent.target_kl: 0.00001}
+    "ppo 120-84": {torso: {type: mlp, widths: [120, 84]}}
+    "dqn 120-84": {agent: {type: dqn, learning_starts: 200}, torso: {type: mlp, widths: [120, 84]},
+                   temperature: {type: fixed, tau: 1.0}, replay: {type: uniform}}
+seeds: 1
+eval: {every: 0}
+metrics: [mean(return)]
+)";
+  const auto r = erts_test::run_erts("run " + erts_test::q(m.string()) + " --out " +
+                                     erts_test::q((dir / "out").string()) + " --jobs 2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  std::map<std::string, erts::TrialResult> by_cell;
+  for (auto& t : study::load_results((dir / "out").string()).trials) by_cell[t.cell] = t;
+  ASSERT_EQ(by_cell.size(), 4u);
+  for (const auto& [cell, t] : by_cell) EXPECT_EQ(t.status, "done") << cell << ": " << t.error;
+  // 120-84: the parameter count of CleanRL dqn.py's Q-network on CartPole (4 -> 120 -> 84 -> 2).
+  EXPECT_EQ(by_cell["dqn 120-84"].params.size(), (4u * 120 + 120) + (120u * 84 + 84) + (84u * 2 + 2));
+  EXPECT_NE(by_cell["ppo 120-84"].digest, by_cell["ppo"].digest);
+  const auto* run = by_cell["ppo target_kl"].log.find("update_epochs_run");
+  ASSERT_NE(run, nullptr);
+  EXPECT_EQ(by_cell["ppo"].log.find("update_epochs_run"), nullptr);
+  bool stopped_early = false;
+  for (double e : run->y) {
+    EXPECT_GE(e, 1.0);
+    EXPECT_LE(e, 8.0);
+    stopped_early = stopped_early || e < 8.0;
+  }
+  EXPECT_TRUE(stopped_early);
+  EXPECT_NE(by_cell["ppo target_kl"].digest, by_cell["ppo"].digest);
   fs::remove_all(dir);
 }
 
