@@ -49,15 +49,12 @@ TEST(Linear, BackwardAccumulatesUntilZeroGrad) {
 
 class MLPGrad : public ::testing::TestWithParam<int> {};  // depth
 
-TEST_P(MLPGrad, TanhGradientsMatchFiniteDifferences) {
-  rng::Generator g(10 + GetParam());
-  MLPConfig cfg{.in = 4, .out = 3, .width = 6, .depth = GetParam(),
-                .activation = Activation::tanh};
-  MLP<double> net(cfg, g);
+// net's parameter and input gradients (random biases, a batch of 5) against finite differences.
+void expect_mlp_gradients(MLP<double>& net, rng::Generator& g) {
   for (Index l = 0; l < net.num_layers(); ++l)
     for (auto& b : net.bias(l)) b = 0.1 * g.standard_normal();
-  Matrix<double> x = random_matrix(4, 5, g);
-  const Matrix<double> r = random_matrix(3, 5, g);
+  Matrix<double> x = random_matrix(net.in(), 5, g);
+  const Matrix<double> r = random_matrix(net.out(), 5, g);
   auto loss = [&] { return net.forward(x).cwiseProduct(r).sum(); };
   net.zero_grad();
   net.forward(x);
@@ -66,6 +63,14 @@ TEST_P(MLPGrad, TanhGradientsMatchFiniteDifferences) {
   std::vector<double> grads(net.grads().begin(), net.grads().end());
   expect_gradient(net.params(), grads, loss, "MLP params");
   expect_gradient(span_of(x), span_of(dx), loss, "MLP input");
+}
+
+TEST_P(MLPGrad, TanhGradientsMatchFiniteDifferences) {
+  rng::Generator g(10 + GetParam());
+  MLPConfig cfg{.in = 4, .out = 3, .width = 6, .depth = GetParam(),
+                .activation = Activation::tanh};
+  MLP<double> net(cfg, g);
+  expect_mlp_gradients(net, g);
 }
 
 INSTANTIATE_TEST_SUITE_P(Depths, MLPGrad, ::testing::Values(0, 1, 2, 3));
@@ -81,18 +86,7 @@ TEST(MLP, PerLayerWidthsLayoutAndGradients) {
   EXPECT_EQ(net.weight(0).rows(), 7);
   EXPECT_EQ(net.weight(1).rows(), 3);
   EXPECT_EQ(net.weight(1).cols(), 7);
-  for (Index l = 0; l < net.num_layers(); ++l)
-    for (auto& b : net.bias(l)) b = 0.1 * g.standard_normal();
-  Matrix<double> x = random_matrix(4, 5, g);
-  const Matrix<double> r = random_matrix(2, 5, g);
-  auto loss = [&] { return net.forward(x).cwiseProduct(r).sum(); };
-  net.zero_grad();
-  net.forward(x);
-  Matrix<double> dx;
-  net.backward(r, &dx);
-  std::vector<double> grads(net.grads().begin(), net.grads().end());
-  expect_gradient(net.params(), grads, loss, "MLP params");
-  expect_gradient(span_of(x), span_of(dx), loss, "MLP input");
+  expect_mlp_gradients(net, g);
   // Uniform widths are the width x depth network, draw for draw.
   rng::Generator g1(5), g2(5);
   MLP<float> listed(MLPConfig{.in = 4, .out = 2, .widths = {16, 16}}, g1);
