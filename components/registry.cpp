@@ -65,17 +65,44 @@ std::string role_default_where(const std::string& agent, const RoleDefault& d) {
   return "default of agent " + agent + (d.source.empty() ? "" : " (" + d.source + ")");
 }
 
+std::vector<RoleDefaultEdit> role_default_edits(
+    const ComponentInfo& agent,
+    const std::function<std::optional<std::string>(const std::string& role)>& present,
+    const std::function<bool(const std::string& role, const std::string& key)>& has_key) {
+  std::vector<RoleDefaultEdit> edits;
+  for (const auto& [role, d] : agent.role_defaults) {
+    RoleDefaultEdit e{role, false, d.type, {}, role_default_where(agent.name, d)};
+    const std::optional<std::string> type = present(role);
+    if (!type) {
+      e.add_role = true;
+      e.params = d.params;
+    } else {
+      if (!d.when_written || *type != d.type) continue;
+      for (const auto& kv : d.params)
+        if (!has_key(role, kv.first)) e.params.push_back(kv);
+      if (e.params.empty()) continue;
+    }
+    edits.push_back(std::move(e));
+  }
+  return edits;
+}
+
 void apply_role_defaults(TrialConfig& cfg, const ComponentRegistry& reg) {
   const auto agent = cfg.find("agent");
   if (agent == cfg.end() || !reg.has("agent", agent->second.type)) return;
-  const ComponentInfo& info = reg.info("agent", agent->second.type);
-  for (const auto& [role, d] : info.role_defaults) {
-    const std::string where = role_default_where(info.name, d);
-    auto it = cfg.find(role);
-    if (it == cfg.end()) it = cfg.emplace(role, ComponentConfig{d.type, where, {}}).first;
-    else if (!d.when_written) continue;
-    if (it->second.type != d.type) continue;
-    for (const auto& [k, v] : d.params) it->second.params.emplace(k, RawValue{v, where});
+  const auto edits = role_default_edits(
+      reg.info("agent", agent->second.type),
+      [&](const std::string& role) -> std::optional<std::string> {
+        const auto it = cfg.find(role);
+        if (it == cfg.end()) return std::nullopt;
+        return it->second.type;
+      },
+      [&](const std::string& role, const std::string& key) {
+        return cfg.at(role).params.count(key) > 0;
+      });
+  for (const auto& e : edits) {
+    if (e.add_role) cfg.emplace(e.role, ComponentConfig{e.type, e.where, {}});
+    for (const auto& [k, v] : e.params) cfg.at(e.role).params.emplace(k, RawValue{v, e.where});
   }
 }
 

@@ -128,6 +128,24 @@ std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet
 
 class ComponentRegistry;
 
+// What an agent's role defaults (ComponentInfo::role_defaults) change in a configuration, decided
+// in this one place for every representation of one (a TrialConfig here, the manifest loader's
+// YAML view): a role the configuration leaves out gets the default component (add_role), and a
+// component of the default's type (left out, or written when the default applies
+// when_written) the default's parameters it leaves unset. `present(role)` says whether the
+// configuration has the role and of which type; `has_key(role, key)` whether it sets the key.
+struct RoleDefaultEdit {
+  std::string role;
+  bool add_role = false;  // the role is left out: add it as `type`
+  std::string type;
+  std::vector<std::pair<std::string, std::string>> params;  // keys to add, with their values
+  std::string where;  // role_default_where: whose default, from where
+};
+std::vector<RoleDefaultEdit> role_default_edits(
+    const ComponentInfo& agent,
+    const std::function<std::optional<std::string>(const std::string& role)>& present,
+    const std::function<bool(const std::string& role, const std::string& key)>& has_key);
+
 // The agent's role defaults (ComponentInfo::role_defaults) applied to a configuration: a role
 // it leaves out gets the default component, a component of the default's type the parameters
 // it leaves unset. Each value applied is marked in its `where` as "default of agent NAME

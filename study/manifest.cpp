@@ -786,29 +786,36 @@ void apply_role_defaults(RoleView& view, const ComponentRegistry& reg,
     n.where = n.key_where = where;
     return n;
   };
-  for (const auto& [role, d] : info.role_defaults) {
-    const std::string where = role_default_where(info.name, d);
-    auto it = std::find_if(view.begin(), view.end(), [&](const RoleEntry& e) { return *e.role == role; });
-    if (it == view.end()) {
-      Node comp;
+  auto find = [&](const std::string& role) {
+    return std::find_if(view.begin(), view.end(), [&](const RoleEntry& e) { return *e.role == role; });
+  };
+  const auto edits = role_default_edits(
+      info,
+      [&](const std::string& role) -> std::optional<std::string> {
+        const auto it = find(role);
+        if (it == view.end()) return std::nullopt;
+        const Node* t = it->comp->is_map() ? it->comp->find("type") : nullptr;
+        return t && t->is_scalar() ? t->text : std::string();
+      },
+      [&](const std::string& role, const std::string& key) {
+        return find(role)->comp->find(key) != nullptr;
+      });
+  for (const auto& e : edits) {
+    Node comp;
+    if (e.add_role) {
       comp.kind = Node::Kind::Map;
-      comp.where = comp.key_where = where;
-      comp.map.emplace_back("type", scalar(d.type, where));
-      made.emplace_back(role, std::move(comp));
-      view.push_back({&made.back().first, &made.back().second, false});
-      it = view.end() - 1;
-    } else if (!d.when_written) {
-      continue;
+      comp.where = comp.key_where = e.where;
+      comp.map.emplace_back("type", scalar(e.type, e.where));
+    } else {
+      comp = *find(e.role)->comp;
     }
-    const Node* t = it->comp->is_map() ? it->comp->find("type") : nullptr;
-    if (!t || !t->is_scalar() || t->text != d.type) continue;
-    std::vector<const std::pair<std::string, std::string>*> missing;
-    for (const auto& kv : d.params)
-      if (!it->comp->find(kv.first)) missing.push_back(&kv);
-    if (missing.empty()) continue;
-    made.emplace_back(role, *it->comp);
-    for (const auto* kv : missing) made.back().second.map.emplace_back(kv->first, scalar(kv->second, where));
-    *it = {&made.back().first, &made.back().second, false};
+    for (const auto& [k, v] : e.params) comp.map.emplace_back(k, scalar(v, e.where));
+    made.emplace_back(e.role, std::move(comp));
+    const RoleEntry entry{&made.back().first, &made.back().second, false};
+    if (e.add_role)
+      view.push_back(entry);
+    else
+      *find(e.role) = entry;
   }
 }
 
