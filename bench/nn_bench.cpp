@@ -245,6 +245,36 @@ void BM_Lstm128MacRate(benchmark::State& state) {
       benchmark::Counter(kLstmMacs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The products of walker_headline's LSTM-128 update, one at a time (float, the widest ISA):
+// the recurrence W_h h over a minibatch's 2 sequences (512 x 128 by 128 x 2) and its backward
+// W_h^T dz (128 x 512 by 512 x 2), once a step, against the wide ones: dW_h over a 64-column
+// chunk (512 x 64 by 64 x 128), the input projection (512 x 24 by 24 x 512) and a rollout step
+// of 8 envs (512 x 128 by 128 x 8). Argument: the shape's index in kShapes.
+struct GemmShape {
+  const char* name;
+  Index m, n, k, b_rs, b_cs;
+};
+constexpr GemmShape kShapes[] = {{"recurrence 512x2x128", 512, 2, 128, 1, 128},
+                                 {"recurrence backward 128x2x512", 128, 2, 512, 1, 512},
+                                 {"dW_h 512x128x64", 512, 128, 64, 128, 1},
+                                 {"input projection 512x512x24", 512, 512, 24, 1, 24},
+                                 {"rollout 512x8x128", 512, 8, 128, 1, 128}};
+
+void BM_LstmProductShapes(benchmark::State& state) {
+  const GemmShape& g = kShapes[state.range(0)];
+  const Matrix<float> a = rand_mat<float>(g.m, g.k), b = rand_mat<float>(512, 512);
+  Matrix<float> c = Matrix<float>::Zero(g.m, std::max<Index>(g.n, 1));
+  for (auto _ : state) {
+    erts::nn::kernel::gemm(g.m, g.n, g.k, a.data(), g.m, b.data(), g.b_rs, g.b_cs, c.data(), g.m,
+                           erts::nn::kernel::GemmInit::accumulate);
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.SetLabel(g.name);
+  state.counters["MAC/s"] = benchmark::Counter(
+      double(g.m) * g.n * g.k * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_LstmProductShapes)->DenseRange(0, 4);
 BENCHMARK(BM_MlpMacRate<float>)->DenseRange(0, 2);
 BENCHMARK(BM_Lstm128MacRate<float>)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MlpMacRate<double>)->DenseRange(0, 2);
