@@ -29,9 +29,14 @@ seeds: 3
 eval: {every: 0}
 metrics:
   - "best_rolling_mean(50, return)"
-  - "best_rolling_mean(100, return)"
+  - "episodes_to_best_rolling_mean(50, return)"
   - "steps_to_best_rolling_mean(50, return)"
-  - "steps_to_best_rolling_mean(100, return)"
+  - "mean_last(50, return)"
+  # how long a seed stayed near its best: episodes whose rolling-50 mean was at least 260,
+  # within 10% of the paper's best 289.1
+  - "count_rolling_mean(50, return >= 260)"
+  - "best_rolling_mean(100, return)"
+  - "count_rolling_mean(100, return >= 300)"
   - "mean_last(100, return)"
   - "count(return >= 300)"
 report:
@@ -40,11 +45,16 @@ report:
       rows: variant
       columns:
         - {metric: "best_rolling_mean(50, return)", label: "Best rolling-50 return"}
-        - {metric: "steps_to_best_rolling_mean(50, return)", label: "reached at (env steps)"}
+        - {metric: "episodes_to_best_rolling_mean(50, return)", label: "first reached at episode"}
+        - {metric: "steps_to_best_rolling_mean(50, return)", label: "at env step"}
+        - {metric: "mean_last(50, return)", label: "Final rolling-50 return"}
+        - {metric: "count_rolling_mean(50, return >= 260)", label: "episodes with rolling-50 >= 260"}
         - {metric: "best_rolling_mean(100, return)", label: "Best rolling-100 return (solved: >= 300)"}
-        - {metric: "steps_to_best_rolling_mean(100, return)", label: "reached at (env steps)"}
-        - {metric: "mean_last(100, return)", label: "Final rolling-100 return"}
+        - {metric: "count_rolling_mean(100, return >= 300)", label: "episodes solved (rolling-100 >= 300)"}
       paper:
-        "Full stack": {"best_rolling_mean(50, return)": 289.1}
+        "Full stack": {"best_rolling_mean(50, return)": 289.1,
+                       "episodes_to_best_rolling_mean(50, return)": 12300,
+                       "mean_last(50, return)": 200.5}
   plots:
+    - {type: learning_curve, curve: return, x: episodes, name: learning_curve_return_episodes}
     - {type: learning_curve, curve: return, xlabel: env steps}

@@ -31,13 +31,22 @@ std::vector<double> binned(const Series& s, const std::vector<double>& grid) {
 }
 
 Band band_of(const std::string& label, const std::vector<const TrialResult*>& cell_trials,
-             const std::string& curve) {
+             const std::string& curve, bool by_index) {
   std::vector<const Series*> runs;
+  std::vector<Series> indexed;  // by_index: the runs with x = 1, 2, ..., n
+  indexed.reserve(cell_trials.size());
   const Series* eval = nullptr;
   for (const TrialResult* t : cell_trials) {
     if (t->status != "done") continue;
     const Series* s = t->log.find(curve);
-    if (s && !s->empty()) runs.push_back(s);
+    if (s && !s->empty()) {
+      if (by_index) {
+        indexed.push_back(*s);
+        for (std::size_t i = 0; i < s->x.size(); ++i) indexed.back().x[i] = static_cast<double>(i + 1);
+        s = &indexed.back();
+      }
+      runs.push_back(s);
+    }
     if (!eval) {
       const Series* e = t->log.find("eval_return");
       if (e && !e->empty()) eval = e;
@@ -46,9 +55,15 @@ Band band_of(const std::string& label, const std::vector<const TrialResult*>& ce
   Band b;
   b.label = label;
   if (runs.empty()) return b;
-  const bool same_x = std::all_of(runs.begin(), runs.end(), [&](const Series* s) { return s->x == runs[0]->x; });
+  const bool same_x = !by_index &&
+                      std::all_of(runs.begin(), runs.end(), [&](const Series* s) { return s->x == runs[0]->x; });
   std::vector<double> grid;
-  if (same_x) {
+  if (by_index) {
+    std::size_t longest = 0;
+    for (const Series* s : runs) longest = std::max(longest, s->x.size());
+    const int bins = static_cast<int>(std::min<std::size_t>(200, longest));
+    for (int k = 1; k <= bins; ++k) grid.push_back(static_cast<double>(longest) * k / bins);
+  } else if (same_x) {
     grid = runs[0]->x;
   } else if (eval) {
     grid = eval->x;
@@ -76,7 +91,8 @@ Band band_of(const std::string& label, const std::vector<const TrialResult*>& ce
 
 }  // namespace
 
-std::vector<Band> curve_bands(const std::vector<const TrialResult*>& trials, const std::string& curve) {
+std::vector<Band> curve_bands(const std::vector<const TrialResult*>& trials, const std::string& curve,
+                              bool by_index) {
   std::vector<std::string> labels;
   for (const TrialResult* t : trials)
     if (std::find(labels.begin(), labels.end(), t->cell) == labels.end()) labels.push_back(t->cell);
@@ -85,7 +101,7 @@ std::vector<Band> curve_bands(const std::vector<const TrialResult*>& trials, con
     std::vector<const TrialResult*> mine;
     for (const TrialResult* t : trials)
       if (t->cell == l) mine.push_back(t);
-    Band b = band_of(l, mine, curve);
+    Band b = band_of(l, mine, curve, by_index);
     if (!b.x.empty()) out.push_back(std::move(b));
   }
   return out;

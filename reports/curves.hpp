@@ -7,6 +7,8 @@
 // finished trial), each seed's value at grid point g_k being the mean of its points with
 // g_{k-1} < x <= g_k (training episodes end at arbitrary steps); with no evaluation grid,
 // 50 equal bins over [0, max x]. A grid point where no seed has a value is left out.
+// With by_index (a plot's `x: episodes`), x is each point's 1-based index instead (the episode
+// of a per-episode curve) and the grid 200 equal bins over [0, the longest run's n].
 #pragma once
 #include <optional>
 #include <string>
@@ -25,7 +27,8 @@ struct Band {
 
 // Bands for `curve`, one per cell with at least one finished trial that logged it, in the
 // order of `trials` (design order).
-std::vector<Band> curve_bands(const std::vector<const TrialResult*>& trials, const std::string& curve);
+std::vector<Band> curve_bands(const std::vector<const TrialResult*>& trials, const std::string& curve,
+                              bool by_index = false);
 
 struct SweepPoint {
   double x;                // the parameter level

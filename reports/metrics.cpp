@@ -30,6 +30,8 @@ constexpr FunctionInfo kFunctions[] = {
     {"steps_to_best_rolling_mean", Metric::Kind::steps_to_best_rolling_mean, true, false},
     {"mean_last", Metric::Kind::mean_last, true, false},
     {"frac_last", Metric::Kind::frac_last, true, true},
+    {"episodes_to_best_rolling_mean", Metric::Kind::episodes_to_best_rolling_mean, true, false},
+    {"count_rolling_mean", Metric::Kind::count_rolling_mean, true, true},
 };
 
 const FunctionInfo& info(Metric::Kind k) {
@@ -168,7 +170,8 @@ Better Metric::default_better() const {
   switch (kind) {
     case Kind::steps_to: return Better::lower;
     case Kind::final:
-    case Kind::steps_to_best_rolling_mean: return Better::none;
+    case Kind::steps_to_best_rolling_mean:
+    case Kind::episodes_to_best_rolling_mean: return Better::none;
     default: return Better::higher;
   }
 }
@@ -216,7 +219,8 @@ double evaluate(const Metric& m, const TrialLog& log) {
     case Metric::Kind::count:
       return static_cast<double>(std::count_if(y.begin(), y.end(), [&](double v) { return m.holds(v); }));
     case Metric::Kind::best_rolling_mean:
-    case Metric::Kind::steps_to_best_rolling_mean: {
+    case Metric::Kind::steps_to_best_rolling_mean:
+    case Metric::Kind::episodes_to_best_rolling_mean: {
       // Each window's mean summed afresh (not a running sum): exact for the values logged.
       // The first window reaching the best mean gives the x of its last point.
       double best = -kInf;
@@ -229,7 +233,13 @@ double evaluate(const Metric& m, const TrialLog& log) {
         }
       }
       if (m.kind == Metric::Kind::best_rolling_mean) return best;
-      return best == -kInf ? kNaN : s->x[at];  // no window with a number: undefined
+      if (best == -kInf) return kNaN;  // no window with a number: undefined
+      return m.kind == Metric::Kind::steps_to_best_rolling_mean ? s->x[at] : static_cast<double>(at + 1);
+    }
+    case Metric::Kind::count_rolling_mean: {
+      std::size_t k = 0;
+      for (std::size_t b = 0; b + w <= n; ++b) k += m.holds(mean_of(b, b + w)) ? 1 : 0;
+      return static_cast<double>(k);
     }
     case Metric::Kind::mean_last: return mean_of(n - w, n);
     case Metric::Kind::frac_last: {

@@ -19,6 +19,14 @@
 //                            x of the last point of the first window where best_rolling_mean(N,
 //                            C) is reached ("when was the best rolling-50 reached", in env steps
 //                            for a curve logged against env steps)
+//   episodes_to_best_rolling_mean(N, C)
+//                            i of that same last point: for a per-episode curve (return,
+//                            length), the episode at which the best rolling mean was first
+//                            reached (Section 6's "first reached at episode 12,300")
+//   count_rolling_mean(N, C op X)
+//                            number of windows of m consecutive points whose mean satisfies
+//                            op X: for a per-episode curve, the episodes at which the
+//                            rolling-N mean stood there ("how long it stayed near its best")
 //   mean_last(N, C)          mean of the last m = min(N, n) points ("Mean length (last 100)")
 //   frac_last(N, C op X)     fraction of the last m = min(N, n) points with y_i op X
 //                            ("Fraction at cap (last 100)" is frac_last(100, length >= 2000))
@@ -28,9 +36,10 @@
 // can be +inf. Thresholds are numbers only (write the cap out: `length >= 2000`).
 //
 // Direction, for "best in bold" and the probability of improvement: steps_to is lower-better;
-// peak, mean, count, best_rolling_mean, mean_last and frac_last are higher-better; final has no
-// default (a final tau is neither good nor bad), nor has steps_to_best_rolling_mean (earlier is
-// not better when the best is lower); a table column may declare one.
+// peak, mean, count, best_rolling_mean, count_rolling_mean, mean_last and frac_last are
+// higher-better; final has no default (a final tau is neither good nor bad), nor have
+// steps_to_best_rolling_mean and episodes_to_best_rolling_mean (earlier is not better when the
+// best is lower); a table column may declare one.
 #pragma once
 #include <optional>
 #include <string>
@@ -44,14 +53,14 @@ enum class Better { higher, lower, none };
 struct Metric {
   enum class Kind {
     peak, final, mean, steps_to, count, best_rolling_mean, steps_to_best_rolling_mean, mean_last,
-    frac_last
+    frac_last, episodes_to_best_rolling_mean, count_rolling_mean
   };
   enum class Op { gt, ge, lt, le };
   Kind kind = Kind::peak;
   std::string curve;
   Op op = Op::gt;        // steps_to, count, frac_last
-  double threshold = 0;  // steps_to, count, frac_last
-  int n = 0;             // best_rolling_mean, steps_to_best_rolling_mean, mean_last, frac_last
+  double threshold = 0;  // steps_to, count, frac_last, count_rolling_mean
+  int n = 0;             // the window of the rolling means, mean_last, frac_last
 
   // Canonical text: single spaces, shortest round-trip numbers ("steps_to(eval_return > 200)").
   // Two spellings of one metric have the same canonical text; tables and CSV use it as the key.

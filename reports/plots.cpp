@@ -282,16 +282,16 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
     }
     gp << "plot " << cmd << "\n";
   } else {
-    const std::vector<Band> top = curve_bands(trials, p.curve);
+    const std::vector<Band> top = curve_bands(trials, p.curve, p.x_episodes);
     if (top.empty()) {
       out.error = "no finished trial logged the curve '" + p.curve + "'";
       return out;
     }
     std::vector<Band> bottom;
-    if (p.kind == PlotSpec::Kind::trace && !p.beside.empty()) bottom = curve_bands(trials, p.beside);
+    if (p.kind == PlotSpec::Kind::trace && !p.beside.empty()) bottom = curve_bands(trials, p.beside, p.x_episodes);
     const XScale sc = x_scale(top, bottom);
     const std::string xlabel =
-        scaled_label(p.xlabel.empty() ? default_xlabel(trials, p.curve) : p.xlabel, sc);
+        scaled_label(!p.xlabel.empty() ? p.xlabel : p.x_episodes ? "episodes" : default_xlabel(trials, p.curve), sc);
     const std::string cmd_top = bands_data(dat, top, dat_name, 0, r.cells, sc);
     gp << "set xlabel " << gq(xlabel) << "\n";
     gp << "set ylabel " << gq(p.ylabel.empty() ? axis_label(p.curve) : p.ylabel) << "\n";

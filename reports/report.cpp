@@ -112,9 +112,8 @@ void write_unfinished(const StudyResults& r, const ReportSpec& spec, const std::
        << " | " << (ep ? std::to_string(ep->y.size()) : std::string("n/a")) << " | "
        << md_escape(u.written_utc) << " |";
     for (const Metric& m : metrics) {
-      const bool steps = m.kind == Metric::Kind::steps_to || m.kind == Metric::Kind::steps_to_best_rolling_mean ||
-                         m.kind == Metric::Kind::count;
-      md << " " << fixed(evaluate(m, t.log), steps ? 0 : m.kind == Metric::Kind::frac_last ? 2 : 1) << " |";
+      const int digits = default_digits(m);  // as a table has it, but a final value to 1 place
+      md << " " << fixed(evaluate(m, t.log), digits == 3 ? 1 : digits) << " |";
     }
     md << "\n";
   }

@@ -79,16 +79,6 @@ Better better_at(const json& v, const std::string& path) {
   throw BadSpec(path, "expected higher, lower or none");
 }
 
-int default_digits(const Metric& m) {
-  switch (m.kind) {
-    case Metric::Kind::steps_to:
-    case Metric::Kind::steps_to_best_rolling_mean:
-    case Metric::Kind::count: return 0;
-    case Metric::Kind::frac_last: return 2;
-    case Metric::Kind::final: return 3;
-    default: return 1;
-  }
-}
 
 ColumnSpec column_at(const json& v, const std::string& path) {
   ColumnSpec c;
@@ -233,7 +223,7 @@ PlotSpec plot_at(const json& v, const std::string& path) {
     }
   } else if (v.is_object()) {
     only_keys(v, path, {"type", "name", "title", "curve", "beside", "xlabel", "ylabel", "split",
-                        "cells", "where", "metric", "param", "log_x", "marker"});
+                        "cells", "where", "metric", "param", "log_x", "marker", "x"});
     type = get_string(v, "type", path);
     obj = v;
   } else {
@@ -250,6 +240,12 @@ PlotSpec plot_at(const json& v, const std::string& path) {
   p.split = get_string(obj, "split", path);
   p.cells = get_strings(obj, "cells", path);
   p.where = where_at(obj, path);
+  if (obj.contains("x")) {
+    const std::string x = get_string(obj, "x", path);
+    if (p.kind == PlotSpec::Kind::sweep || (x != "episodes" && x != "logged"))
+      throw BadSpec(at(path, "x"), "expected episodes or logged (learning_curve and trace only), got '" + x + "'");
+    p.x_episodes = x == "episodes";
+  }
   if (p.kind == PlotSpec::Kind::sweep) {
     if (!obj.contains("metric")) throw BadSpec(path, "a sweep plot needs `metric`");
     p.metric = metric_at(obj.at("metric"), v.is_object() ? at(path, "metric") : path);
@@ -415,6 +411,19 @@ std::optional<std::string> validate_report_spec(const json& metrics, const json&
     return std::nullopt;
   } catch (const BadSpec& e) {
     return std::string(e.what());
+  }
+}
+
+int default_digits(const Metric& m) {
+  switch (m.kind) {
+    case Metric::Kind::steps_to:
+    case Metric::Kind::steps_to_best_rolling_mean:
+    case Metric::Kind::episodes_to_best_rolling_mean:
+    case Metric::Kind::count:
+    case Metric::Kind::count_rolling_mean: return 0;
+    case Metric::Kind::frac_last: return 2;
+    case Metric::Kind::final: return 3;
+    default: return 1;
   }
 }
 

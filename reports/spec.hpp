@@ -44,6 +44,10 @@ struct TableSpec {
   nlohmann::json paper = nlohmann::json::object();
 };
 
+// Decimal places a table prints a metric with unless its column says: 0 for step and episode
+// counts, 2 for fractions, 3 for a final value, else 1.
+int default_digits(const Metric& m);
+
 struct PlotSpec {
   enum class Kind { learning_curve, trace, sweep };
   Kind kind = Kind::learning_curve;
@@ -51,7 +55,10 @@ struct PlotSpec {
   std::string title;     // default from the kind and curve
   std::string curve;     // learning_curve, trace: the curve drawn (trace: top panel)
   std::string beside;    // trace: bottom-panel curve (default "signal"; "" for none)
-  std::string xlabel;    // default "env steps", or "iteration" for a grpo agent
+  std::string xlabel;    // default "env steps", or "iteration" for a grpo agent ("episodes" with x_episodes)
+  // learning_curve, trace: x is the point's index (the episode, for a per-episode curve), the
+  // seeds' values averaged in 200 equal bins, instead of the logged x (env steps).
+  bool x_episodes = false;
   std::string ylabel;    // default: the curve name
   std::string split;     // one PNG per level of this factor / config path ("" = one PNG)
   std::vector<std::string> cells;  // learning_curve, trace: only these cells (default all)

@@ -41,6 +41,14 @@ TEST(Metrics, EveryKindOnAHandMadeCurve) {
   EXPECT_EQ(evaluate("steps_to_best_rolling_mean(50, eval_return)", log), 2000);  // whole curve
   EXPECT_EQ(evaluate("steps_to_best_rolling_mean(1, length)", log), 200);  // first of the 2000s
   EXPECT_EQ(evaluate("steps_to_best_rolling_mean(2, length)", log), 500);  // (2000+2000)/2, last
+  // the same windows counted from the curve's start: the first best window of 2 ends at point 4
+  EXPECT_EQ(evaluate("episodes_to_best_rolling_mean(2, eval_return)", log), 4);
+  EXPECT_EQ(evaluate("episodes_to_best_rolling_mean(50, eval_return)", log), 4);  // whole curve
+  EXPECT_EQ(evaluate("episodes_to_best_rolling_mean(1, length)", log), 2);  // the first 2000
+  // windows of 2 with a mean >= 215: 215 and 340; > 215: 340 only
+  EXPECT_EQ(evaluate("count_rolling_mean(2, eval_return >= 215)", log), 2);
+  EXPECT_EQ(evaluate("count_rolling_mean(2, eval_return > 215)", log), 1);
+  EXPECT_EQ(evaluate("count_rolling_mean(50, eval_return > 257)", log), 1);  // whole curve: 257.5
   EXPECT_DOUBLE_EQ(evaluate("mean_last(2, eval_return)", log), 340);
   EXPECT_DOUBLE_EQ(evaluate("mean_last(10, eval_return)", log), 257.5);
   // last 3 lengths 1500, 2000, 2000: two at the cap

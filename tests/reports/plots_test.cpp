@@ -52,6 +52,35 @@ TEST(Curves, BandsAreMeansOverSeedsOnTheEvalGrid) {
   EXPECT_EQ(bands[2].seeds[0], 2);
 }
 
+// x: episodes: each point at its index, the seeds' values averaged in equal bins of episodes
+// (at most 200) over the longest run.
+TEST(Curves, ByIndexThePointsAreEpisodesInEqualBins) {
+  StudyResults r = testing::small_study();
+  auto& a = r.trials[0].log.series("return");  // 3 episodes
+  a.add(300, 10);
+  a.add(700, 20);
+  a.add(900, 40);
+  auto& b = r.trials[1].log.series("return");  // 2 episodes
+  b.add(400, 30);
+  b.add(1200, 50);
+  std::vector<const TrialResult*> cell = {&r.trials[0], &r.trials[1]};
+  const auto bands = curve_bands(cell, "return", true);
+  ASSERT_EQ(bands.size(), 1u);
+  EXPECT_EQ(bands[0].x, (std::vector<double>{1, 2, 3}));  // 3 bins of one episode
+  EXPECT_DOUBLE_EQ(bands[0].mean[0], 20);  // episode 1: 10 and 30
+  EXPECT_DOUBLE_EQ(bands[0].mean[1], 35);  // episode 2: 20 and 50
+  EXPECT_DOUBLE_EQ(bands[0].mean[2], 40);  // episode 3: seed 0 alone
+  EXPECT_EQ(bands[0].seeds[2], 1);
+  // 1,000 episodes: 200 bins of 5
+  auto& c = r.trials[2].log.series("return");
+  for (int i = 0; i < 1000; ++i) c.add(10.0 * i, i);
+  const auto many = curve_bands({&r.trials[2]}, "return", true);
+  ASSERT_EQ(many.size(), 1u);
+  ASSERT_EQ(many[0].x.size(), 200u);
+  EXPECT_EQ(many[0].x[0], 5);
+  EXPECT_DOUBLE_EQ(many[0].mean[0], 2);  // episodes 1-5 hold 0..4
+}
+
 TEST(Curves, EpisodeCurvesAreBinnedOnTheEvalGrid) {
   StudyResults r = testing::small_study();
   // seed 0 episodes end at 300, 700, 900 steps; seed 1 at 400 and 1200
@@ -121,6 +150,14 @@ TEST_F(Plots, LearningCurveAndTraceProducePngs) {
   out = write_plot(r, tr, d.string());
   EXPECT_EQ(out[0].error, "");
   EXPECT_TRUE(is_png(d / "trace_tau.png"));
+
+  PlotSpec by_episode = lc;
+  by_episode.x_episodes = true;
+  by_episode.name = "by_episode";
+  out = write_plot(r, by_episode, d.string());
+  EXPECT_EQ(out[0].error, "");
+  EXPECT_TRUE(is_png(d / "by_episode.png"));
+  EXPECT_NE(erts_test_slurp(d / "by_episode.gp").find("set xlabel \"episodes\""), std::string::npos);
 
   PlotSpec missing = lc;
   missing.curve = "no_such_curve";

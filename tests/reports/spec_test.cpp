@@ -70,6 +70,14 @@ TEST(Spec, ErrorsNameTheJsonPath) {
   expect_error(json(), json{{"plots", json{json{{"type", "sweep"}, {"metric", "peak(x)"}, {"param", "k"}, {"marker", "bad("}}}}},
                "report.plots[0].marker: metric 'bad('");
   expect_error(json(), json{{"plots", json{"trace(tau)", "trace(tau)"}}}, "report.plots[1]: duplicate plot name");
+  expect_error(json(), json{{"plots", json{json{{"type", "learning_curve"}, {"curve", "return"}, {"x", "epsiodes"}}}}},
+               "report.plots[0].x: expected episodes or logged");
+  {
+    const ReportSpec s = parse_report_spec(
+        json(), json{{"plots", json{json{{"type", "learning_curve"}, {"curve", "return"}, {"x", "episodes"}}}}});
+    ASSERT_EQ(s.plots.size(), 1u);
+    EXPECT_TRUE(s.plots[0].x_episodes);
+  }
   expect_error(json(), json{{"bseline", "x"}}, "report.bseline: unknown key");
   expect_error(json(), json{{"tables", json::array({json::object()})}}, "report.tables[0]: no `columns`");
   EXPECT_FALSE(validate_report_spec(json{"peak(x)"}, json{{"baseline", "A"}}).has_value());
