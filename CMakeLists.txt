@@ -207,7 +207,7 @@ foreach(folder soak learn cli study committed components box2d envs nn reports r
   endif()
   # Labels: learn (does it learn: make test, not the sanitizers), soak (the fault soak: make
   # test; under the sanitizers it takes 10 minutes of the 2 cores), committed (the committed
-  # reports' digests re-run: make test, not the sanitizers), unit (the rest).
+  # reports' digests re-run, the README's tour: make test, not the sanitizers), unit (the rest).
   if(folder MATCHES "^(learn|soak|committed)$")
     set(_label ${folder})
   else()
