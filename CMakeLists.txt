@@ -71,6 +71,44 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
+# ---- Python bindings (python/, docs/python.md) -------------------------------------------------
+# The extension module erts._erts (pybind11) and its pytest suite, built when pybind11 and
+# Python 3's development files are found (Debian's /usr/bin/python3, which has numpy, unless
+# Python3_EXECUTABLE says otherwise). Off under ERTS_SANITIZE: an ASan-instrumented module
+# cannot be loaded into an uninstrumented interpreter.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the bindings")
+endif()
+set(_python_default OFF)
+if(NOT ERTS_SANITIZE AND NOT ERTS_FUZZ)
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG QUIET)
+    if(pybind11_FOUND)
+      set(_python_default ON)
+    endif()
+  endif()
+endif()
+option(ERTS_PYTHON "Build the Python module erts (python/, needs pybind11 and python3-dev)"
+       ${_python_default})
+if(ERTS_PYTHON)
+  if(ERTS_SANITIZE OR ERTS_FUZZ)
+    message(FATAL_ERROR "ERTS_PYTHON cannot be combined with ERTS_SANITIZE or ERTS_FUZZ")
+  endif()
+  if(NOT pybind11_FOUND)
+    find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG REQUIRED)
+  endif()
+  # The static libraries are linked into a shared module: position-independent code (no
+  # change to any arithmetic).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  enable_testing()
+  add_subdirectory(python)
+endif()
+# ---- end of the Python bindings block ----------------------------------------------------------
+
 # SuiteSparseQR (reports/effects: the factorial effects model). Debian 12's libsuitesparse-dev
 # ships neither a CMake config nor a pkg-config file, so the headers and libraries are found by
 # name (no network); Eigen's <Eigen/SPQRSupport> includes SuiteSparseQR.hpp.
