@@ -509,6 +509,21 @@ class PyVecEnv {
 
   // num_envs integers in [0, n): an int array-like of shape (num_envs,).
   void discrete_actions(py::handle a, int n) {
+    // The common case first, without converting: a C-contiguous int64 array of the shape.
+    if (py::isinstance<py::array_t<std::int64_t>>(a)) {
+      auto arr = py::reinterpret_borrow<py::array_t<std::int64_t>>(a);
+      if (arr.ndim() == 1 && arr.shape(0) == static_cast<py::ssize_t>(dis_.size()) &&
+          (arr.flags() & py::array::c_style)) {
+        const std::int64_t* v = arr.data();
+        for (std::size_t i = 0; i < dis_.size(); ++i) {
+          if (v[i] < 0 || v[i] >= n)
+            throw py::value_error("actions[" + std::to_string(i) + "] = " + std::to_string(v[i]) +
+                                  " out of range for Discrete(" + std::to_string(n) + ")");
+          dis_[i] = static_cast<int>(v[i]);
+        }
+        return;
+      }
+    }
     py::array arr = py::array::ensure(a);
     if (!arr) {
       PyErr_Clear();
