@@ -216,10 +216,12 @@ set(_test_deps_committed erts_study)
 set(ERTS_TEST_PCH <gtest/gtest.h> <gmock/gmock.h> <nlohmann/json.hpp> <Eigen/Core> <filesystem>
     <fstream> <functional> <map> <memory> <sstream> <string> <vector>)
 set(_pch_target "")
-# The folders with the longest tests first: ctest -j starts tests in this order on a fresh
-# build (no cost data yet), so the long ones start at once and the short ones fill the cores
-# at the end instead of one long test running alone last.
-foreach(folder soak learn cli study committed components box2d envs nn reports rng)
+# The folders with the longest tests first (after rng, whose few compile definitions make it the
+# one precompiled header every other folder can use: a PCH must not define a macro its users do
+# not): ctest -j starts tests in this order on a fresh build (no cost data yet), so the long ones
+# start at once and the short ones fill the cores at the end instead of one long test running
+# alone last.
+foreach(folder rng soak learn cli study committed components box2d envs nn reports)
   file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${folder}/*_test.cpp")
   set(tn ${folder}_tests)
   add_executable(${tn} ${_tests})

@@ -609,10 +609,9 @@ double cpp_env_loop(const std::string& id, const py::dict& params, std::int64_t 
 
 // ---- A study folder --------------------------------------------------------------------------
 
-// The per-trial metric keys of tables/trials.csv, as write_report assembles them
-// (reports/report.cpp): the manifest's `metrics:`, then every table column's metric not among
-// them. The report spec is parsed as write_report parses it (its titles' "{seeds}" do not name
-// metrics, so they are left as stored).
+// The per-trial metric keys of tables/trials.csv (reports::trials_csv_metrics), from the report
+// spec parsed as write_report parses it (its titles' "{seeds}" do not name metrics, so they are
+// left as stored).
 std::vector<reports::Metric> report_metrics(const StudyResults& r) {
   reports::ReportSpec spec;
   try {
@@ -620,14 +619,7 @@ std::vector<reports::Metric> report_metrics(const StudyResults& r) {
   } catch (const reports::BadSpec& e) {
     throw BadInput(r.manifest_path.empty() ? std::string(e.what()) : r.manifest_path + ": " + e.what());
   }
-  std::vector<reports::Metric> all = spec.metrics;
-  for (const reports::TableSpec& ts : spec.tables)
-    for (const reports::ColumnSpec& c : ts.columns) {
-      bool have = false;
-      for (const reports::Metric& m : all) have = have || m.text() == c.key;
-      if (!have) all.push_back(c.metric);
-    }
-  return all;
+  return reports::trials_csv_metrics(spec);
 }
 
 template <class T>

@@ -188,13 +188,7 @@ void write_report(const StudyResults& r, const std::string& dir) {
        << ".tex) (LaTeX, booktabs), [tables/" << t.name << ".csv](tables/" << t.name
        << ".csv) (every statistic, exact).\n\n";
   }
-  std::vector<Metric> all_metrics = spec.metrics;
-  for (const TableSpec& ts : spec.tables)
-    for (const ColumnSpec& c : ts.columns) {
-      bool have = false;
-      for (const Metric& m : all_metrics) have = have || m.text() == c.key;
-      if (!have) all_metrics.push_back(c.metric);
-    }
+  const std::vector<Metric> all_metrics = trials_csv_metrics(spec);
   write_file(tables_dir / "trials.csv", trials_csv(r.study, trial_metrics(r, all_metrics)));
   md << "Per-trial metric values: [tables/trials.csv](tables/trials.csv).\n\n";
 

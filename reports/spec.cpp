@@ -414,6 +414,17 @@ std::optional<std::string> validate_report_spec(const json& metrics, const json&
   }
 }
 
+std::vector<Metric> trials_csv_metrics(const ReportSpec& spec) {
+  std::vector<Metric> all = spec.metrics;
+  for (const TableSpec& ts : spec.tables)
+    for (const ColumnSpec& c : ts.columns) {
+      bool have = false;
+      for (const Metric& m : all) have = have || m.text() == c.key;
+      if (!have) all.push_back(c.metric);
+    }
+  return all;
+}
+
 int default_digits(const Metric& m) {
   switch (m.kind) {
     case Metric::Kind::steps_to:

@@ -84,6 +84,10 @@ struct ReportSpec {
 // learning_curve(eval_return) and trace(tau) (`plots: []` for none).
 ReportSpec parse_report_spec(const nlohmann::json& metrics, const nlohmann::json& report);
 
+// The per-trial metrics of tables/trials.csv, in its order: the manifest's `metrics:`, then
+// every table column's metric not among them.
+std::vector<Metric> trials_csv_metrics(const ReportSpec& spec);
+
 // nullopt when parse_report_spec would succeed, else its message ("report.tables[0]...: ...").
 std::optional<std::string> validate_report_spec(const nlohmann::json& metrics,
                                                 const nlohmann::json& report);
