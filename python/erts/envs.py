@@ -56,7 +56,8 @@ class Env(_Base):
     """An erts env: ``reset(seed=None, options=None) -> (obs, info)`` and
     ``step(action) -> (obs, reward, terminated, truncated, info)``.
 
-    Observations are new float32 arrays of ``observation_space.shape``. Discrete actions are
+    Observations are new arrays of ``observation_space.shape`` and dtype: float32, or uint8
+    for pixels (CarRacing-v3's frames, whose values the C++ env holds as exact floats 0-255). Discrete actions are
     Python or numpy integers; Box actions array-likes of the action shape, rounded to float32.
     A wrong action raises TypeError (a type that is not one) or ValueError (shape, range, a
     non-finite value) and leaves the env as it was. Stepping before the first reset, after the
@@ -68,6 +69,7 @@ class Env(_Base):
         self._id = env_id
         self.observation_space = spaces.from_core(self._core.observation_space)
         self.action_space = spaces.from_core(self._core.action_space)
+        self._pixels = spaces.is_pixels(self._core.observation_space)
         can_render = self._core.can_render
         self.metadata = {"render_modes": ["rgb_array"] if can_render else [],
                          "render_fps": _CAR_RACING_FPS if can_render else None}
@@ -85,7 +87,7 @@ class Env(_Base):
         no seed continues it (the first unseeded reset draws from OS entropy)."""
         if options:
             raise ValueError(f"{self._id}: reset options are not supported (got {sorted(options)})")
-        obs = self._core.reset(seed)
+        obs = self._obs(self._core.reset(seed))
         if seed is not None:
             self._seed = int(seed)
         elif self._seed is None:
@@ -93,7 +95,11 @@ class Env(_Base):
         return obs, {}
 
     def step(self, action):
-        return self._core.step(action)
+        obs, reward, terminated, truncated, info = self._core.step(action)
+        return self._obs(obs), reward, terminated, truncated, info
+
+    def _obs(self, obs):
+        return obs.astype(np.uint8) if self._pixels else obs
 
     def render(self):
         """CarRacing: the current frame, uint8 (96, 96, 3) RGB, which is Gymnasium's

@@ -216,8 +216,17 @@ else:
         raise TypeError(f"cannot batch a {type(space).__name__}")
 
 
+def is_pixels(d: dict) -> bool:
+    """An image observation (H x W x C with bounds 0 and 255: CarRacing-v3's frames and their
+    grayscale, resized and stacked forms), which Gymnasium's envs and wrappers give as uint8."""
+    return (not d["discrete"] and len(d["shape"]) == 3 and np.all(np.asarray(d["low"]) == 0)
+            and np.all(np.asarray(d["high"]) == 255))
+
+
 def from_core(d: dict):
-    """The space the C++ core describes (a dict from erts._erts): Discrete(n) or a float32 Box."""
+    """The space the C++ core describes (a dict from erts._erts): Discrete(n), a uint8 Box for
+    pixels (is_pixels), else a float32 Box, the dtypes Gymnasium's envs have."""
     if d["discrete"]:
         return Discrete(int(d["n"]))
-    return Box(low=d["low"], high=d["high"], shape=tuple(d["shape"]), dtype=np.float32)
+    dtype = np.uint8 if is_pixels(d) else np.float32
+    return Box(low=d["low"], high=d["high"], shape=tuple(d["shape"]), dtype=dtype)

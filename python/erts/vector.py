@@ -3,7 +3,8 @@
 ``gymnasium.vector.VectorEnv``.
 
 ``step`` returns the same preallocated numpy arrays every call, overwritten in place:
-observations (num_envs, *obs_shape) float32, rewards float64, terminated and truncated bool.
+observations (num_envs, *obs_shape) float32 (uint8 for pixels), rewards float64, terminated and
+truncated bool.
 Copy them to keep a step's values past the next call.
 """
 
@@ -61,6 +62,12 @@ class VectorEnv(_Base):
         self._id = env_id
         self.num_envs = int(num_envs)
         self.single_observation_space = spaces.from_core(self._core.observation_space)
+        # Pixels (CarRacing-v3) are uint8 as Gymnasium's: the C++ batch is copied into these.
+        self._pixels = spaces.is_pixels(self._core.observation_space)
+        if self._pixels:
+            shape = (self.num_envs, *self.single_observation_space.shape)
+            self._obs_u8 = np.zeros(shape, np.uint8)
+            self._final_u8 = np.zeros(shape, np.uint8)
         self.single_action_space = spaces.from_core(self._core.action_space)
         self.observation_space = spaces.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = spaces.batch_space(self.single_action_space, self.num_envs)
@@ -87,12 +94,23 @@ class VectorEnv(_Base):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"reset got {len(seeds)} seeds for {self.num_envs} envs")
-        return self._core.reset(seeds)
+        obs, info = self._core.reset(seeds)
+        return self._to_pixels(obs, self._obs_u8) if self._pixels else obs, info
 
     def step(self, actions):
         """actions: (num_envs,) integers (Discrete) or (num_envs, *action_shape) numbers (Box).
         Returns (obs, rewards, terminated, truncated, info): the preallocated arrays."""
-        return self._core.step(actions)
+        obs, rewards, terminated, truncated, info = self._core.step(actions)
+        if self._pixels:
+            obs = self._to_pixels(obs, self._obs_u8)
+            if "final_obs" in info:
+                info["final_obs"] = self._to_pixels(info["final_obs"], self._final_u8)
+        return obs, rewards, terminated, truncated, info
+
+    @staticmethod
+    def _to_pixels(obs, out):
+        np.copyto(out, obs, casting="unsafe")
+        return out
 
     def close(self, **kwargs):
         self._core.close()

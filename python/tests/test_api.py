@@ -28,13 +28,15 @@ def check_space(space):
         assert not space.contains(int(space.n)) and not space.contains(-1) and not space.contains(0.5)
     else:
         assert isinstance(space, spaces.Box)
-        assert space.dtype == np.float32
-        assert space.low.dtype == space.high.dtype == np.float32
+        # Gymnasium's dtypes: uint8 for an image observation (Box(0, 255, (H, W, C))), else float32
+        pixels = len(space.shape) == 3 and np.all(space.low == 0) and np.all(space.high == 255)
+        assert space.dtype == (np.uint8 if pixels else np.float32)
+        assert space.low.dtype == space.high.dtype == space.dtype
         assert space.low.shape == space.high.shape == space.shape
         assert np.all(space.low <= space.high)
         x = space.sample()
-        assert x.dtype == np.float32 and x.shape == space.shape and space.contains(x)
-        assert not space.contains(np.zeros((1,) + space.shape, dtype=np.float32))
+        assert x.dtype == space.dtype and x.shape == space.shape and space.contains(x)
+        assert not space.contains(np.zeros((1,) + space.shape, dtype=space.dtype))
     assert space.seed(3) == [3]
     a = space.sample()
     space.seed(3)
@@ -56,7 +58,7 @@ def test_api(env_id):
     assert isinstance(out, tuple) and len(out) == 2
     obs, info = out
     assert isinstance(info, dict)
-    assert isinstance(obs, np.ndarray) and obs.dtype == np.float32
+    assert isinstance(obs, np.ndarray) and obs.dtype == env.observation_space.dtype
     assert obs.shape == env.observation_space.shape
     assert env.observation_space.contains(obs)
     assert env.np_random_seed == 7
@@ -73,7 +75,7 @@ def test_api(env_id):
         res = env.step(env.action_space.sample())
         assert isinstance(res, tuple) and len(res) == 5
         obs, reward, terminated, truncated, info = res
-        assert obs.dtype == np.float32 and obs.shape == env.observation_space.shape
+        assert obs.dtype == env.observation_space.dtype and obs.shape == env.observation_space.shape
         assert env.observation_space.contains(obs)
         assert type(reward) is float and np.isfinite(reward)
         assert type(terminated) is bool and type(truncated) is bool
@@ -183,9 +185,14 @@ def test_render_car_racing_frame_is_its_observation():
     obs, _ = env.reset(seed=0)
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.shape == (96, 96, 3)
-    assert np.array_equal(frame.astype(np.float32), obs)
+    assert obs.dtype == np.uint8 and env.observation_space.dtype == np.uint8  # as Gymnasium's
+    assert np.array_equal(frame, obs)
     obs, *_ = env.step(np.array([0.0, 1.0, 0.0], np.float32))
-    assert np.array_equal(env.render().astype(np.float32), obs)
+    assert np.array_equal(env.render(), obs)
+    # the grayscale, resized, stacked form is pixels too
+    small = erts.make("CarRacing-v3", render="fast", grayscale=True, resize=64, frame_stack=2)
+    obs, _ = small.reset(seed=0)
+    assert obs.dtype == np.uint8 and obs.shape == (64, 64, 2) == small.observation_space.shape
 
 
 def test_render_elsewhere_is_not_implemented():

@@ -13,6 +13,8 @@ CASES = [
     ("Pendulum-v1", {"max_episode_steps": 30}, 100),
     ("LunarLander-v3", {}, 250),
     ("LunarLanderContinuous-v3", {"max_episode_steps": 40}, 100),
+    # pixels: uint8 observations, final_obs included (episodes of 12 steps end in both modes)
+    ("CarRacing-v3", {"max_episode_steps": 12, "render": "fast"}, 30),
 ]
 
 
@@ -58,12 +60,12 @@ def test_vector_equals_single_envs(env_id, params, steps, mode):
     obs0, expected = by_hand(env_id, params, n, seed, actions, mode)
 
     obs, info = venv.reset(seed=seed)
-    assert info == {} and obs.dtype == np.float32 and np.array_equal(obs, obs0)
+    assert info == {} and obs.dtype == venv.single_observation_space.dtype and np.array_equal(obs, obs0)
     ends = 0
     for t, a in enumerate(actions):
         obs, rew, term, trunc, info = venv.step(a)
         e_obs, e_rew, e_term, e_trunc, e_final = expected[t]
-        assert obs.dtype == np.float32 and rew.dtype == np.float64
+        assert obs.dtype == venv.single_observation_space.dtype and rew.dtype == np.float64
         assert term.dtype == trunc.dtype == np.bool_
         assert np.array_equal(obs, e_obs), f"step {t}"
         assert np.array_equal(rew, e_rew) and np.array_equal(term, e_term) and np.array_equal(trunc, e_trunc)
