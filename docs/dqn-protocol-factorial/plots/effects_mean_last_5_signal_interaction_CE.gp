@@ -2,7 +2,7 @@
 set terminal pngcairo size 1000,620 font "sans,11"
 set termoption noenhanced
 set encoding utf8
-set title "Interaction agent.target_update x agent.train_freq on mean_last(5, signal) (observed means)"
+set title "Interaction agent.target_update x agent.train_freq on mean_last(5, signal)\n(observed means)"
 set grid
 set key outside right top box
 set style fill transparent solid 0.18 noborder

@@ -2,7 +2,7 @@
 set terminal pngcairo size 1000,620 font "sans,11"
 set termoption noenhanced
 set encoding utf8
-set title "Effects on mean_last(5, signal) (sorted by |estimate|, 95% CI)"
+set title "Effects on mean_last(5, signal): differences between level means, sorted by\n|estimate|, 95% CI"
 set grid
 set key outside right top box
 set style fill transparent solid 0.18 noborder
@@ -12,7 +12,7 @@ set style fill solid 0.5 border
 set boxwidth 0.7
 set xtics rotate by -60 font ",9"
 set xzeroaxis lt -1
-set ylabel "effect on mean_last(5, signal) (difference between level means)"
+set ylabel "effect on mean_last(5, signal)"
 set xrange [-0.6:21-0.4]
 plot "effects_mean_last_5_signal_pareto.dat" using 1:3:xtic(2) with boxes lc 1, \
      "effects_mean_last_5_signal_pareto.dat" using 1:3:4:5 with yerrorbars pt 0 lw 1.5 lc rgb "black"
