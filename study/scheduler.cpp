@@ -311,6 +311,17 @@ void run_pool(const std::vector<PoolJob>& jobs, int workers,
   if (stopping) throw Interrupted(g_stop_signal, "interrupted");  // the last ones finished
 }
 
+void rerun_trials(const std::vector<Trial>& trials, const EvalSpec& eval, const Registries& reg,
+                  int jobs, const std::function<void(std::size_t, TrialResult)>& on_result) {
+  std::vector<PoolJob> pool;
+  RunTrialOptions no_limit;
+  no_limit.wall_s = 0;
+  for (const auto& t : trials)
+    pool.push_back({[&t, &eval, &reg, no_limit] { return run_trial(t, eval, reg, no_limit); },
+                    [&t](const std::string& why) { return failed_result(t, why); }, 0.0});
+  run_pool(pool, jobs > 0 ? jobs : default_jobs(), on_result, nullptr, nullptr);
+}
+
 TrialResult failed_result(const Trial& t, const std::string& why) {
   TrialResult r;
   r.trial_id = t.id;
@@ -610,15 +621,7 @@ VerifySummary verify_study(const std::string& dir, std::size_t k, const Registri
     cells[j].config = config_from_canonical(t.config);
     trials.push_back({t.trial_id, &cells[j], t.seed});
   }
-  std::vector<PoolJob> pool;
-  RunTrialOptions no_limit;
-  no_limit.wall_s = 0;  // a finished trial is re-run however loaded the machine is
-  for (const auto& t : trials)
-    pool.push_back({[&t, &eval, &reg, no_limit] { return run_trial(t, eval, reg, no_limit); },
-                    [&t](const std::string& why) { return failed_result(t, why); }, 0.0});
-  run_pool(
-      pool, jobs > 0 ? jobs : default_jobs(),
-      [&](std::size_t j, TrialResult r) {
+  rerun_trials(trials, eval, reg, jobs, [&](std::size_t j, TrialResult r) {
         const std::size_t i = pick[j];
         const TrialResult& s = stored.trials[i];
         ++sum.checked;
@@ -632,8 +635,7 @@ VerifySummary verify_study(const std::string& dir, std::size_t k, const Registri
                                  : "DIFFERS " + what(s) + ": " + wrong[i])
             << "\n";
         out.flush();
-      },
-      nullptr, nullptr);
+  });
   for (std::size_t i = 0; i < stored.trials.size(); ++i) {
     if (wrong[i].empty()) continue;
     ++sum.differing;

@@ -86,6 +86,12 @@ struct SchedulerOptions {
 // The result stored for a trial whose worker died or could not run it: status failed, `why`.
 TrialResult failed_result(const Trial& t, const std::string& why);
 
+// Re-runs finished trials to compare their digests (`erts verify`, `erts verify --against`):
+// in a pool of `jobs` workers (0: default_jobs()), without the wall-time limit (a finished
+// trial is re-run however loaded the machine is), each result to on_result(index, result).
+void rerun_trials(const std::vector<Trial>& trials, const EvalSpec& eval, const Registries& reg,
+                  int jobs, const std::function<void(std::size_t, TrialResult)>& on_result);
+
 struct FailedTrial {
   std::string trial_id, cell, error;
   std::uint64_t seed = 0;

@@ -679,13 +679,9 @@ int status(const std::string& dir, std::ostream& out, std::ostream& err) {
   for (const auto& [id, s] : live)
     if (!seen.count(id)) (s == "running" ? n_running : n_queued) += 1;
   // Trials under way or stopped part-way: how far their latest checkpoints got.
-  StudyResults finished;
+  std::set<std::string> finished;
   for (const auto& [id, s] : state)
-    if (s == "done") {
-      finished.trials.emplace_back();
-      finished.trials.back().trial_id = id;
-      finished.trials.back().status = "done";
-    }
+    if (s == "done") finished.insert(id);
   const auto partial = load_unfinished(dir, finished, err);
   std::size_t n_partial = 0;  // checkpointed, neither done nor live
   for (const auto& u : partial)

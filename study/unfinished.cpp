@@ -30,13 +30,18 @@ std::string mtime_utc(const fs::path& p) {
 
 std::vector<UnfinishedTrial> load_unfinished(const std::string& dir, const StudyResults& stored,
                                              std::ostream& warn) {
+  std::set<std::string> done;
+  for (const TrialResult& t : stored.trials)
+    if (t.status == "done") done.insert(t.trial_id);
+  return load_unfinished(dir, done, warn);
+}
+
+std::vector<UnfinishedTrial> load_unfinished(const std::string& dir,
+                                             const std::set<std::string>& done, std::ostream& warn) {
   std::vector<UnfinishedTrial> out;
   const fs::path root = fs::path(dir) / "checkpoints";
   std::error_code ec;
   if (!fs::is_directory(root, ec)) return out;
-  std::set<std::string> done;
-  for (const TrialResult& t : stored.trials)
-    if (t.status == "done") done.insert(t.trial_id);
   std::vector<fs::path> dirs;
   for (const auto& e : fs::directory_iterator(root, ec))
     if (e.is_directory(ec)) dirs.push_back(e.path());

@@ -7,6 +7,7 @@
 // first checkpoint). Read-only: nothing is resumed or written.
 #pragma once
 #include <iosfwd>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -19,5 +20,8 @@ namespace erts::study {
 // trial.json is skipped with a warning on `warn`.
 std::vector<UnfinishedTrial> load_unfinished(const std::string& dir, const StudyResults& stored,
                                              std::ostream& warn);
+// The same, given the ids of the finished trials (`erts status`, which reads no curves).
+std::vector<UnfinishedTrial> load_unfinished(const std::string& dir,
+                                             const std::set<std::string>& done, std::ostream& warn);
 
 }  // namespace erts::study

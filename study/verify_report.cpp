@@ -206,15 +206,7 @@ ReportVerifySummary verify_report(const std::string& report_path, std::size_t k,
                      sum.manifest_path + " as it is now (regenerate the report)");
     trials.push_back({trial_id(it->second->id, t->seed), it->second, t->seed});
   }
-  std::vector<PoolJob> pool;
-  RunTrialOptions no_limit;
-  no_limit.wall_s = 0;
-  for (const auto& t : trials)
-    pool.push_back({[&t, &spec, &reg, no_limit] { return run_trial(t, spec.eval, reg, no_limit); },
-                    [&t](const std::string& why) { return failed_result(t, why); }, 0.0});
-  run_pool(
-      pool, jobs > 0 ? jobs : default_jobs(),
-      [&](std::size_t j, TrialResult r) {
+  rerun_trials(trials, spec.eval, reg, jobs, [&](std::size_t j, TrialResult r) {
         const ReportTrial& want = *pick[j];
         ++sum.checked;
         const bool same_id = want.trial_id.empty() || want.trial_id == trials[j].id;
@@ -233,8 +225,7 @@ ReportVerifySummary verify_report(const std::string& report_path, std::size_t k,
           out << "ok      " << what << " " << r.digest << note << "\n";
         }
         out.flush();
-      },
-      nullptr, nullptr);
+  });
   return sum;
 }
 

@@ -52,7 +52,19 @@ def _spec(env_id: str, max_episode_steps: int, kwargs: dict):
     return EnvSpec(id=env_id, max_episode_steps=limit, kwargs=dict(kwargs))
 
 
-class Env(_Base):
+class _Closing:
+    """``with erts.make(...) as env:`` closes the env at the block's end (as Gymnasium's Env
+    and VectorEnv do), for the envs and vector envs of this package with or without Gymnasium."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+class Env(_Closing, _Base):
     """An erts env: ``reset(seed=None, options=None) -> (obs, info)`` and
     ``step(action) -> (obs, reward, terminated, truncated, info)``.
 
@@ -151,13 +163,6 @@ class Env(_Base):
     def params(self) -> dict:
         """Every parameter as the C++ schema resolved it (defaults filled in), as text."""
         return dict(self._core.params)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
 
     def __repr__(self) -> str:
         return f"<erts.Env {self._id}>"

@@ -15,7 +15,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 from . import _erts, spaces
-from .envs import _spec
+from .envs import _Closing, _spec
 
 try:
     import gymnasium as _gym
@@ -39,7 +39,7 @@ def _mode_name(mode) -> str:
                      "(AutoresetMode.DISABLED is not supported)")
 
 
-class VectorEnv(_Base):
+class VectorEnv(_Closing, _Base):
     """num_envs copies of one env, stepped together in C++.
 
     Autoreset (Gymnasium 1.x's modes):
@@ -122,13 +122,6 @@ class VectorEnv(_Base):
     @property
     def unwrapped(self):
         return self
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
 
     def __repr__(self) -> str:
         return f"<erts.vector.VectorEnv {self._id} x {self.num_envs} ({self.autoreset_mode})>"
