@@ -21,19 +21,24 @@
 #include <string>
 #include <vector>
 
+#include "components/role_of.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
 
 namespace erts {
 
-// What a factory may know besides its own parameters: the env's spaces and the full trial
-// config (an agent builds its torso/replay/temperature through the registry).
+class ComponentRegistry;
+
+// What a factory may know besides its own parameters: the env's spaces, the full trial config
+// and the trial's registry (an agent builds its torso/replay/temperature from them, a per-state
+// temperature its world model and uncertainty net: Roles, components/roles.hpp).
 struct BuildContext {
   int obs_dim = 0;
   int n_actions = 0;           // Discrete(n); 0 for Box actions
   int action_dim = 0;          // Box actions
   const TrialConfig* config = nullptr;
+  const ComponentRegistry* registry = nullptr;
 };
 
 // A role of a configuration and its component type (for the agents' role rules).
@@ -126,8 +131,6 @@ std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts);
 std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet& agent_params,
                                       const std::vector<RoleChoice>& roles_present);
 
-class ComponentRegistry;
-
 // What an agent's role defaults (ComponentInfo::role_defaults) change in a configuration, decided
 // in this one place for every representation of one (a TrialConfig here, the manifest loader's
 // YAML view): a role the configuration leaves out gets the default component (add_role), and a
@@ -160,8 +163,13 @@ class ComponentRegistry {
   template <class T>
   using Factory = std::function<std::unique_ptr<T>(const ParamSet&, const BuildContext&)>;
 
+  // A T is registered under the role bound to T (RoleOf<T>), where one is bound.
   template <class T>
   void add(ComponentInfo info, Factory<T> make) {
+    if constexpr (HasRole<T>)
+      if (info.role != RoleOf<T>::name)
+        throw std::logic_error("component " + info.role + " " + info.name + " registered as " +
+                               std::string(RoleOf<T>::name));
     for (const auto& e : entries_)
       if (e.info.role == info.role && e.info.name == info.name)
         throw std::logic_error("component registered twice: " + info.role + " " + info.name);
@@ -179,9 +187,17 @@ class ComponentRegistry {
   // Validate a component config against its schema (BadInput with file:line:col on error).
   ParamSet validate(const std::string& role, const ComponentConfig& c) const;
 
+  // The component `c` of T's role (RoleOf<T>), built as a T.
+  template <HasRole T>
+  std::unique_ptr<T> make(const ComponentConfig& c, const BuildContext& ctx) const {
+    return make<T>(std::string(RoleOf<T>::name), c, ctx);
+  }
   template <class T>
   std::unique_ptr<T> make(const std::string& role, const ComponentConfig& c,
                           const BuildContext& ctx) const {
+    if constexpr (HasRole<T>)
+      if (role != RoleOf<T>::name)
+        throw std::logic_error("a " + std::string(RoleOf<T>::name) + " built from role " + role);
     const Entry& e = entry(role, c.type, c.where);
     ParamSet p = ParamSet::parse(e.info.schema, c.params, role + " " + c.type, c.where);
     if (e.info.check) e.info.check(p);

@@ -374,6 +374,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     bc.n_actions = act.discrete ? act.n : 0;
     bc.action_dim = act.discrete ? 0 : act.flat_size();
     bc.config = &ctx->config();
+    bc.registry = reg.components;
     probe.reset();
     {
       const ComponentConfig& ac = ctx->config().at("agent");
@@ -383,7 +384,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
                                  reg.components->validate("agent", ac), present))
         throw BadInput(bad->message);
     }
-    agent = reg.components->make<Agent>("agent", ctx->config().at("agent"), bc);
+    agent = reg.components->make<Agent>(ctx->config().at("agent"), bc);
     agent->train(*ctx);
     params = agent->parameters();
   } catch (const TrialStopped&) {

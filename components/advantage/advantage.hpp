@@ -66,4 +66,9 @@ class MonteCarloAdvantage final : public Advantage {
 
 void register_advantages(ComponentRegistry& reg);
 
+template <>
+struct RoleOf<Advantage> {
+  static constexpr std::string_view name = "advantage";
+};
+
 }  // namespace erts

@@ -86,4 +86,9 @@ class Agent {
   virtual std::vector<double> parameters() const = 0;
 };
 
+template <>
+struct RoleOf<Agent> {
+  static constexpr std::string_view name = "agent";
+};
+
 }  // namespace erts

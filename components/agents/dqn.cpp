@@ -5,7 +5,9 @@
 #include <string>
 
 #include "components/agents/boltzmann.hpp"
+#include "components/agents/networks_builder.hpp"
 #include "components/torso/conv_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
 #include "core/spec_builders.hpp"
 #include "core/budget.hpp"
 #include "core/error.hpp"
@@ -20,14 +22,8 @@ std::int64_t budget_env_steps(const TrialConfig& config) {
   return b.env_steps;
 }
 
-const ComponentConfig& role(const TrialConfig& config, const std::string& name) {
-  auto it = config.find(name);
-  if (it == config.end()) throw BadInput("dqn: the trial config has no `" + name + "` role");
-  return it->second;
-}
-
 // The signals dqn provides (ComponentInfo::provides).
-const std::vector<std::string> kProvides = {"td_error"};
+const std::vector<std::string> kProvides = {std::string(signal_name(Signal::td_error))};
 
 }  // namespace
 
@@ -170,7 +166,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
     throw TrialFailure("dqn: non-finite loss " + format_double(s.loss));
 
   // The error signal before the optimiser step (paper Sec. 3.1), and new priorities.
-  temperature_->observe(s.mean_abs_td);
+  temperature_->observe(Signals{.td_error = s.mean_abs_td});
   replay_->update_priorities(b.index, abs_td_);
 
   q_->zero_grad();
@@ -242,35 +238,39 @@ void DqnAgent::train(TrialContext& ctx) {
   const int n_actions = env->action_space().n;
 
   // --- components: torso -> Q-network, replay, temperature ---
-  BuildContext bc;
-  bc.obs_dim = obs_dim;
-  bc.n_actions = n_actions;
-  bc.config = &config;
-  const ComponentConfig& temp_cfg = role(config, "temperature");
+  const Roles roles(BuildContext{
+      .obs_dim = obs_dim, .n_actions = n_actions, .config = &config, .registry = &reg});
+  const ComponentConfig* temp_cfg = roles.find<Temperature>();
+  const ComponentConfig* agent_cfg = roles.find<Agent>();
+  if (!temp_cfg || !agent_cfg) throw BadInput("dqn: the trial config has no temperature or agent role");
   // The composition rule, as the manifest loader checks it before a study starts (this path
   // also serves stored configurations: erts verify, run_trial in tests).
   {
-    const ComponentConfig& agent_cfg = role(config, "agent");
-    const ParamSet agent_params = reg.validate("agent", agent_cfg);
-    const ParamSet temp_params = reg.validate("temperature", temp_cfg);
+    const ParamSet agent_params = *roles.params<Agent>();
+    const ParamSet temp_params = *roles.params<Temperature>();
     const std::vector<ComposedPart> parts = {
-        {"agent " + agent_cfg.type, &reg.info("agent", agent_cfg.type, agent_cfg.where), &agent_params},
-        {"temperature " + temp_cfg.type, &reg.info("temperature", temp_cfg.type, temp_cfg.where),
+        {"agent " + agent_cfg->type, &reg.info("agent", agent_cfg->type, agent_cfg->where), &agent_params},
+        {"temperature " + temp_cfg->type, &reg.info("temperature", temp_cfg->type, temp_cfg->where),
          &temp_params}};
-    if (const auto unmet = unmet_need(parts)) throw BadInput(temp_cfg.where + ": " + unmet->message);
+    if (const auto unmet = unmet_need(parts)) throw BadInput(temp_cfg->where + ": " + unmet->message);
   }
-  rng::Generator init = ctx.stream(Stream::init);
-  const ComponentConfig& torso_cfg = role(config, "torso");
-  if (torso_cfg.type == "conv") {
-    const auto ct = reg.make<ConvTorso>("torso", torso_cfg, bc);
-    build_conv(ct->network(env->observation_space().shape, torso_cfg.where), n_actions, init,
-               reg.make<Replay>("replay", role(config, "replay"), bc),
-               reg.make<Temperature>("temperature", temp_cfg, bc));
-  } else {
-    auto torso = reg.make<MlpTorso>("torso", torso_cfg, bc);
-    build(obs_dim, n_actions, *torso, init, reg.make<Replay>("replay", role(config, "replay"), bc),
-          reg.make<Temperature>("temperature", temp_cfg, bc));
-  }
+  // The Q-network from the torso (mlp, or conv for image observations), with the replay and
+  // the temperature.
+  struct QNetwork final : NetworksBuilder {
+    DqnAgent& agent;
+    const envs::Env& env;
+    QNetwork(DqnAgent& a, const envs::Env& e, const Roles& r, rng::Generator g)
+        : NetworksBuilder(r, std::move(g)), agent(a), env(e) {}
+    void build(const MlpTorso& t) override {
+      agent.build(env.observation_space().flat_size(), env.action_space().n, t, init,
+                  roles.make<Replay>(), roles.make<Temperature>());
+    }
+    void build(const ConvTorso& t) override {
+      agent.build_conv(t.network(env.observation_space().shape, roles.find<Torso>()->where),
+                       env.action_space().n, init, roles.make<Replay>(), roles.make<Temperature>());
+    }
+  } q_network(*this, *env, roles, ctx.stream(Stream::init));
+  roles.make<Torso>()->build_with(q_network);
 
   rng::Generator env_rng = ctx.stream(Stream::env);
   rng::Generator explore = ctx.stream(Stream::explore);

@@ -1,12 +1,12 @@
 #include "components/agents/grpo.hpp"
 
-#include "components/torso/mlp_torso.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
 #include "components/nn/categorical.hpp"
+#include "components/roles.hpp"
+#include "components/torso/mlp_torso.hpp"
 #include "core/spec_builders.hpp"
 #include "core/budget.hpp"
 #include "core/error.hpp"
@@ -27,11 +27,18 @@ std::int64_t budget_iterations(const TrialConfig& cfg) {
 // The policy network from the trial's `torso` component (components/torso/mlp_torso), with
 // CleanRL's small policy-logit head; a trial that leaves the torso, or its activation, out has
 // the agent's role default (tanh, as CleanRL's PPO actor).
-nn::MLPConfig torso_config(const TrialContext& ctx, const BuildContext& b) {
-  const MlpTorso torso = *ctx.registry().make<MlpTorso>("torso", ctx.config().at("torso"), b);
-  nn::MLPConfig m = torso.network(b.obs_dim, b.n_actions);
-  m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
-  return m;
+nn::MLPConfig policy_network(const Roles& roles) {
+  struct Policy final : TorsoBuilder {
+    const BuildContext& b;
+    nn::MLPConfig m;
+    explicit Policy(const BuildContext& c) : b(c) {}
+    void build(const MlpTorso& torso) override {
+      m = torso.network(b.obs_dim, b.n_actions);
+      m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
+    }
+  } policy(roles.context());
+  roles.make<Torso>()->build_with(policy);
+  return policy.m;
 }
 
 void check_finite(double v, const char* what, std::int64_t iter) {
@@ -78,7 +85,8 @@ ComponentInfo GrpoAgent::info() {
           .at_least(0.0),
   };
   i.provides = [](const ParamSet&) {
-    return std::vector<std::string>{"reward_std", "mean_abs_advantage"};
+    return std::vector<std::string>{std::string(signal_name(Signal::reward_std)),
+                                    std::string(signal_name(Signal::mean_abs_advantage))};
   };
   i.discount = ComponentInfo::Discount{.key = "", .fixed = 1.0};  // a group's returns: plain sums
   i.uses = {"torso", "temperature"};
@@ -139,8 +147,9 @@ std::vector<double> GrpoAgent::parameters() const {
 
 void GrpoAgent::train(TrialContext& ctx) {
   const std::int64_t n_iter = budget_iterations(ctx.config());
-  BuildContext bctx{.obs_dim = obs_dim_, .n_actions = n_actions_, .config = &ctx.config()};
-  net_cfg_ = torso_config(ctx, bctx);
+  const Roles roles(BuildContext{.obs_dim = obs_dim_, .n_actions = n_actions_,
+                                 .config = &ctx.config(), .registry = &ctx.registry()});
+  net_cfg_ = policy_network(roles);
   {
     rng::Generator init_rng = ctx.stream(Stream::init);
     policy_ = std::make_unique<nn::MLP<float>>(net_cfg_, init_rng);
@@ -148,14 +157,7 @@ void GrpoAgent::train(TrialContext& ctx) {
   reference_ = std::make_unique<nn::MLP<float>>(*policy_);
   adam_ = std::make_unique<nn::Adam<float>>(policy_->param_count(), nn::AdamConfig{.lr = c_.lr});
 
-  const ComponentConfig& tcfg = ctx.config().at("temperature");
-  temperature_ = ctx.registry().make<Temperature>("temperature", tcfg, bctx);
-  {
-    const ComponentInfo& ti = ctx.registry().info("temperature", tcfg.type, tcfg.where);
-    ParamSet tp = ctx.registry().validate("temperature", tcfg);
-    auto needs = ti.needs ? ti.needs(tp) : std::vector<std::string>{};
-    signal_ = needs.empty() ? "" : needs.front();
-  }
+  temperature_ = roles.make<Temperature>();
 
   rng::Generator env_rng = ctx.stream(Stream::env);
   rng::Generator explore = ctx.stream(Stream::explore);
@@ -274,9 +276,6 @@ void GrpoAgent::train(TrialContext& ctx) {
 
     update(ctx, minibatch_rng, tau, iter);
 
-    const double sig = signal_ == "reward_std"           ? reward_std
-                       : signal_ == "mean_abs_advantage" ? mean_abs
-                                                         : std::numeric_limits<double>::quiet_NaN();
     const double x = static_cast<double>(iter);
     s_mean.add(x, mean);
     s_max.add(x, mx);
@@ -286,8 +285,8 @@ void GrpoAgent::train(TrialContext& ctx) {
     s_tau.add(x, tau);
     s_steps.add(x, static_cast<double>(env_steps));
     // The tau of iteration i+1 comes from this group's signal.
-    if (!signal_.empty()) temperature_->observe(sig);
-    s_sig.add(x, signal_.empty() ? 0.0 : temperature_->signal());
+    temperature_->observe(Signals{.reward_std = reward_std, .mean_abs_advantage = mean_abs});
+    s_sig.add(x, temperature_->driven_by() ? temperature_->signal() : 0.0);
     if (!ctx.on_iteration(iter + 1, env_steps, *this)) break;
   }
   for (float p : policy_->params())

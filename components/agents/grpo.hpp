@@ -74,7 +74,6 @@ class GrpoAgent final : public Agent {
   std::unique_ptr<nn::MLP<float>> policy_, reference_;
   std::unique_ptr<nn::Adam<float>> adam_;
   std::unique_ptr<Temperature> temperature_;
-  std::string signal_;  // reward_std | mean_abs_advantage | "" (a schedule)
 
   // The group's transitions (column j = step j), reused across iterations.
   nn::Matrix<float> obs_;

@@ -8,7 +8,11 @@
 #include <numeric>
 
 #include "components/nn/categorical.hpp"
+#include "components/nn/checkpoint_state.hpp"
 #include "components/nn/gaussian.hpp"
+#include "components/replay/replay.hpp"
+#include "components/agents/networks_builder.hpp"
+#include "components/roles.hpp"
 #include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
 #include "components/torso/mlp_torso.hpp"
@@ -23,11 +27,6 @@ using Cat = nn::Categorical<float>;
 using Gau = nn::Gaussian<float>;
 using Mat = nn::Matrix<float>;
 using Vec = nn::Vector<float>;
-
-const ComponentConfig* find_role(const TrialConfig& c, const char* role) {
-  auto it = c.find(role);
-  return it == c.end() ? nullptr : &it->second;
-}
 
 // One rollout of T steps x N envs; sample i = t * N + e.
 struct Rollout {
@@ -310,7 +309,8 @@ ComponentInfo PpoAgent::info() {
           .not_in_id_at_default(),
   };
   i.provides = [](const ParamSet&) {
-    return std::vector<std::string>{"td_error", "mean_abs_advantage", "per_state"};
+    return std::vector<std::string>{std::string(signal_name(Signal::td_error)),
+                                    std::string(signal_name(Signal::mean_abs_advantage)), "per_state"};
   };
   i.uses = {"torso",     "objective",   "advantage",   "entropy",    "replay",
             "normalize", "temperature", "world_model", "uncertainty"};
@@ -424,48 +424,35 @@ void PpoAgent::train(TrialContext& ctx) {
     m.act_low.push_back(static_cast<float>(as.low[static_cast<std::size_t>(d)]));
     m.act_high.push_back(static_cast<float>(as.high[static_cast<std::size_t>(d)]));
   }
-  BuildContext bctx{.obs_dim = m.obs_dim, .n_actions = m.discrete ? as.n : 0,
-                    .action_dim = m.act_dim, .config = &cfg};
+  const Roles roles(BuildContext{.obs_dim = m.obs_dim, .n_actions = m.discrete ? as.n : 0,
+                                 .action_dim = m.act_dim, .config = &cfg, .registry = &reg});
   // objective, advantage, entropy and torso are always there: a configuration that leaves one
   // out has the agent's role default (i.role_defaults, applied when the trial is resolved).
-  m.objective = reg.make<Objective>("objective", cfg.at("objective"), bctx);
-  m.advantage = reg.make<Advantage>("advantage", cfg.at("advantage"), bctx);
-  m.entropy = reg.make<EntropyBonus>("entropy", cfg.at("entropy"), bctx);
-  std::string signal;
-  const ComponentConfig* torso_cfg = find_role(cfg, "torso");
-  if (const auto* t = find_role(cfg, "temperature")) {
-    // With a conv torso a per-state temperature (and its world model and uncertainty net) is
-    // built on the encoder's features.
-    BuildContext tctx = bctx;
-    if (torso_cfg && torso_cfg->type == "conv")
-      tctx.obs_dim = reg.make<ConvTorso>("torso", *torso_cfg, bctx)->config.features;
-    m.temperature = reg.make<Temperature>("temperature", *t, tctx);
-    const ComponentInfo& ti = reg.info("temperature", t->type, t->where);
-    const ParamSet tp = reg.validate("temperature", *t);
-    const auto needs = ti.needs ? ti.needs(tp) : std::vector<std::string>{};
-    for (const auto& n : needs)
-      if (n == "td_error" || n == "mean_abs_advantage") signal = n;
-  }
-  if (const auto* r = find_role(cfg, "replay"); r && r->type == "prioritized") {
-    const ParamSet rp = reg.validate("replay", *r);
+  m.objective = roles.make<Objective>();
+  m.advantage = roles.make<Advantage>();
+  m.entropy = roles.make<EntropyBonus>();
+  // The replay role under ppo describes how the update samples rollout units: uniformly
+  // (none) or by priority (prioritized's alpha, beta0, eps); no transition buffer is built.
+  if (const auto* r = roles.find<Replay>(); r && r->type == "prioritized") {
+    const ParamSet rp = *roles.params<Replay>();
     m.prioritized = true;
     m.alpha = rp.get_double("alpha");
     m.beta0 = rp.get_double("beta0");
     m.prio_eps = rp.get_double("eps");
   }
-  if (const auto* n = find_role(cfg, "normalize")) {
-    const auto nc = reg.make<Normalizer::Config>("normalize", *n, bctx);
+  if (const auto nc = roles.make_if_present<Normalizer::Config>())
     m.norm = Normalizer(*nc, m.obs_dim, N, m.advantage->gamma());
-  }
   const double gamma = m.advantage->gamma();
 
   // Networks, from the init stream: the LSTM(s) first, then the actor, then the critic.
-  {
-    rng::Generator init = ctx.stream(Stream::init);
-    const ComponentConfig* tc = find_role(cfg, "torso");
+  struct Networks final : NetworksBuilder {
+    Impl& m;
+    const envs::Space& obs_space;
+    Networks(Impl& i, const envs::Space& s, const Roles& r, rng::Generator g)
+        : NetworksBuilder(r, std::move(g)), m(i), obs_space(s) {}
     // Linear actor and critic heads on a torso's `in` features (lstm, conv), CleanRL's
     // layer_init: std 0.01 for the actor, 1 for the critic; the actor's drawn first.
-    auto linear_heads = [&](int in) {
+    void linear_heads(int in) {
       nn::MLPConfig head{.in = in, .out = m.out_dim, .width = 0, .depth = 0,
                          .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
                          .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
@@ -473,26 +460,9 @@ void PpoAgent::train(TrialContext& ctx) {
       head.out = 1;
       head.output_gain = 1.0;
       m.critic.emplace(head, init);
-    };
-    if (tc && tc->type == "lstm") {
-      const auto lt = reg.make<LstmTorso>("torso", *tc, bctx);
-      m.recurrent = true;
-      m.shared = lt->config.shared_critic;
-      m.lstm.emplace(lt->network(m.obs_dim), init);
-      if (!m.shared) m.lstm_c.emplace(lt->network(m.obs_dim), init);
-      const int H = lt->config.hidden;
-      linear_heads(H);
-      m.eval_h = Vec::Zero(H);
-      m.eval_c = Vec::Zero(H);
-    } else if (tc && tc->type == "conv") {
-      if (const auto* n = find_role(cfg, "normalize"); n && reg.validate("normalize", *n).get_bool("obs"))
-        throw BadInput(n->where + ": torso conv scales the pixels itself (torso.scale); normalising "
-                       "them too (normalize.obs) would z-score each pixel first: set normalize.obs: false");
-      const auto ct = reg.make<ConvTorso>("torso", *tc, bctx);
-      m.enc.emplace(ct->network(envs[0]->observation_space().shape, tc->where), init);
-      linear_heads(static_cast<int>(m.enc->out()));
-    } else {
-      const MlpTorso torso = *reg.make<MlpTorso>("torso", *tc, bctx);
+    }
+    // Separate actor and critic MLPs (CleanRL's continuous agent).
+    void build(const MlpTorso& torso) override {
       nn::MLPConfig a = torso.network(m.obs_dim, m.out_dim);
       a.output_gain = 0.01;  // CleanRL: actor head layer_init(std=0.01)
       m.actor.emplace(a, init);
@@ -500,8 +470,36 @@ void PpoAgent::train(TrialContext& ctx) {
       v.output_gain = 1.0;  // CleanRL: critic head layer_init(std=1.0)
       m.critic.emplace(v, init);
     }
-    m.log_std.assign(static_cast<std::size_t>(m.act_dim), 0.f);  // CleanRL: zeros
-    m.log_std_grad.assign(m.log_std.size(), 0.f);
+    // One LSTM (or one each) and linear heads (CleanRL's recurrent agent).
+    void build(const LstmTorso& lt) override {
+      m.recurrent = true;
+      m.shared = lt.config.shared_critic;
+      m.lstm.emplace(lt.network(m.obs_dim), init);
+      if (!m.shared) m.lstm_c.emplace(lt.network(m.obs_dim), init);
+      const int H = lt.config.hidden;
+      linear_heads(H);
+      m.eval_h = Vec::Zero(H);
+      m.eval_c = Vec::Zero(H);
+    }
+    // The shared encoder and linear heads on its features (CleanRL's ppo_atari.py).
+    void build(const ConvTorso& ct) override {
+      if (const auto np = roles.params<Normalizer::Config>(); np && np->get_bool("obs"))
+        throw BadInput(roles.find<Normalizer::Config>()->where +
+                       ": torso conv scales the pixels itself (torso.scale); normalising "
+                       "them too (normalize.obs) would z-score each pixel first: set normalize.obs: false");
+      m.enc.emplace(ct.network(obs_space.shape, roles.find<Torso>()->where), init);
+      linear_heads(static_cast<int>(m.enc->out()));
+    }
+  } networks(m, envs[0]->observation_space(), roles, ctx.stream(Stream::init));
+  roles.make<Torso>()->build_with(networks);
+  m.log_std.assign(static_cast<std::size_t>(m.act_dim), 0.f);  // CleanRL: zeros
+  m.log_std_grad.assign(m.log_std.size(), 0.f);
+  // The temperature (none: tau = 1). With a conv torso a per-state temperature (and its world
+  // model and uncertainty net) is built on the encoder's features, the state it reads.
+  {
+    BuildContext tctx = roles.context();
+    if (m.enc) tctx.obs_dim = static_cast<int>(m.enc->out());
+    m.temperature = roles.make_if_present<Temperature>(tctx);
   }
   for (auto p : m.param_groups())
     m.adams.push_back(std::make_unique<nn::Adam<float>>(
@@ -593,188 +591,130 @@ void PpoAgent::train(TrialContext& ctx) {
   int slot = 0;
   double best_r50 = -std::numeric_limits<double>::infinity();
 
-  // --- Checkpoints (at iteration boundaries). ---
+  // --- Checkpoints (at iteration boundaries): the trial's whole state, described once. ---
   const std::string ckpt = ctx.checkpoint_path();
   const bool can_ckpt = !ckpt.empty() && (!m.temperature || m.temperature->checkpointable());
-  auto put_mat = [](nn::CheckpointWriter& w, const std::string& n, const Mat& x) {
-    w.add(n, std::span<const float>(x.data(), static_cast<std::size_t>(x.size())));
-  };
-  auto get_mat = [](const nn::CheckpointReader& r, const std::string& n, Mat& x) {
-    r.read(n, std::span<float>(x.data(), static_cast<std::size_t>(x.size())));
-  };
-  auto put_bytes = [](nn::CheckpointWriter& w, const std::string& n, const std::vector<std::uint8_t>& v) {
-    std::vector<std::int64_t> t(v.begin(), v.end());
-    w.add(n, std::span<const std::int64_t>(t));
-  };
-  auto get_bytes = [](const nn::CheckpointReader& r, const std::string& n, std::vector<std::uint8_t>& v) {
-    std::vector<std::int64_t> t(v.size());
-    r.read(n, std::span<std::int64_t>(t));
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<std::uint8_t>(t[i]);
-  };
-  auto put_networks = [&](nn::CheckpointWriter& w) {
+  std::int64_t next_iter = 0;  // the iteration a resumed trial starts at
+  // The networks and the normaliser: also the best policy's checkpoint.
+  nn::CheckpointState net_state;
+  {
     auto p = m.param_groups();
-    for (std::size_t g = 0; g < p.size(); ++g) w.add("net/" + std::to_string(g), std::span<const float>(p[g]));
-    w.add("norm", std::span<const double>(m.norm.state()));
-  };
-  auto gen_words = [](const nn::CheckpointReader& r, const std::string& n) {
-    std::vector<std::int64_t> v(r.size(n));
-    r.read(n, std::span<std::int64_t>(v));
-    return v;
-  };
-  auto save = [&](std::int64_t next_iter) {
+    for (std::size_t g = 0; g < p.size(); ++g) net_state.add("net/" + std::to_string(g), p[g]);
+    net_state.add([&](nn::CheckpointWriter& w) { w.add("norm", std::span<const double>(m.norm.state())); },
+                 [&](const nn::CheckpointReader& r) {
+                   std::vector<double> ns(r.size("norm"));
+                   r.read("norm", std::span<double>(ns));
+                   if (!ns.empty()) m.norm.set_state(ns);
+                 });
+  }
+  nn::CheckpointState state;
+  state.add("ppo/iter", next_iter);
+  state.add("ppo/env_steps", env_steps);
+  state.add("ppo/episodes", episodes);
+  state.add("ppo/slot", slot);
+  state.add("ppo/best_r50", best_r50);
+  state.add([&](nn::CheckpointWriter& w) { net_state.save(w); },
+            [&](const nn::CheckpointReader& r) { net_state.load(r); });
+  for (std::size_t g = 0; g < m.adams.size(); ++g) {
+    nn::Adam<float>& adam = *m.adams[g];
+    const std::string k = "adam/" + std::to_string(g) + "/";
+    state.add(k + "m", adam.m());
+    state.add(k + "v", adam.v());
+    state.add([&adam, k](nn::CheckpointWriter& w) { w.add_int(k + "t", adam.step_count()); },
+              [&adam, k](const nn::CheckpointReader& r) { adam.set_step_count(r.read_int(k + "t")); });
+  }
+  state.add("rng/env", env_rng);
+  state.add("rng/explore", explore);
+  state.add("rng/replay", replay_rng);
+  state.add("rng/minibatch", mb_rng);
+  state.add("rng/model", model_rng);
+  state.add("cur", cur);
+  state.add("h", h);
+  state.add("c", c);
+  state.add("hc", hc);
+  state.add("cc", cc);
+  state.add("next_start", next_start);
+  state.add("ep_ret", ep_ret);
+  state.add("ep_true", ep_true);
+  state.add("ep_len", ep_len);
+  for (int e = 0; e < N; ++e) {
+    const std::string k = "env/" + std::to_string(e) + "/";
+    const auto ue = static_cast<std::size_t>(e);
+    state.add(k + "reset_gen", reset_gen[ue]);
+    state.add(k + "actions", ep_actions[ue]);
+    // An env is rebuilt, not loaded (Box2D worlds cannot be saved): its episode's reset, then
+    // every action since, which must reach the saved observation.
+    state.add([&, k, ue](nn::CheckpointWriter& w) { w.add(k + "last_raw", std::span<const float>(last_raw[ue])); },
+              [&, k, e, ue](const nn::CheckpointReader& r) {
+                std::vector<float> want(raw.size());
+                r.read(k + "last_raw", std::span<float>(want));
+                envs::Env& env = *envs[ue];
+                env.reset_from(reset_gen[ue], raw);
+                const std::size_t step = m.discrete ? 1 : static_cast<std::size_t>(m.act_dim);
+                for (std::size_t a = 0; a < ep_actions[ue].size(); a += step) {
+                  const envs::StepResult sr =
+                      m.discrete ? env.step(static_cast<int>(ep_actions[ue][a]), raw)
+                                 : env.step(std::span<const float>(ep_actions[ue].data() + a, step), raw);
+                  if (sr.terminated || sr.truncated)
+                    throw TrialFailure("ppo: checkpoint replay ended an episode early (env " + std::to_string(e) + ")");
+                }
+                if (want != raw)
+                  throw TrialFailure("ppo: checkpoint replay of env " + std::to_string(e) +
+                                     " does not reach the saved observation");
+                last_raw[ue] = raw;
+              });
+  }
+  for (int k = 0; k < K; ++k) {
+    Rollout& ro = ring[static_cast<std::size_t>(k)];
+    const std::string p = "ring/" + std::to_string(k) + "/";
+    state.add([&ro, p](nn::CheckpointWriter& w) { w.add_int(p + "filled", ro.filled ? 1 : 0); },
+              [&ro, p](const nn::CheckpointReader& r) { ro.filled = r.read_int(p + "filled") != 0; });
+    // K = 1: the next rollout overwrites it before use.
+    nn::CheckpointState& kept = state.when([&ro, K] { return ro.filled && K > 1; });
+    kept.add(p + "obs", ro.obs);
+    kept.add(p + "next_obs", ro.next_obs);
+    kept.add(p + "env_act", ro.env_act);
+    kept.add(p + "act_c", ro.act_c);
+    kept.add(p + "act_d", ro.act_d);
+    for (const auto& [n, v] : {std::pair{"logp", &ro.logp}, {"value", &ro.value}, {"reward", &ro.reward},
+                               {"tau", &ro.tau}, {"adv", &ro.adv}, {"ret", &ro.ret}})
+      kept.add(p + n, *v);
+    kept.add(p + "done", ro.done);
+    kept.add(p + "start", ro.start);
+    for (const auto& [n, mat] : {std::pair{"h0", &ro.h0}, {"c0", &ro.c0}, {"h0c", &ro.h0c}, {"c0c", &ro.c0c}})
+      kept.add(p + n, *mat, H);
+  }
+  if (m.prioritized)
+    state.add(
+        [&](nn::CheckpointWriter& w) {
+          std::vector<double> leaves(static_cast<std::size_t>(tree.size()));
+          for (std::int64_t l = 0; l < tree.size(); ++l) leaves[static_cast<std::size_t>(l)] = tree.get(l);
+          w.add("tree", std::span<const double>(leaves));
+        },
+        [&](const nn::CheckpointReader& r) {
+          std::vector<double> leaves(static_cast<std::size_t>(tree.size()));
+          r.read("tree", std::span<double>(leaves));
+          for (std::int64_t l = 0; l < tree.size(); ++l) tree.set(l, leaves[static_cast<std::size_t>(l)]);
+        });
+  if (m.temperature)
+    state.add([&](nn::CheckpointWriter& w) { w.add("temperature", std::span<const double>(m.temperature->state())); },
+              [&](const nn::CheckpointReader& r) {
+                std::vector<double> ts(r.size("temperature"));
+                r.read("temperature", std::span<double>(ts));
+                m.temperature->set_state(ts);
+              });
+  auto save = [&](std::int64_t iter) {
+    next_iter = iter;
     nn::CheckpointWriter w;
-    w.add_int("ppo/iter", next_iter);
-    w.add_int("ppo/env_steps", env_steps);
-    w.add_int("ppo/episodes", episodes);
-    w.add_int("ppo/slot", slot);
-    w.add("ppo/best_r50", std::span<const double>(&best_r50, 1));
-    put_networks(w);
-    for (std::size_t g = 0; g < m.adams.size(); ++g) {
-      w.add("adam/" + std::to_string(g) + "/m", std::span<const float>(m.adams[g]->m()));
-      w.add("adam/" + std::to_string(g) + "/v", std::span<const float>(m.adams[g]->v()));
-      w.add_int("adam/" + std::to_string(g) + "/t", m.adams[g]->step_count());
-    }
-    const std::pair<const char*, rng::Generator*> gens[] = {
-        {"env", &env_rng}, {"explore", &explore}, {"replay", &replay_rng}, {"minibatch", &mb_rng},
-        {"model", &model_rng}};
-    for (const auto& [n, g] : gens) w.add(std::string("rng/") + n, std::span<const std::int64_t>(g->save()));
-    put_mat(w, "cur", cur);
-    put_mat(w, "h", h);
-    put_mat(w, "c", c);
-    put_mat(w, "hc", hc);
-    put_mat(w, "cc", cc);
-    put_bytes(w, "next_start", next_start);
-    w.add("ep_ret", std::span<const double>(ep_ret));
-    w.add("ep_true", std::span<const double>(ep_true));
-    w.add("ep_len", std::span<const double>(ep_len));
-    for (int e = 0; e < N; ++e) {
-      const std::string k = "env/" + std::to_string(e);
-      const auto ue = static_cast<std::size_t>(e);
-      w.add(k + "/reset_gen", std::span<const std::int64_t>(reset_gen[ue].save()));
-      w.add(k + "/actions", std::span<const float>(ep_actions[ue]));
-      w.add(k + "/last_raw", std::span<const float>(last_raw[ue]));
-    }
-    for (int k = 0; k < K; ++k) {
-      const Rollout& r = ring[static_cast<std::size_t>(k)];
-      const std::string p = "ring/" + std::to_string(k) + "/";
-      w.add_int(p + "filled", r.filled ? 1 : 0);
-      if (!r.filled || K == 1) continue;  // K = 1: the next rollout overwrites it before use
-      put_mat(w, p + "obs", r.obs);
-      put_mat(w, p + "next_obs", r.next_obs);
-      put_mat(w, p + "env_act", r.env_act);
-      put_mat(w, p + "act_c", r.act_c);
-      std::vector<std::int64_t> ad(r.act_d.begin(), r.act_d.end());
-      w.add(p + "act_d", std::span<const std::int64_t>(ad));
-      for (const auto& [n, v] : {std::pair{"logp", &r.logp}, {"value", &r.value}, {"reward", &r.reward},
-                                 {"tau", &r.tau}, {"adv", &r.adv}, {"ret", &r.ret}})
-        w.add(p + n, std::span<const float>(*v));
-      put_bytes(w, p + "done", r.done);
-      put_bytes(w, p + "start", r.start);
-      put_mat(w, p + "h0", r.h0);
-      put_mat(w, p + "c0", r.c0);
-      put_mat(w, p + "h0c", r.h0c);
-      put_mat(w, p + "c0c", r.c0c);
-    }
-    if (m.prioritized) {
-      std::vector<double> leaves(static_cast<std::size_t>(tree.size()));
-      for (std::int64_t l = 0; l < tree.size(); ++l) leaves[static_cast<std::size_t>(l)] = tree.get(l);
-      w.add("tree", std::span<const double>(leaves));
-    }
-    if (m.temperature) w.add("temperature", std::span<const double>(m.temperature->state()));
+    state.save(w);
     ctx.write_checkpoint(w);
-  };
-  auto restore = [&](const nn::CheckpointReader& r) {
-    start_iter = r.read_int("ppo/iter");
-    env_steps = r.read_int("ppo/env_steps");
-    episodes = r.read_int("ppo/episodes");
-    slot = static_cast<int>(r.read_int("ppo/slot"));
-    r.read("ppo/best_r50", std::span<double>(&best_r50, 1));
-    auto p = m.param_groups();
-    for (std::size_t g = 0; g < p.size(); ++g) r.read("net/" + std::to_string(g), p[g]);
-    {
-      std::vector<double> ns(r.size("norm"));
-      r.read("norm", std::span<double>(ns));
-      if (!ns.empty()) m.norm.set_state(ns);
-    }
-    for (std::size_t g = 0; g < m.adams.size(); ++g) {
-      r.read("adam/" + std::to_string(g) + "/m", m.adams[g]->m());
-      r.read("adam/" + std::to_string(g) + "/v", m.adams[g]->v());
-      m.adams[g]->set_step_count(r.read_int("adam/" + std::to_string(g) + "/t"));
-    }
-    const std::pair<const char*, rng::Generator*> gens[] = {
-        {"env", &env_rng}, {"explore", &explore}, {"replay", &replay_rng}, {"minibatch", &mb_rng},
-        {"model", &model_rng}};
-    for (const auto& [n, g] : gens) g->load(gen_words(r, std::string("rng/") + n));
-    get_mat(r, "cur", cur);
-    get_mat(r, "h", h);
-    get_mat(r, "c", c);
-    get_mat(r, "hc", hc);
-    get_mat(r, "cc", cc);
-    get_bytes(r, "next_start", next_start);
-    r.read("ep_ret", std::span<double>(ep_ret));
-    r.read("ep_true", std::span<double>(ep_true));
-    r.read("ep_len", std::span<double>(ep_len));
-    for (int e = 0; e < N; ++e) {
-      const std::string k = "env/" + std::to_string(e);
-      const auto ue = static_cast<std::size_t>(e);
-      reset_gen[ue].load(gen_words(r, k + "/reset_gen"));
-      ep_actions[ue].resize(r.size(k + "/actions"));
-      r.read(k + "/actions", std::span<float>(ep_actions[ue]));
-      std::vector<float> want(raw.size());
-      r.read(k + "/last_raw", std::span<float>(want));
-      // Rebuild the env: its episode's reset, then every action since.
-      envs::Env& env = *envs[ue];
-      env.reset_from(reset_gen[ue], raw);
-      const std::size_t step = m.discrete ? 1 : static_cast<std::size_t>(m.act_dim);
-      for (std::size_t a = 0; a < ep_actions[ue].size(); a += step) {
-        const envs::StepResult sr =
-            m.discrete ? env.step(static_cast<int>(ep_actions[ue][a]), raw)
-                       : env.step(std::span<const float>(ep_actions[ue].data() + a, step), raw);
-        if (sr.terminated || sr.truncated)
-          throw TrialFailure("ppo: checkpoint replay ended an episode early (env " + std::to_string(e) + ")");
-      }
-      if (want != raw)
-        throw TrialFailure("ppo: checkpoint replay of env " + std::to_string(e) +
-                           " does not reach the saved observation");
-      last_raw[ue] = raw;
-    }
-    for (int k = 0; k < K; ++k) {
-      Rollout& ro2 = ring[static_cast<std::size_t>(k)];
-      const std::string p2 = "ring/" + std::to_string(k) + "/";
-      ro2.filled = r.read_int(p2 + "filled") != 0;
-      if (!ro2.filled || K == 1) continue;
-      get_mat(r, p2 + "obs", ro2.obs);
-      get_mat(r, p2 + "next_obs", ro2.next_obs);
-      get_mat(r, p2 + "env_act", ro2.env_act);
-      get_mat(r, p2 + "act_c", ro2.act_c);
-      std::vector<std::int64_t> ad(ro2.act_d.size());
-      r.read(p2 + "act_d", std::span<std::int64_t>(ad));
-      for (std::size_t i = 0; i < ad.size(); ++i) ro2.act_d[i] = static_cast<int>(ad[i]);
-      for (const auto& [n, v] : {std::pair{"logp", &ro2.logp}, {"value", &ro2.value}, {"reward", &ro2.reward},
-                                 {"tau", &ro2.tau}, {"adv", &ro2.adv}, {"ret", &ro2.ret}})
-        r.read(p2 + n, std::span<float>(*v));
-      get_bytes(r, p2 + "done", ro2.done);
-      get_bytes(r, p2 + "start", ro2.start);
-      for (const auto& [n, mat] : {std::pair{"h0", &ro2.h0}, {"c0", &ro2.c0}, {"h0c", &ro2.h0c}, {"c0c", &ro2.c0c}}) {
-        mat->resize(H, static_cast<Eigen::Index>(r.size(p2 + n) / std::max<std::size_t>(1, static_cast<std::size_t>(H))));
-        get_mat(r, p2 + n, *mat);
-      }
-    }
-    if (m.prioritized) {
-      std::vector<double> leaves(static_cast<std::size_t>(tree.size()));
-      r.read("tree", std::span<double>(leaves));
-      for (std::int64_t l = 0; l < tree.size(); ++l) tree.set(l, leaves[static_cast<std::size_t>(l)]);
-    }
-    if (m.temperature) {
-      std::vector<double> ts(r.size("temperature"));
-      r.read("temperature", std::span<double>(ts));
-      m.temperature->set_state(ts);
-    }
-    ctx.restore_state(r);
   };
   if (can_ckpt && std::filesystem::exists(ckpt)) {
     try {
-      restore(nn::CheckpointReader(ckpt));
+      const nn::CheckpointReader r(ckpt);
+      state.load(r);
+      ctx.restore_state(r);
+      start_iter = next_iter;
     } catch (const nn::CheckpointError& e) {
       throw TrialFailure(std::string("ppo: cannot resume from ") + ckpt + ": " + e.what());
     }
@@ -1124,9 +1064,9 @@ void PpoAgent::train(TrialContext& ctx) {
     log.series("tau_std").add(x, std::sqrt(std::max(0.0, tau_sq / dn - tau_mean * tau_mean)));
     log.series("td_error").add(x, abs_td);
     log.series("mean_abs_adv").add(x, abs_adv);
-    if (m.temperature && !signal.empty()) {
-      m.temperature->observe(signal == "td_error" ? abs_td : abs_adv);
-      log.series("signal").add(x, m.temperature->signal());
+    if (m.temperature) {
+      m.temperature->observe(Signals{.td_error = abs_td, .mean_abs_advantage = abs_adv});
+      if (m.temperature->driven_by()) log.series("signal").add(x, m.temperature->signal());
     }
     if (m.temperature) m.temperature->log(log, x);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -1142,7 +1082,7 @@ void PpoAgent::train(TrialContext& ctx) {
         best_r50 = r50;
         std::filesystem::create_directories(std::filesystem::path(ckpt).parent_path());
         nn::CheckpointWriter w;
-        put_networks(w);
+        net_state.save(w);
         w.add("best/rolling50_return", std::span<const double>(&r50, 1));
         w.add_int("best/env_steps", env_steps);
         w.write(ctx.best_checkpoint_path());

@@ -35,4 +35,9 @@ class EntropyBonus {
 
 void register_entropies(ComponentRegistry& reg);
 
+template <>
+struct RoleOf<EntropyBonus> {
+  static constexpr std::string_view name = "entropy";
+};
+
 }  // namespace erts

@@ -79,4 +79,9 @@ class Normalizer {
 
 void register_normalizers(ComponentRegistry& reg);
 
+template <>
+struct RoleOf<Normalizer::Config> {
+  static constexpr std::string_view name = "normalize";
+};
+
 }  // namespace erts

@@ -100,4 +100,9 @@ inline double value_loss(double v, double v_old, double ret, std::optional<doubl
 
 void register_objectives(ComponentRegistry& reg);
 
+template <>
+struct RoleOf<Objective> {
+  static constexpr std::string_view name = "objective";
+};
+
 }  // namespace erts

@@ -20,6 +20,7 @@
 
 #include "components/nn/tensor.hpp"
 #include "envs/rng/generator.hpp"
+#include "components/role_of.hpp"
 
 namespace erts {
 
@@ -72,6 +73,11 @@ class TransitionRing {
   std::vector<float> reward_, terminated_;
   std::vector<std::int64_t> serial_;  // per slot: the add() count that stored it
   std::int64_t added_ = 0;
+};
+
+template <>
+struct RoleOf<Replay> {
+  static constexpr std::string_view name = "replay";
 };
 
 }  // namespace erts

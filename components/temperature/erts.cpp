@@ -8,7 +8,7 @@
 namespace erts {
 
 namespace {
-const std::vector<std::string> kSignals = {"td_error", "reward_std", "mean_abs_advantage"};
+const std::vector<std::string> kSignals(kSignalNames.begin(), kSignalNames.end());
 
 Schema erts_schema(bool with_signal) {
   Schema s = {tau_min_spec(), tau_max_spec(),
@@ -33,7 +33,7 @@ ErtsTemperature::Config ErtsTemperature::Config::from(const ParamSet& p) {
   c.kappa = p.get_double("kappa");
   c.window = static_cast<int>(p.get_int("window"));
   // The aliases have no `signal` key: their factory sets the signal they fix.
-  if (p.has("signal")) c.signal = p.get_string("signal");
+  if (p.has("signal")) c.signal = parse_signal(p.get_string("signal"));
   return c;
 }
 

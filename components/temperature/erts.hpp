@@ -29,7 +29,7 @@ class ErtsTemperature final : public Temperature {
                            // MountainCar; 50 and 0.5 for GRPO): no paper-wide default
     int window = 100;      // W: number of recent signals averaged (the paper gives
                            // no W; 100 is erts's choice)
-    std::string signal = "td_error";  // td_error | reward_std | mean_abs_advantage
+    Signal signal = Signal::td_error;  // td_error | reward_std | mean_abs_advantage
     static Config from(const ParamSet& p);
   };
   // The registry entry of `erts` (signal a parameter) and of its aliases (signal fixed).
@@ -40,6 +40,8 @@ class ErtsTemperature final : public Temperature {
 
   double tau() const override { return tau_; }
   double signal() const override { return d_; }  // the window mean d (NaN before any)
+  std::optional<Signal> driven_by() const override { return c_.signal; }
+  using Temperature::observe;
   void observe(double d) override;
   bool checkpointable() const override { return true; }
   std::vector<double> state() const override {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "components/roles.hpp"
 #include "components/temperature/tau_range.hpp"
 #include "core/error.hpp"
 #include "core/spec_builders.hpp"
@@ -106,20 +107,20 @@ std::vector<double> ErtsPerStateTemperature::parameters() const {
 
 std::unique_ptr<Temperature> make_erts_per_state(const ParamSet& p, const BuildContext& ctx) {
   if (!ctx.config) throw BadInput("temperature erts_per_state: built without a trial config");
-  const TrialConfig& cfg = *ctx.config;
-  const auto wm = cfg.find("world_model");
-  const auto un = cfg.find("uncertainty");
-  if (un == cfg.end())
+  // The trial's own registry (a test's may differ from the process-wide one).
+  BuildContext c = ctx;
+  if (!c.registry) c.registry = &component_registry();
+  const Roles roles(c);
+  const ComponentConfig* un = roles.find<StateUncertaintyNet>();
+  if (!un)
     throw BadInput("temperature erts_per_state needs an 'uncertainty' role (e.g. uncertainty: "
                    "{type: state_uncertainty_net})");
-  if (wm == cfg.end())
-    throw BadInput(un->second.where + ": uncertainty " + un->second.type +
+  if (!roles.has<DynamicsModel>())
+    throw BadInput(un->where + ": uncertainty " + un->type +
                    " needs a 'world_model' role (e.g. world_model: {type: dynamics})");
-  const ComponentRegistry& reg = component_registry();
-  return std::make_unique<ErtsPerStateTemperature>(
-      ErtsPerStateTemperature::Config::from(p),
-      reg.make<DynamicsModel>("world_model", wm->second, ctx),
-      reg.make<StateUncertaintyNet>("uncertainty", un->second, ctx));
+  return std::make_unique<ErtsPerStateTemperature>(ErtsPerStateTemperature::Config::from(p),
+                                                   roles.make<DynamicsModel>(),
+                                                   roles.make<StateUncertaintyNet>());
 }
 
 std::vector<double> ErtsPerStateTemperature::state() const {

@@ -35,7 +35,7 @@ void register_temperatures(ComponentRegistry& reg) {
     reg.add<Temperature>(ErtsTemperature::alias_info(name, sig),
                          [sig](const ParamSet& p, const BuildContext&) {
                            auto c = ErtsTemperature::Config::from(p);
-                           c.signal = sig;
+                           c.signal = parse_signal(sig);
                            return std::make_unique<ErtsTemperature>(c);
                          });
   }

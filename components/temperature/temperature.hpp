@@ -1,19 +1,22 @@
 // The temperature slot: the tau of a Boltzmann policy softmax(x / tau).
 //
 // A temperature reads a schedule clock (progress through the budget) and/or an error signal d
-// the agent feeds it (DQN: the training batch's mean |TD error| per update; GRPO: the group's
-// reward std or mean |advantage| per iteration). Which signal it needs is declared in its
-// registry entry (ComponentInfo::needs), so that a temperature whose signal the agent does not
-// produce is rejected before training starts.
+// from the Signals the agent measures (DQN: the training batch's mean |TD error| per update;
+// GRPO: the group's reward std or mean |advantage| per iteration; signals.hpp). Which signal it
+// needs is declared in its registry entry (ComponentInfo::needs), so that a temperature whose
+// signal the agent does not produce is rejected before training starts.
 #pragma once
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
+#include "components/temperature/signals.hpp"
 #include "core/trial_log.hpp"
 #include "envs/rng/generator.hpp"
+#include "components/role_of.hpp"
 
 namespace erts {
 
@@ -42,7 +45,15 @@ class Temperature {
   // Progress through the schedule, in [0, 1] (the agent defines it: DQN steps since
   // learning_starts over the budget, GRPO iteration i / N).
   virtual void set_progress(double /*progress*/) {}
-  // One observation of the error signal (one update, or one group).
+  // The scalar signal this temperature is driven by (erts: its `signal`; vdbe_softmax:
+  // td_error), or none (a schedule, a per-state temperature).
+  virtual std::optional<Signal> driven_by() const { return std::nullopt; }
+  // What an agent calls after each update (or group) with the signals it measured: the
+  // temperature observes the one it is driven by and ignores the rest.
+  void observe(const Signals& s) {
+    if (const auto k = driven_by()) observe(s[*k]);
+  }
+  // One observation of the error signal d it is driven by.
   virtual void observe(double /*d*/) {}
   // The tau for one (normalised) observation, as an agent that acts per state asks for it
   // (ppo). A scalar temperature answers every state with tau(); a per-state one
@@ -62,6 +73,11 @@ class Temperature {
   virtual bool checkpointable() const { return false; }
   virtual std::vector<double> state() const { return {}; }
   virtual void set_state(std::span<const double> /*s*/) {}
+};
+
+template <>
+struct RoleOf<Temperature> {
+  static constexpr std::string_view name = "temperature";
 };
 
 }  // namespace erts

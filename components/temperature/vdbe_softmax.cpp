@@ -50,7 +50,9 @@ ComponentInfo VdbeSoftmaxTemperature::info() {
                                       "epsilon(0) = 1)")
                   .at_least(0.0)
                   .at_most(1.0)};
-  i.needs = [](const ParamSet&) { return std::vector<std::string>{"td_error"}; };
+  i.needs = [](const ParamSet&) {
+    return std::vector<std::string>{std::string(signal_name(Signal::td_error))};
+  };
   i.check = [](const ParamSet& p) { check_tau_range(p, "temperature vdbe_softmax"); };
   return i;
 }

@@ -28,6 +28,8 @@ class VdbeSoftmaxTemperature final : public Temperature {
 
   double tau() const override { return c_.tau_min + (c_.tau_max - c_.tau_min) * u_; }
   double signal() const override { return d_; }
+  std::optional<Signal> driven_by() const override { return Signal::td_error; }
+  using Temperature::observe;
   void observe(double d) override;
   bool checkpointable() const override { return true; }
   std::vector<double> state() const override { return {delta_, u_, d_}; }

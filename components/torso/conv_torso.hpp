@@ -8,16 +8,20 @@
 #pragma once
 #include "components/nn/conv.hpp"
 #include "components/registry.hpp"
+#include "components/torso/torso.hpp"
 
 namespace erts {
 
-struct ConvTorso {
+struct ConvTorso final : Torso {
   struct Config {
     int features = 512;           // Nature DQN's dense layer (Mnih et al. 2015; CleanRL ppo_atari.py)
     double scale = 1.0 / 255.0;   // CleanRL ppo_atari.py: x / 255.0
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
+  ConvTorso();
+  explicit ConvTorso(const Config& c) : config(c) {}
+  void build_with(TorsoBuilder& b) const override { b.build(*this); }
   Config config;
   // The encoder for observations of `shape` (H, W, C); throws BadInput for another shape.
   nn::ConvConfig network(const std::vector<int>& shape, const std::string& where) const;

@@ -6,10 +6,11 @@
 #pragma once
 #include "components/nn/lstm.hpp"
 #include "components/registry.hpp"
+#include "components/torso/torso.hpp"
 
 namespace erts {
 
-struct LstmTorso {
+struct LstmTorso final : Torso {
   struct Config {
     int hidden = 128;       // CleanRL ppo_atari_lstm.py: nn.LSTM(512, 128)
     int bptt = 0;           // truncated BPTT length in steps; 0: through the whole rollout
@@ -17,6 +18,9 @@ struct LstmTorso {
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
+  LstmTorso();
+  explicit LstmTorso(const Config& c) : config(c) {}
+  void build_with(TorsoBuilder& b) const override { b.build(*this); }
   Config config;
   nn::LSTMConfig network(int in) const {
     return {.in = in, .hidden = config.hidden, .bptt_length = config.bptt};

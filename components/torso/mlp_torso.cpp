@@ -121,15 +121,19 @@ ComponentInfo ConvTorso::info() {
   return i;
 }
 
+MlpTorso::MlpTorso() = default;
+LstmTorso::LstmTorso() = default;
+ConvTorso::ConvTorso() = default;
+
 void register_torsos(ComponentRegistry& reg) {
-  reg.add<ConvTorso>(ConvTorso::info(), [](const ParamSet& p, const BuildContext&) {
-    return std::make_unique<ConvTorso>(ConvTorso{ConvTorso::Config::from(p)});
+  reg.add<Torso>(ConvTorso::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<ConvTorso>(ConvTorso::Config::from(p));
   });
-  reg.add<MlpTorso>(MlpTorso::info(), [](const ParamSet& p, const BuildContext&) {
-    return std::make_unique<MlpTorso>(MlpTorso{MlpTorso::Config::from(p)});
+  reg.add<Torso>(MlpTorso::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<MlpTorso>(MlpTorso::Config::from(p));
   });
-  reg.add<LstmTorso>(LstmTorso::info(), [](const ParamSet& p, const BuildContext&) {
-    return std::make_unique<LstmTorso>(LstmTorso{LstmTorso::Config::from(p)});
+  reg.add<Torso>(LstmTorso::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<LstmTorso>(LstmTorso::Config::from(p));
   });
 }
 

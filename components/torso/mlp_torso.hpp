@@ -3,16 +3,14 @@
 // observation and an agent's heads. A torso component is a description: the agent builds its
 // networks from it (dqn builds the online Q-network and its target from one torso, the heads
 // sized by the env).
-//
-// (This file belongs in components/torso/ once the build globs that folder; it lives beside
-// the agents until then.)
 #pragma once
 #include "components/nn/mlp.hpp"
 #include "components/registry.hpp"
+#include "components/torso/torso.hpp"
 
 namespace erts {
 
-struct MlpTorso {
+struct MlpTorso final : Torso {
   struct Config {
     int width = 64;  // SB3's DQN/PPO net_arch [64, 64]
     int depth = 2;
@@ -21,6 +19,9 @@ struct MlpTorso {
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
+  MlpTorso();
+  explicit MlpTorso(const Config& c) : config(c) {}
+  void build_with(TorsoBuilder& b) const override { b.build(*this); }
 
   Config config;
   // The network in -> torso -> out (a linear head of `out` units on top of the torso).

@@ -84,4 +84,9 @@ class StateUncertaintyNet {
 
 void register_uncertainties(ComponentRegistry& reg);
 
+template <>
+struct RoleOf<StateUncertaintyNet> {
+  static constexpr std::string_view name = "uncertainty";
+};
+
 }  // namespace erts

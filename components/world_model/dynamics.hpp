@@ -118,4 +118,9 @@ class DynamicsModel {
 
 void register_world_models(ComponentRegistry& reg);
 
+template <>
+struct RoleOf<DynamicsModel> {
+  static constexpr std::string_view name = "world_model";
+};
+
 }  // namespace erts

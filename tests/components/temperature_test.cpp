@@ -120,7 +120,8 @@ TEST(Erts, AliasesAreTheSameClassWithTheSignalFixed) {
     auto t = make(name, {{"kappa", "50"}});
     auto* e = dynamic_cast<ErtsTemperature*>(t.get());
     ASSERT_NE(e, nullptr);
-    EXPECT_EQ(e->config().signal, signal);
+    EXPECT_EQ(signal_name(e->config().signal), signal);
+    EXPECT_EQ(e->driven_by(), parse_signal(signal));
     // the alias fixes the signal: no key for it
     EXPECT_THROW(reg.validate("temperature", cfg(name, {{"signal", "td_error"}})), BadInput);
   }

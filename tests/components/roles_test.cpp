@@ -1,0 +1,115 @@
+// Typed roles: a role is bound to its interface once (RoleOf), the registry refuses a
+// component registered or built under another role, Roles builds a trial's components by
+// interface, a torso hands itself to the agent's builder, and a temperature reads the signal
+// it is driven by from the agent's Signals.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <stdexcept>
+
+#include "components/objective/objective.hpp"
+#include "components/registry.hpp"
+#include "components/roles.hpp"
+#include "components/temperature/erts.hpp"
+#include "components/temperature/signals.hpp"
+#include "components/temperature/temperature.hpp"
+#include "components/torso/conv_torso.hpp"
+#include "components/torso/lstm_torso.hpp"
+#include "components/torso/mlp_torso.hpp"
+#include "core/error.hpp"
+
+namespace {
+using namespace erts;
+
+ComponentConfig component(const std::string& type, std::map<std::string, std::string> kv = {}) {
+  ComponentConfig c;
+  c.type = type;
+  c.where = "m.yaml:3:5";
+  for (auto& [k, v] : kv) c.params[k] = {v, "m.yaml:4:7"};
+  return c;
+}
+
+TEST(Roles, EachInterfaceIsBoundToOneRole) {
+  EXPECT_EQ(RoleOf<Temperature>::name, "temperature");
+  EXPECT_EQ(RoleOf<Torso>::name, "torso");
+  EXPECT_EQ(RoleOf<Objective>::name, "objective");
+  // Every registered component of a bound role is built as that role's interface: the
+  // registry's own entries pass add<T>'s check (it would have thrown on start-up).
+  for (const ComponentInfo* i : component_registry().all()) EXPECT_FALSE(i->role.empty());
+}
+
+TEST(Roles, TheRegistryRefusesATypeUnderAnotherRole) {
+  ComponentRegistry reg;
+  ComponentInfo i;
+  i.role = "torso";
+  i.name = "fixed";
+  EXPECT_THROW(reg.add<Temperature>(i, [](const ParamSet&, const BuildContext&) {
+                 return std::unique_ptr<Temperature>();
+               }),
+               std::logic_error);
+  EXPECT_THROW(component_registry().make<Temperature>("torso", component("mlp"), BuildContext{}),
+               std::logic_error);
+}
+
+TEST(Roles, BuildsATrialsComponentsByInterface) {
+  TrialConfig cfg;
+  cfg["temperature"] = component("erts", {{"kappa", "2"}, {"signal", "reward_std"}});
+  cfg["objective"] = component("ppo_clip");
+  const Roles roles(BuildContext{.obs_dim = 4, .n_actions = 2, .config = &cfg,
+                                 .registry = &component_registry()});
+  EXPECT_TRUE(roles.has<Temperature>());
+  EXPECT_FALSE(roles.has<Torso>());
+  EXPECT_EQ(roles.make_if_present<Torso>(), nullptr);
+  EXPECT_THROW(roles.make<Torso>(), BadInput);
+  const auto t = roles.make<Temperature>();
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->driven_by(), Signal::reward_std);
+  EXPECT_DOUBLE_EQ(roles.params<Temperature>()->get_double("kappa"), 2.0);
+  EXPECT_FALSE(roles.params<Torso>().has_value());
+  EXPECT_NE(roles.make<Objective>(), nullptr);
+  EXPECT_THROW(Roles(BuildContext{.config = &cfg}), std::logic_error);  // no registry
+}
+
+// A builder that takes mlp and lstm torsos (as an agent with no conv path would).
+struct Recorder final : TorsoBuilder {
+  std::string built;
+  void build(const MlpTorso& t) override { built = "mlp " + std::to_string(t.config.width); }
+  void build(const LstmTorso& t) override { built = "lstm " + std::to_string(t.config.hidden); }
+};
+
+TEST(Roles, ATorsoHandsItselfToTheBuilderMethodOfItsKind) {
+  TrialConfig cfg;
+  cfg["torso"] = component("lstm", {{"hidden", "16"}});
+  const Roles roles(BuildContext{.config = &cfg, .registry = &component_registry()});
+  Recorder r;
+  roles.make<Torso>()->build_with(r);
+  EXPECT_EQ(r.built, "lstm 16");
+  cfg["torso"] = component("mlp", {{"width", "8"}});
+  roles.make<Torso>()->build_with(r);
+  EXPECT_EQ(r.built, "mlp 8");
+  // A kind the builder has no method for: the guard behind the agents' role_types.
+  cfg["torso"] = component("conv");
+  EXPECT_THROW(roles.make<Torso>()->build_with(r), std::logic_error);
+}
+
+TEST(Signals, ATemperatureObservesOnlyTheSignalItIsDrivenBy) {
+  for (const Signal s : {Signal::td_error, Signal::reward_std, Signal::mean_abs_advantage}) {
+    EXPECT_EQ(parse_signal(signal_name(s)), s);
+    ErtsTemperature::Config c;
+    c.signal = s;
+    c.window = 1;
+    ErtsTemperature t(c);
+    Signals all{.td_error = 1.0, .reward_std = 2.0, .mean_abs_advantage = 3.0};
+    t.observe(all);
+    EXPECT_DOUBLE_EQ(t.signal(), all[s]);
+  }
+  EXPECT_THROW(parse_signal("reward"), std::invalid_argument);
+  // A schedule is driven by none and ignores what it is shown.
+  auto fixed = component_registry().make<Temperature>(component("fixed", {{"tau", "0.5"}}),
+                                                      BuildContext{});
+  EXPECT_FALSE(fixed->driven_by().has_value());
+  fixed->observe(Signals{.td_error = 10});
+  EXPECT_DOUBLE_EQ(fixed->tau(), 0.5);
+}
+
+}  // namespace
