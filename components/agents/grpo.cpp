@@ -10,6 +10,7 @@
 #include "core/spec_builders.hpp"
 #include "core/budget.hpp"
 #include "core/error.hpp"
+#include "envs/rng/shuffle.hpp"
 
 namespace erts {
 namespace {
@@ -314,10 +315,7 @@ void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double 
   for (int epoch = 0; epoch < c_.epochs; ++epoch) {
     std::iota(order_.begin(), order_.end(), std::size_t{0});
     // Fisher-Yates from the minibatch stream (numpy's shuffle order is not needed here).
-    for (std::size_t i = n; i > 1; --i) {
-      std::size_t k = static_cast<std::size_t>(minibatch_rng.integers(0, static_cast<std::int64_t>(i)));
-      std::swap(order_[i - 1], order_[k]);
-    }
+    rng::shuffle(std::span(order_), minibatch_rng);
     for (std::size_t start = 0; start < n; start += mb) {
       const std::size_t m = std::min(mb, n - start);
       const Eigen::Index em = static_cast<Eigen::Index>(m);

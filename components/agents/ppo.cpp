@@ -15,6 +15,7 @@
 #include "core/budget.hpp"
 #include "core/error.hpp"
 #include "core/spec_builders.hpp"
+#include "envs/rng/shuffle.hpp"
 
 namespace erts {
 namespace {
@@ -1000,10 +1001,7 @@ void PpoAgent::train(TrialContext& ctx) {
       ++epochs_run;
       if (!m.prioritized) {
         for (int u = 0; u < units_per; ++u) order[static_cast<std::size_t>(u)] = {slot, u};
-        for (std::size_t i = order.size(); i > 1; --i) {
-          const auto k = static_cast<std::size_t>(mb_rng.integers(0, static_cast<std::int64_t>(i)));
-          std::swap(order[i - 1], order[k]);
-        }
+        rng::shuffle(std::span(order), mb_rng);
       }
       for (int b = 0; b < c_.num_minibatches; ++b) {
         mb_units.clear();

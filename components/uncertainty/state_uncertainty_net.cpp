@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/spec_builders.hpp"
+#include "envs/rng/shuffle.hpp"
 
 namespace erts {
 
@@ -68,8 +69,7 @@ double StateUncertaintyNet::train(std::span<const float> states, std::span<const
   int batches = 0;
   for (int epoch = 0; epoch < c_.epochs; ++epoch) {
     for (std::size_t i = 0; i < n; ++i) order_[i] = i;
-    for (std::size_t i = n; i > 1; --i)
-      std::swap(order_[i - 1], order_[static_cast<std::size_t>(g.integers(0, static_cast<std::int64_t>(i)))]);
+    rng::shuffle(std::span(order_), g);
     for (std::size_t start = 0; start < n; start += B) {
       const std::size_t m = std::min(B, n - start);
       bx_.resize(d_, static_cast<nn::Index>(m));

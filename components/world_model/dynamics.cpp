@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/spec_builders.hpp"
+#include "envs/rng/shuffle.hpp"
 
 namespace erts {
 
@@ -117,8 +118,7 @@ double DynamicsModel::train(const RolloutTransitions& r, rng::Generator& g) {
         if (pos == static_cast<std::int64_t>(order.size())) {
           order.resize(static_cast<std::size_t>(size_));
           for (std::int64_t i = 0; i < size_; ++i) order[static_cast<std::size_t>(i)] = i;
-          for (std::size_t i = order.size(); i > 1; --i)
-            std::swap(order[i - 1], order[static_cast<std::size_t>(g.integers(0, static_cast<std::int64_t>(i)))]);
+          rng::shuffle(std::span(order), g);
           pos = 0;
         }
         idx_.push_back(order[static_cast<std::size_t>(pos++)]);
