@@ -10,17 +10,18 @@
 // geometric mean, below the mean, and shift Eq. 1's kappa).
 //
 // Training (each rollout): `epochs` shuffled passes over the rollout's states (s_t, e_t) in
-// minibatches of `batch_size`, one Adam step each. Only the current rollout: its targets come
-// from the world model as it is now. Before the first rollout u(s) is what the freshly
-// initialised net outputs (softplus of a small random z: about 0.7 near s = 0).
+// minibatches of `batch_size`, one Adam step each (nn::TrainedMLP::fit_passes). Only the
+// current rollout: its targets come from the world model as it is now. Before the first
+// rollout u(s) is what the freshly initialised net outputs (softplus of a small random z:
+// about 0.7 near s = 0).
 #pragma once
 #include "components/nn/flat_state.hpp"
 #include <cmath>
 #include <span>
 #include <vector>
 
-#include "components/nn/adam.hpp"
 #include "components/nn/mlp.hpp"
+#include "components/nn/trained_mlp.hpp"
 #include "components/registry.hpp"
 
 namespace erts {
@@ -41,8 +42,8 @@ class StateUncertaintyNet {
   StateUncertaintyNet(const Config& c, int obs_dim);
 
   const Config& config() const { return c_; }
-  nn::MLP<float>& net() { return net_; }
-  const nn::MLP<float>& net() const { return net_; }
+  nn::MLP<float>& net() { return mlp_.net(); }
+  const nn::MLP<float>& net() const { return mlp_.net(); }
 
   void init(rng::Generator& g);
   // Checkpoints: the network and Adam.
@@ -75,11 +76,8 @@ class StateUncertaintyNet {
  private:
   Config c_;
   int d_;
-  nn::MLP<float> net_;
-  nn::Adam<float> adam_;
-  nn::Matrix<float> bx_, grad_;
+  nn::TrainedMLP mlp_;
   std::vector<float> bt_, z_;
-  std::vector<std::size_t> order_;
 };
 
 void register_uncertainties(ComponentRegistry& reg);

@@ -6,22 +6,11 @@
 #include <stdexcept>
 
 #include "core/spec_builders.hpp"
-#include "envs/rng/shuffle.hpp"
 
 namespace erts {
 
 namespace {
 constexpr double kPrioEps = 1e-3;  // added to a priority so that no transition starves
-
-nn::MLPConfig network(const DynamicsModel::Config& c, int d, int a) {
-  nn::MLPConfig m;
-  m.in = d + a;
-  m.out = d;
-  m.width = c.width;
-  m.depth = c.depth;
-  m.activation = c.activation;
-  return m;
-}
 }  // namespace
 
 DynamicsModel::Config DynamicsModel::Config::from(const ParamSet& p) {
@@ -67,13 +56,14 @@ DynamicsModel::DynamicsModel(const Config& c, int obs_dim, int act_dim)
     : c_(c),
       d_(obs_dim),
       a_(act_dim),
-      net_(network(c, obs_dim, act_dim)),
-      adam_(net_.param_count(), nn::AdamConfig{.lr = c.lr}) {
+      mlp_({.in = obs_dim + act_dim, .out = obs_dim, .width = c.width, .depth = c.depth,
+            .activation = c.activation},
+           {.lr = c.lr}) {
   if (obs_dim <= 0 || act_dim <= 0)
     throw std::invalid_argument("world_model dynamics: obs_dim and act_dim must be positive");
 }
 
-void DynamicsModel::init(rng::Generator& g) { net_.init(g); }
+void DynamicsModel::init(rng::Generator& g) { mlp_.init(g); }
 
 double DynamicsModel::train(const RolloutTransitions& r, rng::Generator& g) {
   if (r.obs_dim != d_ || r.act_dim != a_)
@@ -103,49 +93,28 @@ double DynamicsModel::train(const RolloutTransitions& r, rng::Generator& g) {
     size_ = std::min(size_ + 1, cap_);
   }
   // Minibatches: prioritized draws, or shuffled passes over the ring.
-  const std::int64_t samples = n * c_.epochs;
-  const std::int64_t B = std::min<std::int64_t>(c_.batch_size, samples);
-  const std::int64_t batches = (samples + B - 1) / B;
-  std::vector<std::int64_t> order;
-  std::int64_t pos = 0;
-  double loss_sum = 0;
-  for (std::int64_t b = 0; b < batches; ++b) {
-    idx_.clear();
-    for (std::int64_t k = 0; k < B; ++k) {
-      if (tree_) {
-        idx_.push_back(tree_->find(g.random() * tree_->total()));
-      } else {
-        if (pos == static_cast<std::int64_t>(order.size())) {
-          order.resize(static_cast<std::size_t>(size_));
-          for (std::int64_t i = 0; i < size_; ++i) order[static_cast<std::size_t>(i)] = i;
-          rng::shuffle(std::span(order), g);
-          pos = 0;
-        }
-        idx_.push_back(order[static_cast<std::size_t>(pos++)]);
-      }
-    }
-    const auto cols = static_cast<nn::Index>(idx_.size());
-    bx_.resize(d_ + a_, cols);
-    by_.resize(d_, cols);
-    for (nn::Index j = 0; j < cols; ++j) {
-      bx_.col(j) = x_.col(static_cast<nn::Index>(idx_[static_cast<std::size_t>(j)]));
-      by_.col(j) = y_.col(static_cast<nn::Index>(idx_[static_cast<std::size_t>(j)]));
-    }
-    const nn::Matrix<float>& pred = net_.forward(bx_);
-    loss_sum += mse(pred, by_, &grad_);
+  nn::ShuffledPasses passes;
+  auto next = [&]() -> std::int64_t {
+    if (tree_) return tree_->find(g.random() * tree_->total());
+    return passes.next(size_, g);
+  };
+  auto loss = [&](const nn::Matrix<float>& pred, std::span<const std::int64_t> cols,
+                  nn::Matrix<float>& grad) {
+    by_.resize(d_, pred.cols());
+    for (nn::Index j = 0; j < pred.cols(); ++j)
+      by_.col(j) = y_.col(static_cast<nn::Index>(cols[static_cast<std::size_t>(j)]));
+    const double l = mse(pred, by_, &grad);
     if (tree_) {
-      for (nn::Index j = 0; j < cols; ++j) {
+      for (nn::Index j = 0; j < pred.cols(); ++j) {
         const double rms = std::sqrt((pred.col(j) - by_.col(j)).cast<double>().squaredNorm() / d_);
         const double p = rms + kPrioEps;
-        tree_->set(idx_[static_cast<std::size_t>(j)], p);
+        tree_->set(cols[static_cast<std::size_t>(j)], p);
         max_prio_ = std::max(max_prio_, p);
       }
     }
-    net_.zero_grad();
-    net_.backward(grad_);
-    adam_.step(net_.params(), net_.grads());
-  }
-  return loss_sum / static_cast<double>(batches);
+    return l;
+  };
+  return mlp_.fit_drawn(x_, n * c_.epochs, c_.batch_size, next, loss);
 }
 
 void DynamicsModel::chained_errors(const RolloutTransitions& r, std::vector<float>& out) {
@@ -170,7 +139,7 @@ void DynamicsModel::chained_errors(const RolloutTransitions& r, std::vector<floa
       std::copy_n(&s_[c * d], d, &in_[j * (d + a)]);
       std::copy_n(&r.actions[at * a], a, &in_[j * (d + a) + d]);
     }
-    net_.infer(in_.data(), static_cast<nn::Index>(m), pred_.data());
+    net().infer(in_.data(), static_cast<nn::Index>(m), pred_.data());
     std::size_t kept = 0;
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t c = active[j];
@@ -208,10 +177,7 @@ void register_world_models(ComponentRegistry& reg) {
 }
 
 void DynamicsModel::save(nn::FlatWriter& w) const {
-  w.put(std::span<const float>(net_.params()));
-  w.put(adam_.m());
-  w.put(adam_.v());
-  w.put_scalar(static_cast<double>(adam_.step_count()));
+  mlp_.save(w);
   for (const std::int64_t v : {cap_, size_, next_, last_start_, last_n_}) w.put_scalar(static_cast<double>(v));
   w.put_scalar(max_prio_);
   w.put(std::span<const float>(x_.data(), static_cast<std::size_t>(x_.size())));
@@ -223,10 +189,7 @@ void DynamicsModel::save(nn::FlatWriter& w) const {
 }
 
 void DynamicsModel::load(nn::FlatReader& r) {
-  r.get(net_.params());
-  r.get(adam_.m());
-  r.get(adam_.v());
-  adam_.set_step_count(r.get_int());
+  mlp_.load(r);
   for (std::int64_t* v : {&cap_, &size_, &next_, &last_start_, &last_n_}) *v = r.get_int();
   max_prio_ = r.get_scalar();
   // The ring is sized by the first rollout it saw (train()): size it as saved.

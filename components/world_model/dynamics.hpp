@@ -11,7 +11,7 @@
 //
 // Training (each rollout): the new transitions join the ring, then `epochs` x (transitions in
 // one rollout) samples are drawn in minibatches of `batch_size`, each minibatch one Adam step
-// (lr, no gradient clipping) on
+// (lr, no gradient clipping; nn::TrainedMLP::fit_drawn) on
 //     L = 1 / (B d) sum_j sum_i (f_i(s_j, a_j) - (s'_j - s_j)_i)^2        (mean squared error).
 // prioritized = true (default) draws samples with probability proportional to the model's own
 // last one-step error (RMS over state dims, + 1e-3 so none starves): a new transition enters
@@ -39,8 +39,8 @@
 #include <span>
 #include <vector>
 
-#include "components/nn/adam.hpp"
 #include "components/nn/mlp.hpp"
+#include "components/nn/trained_mlp.hpp"
 #include "components/registry.hpp"
 #include "components/replay/sum_tree.hpp"
 #include "components/temperature/temperature.hpp"
@@ -69,8 +69,8 @@ class DynamicsModel {
   const Config& config() const { return c_; }
   int obs_dim() const { return d_; }
   int act_dim() const { return a_; }
-  nn::MLP<float>& net() { return net_; }
-  const nn::MLP<float>& net() const { return net_; }
+  nn::MLP<float>& net() { return mlp_.net(); }
+  const nn::MLP<float>& net() const { return mlp_.net(); }
 
   // Draws the network's weights (orthogonal, gain sqrt 2 / 1 on the head, zero biases).
   void init(rng::Generator& g);
@@ -103,16 +103,14 @@ class DynamicsModel {
  private:
   Config c_;
   int d_, a_;
-  nn::MLP<float> net_;
-  nn::Adam<float> adam_;
+  nn::TrainedMLP mlp_;
   // The ring of transitions: inputs [s; a] and targets s' - s, one column each.
   nn::Matrix<float> x_, y_;
   std::int64_t cap_ = 0, size_ = 0, next_ = 0, last_start_ = -1, last_n_ = 0;
   std::optional<SumTree> tree_;
   double max_prio_ = 1.0;
   // scratch
-  nn::Matrix<float> bx_, by_, grad_;
-  std::vector<std::int64_t> idx_;
+  nn::Matrix<float> by_;
   std::vector<float> s_, in_, pred_;
 };
 
