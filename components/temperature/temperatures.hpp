@@ -1,5 +1,5 @@
-// The temperature family: fixed, linear_anneal, vdbe_softmax, erts (+ aliases erts_variance,
-// erts_advantage). One class per file, named by its manifest name.
+// The temperature family: one class per file, named by its manifest name; register_temperatures()
+// (register_temperatures.cpp) registers each of them.
 #pragma once
 #include "components/registry.hpp"
 #include "components/temperature/temperature.hpp"
