@@ -3,6 +3,7 @@
 
 #include "components/temperature/erts.hpp"
 #include "components/temperature/erts_per_state.hpp"
+#include "components/temperature/exponential_anneal.hpp"
 #include "components/temperature/fixed.hpp"
 #include "components/temperature/linear_anneal.hpp"
 #include "components/temperature/temperatures.hpp"
@@ -18,6 +19,11 @@ void register_temperatures(ComponentRegistry& reg) {
                        [](const ParamSet& p, const BuildContext&) {
                          return std::make_unique<LinearAnnealTemperature>(
                              LinearAnnealTemperature::Config::from(p));
+                       });
+  reg.add<Temperature>(ExponentialAnnealTemperature::info(),
+                       [](const ParamSet& p, const BuildContext&) {
+                         return std::make_unique<ExponentialAnnealTemperature>(
+                             ExponentialAnnealTemperature::Config::from(p));
                        });
   reg.add<Temperature>(VdbeSoftmaxTemperature::info(),
                        [](const ParamSet& p, const BuildContext& ctx) {

@@ -71,6 +71,28 @@ TEST(LinearAnneal, ClampsAndIsLinear) {
   EXPECT_DOUBLE_EQ(t->tau(), 0.1);
 }
 
+TEST(ExponentialAnneal, GeometricBetweenExactEndsAndClamped) {
+  auto t = make("exponential_anneal", {{"tau_start", "2.0"}, {"tau_end", "0.1"}});
+  EXPECT_DOUBLE_EQ(t->tau(), 2.0);
+  t->set_progress(-1.0);  // before learning_starts
+  EXPECT_EQ(t->tau(), 2.0);
+  t->set_progress(0.5);  // the geometric mean of the ends
+  EXPECT_NEAR(t->tau(), std::sqrt(2.0 * 0.1), 1e-15);
+  t->set_progress(0.25);  // a constant ratio per unit of progress
+  const double q1 = t->tau();
+  t->set_progress(0.75);
+  EXPECT_NEAR(t->tau() / std::sqrt(0.2), std::sqrt(0.2) / q1, 1e-12);
+  t->set_progress(1.0);
+  EXPECT_EQ(t->tau(), 0.1);
+  t->set_progress(3.0);
+  EXPECT_EQ(t->tau(), 0.1);
+  // A checkpoint restores tau exactly; the ends must be positive.
+  auto u = make("exponential_anneal", {{"tau_start", "2.0"}, {"tau_end", "0.1"}});
+  u->set_state(t->state());
+  EXPECT_EQ(u->tau(), 0.1);
+  EXPECT_THROW(make("exponential_anneal", {{"tau_end", "0"}}), BadInput);
+}
+
 TEST(Erts, Eq1Values) {
   // at d = kappa tau is mid-range; d = 0 gives tau_min; d -> inf approaches tau_max
   EXPECT_DOUBLE_EQ(ErtsTemperature::eq1(2.0, 2.0, 0.1, 2.0), 1.05);
