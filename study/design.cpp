@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/trial_log.hpp"
-#include "reports/alias.hpp"
+#include "study/alias.hpp"
 
 namespace erts::study {
 namespace {
@@ -144,8 +144,8 @@ std::vector<DesignCell> expand_product(const std::vector<Factor>& factors, const
 struct Fractional {
   std::vector<Factor> factors;       // listed order; factor i is letter 'A' + i
   std::vector<int> generated_by;     // per factor: -1 basic, else index into `words`
-  std::vector<reports::Word> words;  // per generator: the word W of G = W (basic factors only)
-  reports::Fraction fraction;
+  std::vector<Word> words;  // per generator: the word W of G = W (basic factors only)
+  Fraction fraction;
   bool accept_aliasing = false;
 };
 
@@ -196,23 +196,23 @@ Fractional parse_fractional(const Node& design) {
       fail(w.where, "generator '" + g + "': the word needs at least two basic factors (G = A would make G a copy of A)");
     raw.emplace_back(gi, letters);
   }
-  std::vector<reports::Word> defining;
+  std::vector<Word> defining;
   for (const auto& [gi, letters] : raw) {
-    reports::Word w = 0;
+    Word w = 0;
     for (int li : letters) {
       if (fr.generated_by[li] != -1)
         fail(gens->find(fr.factors[gi].name) ? gens->find(fr.factors[gi].name)->where : gens->where,
              "generator of '" + fr.factors[gi].name + "' uses '" + fr.factors[li].name +
                  "', itself a generated factor: a word may use basic factors only");
-      const reports::Word bit = reports::Word{1} << li;
+      const Word bit = Word{1} << li;
       if (w & bit) fail(gens->where, "generator of '" + fr.factors[gi].name + "': factor '" + fr.factors[li].name + "' repeats");
       w |= bit;
     }
     fr.words.push_back(w);
-    defining.push_back(w | (reports::Word{1} << gi));
+    defining.push_back(w | (Word{1} << gi));
   }
   try {
-    fr.fraction = reports::make_fraction(k, defining);
+    fr.fraction = make_fraction(k, defining);
   } catch (const std::invalid_argument& e) {
     fail(gens->where, std::string("generators: ") + e.what());
   }
@@ -370,11 +370,10 @@ DesignNotes design_notes(const Node& design, const nlohmann::json& report) {
   }
   if (type->text != "fractional_factorial") return out;
   const Fractional fr = parse_fractional(design);
-  const reports::Fraction& f = fr.fraction;
-  using reports::word_text;
+  const Fraction& f = fr.fraction;
   const int k = f.k, p = static_cast<int>(f.generators.size());
   out.lines.push_back("design   fractional_factorial 2^(" + std::to_string(k) + "-" + std::to_string(p) +
-                      ") = " + std::to_string(f.runs()) + " runs, resolution " + reports::roman(f.resolution));
+                      ") = " + std::to_string(f.runs()) + " runs, resolution " + roman(f.resolution));
   std::string letters;
   for (int i = 0; i < k; ++i) {
     const Factor& fa = fr.factors[static_cast<std::size_t>(i)];
@@ -389,40 +388,40 @@ DesignNotes design_notes(const Node& design, const nlohmann::json& report) {
            word_text(fr.words[static_cast<std::size_t>(fr.generated_by[static_cast<std::size_t>(i)])]);
   out.lines.push_back("generators " + g);
   std::string rel = "I";
-  for (reports::Word w : f.relation) rel += " = " + word_text(w);
+  for (Word w : f.relation) rel += " = " + word_text(w);
   out.lines.push_back("defining relation " + rel);
   out.lines.push_back("aliases (complete chains of every main effect and two-way interaction):");
-  std::vector<reports::Word> shown;
-  auto chain_text = [&](reports::Word e) {
+  std::vector<Word> shown;
+  auto chain_text = [&](Word e) {
     std::string t;
-    for (reports::Word a : reports::alias_chain(f, e)) t += (t.empty() ? "" : " = ") + word_text(a);
+    for (Word a : alias_chain(f, e)) t += (t.empty() ? "" : " = ") + word_text(a);
     return t;
   };
-  for (int i = 0; i < k; ++i) out.lines.push_back("  " + chain_text(reports::Word{1} << i));
+  for (int i = 0; i < k; ++i) out.lines.push_back("  " + chain_text(Word{1} << i));
   for (int i = 0; i < k; ++i)
     for (int j = i + 1; j < k; ++j) {
-      const reports::Word e = (reports::Word{1} << i) | (reports::Word{1} << j);
+      const Word e = (Word{1} << i) | (Word{1} << j);
       if (std::find(shown.begin(), shown.end(), e) != shown.end()) continue;
-      for (reports::Word a : reports::alias_chain(f, e)) shown.push_back(a);
+      for (Word a : alias_chain(f, e)) shown.push_back(a);
       out.lines.push_back("  " + chain_text(e));
     }
   if (order <= 0) return out;
   // Effects the report asks for: every word of length <= order. Aliased pairs among them.
   std::vector<std::string> clashes;
-  auto name_of = [&](reports::Word w) {
+  auto name_of = [&](Word w) {
     std::string n;
     for (int i = 0; i < k; ++i)
-      if (w & (reports::Word{1} << i)) n += (n.empty() ? "" : " x ") + fr.factors[static_cast<std::size_t>(i)].name;
+      if (w & (Word{1} << i)) n += (n.empty() ? "" : " x ") + fr.factors[static_cast<std::size_t>(i)].name;
     return word_text(w) + " (" + n + ")";
   };
-  std::vector<reports::Word> seen;
-  for (reports::Word e = 1; e < (reports::Word{1} << k); ++e) {
-    if (reports::word_length(e) > order || std::find(seen.begin(), seen.end(), e) != seen.end()) continue;
-    const auto chain = reports::alias_chain(f, e, order);
-    for (reports::Word a : chain) seen.push_back(a);
+  std::vector<Word> seen;
+  for (Word e = 1; e < (Word{1} << k); ++e) {
+    if (word_length(e) > order || std::find(seen.begin(), seen.end(), e) != seen.end()) continue;
+    const auto chain = alias_chain(f, e, order);
+    for (Word a : chain) seen.push_back(a);
     if (chain.size() < 2) continue;
     std::string c;
-    for (reports::Word a : chain) c += (c.empty() ? "" : " = ") + name_of(a);
+    for (Word a : chain) c += (c.empty() ? "" : " = ") + name_of(a);
     clashes.push_back(c);
   }
   if (clashes.empty()) {

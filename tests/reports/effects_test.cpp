@@ -1,5 +1,5 @@
-// Factorial effects (reports/effects.hpp, reports/alias.hpp): the alias algebra against the
-// textbook tables, the numerical rank against the algebra, SuiteSparseQR against a dense
+// Factorial effects (reports/effects.hpp): the numerical rank against the alias algebra's
+// textbook tables (the algebra itself: tests/study/alias_test.cpp), SuiteSparseQR against a dense
 // column-pivoted QR, exact recovery of known effects, interval coverage over 1,000 synthetic
 // studies, leave-one-out, short cells, and the emitters' goldens.
 #include <gtest/gtest.h>
@@ -15,7 +15,6 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "reports/alias.hpp"
 #include "reports/effects.hpp"
 #include "reports/plots.hpp"
 #include "reports/report.hpp"
@@ -30,17 +29,9 @@ namespace fs = std::filesystem;
 using testing::check_golden;
 using testing::kGolden;
 
-std::set<std::string> chain_set(const Fraction& f, const std::string& e) {
-  std::set<std::string> s;
-  for (Word w : alias_chain(f, parse_word(e, f.k))) s.insert(word_text(w));
-  return s;
-}
-
-std::set<std::string> words(std::initializer_list<const char*> ws) { return {ws.begin(), ws.end()}; }
-
 // Runs of a regular fraction: the basic factors in standard order, each generated factor
-// g = product of its word (in +-1 coding); level 1 is +1.
-std::vector<std::vector<int>> fraction_runs(int k, const std::vector<std::pair<int, Word>>& gens) {
+// g = product of its word (letters, A the first factor; in +-1 coding); level 1 is +1.
+std::vector<std::vector<int>> fraction_runs(int k, const std::vector<std::pair<int, std::string>>& gens) {
   std::vector<int> basic;
   for (int i = 0; i < k; ++i)
     if (std::none_of(gens.begin(), gens.end(), [&](const auto& g) { return g.first == i; })) basic.push_back(i);
@@ -51,7 +42,8 @@ std::vector<std::vector<int>> fraction_runs(int k, const std::vector<std::pair<i
     for (const auto& [g, w] : gens) {
       int s = 1;
       for (int i = 0; i < k; ++i)
-        if (w & (Word{1} << i)) s *= lv[static_cast<std::size_t>(i)] ? 1 : -1;
+        if (w.find(static_cast<char>('A' + i)) != std::string::npos)
+          s *= lv[static_cast<std::size_t>(i)] ? 1 : -1;
       lv[static_cast<std::size_t>(g)] = s > 0;
     }
     runs.push_back(lv);
@@ -93,63 +85,10 @@ const Effect& find(const EffectsResult& r, const std::string& word) {
   throw std::runtime_error("no effect " + word);
 }
 
-TEST(Alias, HalfFractionResolutionSix) {
-  // 2^(6-1), I = ABCDEF: mains alias five-factor, two-way four-factor interactions; three-way
-  // interactions are aliased in pairs (ABC = DEF).
-  const Fraction f = make_fraction(6, {parse_word("ABCDEF", 6)});
-  EXPECT_EQ(f.resolution, 6);
-  EXPECT_EQ(roman(f.resolution), "VI");
-  EXPECT_EQ(f.runs(), 32);
-  ASSERT_EQ(f.relation.size(), 1u);
-  EXPECT_EQ(word_text(f.relation[0]), "ABCDEF");
-  EXPECT_EQ(chain_set(f, "A"), words({"A", "BCDEF"}));
-  EXPECT_EQ(chain_set(f, "F"), words({"F", "ABCDE"}));
-  EXPECT_EQ(chain_set(f, "AB"), words({"AB", "CDEF"}));
-  EXPECT_EQ(chain_set(f, "EF"), words({"EF", "ABCD"}));
-  EXPECT_EQ(chain_set(f, "ABC"), words({"ABC", "DEF"}));
-  EXPECT_EQ(chain_set(f, "ACE"), words({"ACE", "BDF"}));
-  // No two effects of order <= 2 share a chain; the 20 three-way interactions form 10 pairs.
-  std::set<std::set<std::string>> three;
-  for (Word w = 1; w < 64; ++w)
-    if (word_length(w) == 3) three.insert(chain_set(f, word_text(w)));
-  EXPECT_EQ(three.size(), 10u);
-}
-
-TEST(Alias, QuarterFractionResolutionFourIsTheTextbookTable) {
-  // 2^(6-2), E = ABC, F = BCD: I = ABCE = BCDF = ADEF (Montgomery, Design and Analysis of
-  // Experiments, Table 8.9; Box, Hunter & Hunter, Table 6.x).
-  const Fraction f = make_fraction(6, {parse_word("ABCE", 6), parse_word("BCDF", 6)});
-  EXPECT_EQ(f.resolution, 4);
-  EXPECT_EQ(roman(f.resolution), "IV");
-  EXPECT_EQ(f.runs(), 16);
-  std::set<std::string> rel;
-  for (Word w : f.relation) rel.insert(word_text(w));
-  EXPECT_EQ(rel, words({"ABCE", "BCDF", "ADEF"}));
-  const std::map<std::string, std::set<std::string>> table = {
-      {"A", words({"A", "BCE", "DEF", "ABCDF"})},  {"B", words({"B", "ACE", "CDF", "ABDEF"})},
-      {"C", words({"C", "ABE", "BDF", "ACDEF"})},  {"D", words({"D", "BCF", "AEF", "ABCDE"})},
-      {"E", words({"E", "ABC", "ADF", "BCDEF"})},  {"F", words({"F", "BCD", "ADE", "ABCEF"})},
-      {"AB", words({"AB", "CE", "ACDF", "BDEF"})}, {"AC", words({"AC", "BE", "ABDF", "CDEF"})},
-      {"AD", words({"AD", "EF", "BCDE", "ABCF"})}, {"AE", words({"AE", "BC", "DF", "ABCDEF"})},
-      {"AF", words({"AF", "DE", "BCEF", "ABCD"})}, {"BD", words({"BD", "CF", "ACDE", "ABEF"})},
-      {"BF", words({"BF", "CD", "ACEF", "ABDE"})}, {"ABD", words({"ABD", "CDE", "ACF", "BEF"})},
-      {"ABF", words({"ABF", "CEF", "ACD", "BDE"})}};
-  for (const auto& [e, chain] : table) {
-    EXPECT_EQ(chain_set(f, e), chain) << e;
-    for (const auto& a : chain) EXPECT_EQ(chain_set(f, a), chain) << a;  // a chain is a class
-  }
-  // 15 two-way interactions fall into the 7 classes above (AB..BF), none with a main effect.
-  std::set<std::set<std::string>> two;
-  for (Word w = 1; w < 64; ++w)
-    if (word_length(w) == 2) two.insert(chain_set(f, word_text(w)));
-  EXPECT_EQ(two.size(), 7u);
-  EXPECT_THROW(make_fraction(6, {parse_word("ABCE", 6), parse_word("ABCE", 6)}), std::invalid_argument);
-}
-
 TEST(Effects, NumericalRankAgreesWithTheAlgebra) {
   const int seeds = 3;
   {  // 2^(6-1) I = ABCDEF, order 2: 1 + 6 + 15 estimable +-1 columns; order 3 adds 10 pairs.
-    auto p = two_level_problem(6, fraction_runs(6, {{5, parse_word("ABCDE", 6)}}), seeds);
+    auto p = two_level_problem(6, fraction_runs(6, {{5, "ABCDE"}}), seeds);
     std::mt19937_64 rng(1);
     fill(p, {{"A", 1.0}, {"BC", 0.5}}, {0, 0.3, -0.2}, 0.1, rng);
     const EffectsResult r2 = analyse_effects(p, 2);
@@ -174,7 +113,7 @@ TEST(Effects, NumericalRankAgreesWithTheAlgebra) {
     EXPECT_EQ(three, 20);
   }
   {  // 2^(6-2) E = ABC, F = BCD, order 2: 1 + 6 + 7 classes; every two-way is aliased.
-    auto p = two_level_problem(6, fraction_runs(6, {{4, parse_word("ABC", 6)}, {5, parse_word("BCD", 6)}}), seeds);
+    auto p = two_level_problem(6, fraction_runs(6, {{4, "ABC"}, {5, "BCD"}}), seeds);
     std::mt19937_64 rng(2);
     fill(p, {{"A", 1.0}, {"D", -2.0}}, {0, 0.3, -0.2}, 0.1, rng);
     const EffectsResult r = analyse_effects(p, 2);
@@ -200,7 +139,7 @@ TEST(Effects, NumericalRankAgreesWithTheAlgebra) {
   }
   {  // 2^(6-1) F = ABCDE (resolution VI, walker_half_fraction.yaml's design): nothing of order
      // 2 is aliased, and the five-factor aliases are named (A = BCDEF, AB = CDEF).
-    auto p = two_level_problem(6, fraction_runs(6, {{5, parse_word("ABCDE", 6)}}), seeds);
+    auto p = two_level_problem(6, fraction_runs(6, {{5, "ABCDE"}}), seeds);
     std::mt19937_64 rng(4);
     fill(p, {{"A", 1.0}}, {0, 0.3, -0.2}, 0.1, rng);
     const EffectsResult r = analyse_effects(p, 2);
@@ -222,7 +161,7 @@ TEST(Effects, NumericalRankAgreesWithTheAlgebra) {
 TEST(Effects, RankDeficientDesignReportsExactlyTheAliasedSet) {
   // 2^(3-1), C = AB (resolution III) with two-way interactions asked for: A = BC, B = AC,
   // C = AB, nothing else. Then 2^(4-1), D = ABC: only the two-way pairs.
-  auto p = two_level_problem(3, fraction_runs(3, {{2, parse_word("AB", 3)}}), 4);
+  auto p = two_level_problem(3, fraction_runs(3, {{2, "AB"}}), 4);
   std::mt19937_64 rng(3);
   fill(p, {{"A", 1.0}}, {0, 1, 2, 3}, 0.1, rng);
   const EffectsResult r = analyse_effects(p, 2);
@@ -231,7 +170,7 @@ TEST(Effects, RankDeficientDesignReportsExactlyTheAliasedSet) {
   EXPECT_EQ(status, (std::map<std::string, std::string>{{"A", "aliased with BC"}, {"B", "aliased with AC"},
                                                         {"C", "aliased with AB"}, {"AB", "aliased with C"},
                                                         {"AC", "aliased with B"}, {"BC", "aliased with A"}}));
-  auto q = two_level_problem(4, fraction_runs(4, {{3, parse_word("ABC", 4)}}), 4);
+  auto q = two_level_problem(4, fraction_runs(4, {{3, "ABC"}}), 4);
   fill(q, {{"A", 1.0}}, {0, 1, 2, 3}, 0.1, rng);
   const EffectsResult rq = analyse_effects(q, 2);
   std::set<std::string> not_estimable;
@@ -265,8 +204,8 @@ TEST(Effects, RankDeficientDesignReportsExactlyTheAliasedSet) {
 TEST(Effects, SparseEqualsDenseColumnPivotedQR) {
   std::mt19937_64 rng(4);
   std::vector<EffectsProblem> problems;
-  problems.push_back(two_level_problem(6, fraction_runs(6, {{4, parse_word("ABC", 6)}, {5, parse_word("BCD", 6)}}), 5));
-  problems.push_back(two_level_problem(5, fraction_runs(5, {{4, parse_word("ABCD", 5)}}), 4));
+  problems.push_back(two_level_problem(6, fraction_runs(6, {{4, "ABC"}, {5, "BCD"}}), 5));
+  problems.push_back(two_level_problem(5, fraction_runs(5, {{4, "ABCD"}}), 4));
   problems.push_back(two_level_problem(4, fraction_runs(4, {}), 3));
   problems.back().obs.erase(problems.back().obs.begin() + 5, problems.back().obs.begin() + 9);  // unbalanced
   {  // multi-level: 3 x 2 x 2 full factorial, 3 seeds, one trial missing
@@ -406,7 +345,7 @@ TEST(Effects, NinetyFivePercentIntervalsCoverTheTrueEffects) {
   // two-way interactions and seed blocks, Gaussian noise; 15 effects each.
   std::mt19937_64 rng(20261217);
   std::normal_distribution<double> n01(0, 1);
-  const auto runs = fraction_runs(5, {{4, parse_word("ABCD", 5)}});
+  const auto runs = fraction_runs(5, {{4, "ABCD"}});
   int covered = 0, total = 0;
   for (int inst = 0; inst < 1000; ++inst) {
     auto p = two_level_problem(5, runs, 4);
@@ -489,7 +428,7 @@ StudyResults golden_study(bool half = true) {
   StudyResults r;
   r.study = "effects-golden";
   r.title = "Effects golden study";
-  const auto runs = half ? fraction_runs(4, {{3, parse_word("ABC", 4)}}) : fraction_runs(4, {});
+  const auto runs = half ? fraction_runs(4, {{3, "ABC"}}) : fraction_runs(4, {});
   const char* names[] = {"agent.lr", "torso.width", "agent.train_freq", "agent.huber_delta"};
   const char* lv[4][2] = {{"3e-4", "1e-3"}, {"32", "64"}, {"1", "4"}, {"0", "1"}};
   std::mt19937_64 rng(6);

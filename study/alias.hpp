@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace erts::reports {
+namespace erts::study {
 
 using Word = std::uint32_t;
 
@@ -46,4 +46,4 @@ std::vector<Word> alias_chain(const Fraction& f, Word e, int max_len = 0);
 // Roman numeral of the resolution ("III", "IV", "V", ...).
 std::string roman(int n);
 
-}  // namespace erts::reports
+}  // namespace erts::study

@@ -1,10 +1,12 @@
-#include "reports/alias.hpp"
+// The two-level fraction algebra: words, defining relations, resolutions, alias chains
+// (study/alias.hpp).
+#include "study/alias.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <stdexcept>
 
-namespace erts::reports {
+namespace erts::study {
 
 int word_length(Word w) { return std::popcount(w); }
 
@@ -76,4 +78,4 @@ std::string roman(int n) {
   return n >= 0 && n <= 16 ? r[n] : std::to_string(n);
 }
 
-}  // namespace erts::reports
+}  // namespace erts::study
