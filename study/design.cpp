@@ -1,12 +1,10 @@
 #include "study/design.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstdlib>
 #include <unordered_set>
 
 #include "core/error.hpp"
-#include "core/trial_log.hpp"
 #include "study/alias.hpp"
 
 namespace erts::study {
@@ -437,34 +435,6 @@ DesignNotes design_notes(const Node& design, const nlohmann::json& report) {
                              "accept_aliasing: true in the design to report them as aliased)");
   out.warnings.push_back(msg + " (accepted: accept_aliasing: true; they are reported as aliased)");
   out.lines.push_back("warning: " + out.warnings.back());
-  return out;
-}
-
-std::string hash_hex(const std::string& text) {
-  Digest d;
-  d.add(text);
-  // FNV-1a's last bytes barely reach the high bits ("seed=0" and "seed=1" would share most
-  // digits); MurmurHash3's fmix64 finaliser spreads every input bit over the whole id.
-  std::uint64_t h = d.value();
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
-std::string trial_id(const std::string& cell_id, std::uint64_t seed) {
-  return hash_hex(cell_id + "/seed=" + std::to_string(seed));
-}
-
-std::vector<Trial> StudySpec::trials() const {
-  std::vector<Trial> out;
-  out.reserve(cells.size() * seeds.size());
-  for (const auto& c : cells)
-    for (auto s : seeds) out.push_back({trial_id(c.id, s), &c, s});
   return out;
 }
 

@@ -40,9 +40,4 @@ struct DesignNotes {
 };
 DesignNotes design_notes(const Node& design, const nlohmann::json& report);
 
-// Stable ids: 16 hex digits, FNV-1a 64 (core/trial_log.hpp's Digest) with MurmurHash3's fmix64
-// finaliser. Changing either changes every id and orphans stored results.
-std::string hash_hex(const std::string& text);
-std::string trial_id(const std::string& cell_id, std::uint64_t seed);
-
 }  // namespace erts::study

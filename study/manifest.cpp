@@ -17,6 +17,7 @@
 #include "core/budget.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "study/canonical.hpp"
 #include "study/design.hpp"
 
 namespace erts::study {
@@ -700,36 +701,6 @@ struct RoleCheck {
   }
 };
 
-// nlohmann::json(text).dump(), without building a json for the common case of plain ASCII.
-void append_json_string(std::string& out, const std::string& text) {
-  const bool plain = std::all_of(text.begin(), text.end(), [](char c) {
-    const auto u = static_cast<unsigned char>(c);
-    return u >= 0x20 && u < 0x80 && c != '"' && c != '\\';
-  });
-  if (!plain) {
-    out += nlohmann::json(text).dump();
-    return;
-  }
-  out += '"';
-  out += text;
-  out += '"';
-}
-
-// {"k":"v",...} as nlohmann's dump() prints an object of strings (keys sorted, no spaces).
-void append_json_object(std::string& out, const std::map<std::string, std::string>& kv,
-                        std::string_view skip = {}) {
-  out += '{';
-  bool first = true;
-  for (const auto& [k, v] : kv) {
-    if (!skip.empty() && k == skip) continue;
-    if (!first) out += ',';
-    first = false;
-    append_json_string(out, k);
-    out += ':';
-    append_json_string(out, v);
-  }
-  out += '}';
-}
 struct RoleMemo {
   // role -> config_key -> its check; a role's table is emptied past kMaxPerRole entries (a
   // design where every cell has its own temperature would otherwise keep them all).
@@ -1370,10 +1341,7 @@ LoadedStudy load_study_detailed(const std::string& path, const std::vector<std::
     spec.wall_s = ParamSet::parse(budget_schema(), raw_params(*b, "budget", ""), "budget", b->key_where)
                       .get_double("wall_s");
 
-  nlohmann::json h = {{"cells", nlohmann::json::array()}, {"seeds", spec.seeds},
-                      {"eval", {spec.eval.every, spec.eval.episodes, spec.eval.greedy}}};
-  for (const auto& c : spec.cells) h["cells"].push_back(c.id);
-  spec.manifest_hash = hash_hex(h.dump());
+  spec.manifest_hash = manifest_hash(spec);
   return out;
 }
 

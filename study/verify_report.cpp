@@ -12,7 +12,7 @@
 #include <utility>
 
 #include "core/error.hpp"
-#include "study/design.hpp"
+#include "study/canonical.hpp"
 #include "study/manifest.hpp"
 #include "study/scheduler.hpp"
 

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "study/canonical.hpp"
 #include "study/design.hpp"
 #include "tests/study/manifest_fixtures.hpp"
 
