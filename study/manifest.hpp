@@ -3,6 +3,12 @@
 // includes, so bad input leaves the disk as it was. Every error is a BadInput whose message
 // starts with `file:line:col: ` (1-based) or `--set <path>: `.
 //
+// The code, by idea: study/yaml_node.* (the YAML node tree and its parser),
+// study/manifest_includes.cpp (files and includes), study/manifest_overrides.cpp (the override
+// rule, paths, conditional overrides), study/manifest_validate.cpp (one cell's validation),
+// study/canonical.* (the canonical text, cell and trial ids, the manifest hash) and
+// study/manifest.cpp (loading: the top-level blocks and the cells resolved).
+//
 // ---------------------------------------------------------------------------------------------
 // The format
 //
@@ -103,49 +109,10 @@
 #include "components/registry.hpp"
 #include "envs/registry.hpp"
 #include "study/study_spec.hpp"
+#include "study/yaml_node.hpp"
 
 namespace erts::study {
 
-// A YAML value with the place it came from, kept through includes, merges and overrides.
-struct Node {
-  // Declared here, defaulted below the class: clang with libstdc++ cannot otherwise decide whether
-  // std::pair<std::string, Node> is default-constructible while Node is still incomplete.
-  Node() noexcept;
-  Node(const Node&);
-  Node(Node&&) noexcept;
-  Node& operator=(const Node&);
-  Node& operator=(Node&&) noexcept;
-  ~Node();
-
-  enum class Kind { Null, Scalar, Map, Seq };
-  Kind kind = Kind::Null;
-  std::string text;          // Scalar
-  bool quoted = false;       // a quoted scalar is always a string (report JSON)
-  std::vector<std::pair<std::string, Node>> map;  // Map, in file order
-  std::vector<Node> seq;     // Seq
-  std::string where;         // "file:line:col" of the value
-  std::string key_where;     // of its key, for a mapping's value (else == where)
-
-  bool is_map() const { return kind == Kind::Map; }
-  bool is_scalar() const { return kind == Kind::Scalar; }
-  bool is_null() const { return kind == Kind::Null; }
-  const Node* find(std::string_view key) const;
-  Node* find(std::string_view key);
-  void set(const std::string& key, Node value);  // replace in place or append
-  void erase(std::string_view key);
-  std::string describe() const;  // "a mapping", "a list", "'text'", "nothing"
-};
-inline Node::Node() noexcept = default;
-inline Node::Node(const Node&) = default;
-inline Node::Node(Node&&) noexcept = default;
-inline Node& Node::operator=(const Node&) = default;
-inline Node& Node::operator=(Node&&) noexcept = default;
-inline Node::~Node() = default;
-
-// Parse YAML text; `file` names it in messages. Duplicate keys are errors.
-Node parse_yaml(const std::string& text, const std::string& file);
-// Report/metrics JSON: plain scalars become numbers or booleans where they read as one.
-nlohmann::json to_json(const Node& n);
 // The override rule (see the top of this file): apply `override` (path -> value) to `base`.
 void apply_override(Node& base, const Node& override);
 // A conditional override (a list of {when: {path: value}, set: {path: value}}): every item

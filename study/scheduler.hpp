@@ -112,7 +112,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
                      const SchedulerOptions& opts = {});
 
 // A trial config rebuilt from its stored canonical JSON ({role: {type|id: name, key: "text"}},
-// as study/manifest.cpp writes it):
+// as study/manifest_validate.cpp writes it):
 // what verify re-runs, so that verify needs the store alone.
 TrialConfig config_from_canonical(const nlohmann::json& canonical);
 

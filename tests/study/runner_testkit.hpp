@@ -182,7 +182,7 @@ inline const ComponentRegistry& component_registry() {
 inline study::Registries registries() { return {&component_registry(), &env_registry()}; }
 
 // A cell: probe agent on Drift-v0 with `agent` and `budget` keys given as text. The canonical
-// JSON holds every key as text, as study/manifest.cpp writes it.
+// JSON holds every key as text, as study/manifest_validate.cpp writes it.
 inline study::Cell make_cell(const std::string& label, std::map<std::string, std::string> agent,
                              std::map<std::string, std::string> budget) {
   study::Cell c;
