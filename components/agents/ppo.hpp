@@ -14,25 +14,31 @@
 //                gradient; the tau that sampled each action is stored and the update's ratio
 //                uses it. A per-state temperature answers tau_at(obs) per sample.
 //
-// train(), top to bottom, for each of budget.env_steps / (num_envs * num_steps) iterations:
-//   lr annealed linearly to 0 (anneal_lr, CleanRL)
-//   rollout: num_steps steps of num_envs envs, stepped in turn in this one thread; each
-//     action from the explore stream; a time-limit truncation is not a terminal state: its
-//     reward gets + gamma V(final observation) (SB3's handling; CleanRL treats it as terminal),
-//     and the env is reset at once (autoreset), continuing its own generator
-//   advantages and returns (the advantage role), the signals td_error (mean |delta|) and
-//     mean_abs_advantage (mean |A| before normalisation) observed by the temperature
+// train(), top to bottom, for each of budget.env_steps / (num_envs * num_steps) iterations
+// (the steps are PpoRun's, ppo_run.hpp):
+//   schedule: lr annealed linearly to 0 (anneal_lr, CleanRL)
+//   collect_rollout: num_steps steps of num_envs envs, stepped in turn in this one thread, into
+//     the ring's current rollout (ppo_rollout.hpp); each action from the explore stream; a
+//     time-limit truncation is not a terminal state: its reward gets + gamma V(final
+//     observation) (SB3's handling; CleanRL treats it as terminal), and the env is reset at
+//     once (autoreset), continuing its own generator
+//   compute_advantages: advantages and returns (the advantage role), the signals td_error
+//     (mean |delta|) and mean_abs_advantage (mean |A| before normalisation) observed by the
+//     temperature
 //   update: `epochs` passes (the objective's, or update_epochs); each pass splits the units
 //     into num_minibatches minibatches (units: samples for mlp, whole env rollouts for lstm,
-//     so num_envs must be a multiple of num_minibatches with an lstm); per minibatch:
-//     advantages normalised (norm_adv), loss = policy loss + vf_coef value loss - entropy
-//     coef * H, global gradient-norm clip (max_grad_norm), Adam (eps 1e-5, CleanRL).
+//     so num_envs must be a multiple of num_minibatches with an lstm; ppo_sampler.hpp); per
+//     minibatch (ppo_actor_critic.hpp): advantages normalised (norm_adv), loss = policy loss +
+//     vf_coef value loss - entropy coef * H, global gradient-norm clip (max_grad_norm), Adam
+//     (eps 1e-5, CleanRL).
 //     Prioritized replay: each minibatch draws its units with replacement from the last K
 //     rollouts, P(unit) ~ (|A| + eps)^alpha (mean |A| over a sequence's steps for an lstm),
 //     importance weights (N P)^-beta / max, beta annealed from beta0 to 1 over the budget;
 //     the ratio is against the stored behaviour log-probs. With K > 1 an older rollout keeps
 //     the advantages and returns computed when it was collected (stale: the critic has moved
 //     since); they are not recomputed.
+//   log_iteration; then the best policy by rolling-50 training return and, when one is due,
+//     a checkpoint (ppo_checkpoint.cpp: the trial's whole state, described once)
 //
 // LSTM: the state is stored at each rollout's start and reset to zero where an episode
 // starts; the update recomputes it through each rollout with the same resets and

@@ -8,8 +8,8 @@
 //    A uniform random policy scores about -1,200 (tests/testdata random_episodes.json: Gymnasium's
 //    mean -1,229). Measured with this build: median -173.7 (seeds -151 to -552 at 200k steps).
 //    A mutation measured against this check (run once, then reverted): the advantage's sign
-//    flipped in ppo.cpp's loss_grads (objective->loss(..., -adv[j], ...)) gives a median of
-//    -1,840.5, far below the floor (worse than random: it learns to avoid the top).
+//    flipped in ppo_actor_critic.cpp's loss_grads (objective->loss(..., -adv[j], ...)) gives a
+//    median of -1,840.5, far below the floor (worse than random: it learns to avoid the top).
 #include <gtest/gtest.h>
 
 #include <algorithm>
