@@ -175,6 +175,16 @@ erts_module(erts_components
 erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json Eigen3::Eigen erts_suitesparse)
 erts_module(erts_study DIRS study
   DEPS erts_components erts_box2d erts_reports PkgConfig::LIBYAML SQLite::SQLite3 Threads::Threads CLI11::CLI11)
+# The subcommands (study/cli.cpp, study/cmd_*.cpp: every file that includes CLI11) are compiled
+# as one translation unit. Debian's CLI11 (2.1) is header-only and defines its validators as
+# objects in its headers, so every file that includes it compiles all of them: 6 s of CPU at -O3
+# and 12 s under the sanitizers for the include alone, measured on the project's 2-core machine
+# (docs/performance.md); grouped, that is paid once instead of nine times. The other files of
+# the library compile one by one as before.
+file(GLOB _cli_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/study/cli.cpp"
+     "${CMAKE_SOURCE_DIR}/study/cmd_*.cpp")
+set_target_properties(erts_study PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(${_cli_sources} PROPERTIES UNITY_GROUP cli)
 
 # The checkout's git commit, its code's hash and whether the code had uncommitted changes, fixed
 # into the binary at every build (study/build_info.hpp): the provenance each run records, whose
@@ -221,7 +231,13 @@ set(_pch_target "")
 # not): ctest -j starts tests in this order on a fresh build (no cost data yet), so the long ones
 # start at once and the short ones fill the cores at the end instead of one long test running
 # alone last.
-foreach(folder rng soak learn cli study committed components box2d envs nn reports)
+set(_test_folders rng soak learn cli study committed components box2d envs nn reports)
+if(ERTS_SANITIZE)
+  # make test-sanitize runs neither the learn, soak nor committed labels: their executables are
+  # not built there (three links of the instrumented libraries saved).
+  list(REMOVE_ITEM _test_folders soak learn committed)
+endif()
+foreach(folder ${_test_folders})
   file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${folder}/*_test.cpp")
   set(tn ${folder}_tests)
   add_executable(${tn} ${_tests})

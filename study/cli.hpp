@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 
 #include "components/registry.hpp"
+#include "study/cli_print.hpp"
 #include "study/manifest.hpp"
 
 namespace erts::cli {
@@ -36,14 +37,6 @@ Command add_verify_command(CLI::App& app);   // study/cmd_verify.cpp
 Command add_merge_command(CLI::App& app);       // study/cmd_slurm.cpp
 Command add_status_command(CLI::App& app);      // study/cmd_slurm.cpp
 Command add_slurm_task_command(CLI::App& app);  // study/cmd_slurm.cpp (hidden)
-
-// Printing helpers shared by the subcommands (study/cmd_list.cpp).
-void print_schema_table(const Schema& schema, std::ostream& out, const std::string& indent);
-void print_component_list(const ComponentRegistry& reg, std::ostream& out);
-// docs/components.md: every component and env as Markdown (`erts list --format markdown`).
-void print_components_markdown(const ComponentRegistry& reg, const envs::EnvRegistry& envs,
-                               std::ostream& out);
-void print_explain(const study::LoadedStudy& loaded, std::ostream& out);  // study/cmd_explain.cpp
 
 // A count option's check: an integer >= 1 ("must be at least 1", not CLI11's range text).
 CLI::Validator at_least_one();

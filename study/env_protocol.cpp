@@ -15,7 +15,7 @@
 
 #include "core/error.hpp"
 #include "core/params.hpp"
-#include "study/cli.hpp"
+#include "study/cli_print.hpp"
 
 namespace erts::cli {
 namespace {
