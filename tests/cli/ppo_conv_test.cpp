@@ -1,8 +1,8 @@
 // PPO with torso conv on CarRacing-v3's pixels (96 x 96 x 3), with a fixed temperature and with
 // per-state ERTS on the encoder's latent: short trials run, their curves and parameters are
-// finite, two runs give the same digests, and trials killed after a checkpoint resume to the
-// unbroken digests (the encoder and its Adam state, the latent world model and uncertainty
-// net are in the checkpoint). A torso conv on a flat observation is refused with the env's
+// finite, and a second run, checkpointing every iteration and killed once a checkpoint exists,
+// resumes to the first run's digests (the encoder and its Adam state, the latent world model
+// and uncertainty net are in the checkpoint; the trial the kill does not reach runs whole). A torso conv on a flat observation is refused with the env's
 // shape.
 #include <gtest/gtest.h>
 
@@ -43,12 +43,9 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
   std::ofstream(m) << kManifest;
   auto a = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 2");
   ASSERT_EQ(a.rc, 0) << a.err;
-  auto b = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "b").string()) + " --jobs 2 --checkpoint-every 0");
-  ASSERT_EQ(b.rc, 0) << b.err;
-  const auto da = erts_test::digests((dir / "a").string()), db = erts_test::digests((dir / "b").string());
+  const auto da = erts_test::digests((dir / "a").string());
   ASSERT_EQ(da.size(), 2u);
   for (const auto& [k, v] : da) EXPECT_NE(v, "failed") << k;
-  EXPECT_EQ(da, db);
   // The per-state temperature learned on the latent: its world model's loss and a spread of
   // tau(s) over the rollout's states.
   for (const auto& t : erts::study::load_results((dir / "a").string()).trials) {
@@ -59,8 +56,9 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
     EXPECT_GT(spread->y.back(), 0.0);
     for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
   }
-  // Killed once a checkpoint exists (polled: a sanitizer build is slow), resumed: the same
-  // digests.
+  // Another run, checkpointing every iteration, killed once a checkpoint exists (polled: a
+  // sanitizer build is slow), resumed: the first run's digests, the killed trial's and the
+  // other's, which runs whole with checkpoints.
   const std::string c = (dir / "c").string();
   const std::string run_c = "run " + q(m) + " --out " + q(c) + " --jobs 1 --checkpoint-every 0";
   const bool had_checkpoint = erts_test::run_erts_until(

@@ -45,7 +45,7 @@ metrics: [peak(eval_return)]
 
 // Writes `text` to dir/m.yaml and runs it unbroken into dir/unbroken (no checkpoint written);
 // returns the manifest's path.
-fs::path manifest_run_unbroken(const fs::path& dir, const char* text) {
+fs::path manifest_run_unbroken(const fs::path& dir, const std::string& text) {
   fs::create_directories(dir);
   const fs::path manifest = dir / "m.yaml";
   std::ofstream(manifest) << text;
@@ -118,11 +118,19 @@ TEST(PpoResume, SigkilledTrialsResumeToTheUnbrokenDigests) {
 // SIGINT (Ctrl-C, or Slurm's SIGTERM) lets the trials in flight write a last checkpoint: a ppo
 // trial checkpoints at its iteration's end and stops, a dqn trial (no checkpoints) stops at
 // once; nothing half-done is stored, and the rerun resumes to the unbroken digests.
-const char* kStopManifest = R"(study: ppo-stop
+// The budgets keep both trials running for many checkpoint intervals after the first checkpoint
+// on the fastest build (Release); under the sanitizers, which run these loops several times
+// slower, a quarter of them keeps the same margin.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kStopBudgetDivisor = 4;
+#else
+constexpr int kStopBudgetDivisor = 1;
+#endif
+const std::string kStopManifest = R"(study: ppo-stop
 base:
   env: {id: CartPole-v1}
   agent: {type: ppo, num_envs: 2, num_steps: 64, num_minibatches: 2, update_epochs: 2}
-  budget: {env_steps: 300000}
+  budget: {env_steps: )" + std::to_string(300000 / kStopBudgetDivisor) + R"(}
 design:
   type: variants
   variants:
@@ -131,7 +139,8 @@ design:
       {agent: {type: dqn, lr: 1e-3, gamma: 0.99, batch: 32, target_update: 500,
                learning_starts: 500, train_freq: 1},
        torso: {type: mlp, width: 32, depth: 2}, replay: {type: uniform, capacity: 5000},
-       temperature: {type: fixed, tau: 1.0}, budget.env_steps: 100000}
+       temperature: {type: fixed, tau: 1.0}, budget.env_steps: )" +
+                                  std::to_string(100000 / kStopBudgetDivisor) + R"(}
 seeds: 1
 eval: {every: 0}
 metrics: [final(episode_return)]
