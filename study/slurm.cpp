@@ -9,7 +9,6 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -208,9 +207,15 @@ std::map<std::string, std::string> sbatch_options(const StudySpec& spec,
       throw BadInput("--slurm " + kv + ": expected key=value (an sbatch option: partition=short)");
     o[kv.substr(0, eq)] = kv.substr(eq + 1);
   }
-  static const std::regex key_re("[A-Za-z][A-Za-z0-9_-]*");
+  // An sbatch long option's name: [A-Za-z][A-Za-z0-9_-]*.
+  const auto option_name = [](const std::string& k) {
+    const auto letter = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); };
+    return !k.empty() && letter(k[0]) && std::all_of(k.begin(), k.end(), [&](char c) {
+      return letter(c) || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    });
+  };
   for (const auto& [k, v] : o) {
-    if (!std::regex_match(k, key_re))
+    if (!option_name(k))
       throw BadInput("slurm option '" + k + "': expected an sbatch long option name (partition, time, mem, account, ...)");
     if (kReservedOptions.count(k))
       throw BadInput("slurm option '" + k + "': erts sets --" + k + " itself");

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +13,17 @@
 
 namespace erts::study {
 namespace fs = std::filesystem;
+
+namespace {
+// `s` with every occurrence of `from` replaced by `to`, left to right.
+std::string replace_all(const std::string& s, const std::string& from, const std::string& to) {
+  std::string out;
+  std::size_t i = 0;
+  for (std::size_t j; (j = s.find(from, i)) != std::string::npos; i = j + from.size())
+    out.append(s, i, j - i).append(to);
+  return out.append(s, i, std::string::npos);
+}
+}  // namespace
 
 std::optional<Suite> load_suite(const std::string& path) {
   const auto read = read_file(path);
@@ -69,8 +79,13 @@ void write_suite_report(const Suite& s, const std::string& out,
     auto pos = text.find("\n## ");
     std::string rest = pos == std::string::npos ? std::string() : text.substr(pos + 1);
     // Demote headings one level and re-root relative links into the study's folder.
-    rest = std::regex_replace(rest, std::regex("(^|\n)#"), "$1##");
-    rest = std::regex_replace(rest, std::regex("\\]\\((tables|plots)/"), "](" + rel + "/$1/");
+    std::string demoted;
+    for (std::size_t i = 0; i < rest.size(); ++i) {
+      if (rest[i] == '#' && (i == 0 || rest[i - 1] == '\n')) demoted += '#';
+      demoted += rest[i];
+    }
+    rest = replace_all(replace_all(demoted, "](tables/", "](" + rel + "/tables/"), "](plots/",
+                       "](" + rel + "/plots/");
     if (!in) rest = "(no report: the study did not finish)\n";
     md << rest << "\n";
   }

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -90,28 +90,54 @@ fs::path find_manifest(const fs::path& report, const std::string& rel) {
                  ", which is in none of the folders above it");
 }
 
+// A report's first line: "Study `NAME` from `MANIFEST`..." (or "Suite ...").
+struct ReportHeader {
+  bool suite = false;
+  std::string name, manifest;
+};
+std::optional<ReportHeader> report_header(const std::string& line) {
+  ReportHeader h;
+  std::size_t i = 0;
+  if (line.rfind("Study `", 0) == 0) {
+    i = 7;
+  } else if (line.rfind("Suite `", 0) == 0) {
+    h.suite = true;
+    i = 7;
+  } else {
+    return std::nullopt;
+  }
+  const std::size_t name_end = line.find('`', i);
+  if (name_end == std::string::npos || line.compare(name_end, 8, "` from `") != 0)
+    return std::nullopt;
+  const std::size_t m = name_end + 8, manifest_end = line.find('`', m);
+  if (manifest_end == std::string::npos) return std::nullopt;
+  h.name = line.substr(i, name_end - i);
+  h.manifest = line.substr(m, manifest_end - m);
+  return h;
+}
+
 }  // namespace
 
 ReportContents read_report(const std::string& report_path) {
   std::ifstream in(report_path);
   if (!in) throw BadInput(report_path + ": cannot read the report");
   ReportContents r;
-  static const std::regex header(R"(^(Study|Suite) `([^`]*)` from `([^`]*)`)");
   std::string line;
   int line_no = 0;
   bool in_trials = false;
   std::vector<std::string> columns;
   while (std::getline(in, line)) {
     ++line_no;
-    std::smatch m;
-    if (r.manifest.empty() && std::regex_search(line, m, header)) {
-      if (m[1] == "Suite")
-        throw BadInput(report_path + ":" + std::to_string(line_no) + ": the report of suite `" +
-                       m[2].str() +
-                       "`, whose trials are in its studies' reports: verify each of those");
-      r.study = m[2];
-      r.manifest = m[3];
-      continue;
+    if (r.manifest.empty()) {
+      if (const auto h = report_header(line)) {
+        if (h->suite)
+          throw BadInput(report_path + ":" + std::to_string(line_no) + ": the report of suite `" +
+                         h->name +
+                         "`, whose trials are in its studies' reports: verify each of those");
+        r.study = h->name;
+        r.manifest = h->manifest;
+        continue;
+      }
     }
     if (line.rfind("| cell | seed | status |", 0) == 0) {
       in_trials = true;
