@@ -22,7 +22,6 @@ build with the Python module (python3-torch installed):
 
 import argparse
 import os
-import platform
 import random
 import resource
 import subprocess
@@ -36,6 +35,7 @@ import torch.nn.functional as F
 import torch.optim as optim
 
 import erts
+from python_envs import cpu_name  # bench/python_envs.py, beside this script
 
 # CleanRL dqn.py's defaults (its Args), CartPole-v1.
 LR = 2.5e-4
@@ -145,17 +145,6 @@ def erts_dqn(erts_bin, total_steps, tmp):
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     return total_steps / cpu
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def main():

@@ -1,19 +1,13 @@
 #include "components/temperature/exponential_anneal.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "core/spec_builders.hpp"
 
 namespace erts {
 
-ExponentialAnnealTemperature::Config ExponentialAnnealTemperature::Config::from(const ParamSet& p) {
-  return {.tau_start = p.get_double("tau_start"), .tau_end = p.get_double("tau_end")};
-}
-
-void ExponentialAnnealTemperature::set_progress(double progress) {
-  const double p = std::clamp(progress, 0.0, 1.0);
-  tau_ = p >= 1.0 ? c_.tau_end : c_.tau_start * std::pow(c_.tau_end / c_.tau_start, p);
+double ExponentialAnnealTemperature::at(double p) const {
+  return p >= 1.0 ? c_.tau_end : c_.tau_start * std::pow(c_.tau_end / c_.tau_start, p);
 }
 
 ComponentInfo ExponentialAnnealTemperature::info() {

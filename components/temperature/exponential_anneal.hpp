@@ -8,30 +8,17 @@
 // geometric mean of the ends (0.447 for 2.0 -> 0.1) where linear_anneal is at their
 // arithmetic mean (1.05). The ends are exact: tau_start at p = 0 and tau_end at p = 1.
 #pragma once
-#include "components/registry.hpp"
-#include "components/temperature/temperature.hpp"
+#include "components/temperature/anneal.hpp"
 
 namespace erts {
 
-class ExponentialAnnealTemperature final : public Temperature {
+class ExponentialAnnealTemperature final : public AnnealTemperature {
  public:
-  struct Config {
-    double tau_start = 2.0;  // > 0; the ends of paper Table 1's anneal (linear there)
-    double tau_end = 0.1;    // > 0
-    static Config from(const ParamSet& p);
-  };
   static ComponentInfo info();
-
-  explicit ExponentialAnnealTemperature(const Config& c) : c_(c), tau_(c.tau_start) {}
-  double tau() const override { return tau_; }
-  bool checkpointable() const override { return true; }
-  std::vector<double> state() const override { return {tau_}; }
-  void set_state(std::span<const double> s) override { tau_ = s[0]; }
-  void set_progress(double progress) override;
+  using AnnealTemperature::AnnealTemperature;
 
  private:
-  Config c_;
-  double tau_;
+  double at(double p) const override;
 };
 
 }  // namespace erts

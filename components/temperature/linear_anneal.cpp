@@ -1,20 +1,8 @@
 #include "components/temperature/linear_anneal.hpp"
 
-#include <algorithm>
-
 #include "core/spec_builders.hpp"
 
 namespace erts {
-
-LinearAnnealTemperature::Config LinearAnnealTemperature::Config::from(const ParamSet& p) {
-  return {.tau_start = p.get_double("tau_start"), .tau_end = p.get_double("tau_end")};
-}
-
-void LinearAnnealTemperature::set_progress(double progress) {
-  const double p = std::clamp(progress, 0.0, 1.0);
-  // this form is exact at both ends (tau_end at p = 1, not tau_end + rounding)
-  tau_ = (1.0 - p) * c_.tau_start + p * c_.tau_end;
-}
 
 ComponentInfo LinearAnnealTemperature::info() {
   ComponentInfo i;

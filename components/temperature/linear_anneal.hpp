@@ -12,31 +12,18 @@
 // updates over the total step budget) and, unlike "read at the last evaluation point",
 // it makes the logged final tau at t = budget equal the paper's number.
 #pragma once
-#include "components/registry.hpp"
-#include "components/temperature/temperature.hpp"
+#include "components/temperature/anneal.hpp"
 
 namespace erts {
 
-class LinearAnnealTemperature final : public Temperature {
+class LinearAnnealTemperature final : public AnnealTemperature {
  public:
-  struct Config {
-    double tau_start = 2.0;  // > 0; Table 1's anneal start
-    double tau_end = 0.1;    // > 0; Table 1's anneal end
-    static Config from(const ParamSet& p);
-  };
   static ComponentInfo info();
-
-  explicit LinearAnnealTemperature(const Config& c) : c_(c), tau_(c.tau_start) {}
-  double tau() const override { return tau_; }
-  bool checkpointable() const override { return true; }
-  std::vector<double> state() const override { return {tau_}; }
-  void set_state(std::span<const double> s) override { tau_ = s[0]; }
-  // progress outside [0, 1] is clamped.
-  void set_progress(double progress) override;
+  using AnnealTemperature::AnnealTemperature;
 
  private:
-  Config c_;
-  double tau_;
+  // This form is exact at both ends (tau_end at p = 1, not tau_end + rounding).
+  double at(double p) const override { return (1.0 - p) * c_.tau_start + p * c_.tau_end; }
 };
 
 }  // namespace erts
