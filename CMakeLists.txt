@@ -175,16 +175,26 @@ erts_module(erts_components
 erts_module(erts_reports DIRS reports DEPS erts_core nlohmann_json::nlohmann_json Eigen3::Eigen erts_suitesparse)
 erts_module(erts_study DIRS study
   DEPS erts_components erts_box2d erts_reports PkgConfig::LIBYAML SQLite::SQLite3 Threads::Threads CLI11::CLI11)
-# The subcommands (study/cli.cpp, study/cmd_*.cpp: every file that includes CLI11) are compiled
-# as one translation unit. Debian's CLI11 (2.1) is header-only and defines its validators as
-# objects in its headers, so every file that includes it compiles all of them: 6 s of CPU at -O3
-# and 12 s under the sanitizers for the include alone, measured on the project's 2-core machine
-# (docs/performance.md); grouped, that is paid once instead of nine times. The other files of
-# the library compile one by one as before.
+# Files that share heavy headers and were written apart for their reader are compiled together
+# (CMake's unity build, one translation unit a group; the other files one by one):
+# - cli: the subcommands (study/cli.cpp, study/cmd_*.cpp: every file that includes CLI11).
+#   Debian's CLI11 (2.1) is header-only and defines its validators as objects in its headers,
+#   so every file that includes it compiles all of them: 6 s of CPU at -O3 and 12 s under the
+#   sanitizers for the include alone, measured on the project's 2-core machine
+#   (docs/performance.md); grouped, that is paid once instead of eight times.
+# - manifest: the manifest's files by idea (study/manifest*.cpp, yaml_node.cpp, canonical.cpp).
+# - ppo: the agent's files (components/agents/ppo*.cpp), each of which includes Eigen.
+# A group's files keep their helpers in named or anonymous namespaces that do not collide. The
+# arithmetic is the same compiled either way (no contraction, no fast-math: the goldens hold).
 file(GLOB _cli_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/study/cli.cpp"
      "${CMAKE_SOURCE_DIR}/study/cmd_*.cpp")
-set_target_properties(erts_study PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+file(GLOB _manifest_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/study/manifest*.cpp"
+     "${CMAKE_SOURCE_DIR}/study/yaml_node.cpp" "${CMAKE_SOURCE_DIR}/study/canonical.cpp")
+file(GLOB _ppo_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/components/agents/ppo*.cpp")
+set_target_properties(erts_study erts_components PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 set_source_files_properties(${_cli_sources} PROPERTIES UNITY_GROUP cli)
+set_source_files_properties(${_manifest_sources} PROPERTIES UNITY_GROUP manifest)
+set_source_files_properties(${_ppo_sources} PROPERTIES UNITY_GROUP ppo)
 
 # The checkout's git commit, its code's hash and whether the code had uncommitted changes, fixed
 # into the binary at every build (study/build_info.hpp): the provenance each run records, whose
@@ -258,6 +268,11 @@ foreach(folder ${_test_folders})
   # sanitizers), measured on the project's 2-core machine; its results do not depend on it (no
   # contraction, no fast-math).
   target_compile_options(${tn} PRIVATE -O0)
+  if(ERTS_SANITIZE)
+    # No debug info for the tests' own code under the sanitizers: a report still names the test's
+    # functions (the symbols) and gives the libraries' lines (-g1), and the tests compile faster.
+    target_compile_options(${tn} PRIVATE -g0)
+  endif()
   if(folder MATCHES "^(cli|study|learn|soak|committed)$")
     add_dependencies(${tn} erts)
   endif()

@@ -31,7 +31,7 @@
 #
 # Per-state ERTS on pixels: the world model predicts the next latent (the encoder's 512
 # features, stop-gradient) from the latent and the action, the uncertainty net reads the
-# latent (components/agents/ppo.cpp); tau(s) in [0.3, 1.0], kappa 0.5: walker_tune.yaml's
+# latent (components/agents/ppo_run.cpp); tau(s) in [0.3, 1.0], kappa 0.5: walker_tune.yaml's
 # range (the one that moved the walker), not tuned here.
 study: carracing-erts
 title: "CarRacing-v3 from pixels: PPO + conv torso, fixed tau vs per-state ERTS, {seeds} seeds"

@@ -4,7 +4,7 @@
 // ppo_atari.py: one network, layer_init std 0.01 for the actor, 1 for the critic). The image
 // is scaled by `scale` first (1/255: bytes to [0, 1]), so ppo refuses normalize.obs with it.
 // Under dqn the linear Q head sits on it and the target network copies both; a per-state
-// temperature under ppo reads its features (the latent), not the pixels (ppo.cpp).
+// temperature under ppo reads its features (the latent), not the pixels (ppo_run.cpp).
 #pragma once
 #include "components/nn/conv.hpp"
 #include "components/registry.hpp"

@@ -281,7 +281,9 @@ TEST(ManifestYaml, ErrorsNameThePlace) {
   m = msg("? [1]\n: 2\n");
   EXPECT_NE(m.find("a key must be a plain name, got a list"), std::string::npos) << m;
   // Nesting is bounded (a Node tree is freed recursively): a clear error, not a stack overflow.
-  m = msg(std::string(100000, '[') + std::string(100000, ']'));
+  // (2,000 levels: libyaml scans a run of nested flow openers to its end before it returns the
+  // first event, in time quadratic in its length: 0.03 s here, 3 s at 30,000.)
+  m = msg(std::string(2000, '[') + std::string(2000, ']'));
   EXPECT_NE(m.find("YAML nested more than 512 levels deep"), std::string::npos) << m;
   // Not UTF-8: libyaml's own message, at the byte.
   m = msg("a: \xff\n");
