@@ -107,10 +107,8 @@ std::vector<double> ErtsPerStateTemperature::parameters() const {
 
 std::unique_ptr<Temperature> make_erts_per_state(const ParamSet& p, const BuildContext& ctx) {
   if (!ctx.config) throw BadInput("temperature erts_per_state: built without a trial config");
-  // The trial's own registry (a test's may differ from the process-wide one).
-  BuildContext c = ctx;
-  if (!c.registry) c.registry = &component_registry();
-  const Roles roles(c);
+  // Its world model and uncertainty net come from the trial's own registry (ctx.registry).
+  const Roles roles(ctx);
   const ComponentConfig* un = roles.find<StateUncertaintyNet>();
   if (!un)
     throw BadInput("temperature erts_per_state needs an 'uncertainty' role (e.g. uncertainty: "

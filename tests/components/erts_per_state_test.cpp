@@ -299,7 +299,7 @@ TEST(ErtsPerStatePpo, DiscreteActionsAreOneHot) {
   // The factory sizes the world model's action input to the one-hot width n.
   const ParamSet p = component_registry().validate("temperature", cfg.at("temperature"));
   auto t = make_erts_per_state(p, BuildContext{.obs_dim = 4, .n_actions = 2, .action_dim = 0,
-                                               .config = &cfg});
+                                               .config = &cfg, .registry = &component_registry()});
   auto& eps = dynamic_cast<ErtsPerStateTemperature&>(*t);
   EXPECT_EQ(eps.world_model().act_dim(), 2);
   EXPECT_EQ(eps.world_model().net().in(), 6);
