@@ -300,6 +300,9 @@ set_source_files_properties(tests/study/build_info_test.cpp PROPERTIES COMPILE_D
 set(ERTS_SLURM_FIXTURE_STATE "${CMAKE_BINARY_DIR}/slurm-fixture.state")
 add_executable(slurm_backend_test tests/slurm/slurm_backend_test.cpp)
 target_link_libraries(slurm_backend_test PRIVATE erts_study GTest::gtest GTest::gtest_main)
+# Glue like the other tests: their flags and their precompiled header.
+target_precompile_headers(slurm_backend_test REUSE_FROM ${_pch_target})
+target_compile_options(slurm_backend_test PRIVATE -O0 $<$<BOOL:${ERTS_SANITIZE}>:-g0>)
 target_compile_definitions(slurm_backend_test PRIVATE
   ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ERTS_TESTDATA_DIR="${ERTS_TESTDATA_DIR}"
   ERTS_BINARY="$<TARGET_FILE:erts>" ERTS_SLURM_FIXTURE_STATE="${ERTS_SLURM_FIXTURE_STATE}")
@@ -311,7 +314,10 @@ add_test(NAME slurm_fixture_stop
 add_test(NAME slurm_backend_test COMMAND slurm_backend_test WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(slurm_fixture_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm)
 set_tests_properties(slurm_fixture_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm)
-set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 900)
+# COST: the longest test of the sanitizer run (77 s there); ctest -j starts the costliest first
+# on a fresh build, so it runs beside the others instead of alone after them.
+set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 900
+                     COST 1000)
 
 # tests/box2d/car_racing_test.cpp decodes Gymnasium's recorded CarRacing frames (PNG).
 # tests/reports read the plots they render (tests/reports/png_ink.hpp).
@@ -327,11 +333,16 @@ add_dependencies(box2d_tests erts)
 # libFuzzer), which ctest runs over fuzz/corpus/<target>/ and fuzz/crashes/<target>/; with
 # ERTS_FUZZ (clang) the libFuzzer executables <target>_fuzz too (target `fuzzers`).
 file(GLOB _fuzzers CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/fuzz/*_fuzz.cpp")
+# The replay driver is compiled once; a target's own code is glue around the libraries (which
+# keep the build type's flags), compiled at -O0 like the tests.
+add_library(erts_fuzz_replay_main OBJECT fuzz/replay_main.cpp)
+target_compile_options(erts_fuzz_replay_main PRIVATE -O0 $<$<BOOL:${ERTS_SANITIZE}>:-g0>)
 foreach(f ${_fuzzers})
   get_filename_component(fn ${f} NAME_WE)
   string(REGEX REPLACE "_fuzz$" "" ft ${fn})
-  add_executable(${fn}_replay ${f} ${CMAKE_SOURCE_DIR}/fuzz/replay_main.cpp)
+  add_executable(${fn}_replay ${f} $<TARGET_OBJECTS:erts_fuzz_replay_main>)
   target_link_libraries(${fn}_replay PRIVATE erts_study)
+  target_compile_options(${fn}_replay PRIVATE -O0 $<$<BOOL:${ERTS_SANITIZE}>:-g0>)
   target_compile_definitions(${fn}_replay PRIVATE ERTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_test(NAME fuzz_replay.${ft}
            COMMAND ${fn}_replay ${CMAKE_SOURCE_DIR}/fuzz/corpus/${ft} ${CMAKE_SOURCE_DIR}/fuzz/crashes/${ft})

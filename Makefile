@@ -3,6 +3,10 @@ BUILD   ?= build
 JOBS    ?= $(shell nproc)
 MANIFEST ?= manifests/paper.yaml
 CMAKE_FLAGS ?=
+# A new build directory is generated for Ninja (scripts/install-deps installs it): on 2 cores it
+# compiles a target's files while the targets it links against are still linking, where make
+# waits for them (docs/performance.md). An existing directory keeps the generator it has.
+GENERATOR = $(if $(wildcard $(1)/CMakeCache.txt),,-G Ninja)
 
 .PHONY: deps build study test test-sanitize fuzz bench clean
 
@@ -10,7 +14,7 @@ deps:
 	@bash scripts/install-deps
 
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake -S . -B $(BUILD) $(call GENERATOR,$(BUILD)) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 
 # Runs manifests/paper.yaml (Tables 1-4) into out/paper and writes its report
@@ -23,7 +27,7 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
 
 test-sanitize: deps
-	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DERTS_SANITIZE=ON $(CMAKE_FLAGS)
+	cmake -S . -B build-sanitize $(call GENERATOR,build-sanitize) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DERTS_SANITIZE=ON $(CMAKE_FLAGS)
 	cmake --build build-sanitize -j $(JOBS)
 	cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -LE 'learn|soak|committed' --timeout 1800
@@ -37,7 +41,7 @@ FUZZ_TARGETS ?= manifest set env_protocol store
 FUZZ_FLAGS ?=
 fuzz:
 	@bash scripts/install-deps fuzz
-	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	cmake -S . -B build-fuzz $(call GENERATOR,build-fuzz) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
 	  -DERTS_FUZZ=ON -DERTS_WERROR=OFF $(CMAKE_FLAGS)
 	cmake --build build-fuzz -j $(JOBS) --target fuzzers
 	@set -e; for t in $(FUZZ_TARGETS); do \
