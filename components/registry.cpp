@@ -35,12 +35,16 @@ std::optional<UnmetNeed> unmet_need(const std::vector<ComposedPart>& parts) {
   return std::nullopt;
 }
 
+bool RoleChoice::has(std::string_view capability) const {
+  return std::find(provides.begin(), provides.end(), capability) != provides.end();
+}
+
 std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet& agent_params,
                                       const std::vector<RoleChoice>& roles_present) {
   auto has = [](const std::vector<std::string>& v, const std::string& x) {
     return std::find(v.begin(), v.end(), x) != v.end();
   };
-  for (const auto& [r, type] : roles_present) {
+  for (const auto& [r, type, provides] : roles_present) {
     if (r == "env" || r == "agent" || r == "budget") continue;
     if (!agent.uses.empty() && !has(agent.uses, r))
       return RoleMisuse{r, "role '" + r + "' is not used by agent " + agent.name +

@@ -19,6 +19,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "components/role_of.hpp"
@@ -41,9 +42,13 @@ struct BuildContext {
   const ComponentRegistry* registry = nullptr;
 };
 
-// A role of a configuration and its component type (for the agents' role rules).
+// A role of a configuration, its component type and what that component provides at its
+// parameters (ComponentInfo::provides), for the agents' role rules: a rule asks what a component
+// provides (a torso that is "recurrent"), not which component it is.
 struct RoleChoice {
   std::string role, type;
+  std::vector<std::string> provides;
+  bool has(std::string_view capability) const;
 };
 struct RoleMisuse {
   std::string role;     // the offending role ("agent" for a missing required one)

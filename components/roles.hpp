@@ -10,6 +10,7 @@
 //
 // No caller writes a role's name or casts what the registry built.
 #pragma once
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <string>
@@ -65,6 +66,18 @@ class Roles {
     const ComponentConfig* c = find<T>();
     if (!c) return std::nullopt;
     return ctx_.registry->validate(std::string(RoleOf<T>::name), *c);
+  }
+
+  // Whether T's role's component provides `capability` at its parameters
+  // (ComponentInfo::provides): how an agent asks what a component does without naming it.
+  template <HasRole T>
+  bool provides(std::string_view capability) const {
+    const ComponentConfig* c = find<T>();
+    if (!c) return false;
+    const ComponentInfo& info = ctx_.registry->info(std::string(RoleOf<T>::name), c->type, c->where);
+    if (!info.provides) return false;
+    const auto p = info.provides(*params<T>());
+    return std::find(p.begin(), p.end(), capability) != p.end();
   }
 
   const BuildContext& context() const { return ctx_; }

@@ -1,7 +1,7 @@
-// Validation of one cell: each role's component against its schema (memoised across a design's
-// cells), the agent's role defaults, the roles a configuration must have, composition (needs
-// and provides, the roles the agent takes), X_min <= X_max, shaping_gamma against the discount;
-// and the text whose hash is the cell's id.
+// Validation of one cell: each role's component against its schema and its own checks (memoised
+// across a design's cells), the agent's role defaults, the roles a configuration must have,
+// composition (needs and provides, the roles the agent takes), shaping_gamma against the
+// discount; and the text whose hash is the cell's id.
 #include <algorithm>
 #include <cstdio>
 
@@ -269,27 +269,12 @@ Validated validate_cell(const RoleView& base, const std::string& where, const Co
   for (const auto& c : checked) {
     if (c.role != "agent" || !c.info) continue;
     std::vector<RoleChoice> present;
-    for (const Checked* x : sorted) present.push_back({std::string(x->role), x->check->config.type});
+    for (const Checked* x : sorted)
+      present.push_back({std::string(x->role), x->check->config.type,
+                         x->info && x->info->provides ? x->info->provides(x->params())
+                                                      : std::vector<std::string>{}});
     if (const auto bad = role_misuse(*c.info, c.params(), present))
       fail(bad->where.empty() ? where_of(bad->role) : bad->where, bad->message);
-  }
-  // Cross-field: an X_min / X_max pair is an interval.
-  for (const auto& c : checked) {
-    const auto& can = c.params().canonical();
-    for (const auto& [k, v] : can) {
-      if (k.size() < 5 || k.compare(k.size() - 4, 4, "_min") != 0) continue;
-      std::string hi = k.substr(0, k.size() - 4) + "_max";
-      auto h = can.find(hi);
-      if (h == can.end()) continue;
-      auto lo_v = parse_double(v), hi_v = parse_double(h->second);
-      if (lo_v && hi_v && *lo_v > *hi_v) {
-        // Point at whichever key the user gave (the later one if both), as the components do.
-        std::string w = c.params().was_given(hi) ? c.params().where(hi) : c.params().where(k);
-        fail(w.empty() ? where_of(c.role) : w,
-             c.owner + ": " + k + " (" + short_number(*lo_v) + ") must not exceed " + hi + " (" +
-                 short_number(*hi_v) + ")");
-      }
-    }
   }
   // Potential-based shaping keeps the optimal policy only with the discount the returns use
   // (Ng, Harada & Russell 1999: F = gamma * phi(s') - phi(s)): the one a component of this

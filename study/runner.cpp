@@ -379,7 +379,13 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     {
       const ComponentConfig& ac = ctx->config().at("agent");
       std::vector<RoleChoice> present;
-      for (const auto& [role, cc] : ctx->config()) present.push_back({role, cc.type});
+      for (const auto& [role, cc] : ctx->config()) {
+        RoleChoice rc{role, cc.type, {}};
+        if (role != "env" && role != "budget" && reg.components->has(role, cc.type))
+          if (const ComponentInfo& ci = reg.components->info(role, cc.type); ci.provides)
+            rc.provides = ci.provides(reg.components->validate(role, cc));
+        present.push_back(std::move(rc));
+      }
       if (auto bad = role_misuse(reg.components->info("agent", ac.type, ac.where),
                                  reg.components->validate("agent", ac), present))
         throw BadInput(bad->message);

@@ -7,6 +7,7 @@
 #include "components/agents/ppo_run.hpp"
 #include "components/nn/categorical.hpp"
 #include "components/nn/gaussian.hpp"
+#include "components/torso/torso.hpp"
 #include "core/error.hpp"
 #include "core/spec_builders.hpp"
 
@@ -97,15 +98,17 @@ ComponentInfo PpoAgent::info() {
       -> std::optional<RoleMisuse> {
     const std::int64_t n = p.get_int("num_envs"), t = p.get_int("num_steps"),
                        mb = p.get_int("num_minibatches");
-    bool lstm = false;
-    for (const auto& r : roles) lstm = lstm || (r.role == "torso" && r.type == "lstm");
-    if (lstm && n % mb != 0)
+    // A recurrent torso (one that provides kRecurrentTorso: lstm) trains on whole sequences.
+    const RoleChoice* recurrent = nullptr;
+    for (const auto& r : roles)
+      if (r.role == RoleOf<Torso>::name && r.has(kRecurrentTorso)) recurrent = &r;
+    if (recurrent && n % mb != 0)
       return RoleMisuse{"agent",
-                        "agent ppo with torso lstm: num_envs (" + std::to_string(n) +
-                            ") must be a multiple of num_minibatches (" + std::to_string(mb) +
-                            "): a minibatch is a group of whole env rollouts",
+                        "agent ppo with torso " + recurrent->type + ": num_envs (" +
+                            std::to_string(n) + ") must be a multiple of num_minibatches (" +
+                            std::to_string(mb) + "): a minibatch is a group of whole env rollouts",
                         p.where("num_minibatches")};
-    if (!lstm && (n * t) % mb != 0)
+    if (!recurrent && (n * t) % mb != 0)
       return RoleMisuse{"agent",
                         "agent ppo: num_envs x num_steps (" + std::to_string(n * t) +
                             ") must be a multiple of num_minibatches (" + std::to_string(mb) + ")",

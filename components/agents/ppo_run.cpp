@@ -80,7 +80,7 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
   // The replay role under ppo describes how the update samples rollout units: uniformly
   // (none) or by priority (prioritized's alpha, beta0, eps); no transition buffer is built.
   UnitSampler::Config units;
-  if (const auto* r = roles.find<Replay>(); r && r->type == "prioritized") {
+  if (roles.provides<Replay>(kPrioritizedSampling)) {
     const ParamSet rp = *roles.params<Replay>();
     units.prioritized = true;
     units.alpha = rp.get_double("alpha");

@@ -19,10 +19,11 @@ using Unit = std::pair<int, int>;  // (slot, unit)
 
 class UnitSampler {
  public:
-  // The replay role under ppo: none (uniform) or prioritized's alpha, beta0 and eps.
+  // The replay role under ppo: uniform (a replay that provides no kPrioritizedSampling), or
+  // proportional to priorities with that replay's alpha, beta0 and eps (its parameters).
   struct Config {
     bool prioritized = false;
-    double alpha = 0.6, beta0 = 0.4, eps = 1e-6;
+    double alpha = 0, beta0 = 0, eps = 0;
   };
 
   UnitSampler() : tree_(1) {}

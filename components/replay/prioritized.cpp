@@ -79,6 +79,7 @@ ComponentInfo PrioritizedReplay::info() {
       spec::real("eps", "1e-6", "added to |TD| so no priority is zero; default: OpenAI "
                                 "baselines prioritized_replay_eps")
           .above(0.0)};
+  i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kPrioritizedSampling)}; };
   return i;
 }
 

@@ -75,6 +75,12 @@ class TransitionRing {
   std::int64_t added_ = 0;
 };
 
+// What a replay that samples in proportion to priorities provides (ComponentInfo::provides); its
+// parameters are then alpha, beta0 and eps (prioritized.hpp). An agent that samples units of its
+// own rather than stored transitions (ppo: whole rollout units) reads them so, whichever
+// component it is.
+inline constexpr std::string_view kPrioritizedSampling = "priorities";
+
 template <>
 struct RoleOf<Replay> {
   static constexpr std::string_view name = "replay";

@@ -79,6 +79,7 @@ ComponentInfo LstmTorso::info() {
       spec::boolean("shared_critic", "true",
                     "actor and critic share the LSTM (CleanRL); false gives the critic its own"),
   };
+  i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kRecurrentTorso)}; };
   return i;
 }
 

@@ -41,6 +41,10 @@ class Torso {
   virtual void build_with(TorsoBuilder& b) const = 0;
 };
 
+// What a torso whose features carry state from step to step provides (ComponentInfo::provides):
+// an agent's rules about whole sequences (ppo: a minibatch of whole env rollouts) ask for it.
+inline constexpr std::string_view kRecurrentTorso = "recurrent";
+
 template <>
 struct RoleOf<Torso> {
   static constexpr std::string_view name = "torso";

@@ -1,7 +1,8 @@
 // Typed roles: a role is bound to its interface once (RoleOf), the registry refuses a
 // component registered or built under another role, Roles builds a trial's components by
 // interface, a torso hands itself to the agent's builder, and a temperature reads the signal
-// it is driven by from the agent's Signals.
+// it is driven by from the agent's Signals; an agent asks what a component provides, never its
+// name.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -9,6 +10,7 @@
 
 #include "components/objective/objective.hpp"
 #include "components/registry.hpp"
+#include "components/replay/replay.hpp"
 #include "components/roles.hpp"
 #include "components/temperature/erts.hpp"
 #include "components/temperature/signals.hpp"
@@ -90,6 +92,22 @@ TEST(Roles, ATorsoHandsItselfToTheBuilderMethodOfItsKind) {
   // A kind the builder has no method for: the guard behind the agents' role_types.
   cfg["torso"] = component("conv");
   EXPECT_THROW(roles.make<Torso>()->build_with(r), std::logic_error);
+}
+
+TEST(Roles, AnAgentAsksWhatAComponentProvidesNotWhichItIs) {
+  TrialConfig cfg;
+  const Roles roles(BuildContext{.config = &cfg, .registry = &component_registry()});
+  EXPECT_FALSE(roles.provides<Replay>(kPrioritizedSampling));  // no replay role
+  cfg["replay"] = component("uniform");
+  EXPECT_FALSE(roles.provides<Replay>(kPrioritizedSampling));
+  cfg["replay"] = component("prioritized", {{"alpha", "0.7"}});
+  EXPECT_TRUE(roles.provides<Replay>(kPrioritizedSampling));
+  cfg["torso"] = component("lstm");
+  EXPECT_TRUE(roles.provides<Torso>(kRecurrentTorso));
+  cfg["torso"] = component("mlp");
+  EXPECT_FALSE(roles.provides<Torso>(kRecurrentTorso));
+  EXPECT_TRUE((RoleChoice{"torso", "lstm", {std::string(kRecurrentTorso)}}.has(kRecurrentTorso)));
+  EXPECT_FALSE((RoleChoice{"torso", "mlp", {}}.has(kRecurrentTorso)));
 }
 
 TEST(Signals, ATemperatureObservesOnlyTheSignalItIsDrivenBy) {

@@ -11,6 +11,7 @@
 
 #include "components/agents/agent.hpp"
 #include "components/registry.hpp"
+#include "components/temperature/tau_range.hpp"
 #include "core/spec_builders.hpp"
 #include "components/temperature/temperature.hpp"
 #include "envs/registry.hpp"
@@ -59,6 +60,8 @@ inline const ComponentRegistry& components() {
                       spec::choice("signal", "td_error",
                                    {"td_error", "reward_std", "mean_abs_advantage"}, "signal")});
     erts.needs = [](const ParamSet& p) { return std::vector<std::string>{p.get_string("signal")}; };
+    // A rule between parameters is the component's own check, run by the loader.
+    erts.check = [](const ParamSet& p) { check_tau_range(p, "temperature erts"); };
     r.add<Temperature>(erts, never<Temperature>());
     struct Torso {};
     r.add<Torso>(info("torso", "mlp", {spec::integer("width", "64", "units").at_least(1),
