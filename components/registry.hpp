@@ -115,9 +115,9 @@ struct ComponentInfo {
 std::string describe_list(const std::vector<std::string>& v);
 
 // The composition rule, in one place for the manifest loader (which reports it at the
-// component's file:line before anything runs) and for agents building a trial from a stored
-// configuration (erts verify, tests calling run_trial): every need of a part must be provided
-// by another part of the same configuration.
+// component's file:line before anything runs) and for run_trial, which checks a configuration
+// that did not come through the loader (erts verify, tests) before it builds the agent, under
+// every agent: every need of a part must be provided by another part of the same configuration.
 struct ComposedPart {
   std::string owner;  // e.g. "temperature erts"
   const ComponentInfo* info = nullptr;

@@ -55,8 +55,12 @@ class Roles {
   }
   // Null when the configuration leaves T's role out.
   template <HasRole T>
-  std::unique_ptr<T> make_if_present(std::optional<BuildContext> ctx = std::nullopt) const {
-    return has<T>() ? make<T>(ctx ? *ctx : ctx_) : nullptr;
+  std::unique_ptr<T> make_if_present() const {
+    return make_if_present<T>(ctx_);
+  }
+  template <HasRole T>
+  std::unique_ptr<T> make_if_present(const BuildContext& ctx) const {
+    return has<T>() ? make<T>(ctx) : nullptr;
   }
 
   // T's role's parameters, validated against its component's schema (a role an agent reads as

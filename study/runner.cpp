@@ -377,15 +377,30 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
     bc.registry = reg.components;
     probe.reset();
     {
-      const ComponentConfig& ac = ctx->config().at("agent");
+      // The rules the manifest loader checks before a study starts, again for a configuration
+      // that did not come through it (erts verify re-runs stored ones; tests call run_trial):
+      // every need of a component provided by another (the composition rule), then the
+      // agent's role rules. Both before anything is built.
+      const TrialConfig& config = ctx->config();
       std::vector<RoleChoice> present;
-      for (const auto& [role, cc] : ctx->config()) {
+      std::vector<ParamSet> params;
+      params.reserve(config.size());  // parts point into it
+      std::vector<ComposedPart> parts;
+      std::vector<const ComponentConfig*> part_config;
+      for (const auto& [role, cc] : config) {
         RoleChoice rc{role, cc.type, {}};
-        if (role != "env" && role != "budget" && reg.components->has(role, cc.type))
-          if (const ComponentInfo& ci = reg.components->info(role, cc.type); ci.provides)
-            rc.provides = ci.provides(reg.components->validate(role, cc));
+        if (role != "env" && role != "budget" && reg.components->has(role, cc.type)) {
+          const ComponentInfo& ci = reg.components->info(role, cc.type);
+          params.push_back(reg.components->validate(role, cc));
+          parts.push_back({role + " " + cc.type, &ci, &params.back()});
+          part_config.push_back(&cc);
+          if (ci.provides) rc.provides = ci.provides(params.back());
+        }
         present.push_back(std::move(rc));
       }
+      if (const auto unmet = unmet_need(parts))
+        throw BadInput(part_config[unmet->part]->where + ": " + unmet->message);
+      const ComponentConfig& ac = config.at("agent");
       if (auto bad = role_misuse(reg.components->info("agent", ac.type, ac.where),
                                  reg.components->validate("agent", ac), present))
         throw BadInput(bad->message);

@@ -240,20 +240,7 @@ void DqnAgent::train(TrialContext& ctx) {
   // --- components: torso -> Q-network, replay, temperature ---
   const Roles roles(BuildContext{
       .obs_dim = obs_dim, .n_actions = n_actions, .config = &config, .registry = &reg});
-  const ComponentConfig* temp_cfg = roles.find<Temperature>();
-  const ComponentConfig* agent_cfg = roles.find<Agent>();
-  if (!temp_cfg || !agent_cfg) throw BadInput("dqn: the trial config has no temperature or agent role");
-  // The composition rule, as the manifest loader checks it before a study starts (this path
-  // also serves stored configurations: erts verify, run_trial in tests).
-  {
-    const ParamSet agent_params = *roles.params<Agent>();
-    const ParamSet temp_params = *roles.params<Temperature>();
-    const std::vector<ComposedPart> parts = {
-        {"agent " + agent_cfg->type, &reg.info("agent", agent_cfg->type, agent_cfg->where), &agent_params},
-        {"temperature " + temp_cfg->type, &reg.info("temperature", temp_cfg->type, temp_cfg->where),
-         &temp_params}};
-    if (const auto unmet = unmet_need(parts)) throw BadInput(temp_cfg->where + ": " + unmet->message);
-  }
+  if (!roles.has<Temperature>()) throw BadInput("dqn: the trial config has no temperature role");
   // The Q-network from the torso (mlp, or conv for image observations), with the replay and
   // the temperature.
   struct QNetwork final : NetworksBuilder {

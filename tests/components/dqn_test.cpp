@@ -416,26 +416,6 @@ TEST(DqnTrain, VariantsOfASeedShareTheInitialNetworkAndStarts) {
   EXPECT_NE(a, run(cartpole_dqn(300), 4, 300));
 }
 
-// A stored configuration that bypasses the manifest loader (erts verify, run_trial) meets the
-// same composition rule, through the same registry function, before anything is built.
-TEST(DqnTrain, ATemperatureWhoseSignalDqnLacksIsRefusedBeforeTraining) {
-  TestContext ctx(cartpole_dqn(1000, {{"temperature.type", "erts"},
-                                      {"temperature.signal", "reward_std"}}),
-                  0, 1000);
-  DqnAgent agent{DqnAgent::Config{}};
-  try {
-    agent.train(ctx);
-    FAIL() << "trained with a temperature whose signal dqn does not provide";
-  } catch (const BadInput& e) {
-    EXPECT_NE(std::string(e.what()).find("temperature erts needs 'reward_std', which no component "
-                                         "of this configuration provides (agent dqn provides "
-                                         "td_error)"),
-              std::string::npos)
-        << e.what();
-  }
-  EXPECT_TRUE(ctx.calls().empty()) << "no env step may run";
-}
-
 TEST(DqnTrain, NoHeapAllocationPerStep) {
   TestContext ctx(cartpole_dqn(4000, {{"replay.type", "prioritized"}}), 0, 4000);
   long at1000 = 0, at4000 = 0;
@@ -447,12 +427,6 @@ TEST(DqnTrain, NoHeapAllocationPerStep) {
   agent->train(ctx);
   // only the curves grow (amortised, a few reallocations); one per step would be >= 3000
   EXPECT_LT(at4000 - at1000, 60) << "allocations between steps 1000 and 4000";
-}
-
-TEST(DqnTrain, RejectsASignalItDoesNotProvide) {
-  TestContext ctx(cartpole_dqn(100, {{"temperature.type", "erts_variance"}}), 0, 100);
-  auto agent = component_registry().make<Agent>("agent", ctx.config().at("agent"), {});
-  EXPECT_THROW(agent->train(ctx), BadInput);
 }
 
 TEST(DqnTrain, ProvidesTdError) {

@@ -6,6 +6,8 @@
 #include "study/scheduler.hpp"
 #include "tests/study/runner_testkit.hpp"
 
+#include <string>
+
 using namespace erts;
 
 namespace {
@@ -140,5 +142,32 @@ TEST(RunnerTrial, ParseBudget) {
     ADD_FAILURE() << "an unknown budget key was accepted";
   } catch (const BadInput& e) {
     EXPECT_NE(std::string(e.what()).find("env_steps"), std::string::npos) << e.what();  // did you mean
+  }
+}
+
+// A configuration that did not come through the manifest loader (erts verify re-runs stored ones)
+// meets the same composition rule, under every agent, before anything is built: a temperature
+// driven by a signal its agent does not measure fails the trial as bad input, naming both.
+TEST(RunnerTrial, ATemperatureWhoseSignalTheAgentLacksFailsBeforeTraining) {
+  for (const auto& [agent, signal, provided] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"dqn", "reward_std", "agent dqn provides td_error"},
+           {"ppo", "reward_std", "agent ppo provides td_error, mean_abs_advantage, per_state"},
+           {"grpo", "td_error", "agent grpo provides reward_std, mean_abs_advantage"}}) {
+    study::Cell cell;
+    cell.label = agent;
+    cell.config["env"] = {"CartPole-v1", "m.yaml:2:3", {}};
+    cell.config["agent"] = {agent, "m.yaml:3:3", {}};
+    cell.config["temperature"] = {"erts", "m.yaml:4:3", {{"signal", {signal, "m.yaml:4:30"}}}};
+    cell.config["budget"] = {"", "m.yaml:5:3", {{"env_steps", {"1000", "m.yaml:5:20"}}}};
+    cell.id = "cell-" + agent;
+    const study::Trial t{"t-" + agent, &cell, 0};
+    const TrialResult r = study::run_trial(t, {}, study::default_registries());
+    EXPECT_EQ(r.status, "failed") << agent;
+    EXPECT_NE(r.error.find("bad input: m.yaml:4:3: temperature erts needs '" + signal +
+                           "', which no component of this configuration provides (" + provided),
+              std::string::npos)
+        << r.error;
+    EXPECT_EQ(r.env_steps, 0) << agent;
   }
 }
