@@ -163,8 +163,8 @@ std::vector<double> PpoAgent::parameters() const {
   add(m_->actor->params());
   add(m_->critic->params());
   add(m_->log_std);
-  if (m_->temperature) {
-    const auto t = m_->temperature->parameters();
+  if (m_->per_state) {
+    const auto t = m_->per_state->parameters();
     out.insert(out.end(), t.begin(), t.end());
   }
   return out;

@@ -65,6 +65,7 @@
 #include "components/normalize/running.hpp"
 #include "components/objective/objective.hpp"
 #include "components/replay/sum_tree.hpp"
+#include "components/temperature/per_state.hpp"
 #include "components/temperature/temperature.hpp"
 
 namespace erts {

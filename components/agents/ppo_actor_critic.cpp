@@ -96,7 +96,7 @@ void PpoAgent::Impl::encode(const Mat& x, Mat& out) {
 }
 
 double PpoAgent::Impl::tau_at(std::span<const float> obs) {
-  const double t = temperature ? temperature->tau_at(obs) : 1.0;
+  const double t = per_state ? per_state->tau_at(obs) : temperature ? temperature->tau() : 1.0;
   if (!(t > 0) || !std::isfinite(t))
     throw TrialFailure("ppo: the temperature gave tau = " + std::to_string(t));
   return t;

@@ -28,6 +28,7 @@ struct PpoAgent::Impl {
   std::unique_ptr<Advantage> advantage;
   std::unique_ptr<EntropyBonus> entropy;
   std::unique_ptr<Temperature> temperature;  // null: tau = 1
+  PerStateTemperature* per_state = nullptr;   // its per-state face, when it has one
   Normalizer norm;
 
   // Shapes.

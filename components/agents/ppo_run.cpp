@@ -102,7 +102,8 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
   }
   m.make_adams(config.lr, config.adam_eps);
 
-  if (m.temperature) m.temperature->init(model_rng);
+  m.per_state = m.temperature ? m.temperature->per_state() : nullptr;
+  if (m.per_state) m.per_state->init(model_rng);
 
   // Rollout storage: K rollouts in a ring.
   K = units.prioritized ? config.replay_rollouts : 1;
@@ -224,7 +225,7 @@ void PpoRun::policy_outputs() {
     const Mat& f = m.enc->forward(cur);
     m.actor->infer(f.data(), N, out.data());
     m.critic->infer(f.data(), N, vals.data());
-    if (m.temperature && m.temperature->per_state()) m.lat = f;  // F x N, this step's latents
+    if (m.per_state) m.lat = f;  // F x N, this step's latents
   } else {
     m.actor->infer(cur.data(), N, out.data());
     m.critic->infer(cur.data(), N, vals.data());
@@ -235,7 +236,7 @@ void PpoRun::step_env(Rollout& ro, int t, int e) {
   const std::size_t i = static_cast<std::size_t>(t * N + e);
   const std::size_t ue = static_cast<std::size_t>(e);
   const std::span<const float> o =
-      m.enc && m.temperature && m.temperature->per_state()
+      m.enc && m.per_state
           ? std::span<const float>(m.lat.col(e).data(), static_cast<std::size_t>(m.lat.rows()))
           : std::span<const float>(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
   const double tau = m.tau_at(o);
@@ -348,8 +349,8 @@ RolloutSignals PpoRun::compute_advantages(std::int64_t iter) {
     const double res = ro.ret[i] - ro.value[i];
     var_res += (res - mean_res) * (res - mean_res);
   }
-  // A learning temperature sees the rollout (erts_per_state trains its models on it).
-  if (m.temperature) {
+  // A per-state temperature sees the rollout (erts_per_state trains its models on it).
+  if (m.per_state) {
     abs_adv_buf.resize(n);
     for (std::size_t i = 0; i < n; ++i) abs_adv_buf[i] = std::abs(ro.adv[i]);
     RolloutTransitions tr;
@@ -359,7 +360,7 @@ RolloutSignals PpoRun::compute_advantages(std::int64_t iter) {
     tr.act_dim = static_cast<int>(ro.env_act.rows());
     tr.obs = std::span<const float>(ro.obs.data(), static_cast<std::size_t>(ro.obs.size()));
     tr.next_obs = std::span<const float>(ro.next_obs.data(), static_cast<std::size_t>(ro.next_obs.size()));
-    if (m.enc && m.temperature->per_state()) {
+    if (m.enc) {
       // The latents of s_t and s_{t+1} under the encoder that acted (no update in between).
       m.encode(ro.obs, m.lat);
       m.encode(ro.next_obs, m.next_lat);
@@ -370,7 +371,7 @@ RolloutSignals PpoRun::compute_advantages(std::int64_t iter) {
     tr.actions = std::span<const float>(ro.env_act.data(), static_cast<std::size_t>(ro.env_act.size()));
     tr.done = ro.done;
     tr.abs_advantage = abs_adv_buf;
-    m.temperature->observe_rollout(tr, model_rng);
+    m.per_state->observe_rollout(tr, model_rng);
   }
   const double explained = var_ret == 0 ? std::numeric_limits<double>::quiet_NaN() : 1.0 - var_res / var_ret;
   check_finite(abs_adv, "advantage", iter);
@@ -432,7 +433,7 @@ void PpoRun::log_iteration(std::int64_t iter, const Schedule& s, const RolloutSi
     m.temperature->observe(Signals{.td_error = sig.abs_td, .mean_abs_advantage = sig.abs_adv});
     if (m.temperature->driven_by()) log.series("signal").add(x, m.temperature->signal());
   }
-  if (m.temperature) m.temperature->log(log, x);
+  if (m.per_state) m.per_state->log(log, x);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   log.series("sps").add(x, wall > 0 ? static_cast<double>(env_steps - steps0) / wall : 0.0);
   log.series("wall_policy_update_s").add(x, up.wall_s);

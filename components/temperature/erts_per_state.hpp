@@ -29,13 +29,14 @@
 #include <vector>
 
 #include "components/registry.hpp"
+#include "components/temperature/per_state.hpp"
 #include "components/temperature/temperature.hpp"
 #include "components/uncertainty/state_uncertainty_net.hpp"
 #include "components/world_model/dynamics.hpp"
 
 namespace erts {
 
-class ErtsPerStateTemperature final : public Temperature {
+class ErtsPerStateTemperature final : public Temperature, public PerStateTemperature {
  public:
   struct Config {
     double tau_min = 0.1;  // Table 1's range (tau_range.hpp)
@@ -56,7 +57,7 @@ class ErtsPerStateTemperature final : public Temperature {
 
   double tau() const override { return tau_; }
   double signal() const override { return u_mean_; }
-  bool per_state() const override { return true; }
+  PerStateTemperature* per_state() override { return this; }
   double tau_at(std::span<const float> obs) override;
   void init(rng::Generator& model_rng) override;
   void observe_rollout(const RolloutTransitions& r, rng::Generator& model_rng) override;

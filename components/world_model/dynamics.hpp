@@ -43,7 +43,7 @@
 #include "components/nn/trained_mlp.hpp"
 #include "components/registry.hpp"
 #include "components/replay/sum_tree.hpp"
-#include "components/temperature/temperature.hpp"
+#include "components/temperature/per_state.hpp"
 
 namespace erts {
 

@@ -303,7 +303,7 @@ TEST(ErtsPerStatePpo, DiscreteActionsAreOneHot) {
   auto& eps = dynamic_cast<ErtsPerStateTemperature&>(*t);
   EXPECT_EQ(eps.world_model().act_dim(), 2);
   EXPECT_EQ(eps.world_model().net().in(), 6);
-  EXPECT_TRUE(eps.per_state());
+  EXPECT_EQ(eps.per_state(), static_cast<PerStateTemperature*>(&eps));
   EXPECT_DOUBLE_EQ(eps.tau(), 0.1);  // tau_of_u(0) before any rollout
   // tau_at runs at every env step: it allocates nothing on the heap.
   rng::Generator g(1);
