@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Two erts builds side by side on the same trials: a manifest's trials run with each binary in
+# turn (A B A B ...), each run alone on one core (taskset -c CORE, --jobs 1), into a fresh
+# folder. Prints, per run, the trials' summed wall seconds (each trial is single-threaded, so on
+# a pinned core this is its CPU time) and env steps/s; then the median of each build, the ratio
+# B/A, and whether every trial's digest is the same under both builds.
+#
+#   bench/ab_throughput.sh OLD/erts NEW/erts MANIFEST [ROUNDS] [-- erts run options...]
+#   e.g. bench/ab_throughput.sh /tmp/old/build/erts build/erts manifests/smoke.yaml 3 -- --seeds 1
+#
+# CORE (default 1) picks the core. Stop other work on that core first; the two builds take turns,
+# so what the rest of the machine does affects both alike.
+set -euo pipefail
+if [[ $# -lt 3 ]]; then
+  sed -n 2,12p "$0" | sed 's/^# \{0,1\}//'
+  exit 2
+fi
+A=$1 B=$2 MANIFEST=$3
+ROUNDS=${4:-3}
+shift $(( $# >= 4 ? 4 : 3 ))
+[[ "${1:-}" == -- ]] && shift
+CORE=${CORE:-1}
+PY=/usr/bin/python3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+summary() {  # DIR -> "wall_s env_steps digests"
+  "$PY" - "$1/results.sqlite" <<'EOF'
+import sqlite3, sys
+c = sqlite3.connect(f"file:{sys.argv[1]}?mode=ro", uri=True)
+rows = c.execute("SELECT trial_id, digest, wall_s, env_steps FROM trials WHERE status = 'done' "
+                 "ORDER BY trial_id").fetchall()
+print(f"{sum(r[2] for r in rows):.3f} {sum(r[3] for r in rows)} " +
+      ",".join(f"{r[0]}={r[1]}" for r in rows))
+EOF
+}
+
+declare -A walls digests
+for ((r = 1; r <= ROUNDS; r++)); do
+  for side in A B; do
+    bin=${!side}
+    out="$work/$side$r"
+    taskset -c "$CORE" "$bin" run "$MANIFEST" --out "$out" --jobs 1 "$@" >/dev/null 2>"$work/err" ||
+      { cat "$work/err" >&2; exit 1; }
+    read -r wall steps dig < <(summary "$out")
+    printf '%s round %d: %8.3f s of trials, %s env steps, %.0f env steps/s\n' \
+      "$side" "$r" "$wall" "$steps" "$("$PY" -c "print($steps / $wall)")"
+    walls[$side]+="$wall "
+    digests[$side$r]=$dig
+    rm -rf "$out"
+  done
+done
+"$PY" - "${walls[A]}" "${walls[B]}" <<'EOF'
+import statistics, sys
+a = [float(x) for x in sys.argv[1].split()]
+b = [float(x) for x in sys.argv[2].split()]
+ma, mb = statistics.median(a), statistics.median(b)
+print(f"median A {ma:.3f} s, B {mb:.3f} s: B/A time {mb / ma:.3f}, speed B/A {ma / mb:.3f}")
+EOF
+same=yes
+for ((r = 1; r <= ROUNDS; r++)); do
+  [[ "${digests[A$r]}" == "${digests[B1]}" && "${digests[B$r]}" == "${digests[B1]}" ]] || same=no
+done
+echo "digests equal across builds and rounds: $same"
+echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), core $CORE"
