@@ -312,10 +312,11 @@ add_test(NAME slurm_fixture_start
 add_test(NAME slurm_fixture_stop
   COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm/slurm-fixture.sh stop ${ERTS_SLURM_FIXTURE_STATE})
 add_test(NAME slurm_backend_test COMMAND slurm_backend_test WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(slurm_fixture_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm)
+set_tests_properties(slurm_fixture_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm COST 1001)
 set_tests_properties(slurm_fixture_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm)
 # COST: the longest test of the sanitizer run (77 s there); ctest -j starts the costliest first
-# on a fresh build, so it runs beside the others instead of alone after them.
+# on a fresh build (the fixture's start before it), so it runs beside the others instead of
+# alone after them.
 set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 900
                      COST 1000)
 
