@@ -71,8 +71,10 @@ double DynamicsModel::train(const RolloutTransitions& r, rng::Generator& g) {
   const std::int64_t n = static_cast<std::int64_t>(r.steps) * r.envs;
   if (cap_ == 0) {
     cap_ = n * c_.rollouts;
-    x_.resize(d_ + a_, cap_);
-    y_.resize(d_, cap_);
+    // Zeros until the ring fills: a checkpoint holds the whole ring, and the same run's
+    // checkpoint is then the same bytes.
+    x_.setZero(d_ + a_, cap_);
+    y_.setZero(d_, cap_);
     if (c_.prioritized) tree_.emplace(cap_);
   }
   // The new transitions join the ring.

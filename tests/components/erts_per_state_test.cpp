@@ -149,6 +149,37 @@ TEST(DynamicsChainedError, LinearSystemMatchesTheClosedForm) {
   for (float x : err) EXPECT_LT(x, 1e-5);
 }
 
+// Before the ring has filled, its empty slots are zeros, so a checkpoint (which holds the whole
+// ring) of the same run is the same numbers however the memory was left before.
+TEST(DynamicsRing, ACheckpointBeforeTheRingFillsHoldsZerosInItsEmptySlots) {
+  const int d = 3, a = 2, T = 4, N = 2;
+  Md Ad = Md::Zero(d, d), Bd = Md::Constant(d, a, 0.1);
+  auto checkpoint = [&] {
+    rng::Generator g(5), model(6);
+    const LinearRollout ro = linear_rollout(Ad, Bd, T, N, {}, g);
+    DynamicsModel::Config c;
+    c.width = 8;
+    c.rollouts = 3;
+    DynamicsModel wm(c, d, a);
+    wm.init(model);
+    wm.train(ro.view(), model);
+    nn::FlatWriter w;
+    wm.save(w);
+    return w.take();
+  };
+  // Garbage where the next ring may be allocated.
+  { std::vector<float> junk(4096, 1.5e30f); volatile float sink = junk[7]; (void)sink; }
+  const std::vector<double> s = checkpoint();
+  { std::vector<float> junk(4096, -7.25f); volatile float sink = junk[7]; (void)sink; }
+  EXPECT_EQ(s, checkpoint());
+  // The ring's filled part is the rollout's T x N transitions of 3 x T x N: the values 1.5e30
+  // and -7.25 appear nowhere.
+  for (double v : s) {
+    EXPECT_NE(v, static_cast<double>(1.5e30f));
+    EXPECT_NE(v, -7.25);
+  }
+}
+
 TEST(ErtsPerState, TauOfUMeetsEquationOne) {
   const double lo = 0.2, hi = 3.0, kappa = 0.7;
   EXPECT_DOUBLE_EQ(ErtsPerStateTemperature::tau_of_u(0.0, kappa, lo, hi), lo);
