@@ -27,9 +27,11 @@
 #pragma once
 #include <span>
 #include <stdexcept>
+#include <type_traits>
 #include <string>
 #include <vector>
 
+#include "components/nn/kernels.hpp"
 #include "components/nn/linear.hpp"
 
 namespace erts::nn {
@@ -92,8 +94,14 @@ class ConvEncoder {
   void im2col(Index l, const T* x, Index batch, Matrix<T>& col) const;
   void col2im(Index l, const Matrix<T>& col, Index batch, T* dx) const;
   void activate(Matrix<T>& m) const {
-    if (cfg_.activation == Activation::tanh) m = m.array().tanh().matrix();
-    else m = m.cwiseMax(T(0));
+    if (cfg_.activation == Activation::tanh) {
+      if constexpr (std::is_same_v<T, float>)
+        kernel::tanh(m.size(), m.data());  // Eigen's bits at the CPU's vector width
+      else
+        m = m.array().tanh().matrix();
+    } else {
+      m = m.cwiseMax(T(0));
+    }
   }
   void activate_backward(T* delta, const T* a, Index n) const {
     if (cfg_.activation == Activation::tanh)

@@ -111,6 +111,32 @@ ERTS_INLINE void relu_backward_impl(Idx n, T* __restrict d, const T* __restrict 
   for (Idx i = 0; i < n; ++i) d[i] = d[i] * (a[i] > T(0) ? T(1) : T(0));
 }
 
+// Eigen 3.4's generic_fast_tanh_float without FMA (Eigen/src/Core/MathFunctionsImpl.h), term by
+// term: pmin(a, c) is _mm_min_ps(c, a), i.e. c < a ? c : a (a NaN passes through); pmadd(a, b,
+// c) is a * b + c, two roundings; the select is bitwise.
+ERTS_INLINE float tanh_eigen(float a) {
+  constexpr float clamp = 7.90531110763549805f;
+  const float lo = clamp < a ? clamp : a;
+  const float x = -clamp > lo ? -clamp : lo;
+  const bool tiny = std::fabs(a) < 0.0004f;
+  const float x2 = x * x;
+  float p = x2 * -2.76076847742355e-16f + 2.00018790482477e-13f;
+  p = x2 * p + -8.60467152213735e-11f;
+  p = x2 * p + 5.12229709037114e-08f;
+  p = x2 * p + 1.48572235717979e-05f;
+  p = x2 * p + 6.37261928875436e-04f;
+  p = x2 * p + 4.89352455891786e-03f;
+  p = x * p;
+  float q = x2 * 1.19825839466702e-06f + 1.18534705686654e-04f;
+  q = x2 * q + 2.26843463243900e-03f;
+  q = x2 * q + 4.89352518554385e-03f;
+  return tiny ? x : p / q;
+}
+
+ERTS_INLINE void tanh_impl(Idx n, float* __restrict x) {
+  for (Idx i = 0; i < n; ++i) x[i] = tanh_eigen(x[i]);
+}
+
 template <class T>
 ERTS_INLINE void add_squares_impl(SquareSum& s, Idx n, const T* __restrict x) {
   double l[8];
@@ -168,6 +194,10 @@ ERTS_INLINE void adam_impl(Idx n, T* __restrict p, const T* __restrict g, T* __r
   template <class T>                                                                        \
   ATTR void adam_##SUFFIX(Idx n, T* p, const T* g, T* m, T* v, const AdamScalars<T>& c) {   \
     adam_impl<T>(n, p, g, m, v, c);                                                         \
+  }                                                                                         \
+  template <class T>                                                                        \
+  ATTR void tanh_##SUFFIX(Idx n, T* x) {                                                    \
+    tanh_impl(n, x);                                                                        \
   }
 ERTS_VARIANTS(sse2, , 16)
 ERTS_VARIANTS(avx2, __attribute__((target("avx2"))), 32)
@@ -239,11 +269,14 @@ template <class T>
 void adam_d(Idx n, T* p, const T* g, T* m, T* v, const AdamScalars<T>& c) {
   ERTS_DISPATCH(adam, n, p, g, m, v, c)
 }
+template <class T>
+void tanh_d(Idx n, T* x) { ERTS_DISPATCH(tanh, n, x) }
 #undef ERTS_DISPATCH
 
 }  // namespace
 
 void relu_backward(Idx n, float* d, const float* a) { relu_backward_d(n, d, a); }
+void tanh(Idx n, float* x) { tanh_d(n, x); }
 void relu_backward(Idx n, double* d, const double* a) { relu_backward_d(n, d, a); }
 void add_squares(SquareSum& s, Idx n, const float* x) { add_squares_d(s, n, x); }
 void add_squares(SquareSum& s, Idx n, const double* x) { add_squares_d(s, n, x); }

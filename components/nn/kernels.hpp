@@ -50,6 +50,12 @@ const T* ones(Idx n);
 void relu_backward(Idx n, float* delta, const float* a);
 void relu_backward(Idx n, double* delta, const double* a);
 
+// x_i = tanh(x_i) as Eigen 3.4 computes it for float on this build's baseline (SSE2, no FMA):
+// its rational approximation (generic_fast_tanh_float: clamped to +-7.90531110763549805, the
+// odd numerator over the even denominator, x itself for |x| < 0.0004), each operation rounded
+// on its own, so the same bits as `m.array().tanh()` on every ISA, only wider.
+void tanh(Idx n, float* x);
+
 // Sum of x_i^2 in double, in a fixed order that is the same on every ISA: element i goes to
 // partial sum i mod 8 (in increasing i), and the partials are added as
 // ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)). `lanes` carries the partials across

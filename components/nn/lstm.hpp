@@ -70,10 +70,10 @@ struct GateMath {
     store(s, p, n);
   }
   static void tanh(T* p, Index n, Vector<T>& scratch) {
-    Buf s = load(p, n, scratch);
     if constexpr (std::is_same_v<T, float>) {
-      s = s.tanh();
+      kernel::tanh(n, p);  // Eigen's packet bits at the CPU's vector width (kernels.hpp)
     } else {
+      Buf s = load(p, n, scratch);
       const auto x2 = s * s;
       const auto series =
           s * (T(1) + x2 * (T(-1) / 3 + x2 * (T(2) / 15 + x2 * (T(-17) / 315 +
@@ -82,8 +82,8 @@ struct GateMath {
       const auto e = (T(-2) * s.abs()).exp();
       const auto big = (T(1) - e) / (T(1) + e);
       s = (s.abs() < T(0.125)).select(series, (s < T(0)).select(-big, big));
+      store(s, p, n);
     }
-    store(s, p, n);
   }
 
  private:

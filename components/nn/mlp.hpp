@@ -14,9 +14,11 @@
 #include <algorithm>
 #include <span>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "components/nn/kernels.hpp"
 #include "components/nn/linear.hpp"
 
 namespace erts::nn {
@@ -99,11 +101,16 @@ class MLP {
   ConstVecMap<T> cbias(Index l) const {
     return ConstVecMap<T>(params_.data() + b_off_[l], dims_[l + 1]);
   }
+  // m is contiguous (a Matrix, a Vector, or a Map of one). float tanh: the kernel (Eigen's
+  // bits at the CPU's vector width).
   template <class M>
   void activate(M& m) const {
-    if (cfg_.activation == Activation::tanh)
-      m = m.array().tanh().matrix();
-    else
+    if (cfg_.activation == Activation::tanh) {
+      if constexpr (std::is_same_v<T, float>)
+        kernel::tanh(m.size(), m.data());
+      else
+        m = m.array().tanh().matrix();
+    } else
       m = m.cwiseMax(T(0));
   }
   // delta *= act'(a), with a the activation's output.

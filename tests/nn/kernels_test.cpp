@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -184,6 +185,38 @@ TEST(Kernels, MlpInferEqualsForwardColumns) {
 
 // Adam's update, the gradient norm and its clipping: the same bits on every ISA, and the norm
 // is the documented eight-partial-sum order.
+// The float tanh kernel gives Eigen's bits (the build's `array().tanh()`, which the networks
+// used before it) on every ISA: random values over the approximation's whole range, the
+// boundaries of its branches, and the special values.
+TEST(Kernels, TanhIsEigensFloatTanhBitForBitOnEveryIsa) {
+  IsaGuard guard;
+  std::mt19937_64 gen(21);
+  std::vector<float> x;
+  for (float scale : {1e-5f, 4e-4f, 0.1f, 1.0f, 3.0f, 8.0f, 100.0f}) {
+    std::uniform_real_distribution<float> ud(-scale, scale);
+    for (int i = 0; i < 20000; ++i) x.push_back(ud(gen));
+  }
+  const float c = 7.90531110763549805f;
+  for (float v : {0.0f, -0.0f, 0.0004f, -0.0004f, std::nextafter(0.0004f, 0.0f), c, -c,
+                  std::nextafter(c, 10.0f), std::nextafter(c, 0.0f), 1e-42f, -1e-42f,
+                  std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                  std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                  std::numeric_limits<float>::quiet_NaN()})
+    x.push_back(v);
+  x.push_back(1.0f);  // an odd length: Eigen's last values take its scalar path
+  Eigen::ArrayXf want = Eigen::Map<const Eigen::ArrayXf>(x.data(), static_cast<Index>(x.size()));
+  want = want.tanh();
+  for (Isa isa : supported_isas()) {
+    kernel::set_isa(isa);
+    std::vector<float> got = x;
+    kernel::tanh(static_cast<Idx>(got.size()), got.data());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      differ += std::memcmp(&got[i], &want[static_cast<Index>(i)], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u) << kernel::isa_name(isa) << ": of " << x.size();
+  }
+}
+
 TEST(Kernels, AdamAndGradientNormAreTheSameBitsOnEveryIsa) {
   IsaGuard guard;
   std::mt19937_64 gen(9);
