@@ -38,6 +38,7 @@ class GaeAdvantage final : public Advantage {
   struct Config {
     double gamma = 0.99;   // CleanRL ppo_continuous_action.py
     double lambda = 0.95;  // CleanRL gae_lambda
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
@@ -53,6 +54,7 @@ class MonteCarloAdvantage final : public Advantage {
  public:
   struct Config {
     double gamma = 0.99;
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -54,6 +54,7 @@ class DqnAgent final : public Agent {
     double huber_delta = 1.0;        // Huber loss threshold (SB3's smooth_l1_loss)
     double max_grad_norm = 10.0;     // global gradient-norm clip (SB3 DQN)
     int log_every = 500;             // env steps between tau / signal / loss points
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -45,6 +45,7 @@ class GrpoAgent final : public Agent {
     int minibatch = 512;      // steps per minibatch
     double max_grad_norm = 0.5;  // CleanRL
     double beta = 0.0;        // KL penalty weight (0: none)
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -88,6 +88,7 @@ class PpoAgent final : public Agent {
     int replay_rollouts = 1;           // K for replay prioritized
     std::int64_t max_episodes = 0;     // an episode budget (0: none)
     double target_kl = 0;              // CleanRL's target_kl early stop (0: off)
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

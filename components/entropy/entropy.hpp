@@ -14,6 +14,7 @@ class EntropyBonus {
  public:
   struct Config {
     double coef = 0.01;  // CleanRL ppo.py (discrete) ent_coef; ppo_continuous_action.py uses 0
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   enum class Kind { none, fixed, tau_coupled };

@@ -45,6 +45,7 @@ class Normalizer {
     double clip_obs = 10.0;     // CleanRL's TransformObservation clip
     double clip_reward = 10.0;  // CleanRL's TransformReward clip
     double epsilon = 1e-8;      // Gymnasium's wrappers
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -35,6 +35,7 @@ class PpoClipObjective final : public Objective {
   struct Config {
     double clip = 0.2;        // CleanRL ppo_continuous_action.py clip_coef
     bool clip_value = true;   // CleanRL clip_vloss
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
@@ -63,6 +64,7 @@ class VanillaPgObjective final : public Objective {
  public:
   struct Config {
     int epochs = 1;  // one pass over each rollout: the plain policy gradient (REINFORCE/A2C)
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -22,6 +22,7 @@ class PrioritizedReplay final : public Replay {
     double alpha = 0.6;             // Schaul et al. 2016, proportional variant (Table 3)
     double beta0 = 0.4;             // Schaul et al. 2016, proportional variant (Table 3)
     double eps = 1e-6;              // OpenAI baselines' prioritized_replay_eps
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -11,6 +11,7 @@ class UniformReplay final : public Replay {
  public:
   struct Config {
     std::int64_t capacity = 10000;  // CleanRL dqn.py buffer_size
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

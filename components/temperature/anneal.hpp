@@ -17,6 +17,7 @@ class AnnealTemperature : public Temperature {
   struct Config {
     double tau_start = 2.0;  // > 0; Table 1's anneal start
     double tau_end = 0.1;    // > 0; Table 1's anneal end
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p) {
       return {.tau_start = p.get_double("tau_start"), .tau_end = p.get_double("tau_end")};
     }

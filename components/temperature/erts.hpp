@@ -30,6 +30,7 @@ class ErtsTemperature final : public Temperature {
     int window = 100;      // W: number of recent signals averaged (the paper gives
                            // no W; 100 is erts's choice)
     Signal signal = Signal::td_error;  // td_error | reward_std | mean_abs_advantage
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   // The registry entry of `erts` (signal a parameter) and of its aliases (signal fixed).

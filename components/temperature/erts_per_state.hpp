@@ -42,6 +42,7 @@ class ErtsPerStateTemperature final : public Temperature, public PerStateTempera
     double tau_min = 0.1;  // Table 1's range (tau_range.hpp)
     double tau_max = 2.0;
     double kappa = 1.0;    // no paper value; 1 = one observation std of chained error (normalised obs)
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

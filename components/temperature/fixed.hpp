@@ -9,6 +9,7 @@ class FixedTemperature final : public Temperature {
  public:
   struct Config {
     double tau = 1.0;  // > 0; Table 1 uses 0.1 and 1.0, Table 2 0.5 and 2.0
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

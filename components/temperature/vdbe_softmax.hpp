@@ -19,6 +19,7 @@ class VdbeSoftmaxTemperature final : public Temperature {
     double sigma = 1.0;    // > 0, inverse sensitivity (Tokic 2010's sigma = 1 in the paper)
     double delta = 0.0;    // in [0, 1]; 0 = auto: 1 / |A| (Tokic 2010)
     double u0 = 1.0;       // initial u: start at tau_max (fully exploring)
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

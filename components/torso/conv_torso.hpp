@@ -16,6 +16,7 @@ struct ConvTorso final : Torso {
   struct Config {
     int features = 512;           // Nature DQN's dense layer (Mnih et al. 2015; CleanRL ppo_atari.py)
     double scale = 1.0 / 255.0;   // CleanRL ppo_atari.py: x / 255.0
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -15,6 +15,7 @@ struct LstmTorso final : Torso {
     int hidden = 128;       // CleanRL ppo_atari_lstm.py: nn.LSTM(512, 128)
     int bptt = 0;           // truncated BPTT length in steps; 0: through the whole rollout
     bool shared_critic = true;  // actor and critic share the LSTM (CleanRL); false: one each
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -16,6 +16,7 @@ struct MlpTorso final : Torso {
     int depth = 2;
     nn::Activation activation = nn::Activation::relu;  // SB3 DQN and CleanRL dqn.py use ReLU
     std::vector<int> widths;  // per-layer widths; when given, in place of width x depth
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

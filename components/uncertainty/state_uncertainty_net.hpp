@@ -35,6 +35,7 @@ class StateUncertaintyNet {
     double lr = 1e-3;  // Adam's default
     int epochs = 2;
     int batch_size = 256;
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();

@@ -60,6 +60,7 @@ class DynamicsModel {
     int horizon = 5;        // H (the paper, Sec. 6)
     bool prioritized = true;
     int rollouts = 4;       // the ring keeps the last `rollouts` rollouts' transitions
+    bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
   static ComponentInfo info();
