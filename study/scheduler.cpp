@@ -60,10 +60,15 @@ struct StopSignals {
     ::sigaction(SIGINT, &sa, &old_int);
     ::sigaction(SIGTERM, &sa, &old_term);
   }
-  ~StopSignals() {
+  ~StopSignals() { restore(); }
+  // The previous actions again (from here a signal acts at once: by default it ends the process).
+  void restore() {
+    if (restored) return;
+    restored = true;
     ::sigaction(SIGINT, &old_int, nullptr);
     ::sigaction(SIGTERM, &old_term, nullptr);
   }
+  bool restored = false;
 };
 
 bool write_all(int fd, const std::uint8_t* p, std::size_t n) {
@@ -517,6 +522,18 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
     throw Interrupted(e.signal, "interrupted: " + std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +
                                     std::to_string(sum.total) +
                                     " trials stored; rerun the same command to resume");
+  }
+  // A signal that came after the pool's last look (every trial had finished) is not lost: with
+  // the handlers restored first, it either was recorded before (the run ends interrupted here,
+  // everything stored) or arrives after and acts at once. Either way a run that is signalled
+  // ends by that signal, whatever moment it came at.
+  stop_signals.restore();
+  if (g_stop_signal) {
+    progress.interrupted();
+    throw Interrupted(g_stop_signal, "interrupted after every trial finished: " +
+                                         std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +
+                                         std::to_string(sum.total) +
+                                         " trials stored; rerun the same command to write the report");
   }
   store.end_run(run_id);
   std::sort(failed.begin(), failed.end(),
