@@ -36,6 +36,10 @@ void fault_point(const char* name) {
   static Plan plan = parse();
   if (plan.name.empty() || plan.name != name) return;
   if (++plan.calls != plan.at) return;
+  if (plan.name.ends_with("-sigint")) {
+    ::kill(::getpid(), SIGINT);  // this process only; its handler (if any) runs, and it goes on
+    return;
+  }
   ::kill(0, SIGKILL);  // the whole process group, this process included
   ::_exit(137);        // not reached
 }

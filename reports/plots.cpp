@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/shell.hpp"
 #include "reports/curves.hpp"
 #include "reports/format.hpp"
 #include "reports/stats.hpp"
@@ -68,7 +69,7 @@ std::string wrap_title(const std::string& t, std::size_t width = 80) {
 std::string num(double v) { return std::isfinite(v) ? exact(v) : "NaN"; }
 
 std::string terminal(int height = 620) {
-  static const bool cairo = std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0;
+  static const bool cairo = run_shell("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0;
   const std::string size = " size 1000," + std::to_string(height);
   return cairo ? "pngcairo" + size + " font \"sans,11\"" : "png truecolor" + size;
 }
@@ -190,7 +191,7 @@ std::string bands_data(std::ostream& dat, const std::vector<Band>& bands, const 
 std::string run_gnuplot(const std::string& dir, const std::string& stem) {
   const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(stem + ".gp") +
                           " > " + shell_quote(stem + ".log") + " 2>&1";
-  const int rc = std::system(cmd.c_str());
+  const int rc = run_shell(cmd.c_str());
   const fs::path png = fs::path(dir) / (stem + ".png");
   std::error_code ec;
   if (rc != 0 || !fs::exists(png) || fs::file_size(png, ec) == 0) {
@@ -324,7 +325,7 @@ PlotOutput draw(const std::vector<const TrialResult*>& trials, const StudyResult
 }  // namespace
 
 bool gnuplot_available() {
-  static const bool ok = std::system("gnuplot --version >/dev/null 2>&1") == 0;
+  static const bool ok = run_shell("gnuplot --version >/dev/null 2>&1") == 0;
   return ok;
 }
 

@@ -20,6 +20,7 @@
 
 #include "components/nn/checkpoint.hpp"
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/params.hpp"
 #include "study/manifest.hpp"
 #include "study/progress.hpp"
@@ -527,6 +528,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   // the handlers restored first, it either was recorded before (the run ends interrupted here,
   // everything stored) or arrives after and acts at once. Either way a run that is signalled
   // ends by that signal, whatever moment it came at.
+  fault_point("pool-done-sigint");  // tests: a Ctrl-C just as the last trial finished
   stop_signals.restore();
   if (g_stop_signal) {
     progress.interrupted();

@@ -285,6 +285,38 @@ TEST(SchedulerSmoke, InterruptedRunSaysWhatIsStored) {
   }
 }
 
+// A Ctrl-C that lands just as the last trial finished (ERTS_FAULT=pool-done-sigint: the run
+// signals itself at that moment) ends the run by SIGINT too, with every trial stored; the
+// rerun writes the report.
+TEST(SchedulerSmoke, ASignalAsTheLastTrialFinishesEndsTheRunByIt) {
+  auto dir = fresh_dir("interrupted_at_end");
+  const std::string log = dir + ".log";
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen(log.c_str(), "w", stderr);
+    ::setenv("ERTS_FAULT", "pool-done-sigint:1", 1);
+    ::execl(ERTS_BINARY, ERTS_BINARY, "run", kManifest.c_str(), "--out", dir.c_str(), "--jobs",
+            "2", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st)) << "exit status " << st << ": " << slurp(log);
+  EXPECT_EQ(WTERMSIG(st), SIGINT);
+  EXPECT_EQ(stored_rows(dir), 6u);
+  EXPECT_NE(slurp(log).find("erts: interrupted after every trial finished: 6 of 6 trials stored; "
+                            "rerun the same command to write the report"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_FALSE(fs::exists(dir + "/report.md"));
+  auto again = run_erts("run " + q(kManifest) + " --out " + q(dir) + " --jobs 2");
+  EXPECT_EQ(again.rc, 0) << again.err;
+  EXPECT_NE(again.err.find("6 already done (skipped)"), std::string::npos) << again.err;
+  EXPECT_TRUE(fs::exists(dir + "/report.md"));
+  fs::remove(log);
+}
+
 // Messages a person can act on.
 TEST(SchedulerSmoke, FlagsAndPathsSayWhatIsWrong) {
   auto dir = fresh_dir("flags");
