@@ -191,7 +191,7 @@ std::string bands_data(std::ostream& dat, const std::vector<Band>& bands, const 
 std::string run_gnuplot(const std::string& dir, const std::string& stem) {
   const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(stem + ".gp") +
                           " > " + shell_quote(stem + ".log") + " 2>&1";
-  const int rc = run_shell(cmd.c_str());
+  const int rc = run_shell(cmd);
   const fs::path png = fs::path(dir) / (stem + ".png");
   std::error_code ec;
   if (rc != 0 || !fs::exists(png) || fs::file_size(png, ec) == 0) {

@@ -387,6 +387,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
       params.reserve(config.size());  // parts point into it
       std::vector<ComposedPart> parts;
       std::vector<const ComponentConfig*> part_config;
+      const ParamSet* agent_params = nullptr;
       for (const auto& [role, cc] : config) {
         RoleChoice rc{role, cc.type, {}};
         if (role != "env" && role != "budget" && reg.components->has(role, cc.type)) {
@@ -394,6 +395,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
           params.push_back(reg.components->validate(role, cc));
           parts.push_back({role + " " + cc.type, &ci, &params.back()});
           part_config.push_back(&cc);
+          if (role == "agent") agent_params = &params.back();
           if (ci.provides) rc.provides = ci.provides(params.back());
         }
         present.push_back(std::move(rc));
@@ -402,7 +404,8 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
         throw BadInput(part_config[unmet->part]->where + ": " + unmet->message);
       const ComponentConfig& ac = config.at("agent");
       if (auto bad = role_misuse(reg.components->info("agent", ac.type, ac.where),
-                                 reg.components->validate("agent", ac), present))
+                                 agent_params ? *agent_params : reg.components->validate("agent", ac),
+                                 present))
         throw BadInput(bad->message);
     }
     agent = reg.components->make<Agent>(ctx->config().at("agent"), bc);

@@ -493,6 +493,13 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   Progress progress(err, opts.terminal.value_or(::isatty(2) == 1), pending.size(), sum.skipped + sum.reused);
   std::vector<std::pair<std::size_t, FailedTrial>> failed;
   StopSignals stop_signals;
+  // Ends the run interrupted by `signal`, saying what is stored and what a rerun does.
+  const auto interrupted = [&](int signal, const std::string& what, const std::string& rerun) {
+    progress.interrupted();
+    throw Interrupted(signal, what + std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +
+                                  std::to_string(sum.total) + " trials stored; rerun the same command to " +
+                                  rerun);
+  };
   try {
   run_pool(
       jobs, workers,
@@ -519,10 +526,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
         err.flush();
       });
   } catch (const Interrupted& e) {
-    progress.interrupted();
-    throw Interrupted(e.signal, "interrupted: " + std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +
-                                    std::to_string(sum.total) +
-                                    " trials stored; rerun the same command to resume");
+    interrupted(e.signal, "interrupted: ", "resume");
   }
   // A signal that came after the pool's last look (every trial had finished) is not lost: with
   // the handlers restored first, it either was recorded before (the run ends interrupted here,
@@ -530,13 +534,7 @@ RunSummary run_study(const StudySpec& spec, const std::string& out_dir, const Re
   // ends by that signal, whatever moment it came at.
   fault_point("pool-done-sigint");  // tests: a Ctrl-C just as the last trial finished
   stop_signals.restore();
-  if (g_stop_signal) {
-    progress.interrupted();
-    throw Interrupted(g_stop_signal, "interrupted after every trial finished: " +
-                                         std::to_string(sum.skipped + sum.reused + sum.ran) + " of " +
-                                         std::to_string(sum.total) +
-                                         " trials stored; rerun the same command to write the report");
-  }
+  if (g_stop_signal) interrupted(g_stop_signal, "interrupted after every trial finished: ", "write the report");
   store.end_run(run_id);
   std::sort(failed.begin(), failed.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
