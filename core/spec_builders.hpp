@@ -12,17 +12,48 @@
 
 namespace erts::spec {
 
-struct Builder {
+// The range and flag setters on a ParamSpec `s`, returning the derived builder so they chain
+// (Builder here; Param<Config> in core/config_fields.hpp).
+template <class Self>
+struct Chain {
   ParamSpec s;
-  Builder& above(double v) { s.lo = v; s.lo_open = true; return *this; }
-  Builder& at_least(double v) { s.lo = v; s.lo_open = false; return *this; }
-  Builder& below(double v) { s.hi = v; s.hi_open = true; return *this; }
-  Builder& at_most(double v) { s.hi = v; s.hi_open = false; return *this; }
+  Self& above(double v) {
+    s.lo = v;
+    s.lo_open = true;
+    return self();
+  }
+  Self& at_least(double v) {
+    s.lo = v;
+    s.lo_open = false;
+    return self();
+  }
+  Self& below(double v) {
+    s.hi = v;
+    s.hi_open = true;
+    return self();
+  }
+  Self& at_most(double v) {
+    s.hi = v;
+    s.hi_open = false;
+    return self();
+  }
   // Left out of the canonical configuration (and the trial id) at its default: a parameter
   // added later whose default changes nothing (ParamSpec::in_id_at_default).
-  Builder& not_in_id_at_default() { s.in_id_at_default = false; return *this; }
+  Self& not_in_id_at_default() {
+    s.in_id_at_default = false;
+    return self();
+  }
   // The default departs from the reference the docs name (ParamSpec::departs).
-  Builder& departs(std::string note) { s.departs = std::move(note); return *this; }
+  Self& departs(std::string note) {
+    s.departs = std::move(note);
+    return self();
+  }
+
+ private:
+  Self& self() { return static_cast<Self&>(*this); }
+};
+
+struct Builder : Chain<Builder> {
   operator ParamSpec() const { return s; }  // NOLINT: implicit on purpose (Schema lists)
 };
 

@@ -3,7 +3,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/spec_builders.hpp"
+#include "core/config_fields.hpp"
 
 namespace erts {
 
@@ -30,8 +30,23 @@ void Advantage::compute(const RolloutView& r, std::span<float> adv, std::span<fl
   }
 }
 
+namespace {
+const std::vector<Param<GaeAdvantage::Config>>& gae_advantage_params() {
+  static const std::vector<Param<GaeAdvantage::Config>> p = {
+      param(&GaeAdvantage::Config::gamma, "gamma",
+            "discount; default: CleanRL ppo_continuous_action.py")
+          .at_least(0.0)
+          .at_most(1.0),
+      param(&GaeAdvantage::Config::lambda, "lambda", "GAE lambda; default: CleanRL gae_lambda")
+          .at_least(0.0)
+          .at_most(1.0),
+  };
+  return p;
+}
+}  // namespace
+
 GaeAdvantage::Config GaeAdvantage::Config::from(const ParamSet& p) {
-  return {.gamma = p.get_double("gamma"), .lambda = p.get_double("lambda")};
+  return config_of(gae_advantage_params(), p);
 }
 
 ComponentInfo GaeAdvantage::info() {
@@ -40,15 +55,22 @@ ComponentInfo GaeAdvantage::info() {
   i.name = "gae";
   i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.doc = "generalized advantage estimation (Schulman et al. 2016)";
-  i.schema = {
-      spec::real("gamma", "0.99", "discount; default: CleanRL ppo_continuous_action.py").at_least(0.0).at_most(1.0),
-      spec::real("lambda", "0.95", "GAE lambda; default: CleanRL gae_lambda").at_least(0.0).at_most(1.0),
-  };
+  i.schema = schema_of(gae_advantage_params());
   return i;
 }
 
+namespace {
+const std::vector<Param<MonteCarloAdvantage::Config>>& monte_carlo_advantage_params() {
+  static const std::vector<Param<MonteCarloAdvantage::Config>> p = {
+      param(&MonteCarloAdvantage::Config::gamma, "gamma", "discount; default: CleanRL")
+          .at_least(0.0)
+          .at_most(1.0)};
+  return p;
+}
+}  // namespace
+
 MonteCarloAdvantage::Config MonteCarloAdvantage::Config::from(const ParamSet& p) {
-  return {.gamma = p.get_double("gamma")};
+  return config_of(monte_carlo_advantage_params(), p);
 }
 
 ComponentInfo MonteCarloAdvantage::info() {
@@ -58,7 +80,7 @@ ComponentInfo MonteCarloAdvantage::info() {
   i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.doc = "discounted return minus V(s), bootstrapped at rollout cuts and truncations "
           "(= GAE with lambda 1; the paper's \"No GAE\")";
-  i.schema = {spec::real("gamma", "0.99", "discount; default: CleanRL").at_least(0.0).at_most(1.0)};
+  i.schema = schema_of(monte_carlo_advantage_params());
   return i;
 }
 

@@ -8,8 +8,8 @@
 #include "components/agents/networks_builder.hpp"
 #include "components/torso/conv_torso.hpp"
 #include "components/torso/mlp_torso.hpp"
-#include "core/spec_builders.hpp"
 #include "core/budget.hpp"
+#include "core/config_fields.hpp"
 #include "core/error.hpp"
 
 namespace erts {
@@ -25,23 +25,50 @@ std::int64_t budget_env_steps(const TrialConfig& config) {
 // The signals dqn provides (ComponentInfo::provides).
 const std::vector<std::string> kProvides = {std::string(signal_name(Signal::td_error))};
 
+
+using Config = DqnAgent::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::gamma, "gamma", "discount; default: CleanRL dqn.py / SB3")
+          .at_least(0.0)
+          .at_most(1.0),
+      param(&Config::lr, "lr", "Adam step size; default: torch.optim.Adam's").above(0.0),
+      param(&Config::adam_eps, "adam_eps", "Adam epsilon; default: torch's (CleanRL, SB3)")
+          .above(0.0),
+      param(&Config::batch, "batch", "transitions per update; default: rl-zoo CartPole DQN")
+          .at_least(1),
+      param(&Config::learning_starts, "learning_starts",
+            "env steps of uniform random actions before learning; default: the "
+            "paper's anneal final taus (0.195, 0.293) fit 500 (CleanRL 10000, SB3 100)")
+          .at_least(1),
+      param(&Config::train_freq, "train_freq",
+            "env steps per update; default: every step, erts's "
+            "choice (CleanRL 10, SB3 4; its effect is measured: "
+            "docs/results.md, DQN protocol factorial)")
+          .at_least(1),
+      param(&Config::target_update, "target_update",
+            "env steps between target updates; default: CleanRL dqn.py "
+            "target_network_frequency")
+          .at_least(1),
+      param(&Config::tau_polyak, "tau_polyak",
+            "0: hard target copy; > 0: Polyak rate per target update "
+            "(SB3's tau)")
+          .at_least(0.0)
+          .at_most(1.0),
+      param(&Config::huber_delta, "huber_delta",
+            "Huber loss threshold; default: SB3 (smooth_l1_loss)")
+          .above(0.0),
+      param(&Config::max_grad_norm, "max_grad_norm", "global gradient-norm clip; default: SB3 DQN")
+          .above(0.0),
+      param(&Config::log_every, "log_every",
+            "env steps between tau/signal/loss points; default: the "
+            "paper's 500-step evaluation grid")
+          .at_least(1)};
+  return p;
+}
 }  // namespace
 
-DqnAgent::Config DqnAgent::Config::from(const ParamSet& p) {
-  Config c;
-  c.gamma = p.get_double("gamma");
-  c.lr = p.get_double("lr");
-  c.adam_eps = p.get_double("adam_eps");
-  c.batch = static_cast<int>(p.get_int("batch"));
-  c.learning_starts = static_cast<int>(p.get_int("learning_starts"));
-  c.train_freq = static_cast<int>(p.get_int("train_freq"));
-  c.target_update = static_cast<int>(p.get_int("target_update"));
-  c.tau_polyak = p.get_double("tau_polyak");
-  c.huber_delta = p.get_double("huber_delta");
-  c.max_grad_norm = p.get_double("max_grad_norm");
-  c.log_every = static_cast<int>(p.get_int("log_every"));
-  return c;
-}
+Config DqnAgent::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 void DqnAgent::build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Generator& init,
                      std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature) {
@@ -344,35 +371,7 @@ ComponentInfo DqnAgent::info() {
   i.role = "agent";
   i.name = "dqn";
   i.doc = "DQN with Boltzmann exploration softmax(Q/tau) (Mnih et al. 2015; paper Tables 1-2)";
-  i.schema = {
-      spec::real("gamma", "0.99", "discount; default: CleanRL dqn.py / SB3").at_least(0.0)
-          .at_most(1.0),
-      spec::real("lr", "1e-3", "Adam step size; default: torch.optim.Adam's").above(0.0),
-      spec::real("adam_eps", "1e-8", "Adam epsilon; default: torch's (CleanRL, SB3)").above(0.0),
-      spec::integer("batch", "64", "transitions per update; default: rl-zoo CartPole DQN")
-          .at_least(1),
-      spec::integer("learning_starts", "500",
-                    "env steps of uniform random actions before learning; default: the "
-                    "paper's anneal final taus (0.195, 0.293) fit 500 (CleanRL 10000, SB3 100)")
-          .at_least(1),
-      spec::integer("train_freq", "1", "env steps per update; default: every step, erts's "
-                                       "choice (CleanRL 10, SB3 4; its effect is measured: "
-                                       "docs/results.md, DQN protocol factorial)")
-          .at_least(1),
-      spec::integer("target_update", "500",
-                    "env steps between target updates; default: CleanRL dqn.py "
-                    "target_network_frequency")
-          .at_least(1),
-      spec::real("tau_polyak", "0", "0: hard target copy; > 0: Polyak rate per target update "
-                                    "(SB3's tau)")
-          .at_least(0.0)
-          .at_most(1.0),
-      spec::real("huber_delta", "1.0", "Huber loss threshold; default: SB3 (smooth_l1_loss)")
-          .above(0.0),
-      spec::real("max_grad_norm", "10", "global gradient-norm clip; default: SB3 DQN").above(0.0),
-      spec::integer("log_every", "500", "env steps between tau/signal/loss points; default: the "
-                                        "paper's 500-step evaluation grid")
-          .at_least(1)};
+  i.schema = schema_of(params());
   i.provides = [](const ParamSet&) { return kProvides; };
   i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.uses = {"torso", "replay", "temperature"};

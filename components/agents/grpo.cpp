@@ -7,8 +7,8 @@
 #include "components/nn/categorical.hpp"
 #include "components/roles.hpp"
 #include "components/torso/mlp_torso.hpp"
-#include "core/spec_builders.hpp"
 #include "core/budget.hpp"
+#include "core/config_fields.hpp"
 #include "core/error.hpp"
 #include "envs/rng/shuffle.hpp"
 
@@ -48,20 +48,32 @@ void check_finite(double v, const char* what, std::int64_t iter) {
                        std::to_string(iter));
 }
 
+
+using Config = GrpoAgent::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::group_size, "group_size", "episodes per group G (paper Sec. 5: 20)")
+          .at_least(2),
+      param(&Config::shared_start, "shared_start",
+            "every episode of a group resets with the same seed (GRPO's shared prompt)"),
+      param(&Config::lr, "lr", "Adam learning rate (paper gives none; CleanRL PPO default)")
+          .above(0.0),
+      param(&Config::clip, "clip", "surrogate clip epsilon (Schulman et al. 2017)")
+          .above(0.0)
+          .at_most(1.0),
+      param(&Config::epochs, "epochs", "K epochs of minibatch updates per group (CleanRL)")
+          .at_least(1),
+      param(&Config::minibatch, "minibatch", "steps per minibatch").at_least(1),
+      param(&Config::max_grad_norm, "max_grad_norm", "global gradient-norm clip (CleanRL)")
+          .above(0.0),
+      param(&Config::beta, "beta", "KL penalty weight to the frozen initial policy, k3 (0: off)")
+          .at_least(0.0),
+  };
+  return p;
+}
 }  // namespace
 
-GrpoAgent::Config GrpoAgent::Config::from(const ParamSet& p) {
-  Config c;
-  c.group_size = static_cast<int>(p.get_int("group_size"));
-  c.shared_start = p.get_bool("shared_start");
-  c.lr = p.get_double("lr");
-  c.clip = p.get_double("clip");
-  c.epochs = static_cast<int>(p.get_int("epochs"));
-  c.minibatch = static_cast<int>(p.get_int("minibatch"));
-  c.max_grad_norm = p.get_double("max_grad_norm");
-  c.beta = p.get_double("beta");
-  return c;
-}
+Config GrpoAgent::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 ComponentInfo GrpoAgent::info() {
   ComponentInfo i;
@@ -69,22 +81,7 @@ ComponentInfo GrpoAgent::info() {
   i.name = "grpo";
   i.doc = "Group Relative Policy Optimization: categorical policy, group-normalised returns, "
           "clipped surrogate, no value function (Shao et al. 2024; paper Sec. 5)";
-  i.schema = {
-      spec::integer("group_size", "20", "episodes per group G (paper Sec. 5: 20)").at_least(2),
-      spec::boolean("shared_start", "true",
-                    "every episode of a group resets with the same seed (GRPO's shared prompt)"),
-      spec::real("lr", "3e-4", "Adam learning rate (paper gives none; CleanRL PPO default)")
-          .above(0.0),
-      spec::real("clip", "0.2", "surrogate clip epsilon (Schulman et al. 2017)")
-          .above(0.0)
-          .at_most(1.0),
-      spec::integer("epochs", "4", "K epochs of minibatch updates per group (CleanRL)")
-          .at_least(1),
-      spec::integer("minibatch", "512", "steps per minibatch").at_least(1),
-      spec::real("max_grad_norm", "0.5", "global gradient-norm clip (CleanRL)").above(0.0),
-      spec::real("beta", "0", "KL penalty weight to the frozen initial policy, k3 (0: off)")
-          .at_least(0.0),
-  };
+  i.schema = schema_of(params());
   i.provides = [](const ParamSet&) {
     return std::vector<std::string>{std::string(signal_name(Signal::reward_std)),
                                     std::string(signal_name(Signal::mean_abs_advantage))};

@@ -8,8 +8,8 @@
 #include "components/nn/categorical.hpp"
 #include "components/nn/gaussian.hpp"
 #include "components/torso/torso.hpp"
+#include "core/config_fields.hpp"
 #include "core/error.hpp"
-#include "core/spec_builders.hpp"
 
 namespace erts {
 namespace {
@@ -18,68 +18,65 @@ using Cat = nn::Categorical<float>;
 using Gau = nn::Gaussian<float>;
 using Vec = nn::Vector<float>;
 
+
+using Config = PpoAgent::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::num_envs, "num_envs",
+            "envs stepped in turn in the trial's one thread; default: "
+            "CleanRL ppo_continuous_action.py")
+          .at_least(1),
+      param(&Config::num_steps, "num_steps", "steps per env per rollout; default: CleanRL")
+          .at_least(1),
+      param(&Config::num_minibatches, "num_minibatches", "minibatches per epoch; default: CleanRL")
+          .at_least(1),
+      param(&Config::update_epochs, "update_epochs",
+            "epochs per rollout (vanilla_pg sets its own); "
+            "default: CleanRL")
+          .at_least(1),
+      param(&Config::lr, "lr", "Adam learning rate; default: CleanRL").above(0.0),
+      param(&Config::anneal_lr, "anneal_lr",
+            "anneal lr linearly to 0 over the budget; default: CleanRL"),
+      param(&Config::adam_eps, "adam_eps", "Adam epsilon; default: CleanRL (torch's is 1e-8)")
+          .above(0.0),
+      param(&Config::max_grad_norm, "max_grad_norm", "global gradient-norm clip; default: CleanRL")
+          .above(0.0),
+      param(&Config::norm_adv, "norm_adv", "normalise advantages per minibatch; default: CleanRL"),
+      param(&Config::vf_coef, "vf_coef", "value-loss coefficient; default: CleanRL").at_least(0.0),
+      param(&Config::bootstrap_truncation, "bootstrap_truncation",
+            "a time-limit truncation bootstraps from V(final observation) instead of "
+            "ending the return (SB3; CleanRL treats it as terminal)")
+          .departs("CleanRL's ppo.py and ppo_continuous_action.py: false (a time-limit "
+                   "truncation ends the return as a termination does); set "
+                   "agent.bootstrap_truncation: false to run CleanRL's algorithm"),
+      param(&Config::replay_rollouts, "replay_rollouts",
+            "K: rollouts kept for replay prioritized (1: the current one only)")
+          .at_least(1),
+      param(&Config::max_episodes, "max_episodes",
+            "stop at the first iteration boundary once this many training episodes "
+            "have ended (the paper's Table 4: 400); budget.env_steps stays the cap; "
+            "0: no episode budget")
+          .at_least(0),
+      param(&Config::target_kl, "target_kl",
+            "stop a rollout's epochs once the last minibatch's approx_kl exceeds it "
+            "(CleanRL's --target-kl); default 0: off, as CleanRL's None")
+          .at_least(0.0)
+          .not_in_id_at_default(),
+  };
+  return p;
+}
 }  // namespace
 
-PpoAgent::Config PpoAgent::Config::from(const ParamSet& p) {
-  Config c;
-  c.num_envs = static_cast<int>(p.get_int("num_envs"));
-  c.num_steps = static_cast<int>(p.get_int("num_steps"));
-  c.num_minibatches = static_cast<int>(p.get_int("num_minibatches"));
-  c.update_epochs = static_cast<int>(p.get_int("update_epochs"));
-  c.lr = p.get_double("lr");
-  c.anneal_lr = p.get_bool("anneal_lr");
-  c.adam_eps = p.get_double("adam_eps");
-  c.max_grad_norm = p.get_double("max_grad_norm");
-  c.norm_adv = p.get_bool("norm_adv");
-  c.vf_coef = p.get_double("vf_coef");
-  c.bootstrap_truncation = p.get_bool("bootstrap_truncation");
-  c.replay_rollouts = static_cast<int>(p.get_int("replay_rollouts"));
-  c.max_episodes = p.get_int("max_episodes");
-  c.target_kl = p.get_double("target_kl");
-  return c;
-}
+Config PpoAgent::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 ComponentInfo PpoAgent::info() {
   ComponentInfo i;
   i.role = "agent";
   i.name = "ppo";
-  i.doc = "PPO (Schulman et al. 2017), CleanRL-style, composed from torso, objective, "
-          "advantage, entropy, replay, normalize and temperature; discrete or continuous";
-  i.schema = {
-      spec::integer("num_envs", "1", "envs stepped in turn in the trial's one thread; default: "
-                                     "CleanRL ppo_continuous_action.py")
-          .at_least(1),
-      spec::integer("num_steps", "2048", "steps per env per rollout; default: CleanRL").at_least(1),
-      spec::integer("num_minibatches", "32", "minibatches per epoch; default: CleanRL").at_least(1),
-      spec::integer("update_epochs", "10", "epochs per rollout (vanilla_pg sets its own); "
-                                           "default: CleanRL")
-          .at_least(1),
-      spec::real("lr", "3e-4", "Adam learning rate; default: CleanRL").above(0.0),
-      spec::boolean("anneal_lr", "true", "anneal lr linearly to 0 over the budget; default: CleanRL"),
-      spec::real("adam_eps", "1e-5", "Adam epsilon; default: CleanRL (torch's is 1e-8)").above(0.0),
-      spec::real("max_grad_norm", "0.5", "global gradient-norm clip; default: CleanRL").above(0.0),
-      spec::boolean("norm_adv", "true", "normalise advantages per minibatch; default: CleanRL"),
-      spec::real("vf_coef", "0.5", "value-loss coefficient; default: CleanRL").at_least(0.0),
-      spec::boolean("bootstrap_truncation", "true",
-                    "a time-limit truncation bootstraps from V(final observation) instead of "
-                    "ending the return (SB3; CleanRL treats it as terminal)")
-          .departs("CleanRL's ppo.py and ppo_continuous_action.py: false (a time-limit "
-                   "truncation ends the return as a termination does); set "
-                   "agent.bootstrap_truncation: false to run CleanRL's algorithm"),
-      spec::integer("replay_rollouts", "1",
-                    "K: rollouts kept for replay prioritized (1: the current one only)")
-          .at_least(1),
-      spec::integer("max_episodes", "0",
-                    "stop at the first iteration boundary once this many training episodes "
-                    "have ended (the paper's Table 4: 400); budget.env_steps stays the cap; "
-                    "0: no episode budget")
-          .at_least(0),
-      spec::real("target_kl", "0",
-                 "stop a rollout's epochs once the last minibatch's approx_kl exceeds it "
-                 "(CleanRL's --target-kl); default 0: off, as CleanRL's None")
-          .at_least(0.0)
-          .not_in_id_at_default(),
-  };
+  i.doc =
+      "PPO (Schulman et al. 2017), CleanRL-style, composed from torso, objective, "
+      "advantage, entropy, replay, normalize and temperature; discrete or continuous";
+  i.schema = schema_of(params());
   i.provides = [](const ParamSet&) {
     return std::vector<std::string>{std::string(signal_name(Signal::td_error)),
                                     std::string(signal_name(Signal::mean_abs_advantage)), "per_state"};

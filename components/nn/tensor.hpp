@@ -4,7 +4,10 @@
 #include <Eigen/Core>
 #include <span>
 #include <stdexcept>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace erts::nn {
 
@@ -29,10 +32,9 @@ using VecIn = Eigen::Ref<const Vector<T>>;
 
 enum class Activation { tanh, relu };
 
-inline Activation activation_from_name(std::string_view s) {
-  if (s == "tanh") return Activation::tanh;
-  if (s == "relu") return Activation::relu;
-  throw std::invalid_argument("unknown activation '" + std::string(s) + "' (tanh, relu)");
+// The manifest names of the activations, in the order `erts list` gives them.
+inline std::vector<std::pair<std::string, Activation>> activation_choices() {
+  return {{"relu", Activation::relu}, {"tanh", Activation::tanh}};
 }
 
 // Weight initialisation of a network's matrices (biases start at zero).

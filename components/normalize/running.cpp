@@ -5,17 +5,27 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/spec_builders.hpp"
+#include "core/config_fields.hpp"
 
 namespace erts {
 
-Normalizer::Config Normalizer::Config::from(const ParamSet& p) {
-  return {.obs = p.get_bool("obs"),
-          .reward = p.get_bool("reward"),
-          .clip_obs = p.get_double("clip_obs"),
-          .clip_reward = p.get_double("clip_reward"),
-          .epsilon = 1e-8};
+namespace {
+using Config = Normalizer::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::obs, "obs", "normalise observations (CleanRL ppo_continuous_action.py)"),
+      param(&Config::reward, "reward",
+            "scale rewards by the running std of the discounted return (CleanRL)"),
+      param(&Config::clip_obs, "clip_obs", "clip normalised observations to +-this (CleanRL)")
+          .above(0.0),
+      param(&Config::clip_reward, "clip_reward", "clip scaled rewards to +-this (CleanRL)")
+          .above(0.0),
+  };
+  return p;
 }
+}  // namespace
+
+Config Normalizer::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 ComponentInfo Normalizer::info() {
   ComponentInfo i;
@@ -23,13 +33,7 @@ ComponentInfo Normalizer::info() {
   i.name = "running";
   i.doc = "running mean/std normalisation of observations and rewards (Gymnasium's "
           "NormalizeObservation / NormalizeReward, statistics shared across envs)";
-  i.schema = {
-      spec::boolean("obs", "true", "normalise observations (CleanRL ppo_continuous_action.py)"),
-      spec::boolean("reward", "true",
-                    "scale rewards by the running std of the discounted return (CleanRL)"),
-      spec::real("clip_obs", "10", "clip normalised observations to +-this (CleanRL)").above(0.0),
-      spec::real("clip_reward", "10", "clip scaled rewards to +-this (CleanRL)").above(0.0),
-  };
+  i.schema = schema_of(params());
   return i;
 }
 

@@ -4,16 +4,33 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "core/spec_builders.hpp"
+#include "core/config_fields.hpp"
 
 namespace erts {
 
-PrioritizedReplay::Config PrioritizedReplay::Config::from(const ParamSet& p) {
-  return {.capacity = p.get_int("capacity"),
-          .alpha = p.get_double("alpha"),
-          .beta0 = p.get_double("beta0"),
-          .eps = p.get_double("eps")};
+namespace {
+using Config = PrioritizedReplay::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::capacity, "capacity", "transitions kept; default: CleanRL dqn.py buffer_size")
+          .at_least(1),
+      param(&Config::alpha, "alpha",
+            "priority exponent; default: Schaul et al. 2016 (proportional)")
+          .at_least(0.0),
+      param(&Config::beta0, "beta0",
+            "initial IS exponent, annealed linearly to 1 over the budget; "
+            "default: Schaul et al. 2016 (proportional)")
+          .at_least(0.0)
+          .at_most(1.0),
+      param(&Config::eps, "eps",
+            "added to |TD| so no priority is zero; default: OpenAI "
+            "baselines prioritized_replay_eps")
+          .above(0.0)};
+  return p;
 }
+}  // namespace
+
+Config PrioritizedReplay::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 PrioritizedReplay::PrioritizedReplay(const Config& c, int obs_dim)
     : c_(c), ring_(obs_dim, c.capacity), tree_(c.capacity), beta_(c.beta0) {}
@@ -67,18 +84,7 @@ ComponentInfo PrioritizedReplay::info() {
   i.role = "replay";
   i.name = "prioritized";
   i.doc = "proportional prioritized replay on a sum-tree, beta annealed to 1 (Schaul et al. 2016)";
-  i.schema = {
-      spec::integer("capacity", "10000", "transitions kept; default: CleanRL dqn.py buffer_size")
-          .at_least(1),
-      spec::real("alpha", "0.6", "priority exponent; default: Schaul et al. 2016 (proportional)")
-          .at_least(0.0),
-      spec::real("beta0", "0.4", "initial IS exponent, annealed linearly to 1 over the budget; "
-                                 "default: Schaul et al. 2016 (proportional)")
-          .at_least(0.0)
-          .at_most(1.0),
-      spec::real("eps", "1e-6", "added to |TD| so no priority is zero; default: OpenAI "
-                                "baselines prioritized_replay_eps")
-          .above(0.0)};
+  i.schema = schema_of(params());
   i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kPrioritizedSampling)}; };
   return i;
 }

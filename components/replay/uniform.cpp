@@ -2,13 +2,21 @@
 
 #include <stdexcept>
 
-#include "core/spec_builders.hpp"
+#include "core/config_fields.hpp"
 
 namespace erts {
 
-UniformReplay::Config UniformReplay::Config::from(const ParamSet& p) {
-  return {.capacity = p.get_int("capacity")};
+namespace {
+using Config = UniformReplay::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::capacity, "capacity", "transitions kept; default: CleanRL dqn.py buffer_size")
+          .at_least(1)};
+  return p;
 }
+}  // namespace
+
+Config UniformReplay::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 void UniformReplay::sample(int batch, rng::Generator& g, ReplayBatch& out) {
   if (ring_.size() == 0) throw std::logic_error("replay: sample from an empty buffer");
@@ -27,9 +35,7 @@ ComponentInfo UniformReplay::info() {
   i.role = "replay";
   i.name = "uniform";
   i.doc = "ring buffer, uniform sampling with replacement (Mnih et al. 2015; CleanRL dqn.py)";
-  i.schema = {spec::integer("capacity", "10000",
-                            "transitions kept; default: CleanRL dqn.py buffer_size")
-                  .at_least(1)};
+  i.schema = schema_of(params());
   return i;
 }
 

@@ -18,10 +18,10 @@ class AnnealTemperature : public Temperature {
     double tau_start = 2.0;  // > 0; Table 1's anneal start
     double tau_end = 0.1;    // > 0; Table 1's anneal end
     bool operator==(const Config&) const = default;
-    static Config from(const ParamSet& p) {
-      return {.tau_start = p.get_double("tau_start"), .tau_end = p.get_double("tau_end")};
-    }
+    static Config from(const ParamSet& p);
   };
+  // The keys tau_start and tau_end, each schedule's schema.
+  static Schema schema();
 
   explicit AnnealTemperature(const Config& c) : c_(c), tau_(c.tau_start) {}
   double tau() const override { return tau_; }

@@ -2,39 +2,42 @@
 
 #include <limits>
 
-#include "core/spec_builders.hpp"
 #include "components/temperature/tau_range.hpp"
 
 namespace erts {
 
 namespace {
-const std::vector<std::string> kSignals(kSignalNames.begin(), kSignalNames.end());
+using Config = ErtsTemperature::Config;
 
-Schema erts_schema(bool with_signal) {
-  Schema s = {tau_min_spec(), tau_max_spec(),
-              spec::real("kappa", "1.0", "signal scale at which tau is mid-range (Eq. 1); the "
-                                         "paper tunes it per env (0.5..50), gives no default")
-                  .above(0.0),
-              spec::integer("window", "100", "W: signals averaged into d (paper Sec. 3.1, which "
-                                             "gives no W; 100: erts's choice)")
-                  .at_least(1)};
-  if (with_signal)
-    s.push_back(spec::choice("signal", "td_error", kSignals,
-                             "the error signal d: td_error (dqn), reward_std or "
-                             "mean_abs_advantage (grpo)"));
-  return s;
+// The aliases' keys leave out `signal`: their factory sets the signal they fix.
+std::vector<Param<Config>> erts_params(bool with_signal) {
+  std::vector<Param<Config>> p = {tau_min_param(&Config::tau_min), tau_max_param(&Config::tau_max),
+                                  param(&Config::kappa, "kappa",
+                                        "signal scale at which tau is mid-range (Eq. 1); the paper "
+                                        "tunes it per env (0.5..50), gives no default")
+                                      .above(0.0),
+                                  param(&Config::window, "window",
+                                        "W: signals averaged into d (paper Sec. 3.1, which gives "
+                                        "no W; 100: erts's choice)")
+                                      .at_least(1)};
+  if (with_signal) {
+    std::vector<std::pair<std::string, Signal>> names;
+    for (std::size_t k = 0; k < kSignalNames.size(); ++k)
+      names.emplace_back(kSignalNames[k], static_cast<Signal>(k));
+    p.push_back(choice(&Config::signal, "signal", names,
+                       "the error signal d: td_error (dqn), reward_std or mean_abs_advantage "
+                       "(grpo)"));
+  }
+  return p;
+}
+const std::vector<Param<Config>>& params(bool with_signal) {
+  static const std::vector<Param<Config>> with = erts_params(true), without = erts_params(false);
+  return with_signal ? with : without;
 }
 }  // namespace
 
-ErtsTemperature::Config ErtsTemperature::Config::from(const ParamSet& p) {
-  Config c;
-  c.tau_min = p.get_double("tau_min");
-  c.tau_max = p.get_double("tau_max");
-  c.kappa = p.get_double("kappa");
-  c.window = static_cast<int>(p.get_int("window"));
-  // The aliases have no `signal` key: their factory sets the signal they fix.
-  if (p.has("signal")) c.signal = parse_signal(p.get_string("signal"));
-  return c;
+Config ErtsTemperature::Config::from(const ParamSet& p) {
+  return config_of(params(p.has("signal")), p);
 }
 
 ErtsTemperature::ErtsTemperature(const Config& c)
@@ -60,7 +63,7 @@ ComponentInfo ErtsTemperature::info() {
   i.name = "erts";
   i.doc = "ERTS (Eq. 1): tau = tau_min + (tau_max - tau_min) d / (d + kappa), d the mean of "
           "the last `window` signals";
-  i.schema = erts_schema(true);
+  i.schema = schema_of(params(true));
   i.needs = [](const ParamSet& p) { return std::vector<std::string>{p.get_string("signal")}; };
   i.check = [](const ParamSet& p) { check_tau_range(p, "temperature erts"); };
   return i;
@@ -71,7 +74,7 @@ ComponentInfo ErtsTemperature::alias_info(const std::string& name, const std::st
   i.role = "temperature";
   i.name = name;
   i.doc = "erts with signal " + signal + " (paper Sec. 3.2)";
-  i.schema = erts_schema(false);
+  i.schema = schema_of(params(false));
   i.needs = [signal](const ParamSet&) { return std::vector<std::string>{signal}; };
   i.alias_of = "erts";
   i.check = [name](const ParamSet& p) { check_tau_range(p, "temperature " + name); };

@@ -6,17 +6,23 @@
 #include "components/roles.hpp"
 #include "components/temperature/tau_range.hpp"
 #include "core/error.hpp"
-#include "core/spec_builders.hpp"
 
 namespace erts {
 
-ErtsPerStateTemperature::Config ErtsPerStateTemperature::Config::from(const ParamSet& p) {
-  Config c;
-  c.tau_min = p.get_double("tau_min");
-  c.tau_max = p.get_double("tau_max");
-  c.kappa = p.get_double("kappa");
-  return c;
+namespace {
+using Config = ErtsPerStateTemperature::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      tau_min_param(&Config::tau_min), tau_max_param(&Config::tau_max),
+      param(&Config::kappa, "kappa",
+            "u at which tau(s) is mid-range, in chained-error units (RMS "
+            "over the policy's observation dims); no paper value")
+          .above(0.0)};
+  return p;
 }
+}  // namespace
+
+Config ErtsPerStateTemperature::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 ComponentInfo ErtsPerStateTemperature::info() {
   ComponentInfo i;
@@ -24,11 +30,7 @@ ComponentInfo ErtsPerStateTemperature::info() {
   i.name = "erts_per_state";
   i.doc = "per-state ERTS: tau(s) = tau_min + (tau_max - tau_min) u(s) / (u(s) + kappa), u the "
           "uncertainty role's estimate of the world model's H-step chained error at s";
-  i.schema = {tau_min_spec(), tau_max_spec(),
-              spec::real("kappa", "1.0",
-                         "u at which tau(s) is mid-range, in chained-error units (RMS over the "
-                         "policy's observation dims); no paper value")
-                  .above(0.0)};
+  i.schema = schema_of(params());
   i.needs = [](const ParamSet&) { return std::vector<std::string>{"uncertainty", "per_state"}; };
   i.check = [](const ParamSet& p) { check_tau_range(p, "temperature erts_per_state"); };
   return i;

@@ -1,7 +1,5 @@
 #include "components/temperature/linear_anneal.hpp"
 
-#include "core/spec_builders.hpp"
-
 namespace erts {
 
 ComponentInfo LinearAnnealTemperature::info() {
@@ -10,8 +8,7 @@ ComponentInfo LinearAnnealTemperature::info() {
   i.name = "linear_anneal";
   i.doc = "tau linear from tau_start to tau_end in the agent's schedule progress "
           "(dqn: (t - learning_starts) / budget)";
-  i.schema = {spec::real("tau_start", "2.0", "tau at progress 0; default: paper Table 1").above(0.0),
-              spec::real("tau_end", "0.1", "tau at progress 1; default: paper Table 1").above(0.0)};
+  i.schema = schema();
   return i;
 }
 

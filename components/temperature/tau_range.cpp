@@ -1,19 +1,8 @@
 #include "components/temperature/tau_range.hpp"
 
-#include "core/spec_builders.hpp"
 #include "core/error.hpp"
 
 namespace erts {
-
-ParamSpec tau_min_spec() {
-  return spec::real("tau_min", "0.1", "lowest tau; default: paper Table 1's range [0.1, 2.0]")
-      .above(0.0);
-}
-
-ParamSpec tau_max_spec() {
-  return spec::real("tau_max", "2.0", "highest tau; default: paper Table 1's range [0.1, 2.0]")
-      .above(0.0);
-}
 
 void check_tau_range(const ParamSet& p, std::string_view owner) {
   const double lo = p.get_double("tau_min"), hi = p.get_double("tau_max");

@@ -4,18 +4,32 @@
 
 #include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
+#include "core/config_fields.hpp"
 #include "core/error.hpp"
-#include "core/spec_builders.hpp"
 
 namespace erts {
 
+namespace {
+const std::vector<Param<MlpTorso::Config>>& mlp_torso_params() {
+  static const std::vector<Param<MlpTorso::Config>> p = {
+      param(&MlpTorso::Config::width, "width",
+            "units per hidden layer; default: SB3 net_arch [64, 64]")
+          .at_least(1),
+      param(&MlpTorso::Config::depth, "depth", "hidden layers; default: SB3 net_arch [64, 64]")
+          .at_least(0),
+      choice(&MlpTorso::Config::activation, "activation", nn::activation_choices(),
+             "hidden activation; default relu (SB3 DQN, CleanRL dqn.py)"),
+      param(&MlpTorso::Config::widths, "widths",
+            "one width per hidden layer, in place of width and depth (CleanRL "
+            "dqn.py's Q-network: [120, 84]); default: width x depth")
+          .at_least(1)
+          .not_in_id_at_default()};
+  return p;
+}
+}  // namespace
+
 MlpTorso::Config MlpTorso::Config::from(const ParamSet& p) {
-  Config c;
-  c.width = static_cast<int>(p.get_int("width"));
-  c.depth = static_cast<int>(p.get_int("depth"));
-  c.activation = nn::activation_from_name(p.get_string("activation"));
-  for (const auto w : p.get_int_list("widths")) c.widths.push_back(static_cast<int>(w));
-  return c;
+  return config_of(mlp_torso_params(), p);
 }
 
 nn::MLPConfig MlpTorso::network(int in, int out) const {
@@ -36,17 +50,7 @@ ComponentInfo MlpTorso::info() {
   i.role = "torso";
   i.name = "mlp";
   i.doc = "fully connected torso: depth layers of width units (orthogonal init, CleanRL)";
-  i.schema = {spec::integer("width", "64", "units per hidden layer; default: SB3 net_arch [64, 64]")
-                  .at_least(1),
-              spec::integer("depth", "2", "hidden layers; default: SB3 net_arch [64, 64]")
-                  .at_least(0),
-              spec::choice("activation", "relu", {"relu", "tanh"},
-                           "hidden activation; default relu (SB3 DQN, CleanRL dqn.py)"),
-              spec::int_list("widths", "[]",
-                             "one width per hidden layer, in place of width and depth (CleanRL "
-                             "dqn.py's Q-network: [120, 84]); default: width x depth")
-                  .at_least(1)
-                  .not_in_id_at_default()};
+  i.schema = schema_of(mlp_torso_params());
   i.check = [](const ParamSet& p) {
     if (!p.was_given("widths")) return;
     for (const char* k : {"width", "depth"})
@@ -57,12 +61,24 @@ ComponentInfo MlpTorso::info() {
   return i;
 }
 
+namespace {
+const std::vector<Param<LstmTorso::Config>>& lstm_torso_params() {
+  static const std::vector<Param<LstmTorso::Config>> p = {
+      param(&LstmTorso::Config::hidden, "hidden",
+            "LSTM units; default: CleanRL ppo_atari_lstm.py (128)")
+          .at_least(1),
+      param(&LstmTorso::Config::bptt, "bptt",
+            "truncated BPTT length in steps (0: the whole rollout, as CleanRL)")
+          .at_least(0),
+      param(&LstmTorso::Config::shared_critic, "shared_critic",
+            "actor and critic share the LSTM (CleanRL); false gives the critic its own"),
+  };
+  return p;
+}
+}  // namespace
+
 LstmTorso::Config LstmTorso::Config::from(const ParamSet& p) {
-  Config c;
-  c.hidden = static_cast<int>(p.get_int("hidden"));
-  c.bptt = static_cast<int>(p.get_int("bptt"));
-  c.shared_critic = p.get_bool("shared_critic");
-  return c;
+  return config_of(lstm_torso_params(), p);
 }
 
 ComponentInfo LstmTorso::info() {
@@ -70,24 +86,26 @@ ComponentInfo LstmTorso::info() {
   i.role = "torso";
   i.name = "lstm";
   i.doc = "one LSTM layer (recurrent PPO as CleanRL's ppo_atari_lstm.py); linear heads on top";
-  i.schema = {
-      spec::integer("hidden", "128", "LSTM units; default: CleanRL ppo_atari_lstm.py (128)")
-          .at_least(1),
-      spec::integer("bptt", "0",
-                    "truncated BPTT length in steps (0: the whole rollout, as CleanRL)")
-          .at_least(0),
-      spec::boolean("shared_critic", "true",
-                    "actor and critic share the LSTM (CleanRL); false gives the critic its own"),
-  };
+  i.schema = schema_of(lstm_torso_params());
   i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kRecurrentTorso)}; };
   return i;
 }
 
+namespace {
+const std::vector<Param<ConvTorso::Config>>& conv_torso_params() {
+  static const std::vector<Param<ConvTorso::Config>> p = {
+      param(&ConvTorso::Config::features, "features",
+            "units of the dense layer; default: Nature DQN (512)")
+          .at_least(1),
+      param(&ConvTorso::Config::scale, "scale",
+            "input multiplier; default 1/255 (CleanRL ppo_atari.py: x / 255.0)")
+          .above(0)};
+  return p;
+}
+}  // namespace
+
 ConvTorso::Config ConvTorso::Config::from(const ParamSet& p) {
-  Config c;
-  c.features = static_cast<int>(p.get_int("features"));
-  c.scale = p.get_double("scale");
-  return c;
+  return config_of(conv_torso_params(), p);
 }
 
 nn::ConvConfig ConvTorso::network(const std::vector<int>& shape, const std::string& where) const {
@@ -114,11 +132,7 @@ ComponentInfo ConvTorso::info() {
   i.name = "conv";
   i.doc = "Nature-DQN conv encoder (32 8x8/4, 64 4x4/2, 64 3x3/1, dense; ReLU) for H x W x C images, "
           "shared by linear actor and critic heads (CleanRL ppo_atari.py)";
-  i.schema = {spec::integer("features", "512", "units of the dense layer; default: Nature DQN (512)")
-                  .at_least(1),
-              spec::real("scale", "0.00392156862745098",
-                         "input multiplier; default 1/255 (CleanRL ppo_atari.py: x / 255.0)")
-                  .above(0)};
+  i.schema = schema_of(conv_torso_params());
   return i;
 }
 

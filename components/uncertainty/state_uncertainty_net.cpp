@@ -5,20 +5,26 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/spec_builders.hpp"
+#include "core/config_fields.hpp"
 
 namespace erts {
 
-StateUncertaintyNet::Config StateUncertaintyNet::Config::from(const ParamSet& p) {
-  Config c;
-  c.width = static_cast<int>(p.get_int("width"));
-  c.depth = static_cast<int>(p.get_int("depth"));
-  c.activation = nn::activation_from_name(p.get_string("activation"));
-  c.lr = p.get_double("lr");
-  c.epochs = static_cast<int>(p.get_int("epochs"));
-  c.batch_size = static_cast<int>(p.get_int("batch_size"));
-  return c;
+namespace {
+using Config = StateUncertaintyNet::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::width, "width", "units per hidden layer").at_least(1),
+      param(&Config::depth, "depth", "hidden layers").at_least(0),
+      choice(&Config::activation, "activation", nn::activation_choices(), "hidden activation"),
+      param(&Config::lr, "lr", "Adam learning rate (Adam's default)").above(0.0),
+      param(&Config::epochs, "epochs", "passes over the rollout's states per rollout").at_least(1),
+      param(&Config::batch_size, "batch_size", "states per Adam step").at_least(1),
+  };
+  return p;
 }
+}  // namespace
+
+Config StateUncertaintyNet::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 ComponentInfo StateUncertaintyNet::info() {
   ComponentInfo i;
@@ -26,14 +32,7 @@ ComponentInfo StateUncertaintyNet::info() {
   i.name = "state_uncertainty_net";
   i.doc = "MLP u(s) = softplus(z(s)) regressing the world model's chained error from s alone "
           "(squared error), trained each rollout on the rollout's states";
-  i.schema = {
-      spec::integer("width", "64", "units per hidden layer").at_least(1),
-      spec::integer("depth", "2", "hidden layers").at_least(0),
-      spec::choice("activation", "relu", {"relu", "tanh"}, "hidden activation"),
-      spec::real("lr", "1e-3", "Adam learning rate (Adam's default)").above(0.0),
-      spec::integer("epochs", "2", "passes over the rollout's states per rollout").at_least(1),
-      spec::integer("batch_size", "256", "states per Adam step").at_least(1),
-  };
+  i.schema = schema_of(params());
   i.needs = [](const ParamSet&) { return std::vector<std::string>{"world_model"}; };
   i.provides = [](const ParamSet&) { return std::vector<std::string>{"uncertainty"}; };
   return i;

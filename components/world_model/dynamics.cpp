@@ -5,27 +5,34 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/spec_builders.hpp"
+#include "core/config_fields.hpp"
 
 namespace erts {
 
 namespace {
 constexpr double kPrioEps = 1e-3;  // added to a priority so that no transition starves
+
+using Config = DynamicsModel::Config;
+const std::vector<Param<Config>>& params() {
+  static const std::vector<Param<Config>> p = {
+      param(&Config::width, "width", "units per hidden layer").at_least(1),
+      param(&Config::depth, "depth", "hidden layers (0: one affine map)").at_least(0),
+      choice(&Config::activation, "activation", nn::activation_choices(), "hidden activation"),
+      param(&Config::lr, "lr", "Adam learning rate (Adam's default)").above(0.0),
+      param(&Config::epochs, "epochs", "samples drawn per rollout, in rollout sizes").at_least(1),
+      param(&Config::batch_size, "batch_size", "transitions per Adam step").at_least(1),
+      param(&Config::horizon, "horizon", "H: steps of the chained error (the paper, Sec. 6)")
+          .at_least(1),
+      param(&Config::prioritized, "prioritized",
+            "sample training transitions proportional to the model's own last error "
+            "(independent of the policy's replay role)"),
+      param(&Config::rollouts, "rollouts", "rollouts of transitions kept for training").at_least(1),
+  };
+  return p;
+}
 }  // namespace
 
-DynamicsModel::Config DynamicsModel::Config::from(const ParamSet& p) {
-  Config c;
-  c.width = static_cast<int>(p.get_int("width"));
-  c.depth = static_cast<int>(p.get_int("depth"));
-  c.activation = nn::activation_from_name(p.get_string("activation"));
-  c.lr = p.get_double("lr");
-  c.epochs = static_cast<int>(p.get_int("epochs"));
-  c.batch_size = static_cast<int>(p.get_int("batch_size"));
-  c.horizon = static_cast<int>(p.get_int("horizon"));
-  c.prioritized = p.get_bool("prioritized");
-  c.rollouts = static_cast<int>(p.get_int("rollouts"));
-  return c;
-}
+Config DynamicsModel::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
 ComponentInfo DynamicsModel::info() {
   ComponentInfo i;
@@ -34,20 +41,7 @@ ComponentInfo DynamicsModel::info() {
   i.doc = "MLP predicting s' - s from (s, a), trained each rollout on the last `rollouts` "
           "rollouts; its signal is the H-step chained prediction error (mean over the chain of "
           "the RMS over state dims, in the policy's observation units)";
-  i.schema = {
-      spec::integer("width", "128", "units per hidden layer").at_least(1),
-      spec::integer("depth", "2", "hidden layers (0: one affine map)").at_least(0),
-      spec::choice("activation", "relu", {"relu", "tanh"}, "hidden activation"),
-      spec::real("lr", "1e-3", "Adam learning rate (Adam's default)").above(0.0),
-      spec::integer("epochs", "2", "samples drawn per rollout, in rollout sizes").at_least(1),
-      spec::integer("batch_size", "256", "transitions per Adam step").at_least(1),
-      spec::integer("horizon", "5", "H: steps of the chained error (the paper, Sec. 6)")
-          .at_least(1),
-      spec::boolean("prioritized", "true",
-                    "sample training transitions proportional to the model's own last error "
-                    "(independent of the policy's replay role)"),
-      spec::integer("rollouts", "4", "rollouts of transitions kept for training").at_least(1),
-  };
+  i.schema = schema_of(params());
   i.provides = [](const ParamSet&) { return std::vector<std::string>{"world_model"}; };
   return i;
 }

@@ -1,8 +1,8 @@
-// A component's defaults are written twice today: as its Config struct's member initialisers
-// (what code that builds a Config by hand gets: tests, benchmarks, a component's own helpers)
-// and as its schema's default strings (what a manifest that leaves the key out gets, what enters
-// the canonical configuration and the trial id). This checks that the two say the same for every
-// component with a Config: Config::from(the schema's defaults) == Config{}.
+// A component's parameters are declared once (core/config_fields.hpp): each key is bound to
+// a member of its Config, and the schema's default text is printed from that member's
+// initialiser. This checks, for every component with a Config, that the text reads back as the
+// member: Config::from(the schema's defaults) == Config{}, so a manifest that leaves a key out
+// runs what code that builds a Config by hand (tests, benchmarks) runs.
 #include <gtest/gtest.h>
 
 #include <string>
