@@ -1,8 +1,9 @@
-// PPO with torso conv on CarRacing-v3's pixels (96 x 96 x 3, render fast), with a fixed
-// temperature and with per-state ERTS on the encoder's latent: short trials run, their curves
-// and parameters are finite, and a second run, checkpointing every iteration and killed once a
-// checkpoint exists, resumes to the first run's digests (the encoder and its Adam state, the
-// latent world model and uncertainty net are in the checkpoint; the trial the kill does not
+// PPO with torso conv on CarRacing-v3's pixels (render fast, grayscale, resized to 48 x 48: a
+// twelfth of the full 96 x 96 x 3 frame, so the test stays short under the sanitizers), with a
+// fixed temperature and with per-state ERTS on the encoder's latent: short trials run, their
+// curves and parameters are finite, and a second run, checkpointing every iteration and killed
+// once a checkpoint exists, resumes to the first run's digests (the encoder and its Adam state,
+// the latent world model and uncertainty net are in the checkpoint; the trial the kill does not
 // reach runs whole). A torso conv on a flat observation is refused with the env's shape.
 #include <gtest/gtest.h>
 
@@ -20,7 +21,7 @@ using erts_test::q;
 
 const char* kManifest = R"(study: ppo-conv
 base:
-  env: {id: CarRacing-v3, render: fast}
+  env: {id: CarRacing-v3, render: fast, grayscale: true, resize: 48}
   agent: {type: ppo, num_envs: 2, num_steps: 64, num_minibatches: 4, update_epochs: 2}
   torso: {type: conv, features: 64}
   budget: {env_steps: 512}
@@ -136,7 +137,7 @@ TEST(PpoConv, NormalisedPixelsAreRefused) {
 TEST(PpoConv, AFlatObservationIsRefused) {
   expect_refused("ppo_conv_flat",
                  [](std::string& t) {
-                   const std::string env = "CarRacing-v3, render: fast";
+                   const std::string env = "CarRacing-v3, render: fast, grayscale: true, resize: 48";
                    t.replace(t.find(env), env.size(), "CartPole-v1");
                  },
                  "torso conv needs image observations (a Box of shape H x W x C), got 1 dimension(s)");
