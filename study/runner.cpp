@@ -138,6 +138,8 @@ class RunnerContext final : public TrialContext {
     w.add_int("runner/trial_seed", static_cast<std::int64_t>(trial_.seed));
     w.add_int("runner/next_eval", next_eval_);
     w.add_int("runner/env_steps", env_steps_);
+    const double wall = wall_s();
+    w.add("runner/wall_s", std::span<const double>(&wall, 1));
     w.add_int("runner/eval_seeded", eval_seeded_ ? 1 : 0);
     if (eval_gen_) w.add("runner/eval_gen", std::span<const std::int64_t>(eval_gen_->save()));
     // The eval env's generator: its own, or (no evaluation yet since a resume) the one restored,
@@ -156,6 +158,7 @@ class RunnerContext final : public TrialContext {
       throw TrialFailure("checkpoint of another trial (seed differs)");
     next_eval_ = r.read_int("runner/next_eval");
     env_steps_ = r.read_int("runner/env_steps");
+    if (r.has("runner/wall_s")) r.read("runner/wall_s", std::span<double>(&resumed_wall_s_, 1));
     std::fprintf(stderr, "erts: %s seed %llu resumes from its checkpoint at %lld env steps\n",
                  trial_.cell->label.c_str(), static_cast<unsigned long long>(trial_.seed),
                  static_cast<long long>(env_steps_));
@@ -189,9 +192,15 @@ class RunnerContext final : public TrialContext {
     }
   }
 
+  // The trial's wall time so far: this run's and, for a trial resumed from a checkpoint, the
+  // runs' before it (the checkpoint carries theirs).
+  double wall_s() const {
+    return resumed_wall_s_ + std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+
   void check_wall() const {
     if (budget_.wall_s <= 0) return;
-    double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double s = wall_s();
     if (s > budget_.wall_s)
       throw TrialFailure("wall-time limit exceeded: " + format_double(s) + " s > budget.wall_s " +
                          format_double(budget_.wall_s));
@@ -271,6 +280,7 @@ class RunnerContext final : public TrialContext {
   TrialConfig config_;  // the cell's, with its agent's role defaults
   Budget budget_;
   Clock::time_point start_;
+  double resumed_wall_s_ = 0;  // the wall time of the runs before a resume
   const RunTrialOptions& opts_;
   Clock::time_point last_checkpoint_;
   bool agent_checkpoints_ = false;  // the agent has asked checkpoint_due(): it checkpoints
@@ -430,7 +440,7 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
       params.clear();
     }
   }
-  r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  r.wall_s = ctx ? ctx->wall_s() : std::chrono::duration<double>(Clock::now() - start).count();
   if (ctx) {
     r.log = std::move(ctx->log());
     r.env_steps = ctx->env_steps();

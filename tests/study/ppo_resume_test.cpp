@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <fstream>
 #include <map>
 #include <string>
@@ -146,6 +147,38 @@ eval: {every: 0}
 metrics: [final(episode_return)]
 )";
 
+// The checkpoint at `path` rewritten with its double entry `key` set to `value` (every other
+// entry as it was, whatever its type).
+void set_checkpoint_double(const fs::path& path, const std::string& key, double value) {
+  const erts::nn::CheckpointReader r(path.string());
+  erts::nn::CheckpointWriter w;
+  for (const auto& n : r.names()) {
+    const std::size_t k = r.size(n);
+    if (n == key) {
+      w.add(n, std::span<const double>(&value, 1));
+      continue;
+    }
+    try {
+      std::vector<float> v(k);
+      r.read(n, std::span<float>(v));
+      w.add(n, std::span<const float>(v));
+      continue;
+    } catch (const erts::nn::CheckpointError&) {
+    }
+    try {
+      std::vector<double> v(k);
+      r.read(n, std::span<double>(v));
+      w.add(n, std::span<const double>(v));
+      continue;
+    } catch (const erts::nn::CheckpointError&) {
+    }
+    std::vector<std::int64_t> v(k);
+    r.read(n, std::span<std::int64_t>(v));
+    w.add(n, std::span<const std::int64_t>(v));
+  }
+  w.write(path.string());
+}
+
 TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
   const fs::path dir = erts_test::fresh_dir("ppo_stop");
   const fs::path manifest = manifest_run_unbroken(dir, kStopManifest);
@@ -200,6 +233,12 @@ TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
   EXPECT_EQ(checkpoints, 1u) << "dqn writes no checkpoint";
   EXPECT_EQ(erts_test::stored_rows(b), 0u) << "a stopped trial is neither done nor failed";
 
+  // The checkpoint carries the trial's wall time so far, and the resumed trial's stored wall
+  // time counts it: made 10^5 s here, so that the rerun's own seconds cannot account for it.
+  double wall_before = 0;
+  last.read("runner/wall_s", std::span<double>(&wall_before, 1));
+  EXPECT_GT(wall_before, 0.0);
+  set_checkpoint_double(*ckpt, "runner/wall_s", 1e5);
   const auto rest = erts_test::run_erts("run " + erts_test::q(manifest.string()) + " --out " +
                                         erts_test::q(b) + " --jobs 2 --checkpoint-every 1000");
   ASSERT_EQ(rest.rc, 0) << rest.err;
@@ -207,6 +246,10 @@ TEST(PpoResume, SigintWritesALastCheckpointAndTheRerunResumesFromIt) {
                           std::to_string(final_steps) + " env steps"),
             std::string::npos) << rest.err;
   EXPECT_EQ(erts_test::digests(a), erts_test::digests(b));
+  for (const auto& t : erts::study::load_results(b).trials) {
+    if (t.cell != "ppo mlp") continue;
+    EXPECT_GE(t.wall_s, 1e5) << "the resumed trial's wall time is its last run's only";
+  }
   fs::remove_all(dir);
 }
 
