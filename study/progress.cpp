@@ -79,7 +79,9 @@ void Progress::finished(const TrialResult& r) {
     out_ << headline(r) << "  digest " << r.digest;
   else
     out_ << r.error;
-  out_ << "\n";
+  const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+  out_ << "  (" << clock_text(elapsed) << " elapsed, ETA "
+       << clock_text(elapsed / double(done_) * double(total_ - done_)) << ")\n";
   out_.flush();
 }
 

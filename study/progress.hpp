@@ -1,7 +1,8 @@
 // Progress of `erts run` on stderr. On a terminal: one bar redrawn in place (trials done /
 // total, running, elapsed, ETA, env steps/s, the latest finished trial and its headline
 // metric), cut to the terminal's width (TIOCGWINSZ, else $COLUMNS, else 80) so that it never
-// wraps. Otherwise (CI logs, pipes): one plain line per finished trial.
+// wraps. Otherwise (CI logs, pipes, a Slurm job's output): one plain line per finished trial,
+// ending with the elapsed time and the ETA.
 #pragma once
 #include <chrono>
 #include <cstdint>

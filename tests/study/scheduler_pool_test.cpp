@@ -215,6 +215,27 @@ TEST(SchedulerPool, StoredParametersReproduceTheDigest) {
   for (const auto& t : old.trials) EXPECT_FALSE(t.params_stored);
 }
 
+// Off a terminal (a log, a Slurm job's output) each finished trial is one line that ends with
+// the elapsed time and the ETA, so that a tail of the log says how long the rest will take.
+TEST(SchedulerPool, ProgressLinesInALogEndWithTheEta) {
+  std::ostringstream sink;
+  study::Progress p(sink, false, 4, 1);
+  TrialResult r;
+  r.cell = "ppo";
+  r.seed = 0;
+  r.status = "done";
+  r.env_steps = 2048;
+  r.digest = "0123456789abcdef";
+  p.finished(r);
+  const std::string out = sink.str();
+  EXPECT_NE(out.find("erts: 4 trial(s) to run, 1 already done (skipped)\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("[1/4] done   ppo seed 0"), std::string::npos) << out;
+  const auto eta = out.find(" elapsed, ETA ");
+  ASSERT_NE(eta, std::string::npos) << out;
+  EXPECT_NE(out.find(")\n", eta), std::string::npos) << out;
+  EXPECT_EQ(out.find("--:--", eta), std::string::npos) << "one trial done gives an ETA: " << out;
+}
+
 // The progress bar fits the terminal: never wider than width - 1 columns (counting a UTF-8
 // label's characters), the counts and ETA kept, env steps/s shown once a trial is done.
 TEST(SchedulerPool, ProgressBarFitsTheTerminal) {
