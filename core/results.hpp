@@ -35,7 +35,8 @@ struct TrialResult {
 // A trial that has not finished but left a checkpoint (study/unfinished.hpp reads them): its
 // curves so far, shown by the report apart from the finished trials.
 struct UnfinishedTrial {
-  TrialResult trial;            // status "unfinished"; log: the curves so far; env_steps so far
+  TrialResult trial;            // status "unfinished"; log, env_steps, wall_s: so far (wall_s 0
+                                // from a checkpoint that does not carry it)
   std::string checkpoint_path;  // DIR/checkpoints/<id>/latest.ckpt
   std::string written_utc;      // the checkpoint file's modification time, ISO 8601 UTC
 };

@@ -99,9 +99,9 @@ void write_unfinished(const StudyResults& r, const ReportSpec& spec, const std::
         "(`DIR/checkpoints/<trial>/latest.ckpt`): the curves so far, not final results, and "
         "none of it is in the tables above. `erts run` with the same manifest and `--out` "
         "resumes them from these checkpoints.\n\n";
-  md << "| cell | seed | trial | env steps so far | episodes so far | checkpoint written |";
+  md << "| cell | seed | trial | env steps so far | episodes so far | checkpoint written | wall s so far |";
   for (const Metric& m : metrics) md << " " << md_escape(m.text()) << " |";
-  md << "\n|:--|--:|:--|--:|--:|:--|";
+  md << "\n|:--|--:|:--|--:|--:|:--|--:|";
   for (std::size_t i = 0; i < metrics.size(); ++i) md << "--:|";
   md << "\n";
   for (const UnfinishedTrial& u : r.unfinished) {
@@ -110,7 +110,8 @@ void write_unfinished(const StudyResults& r, const ReportSpec& spec, const std::
     if (!ep || ep->empty()) ep = t.log.find("length");
     md << "| " << md_escape(t.cell) << " | " << t.seed << " | `" << t.trial_id << "` | " << t.env_steps
        << " | " << (ep ? std::to_string(ep->y.size()) : std::string("n/a")) << " | "
-       << md_escape(u.written_utc) << " |";
+       << md_escape(u.written_utc) << " | " << (t.wall_s > 0 ? fixed(t.wall_s, 1) : std::string("n/a"))
+       << " |";
     for (const Metric& m : metrics) {
       const int digits = default_digits(m);  // as a table has it, but a final value to 1 place
       md << " " << fixed(evaluate(m, t.log), digits == 3 ? 1 : digits) << " |";

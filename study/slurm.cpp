@@ -712,7 +712,9 @@ int status(const std::string& dir, std::ostream& out, std::ostream& err) {
       const auto* ret = u.trial.log.find("return");
       out << "  " << u.trial.cell << " seed " << u.trial.seed << " (" << u.trial.trial_id
           << "): " << u.trial.env_steps << " env steps, " << (ret ? ret->y.size() : 0)
-          << " episodes, checkpoint written " << u.written_utc << "\n";
+          << " episodes, checkpoint written " << u.written_utc;
+      if (u.trial.wall_s > 0) out << ", " << static_cast<long long>(u.trial.wall_s + 0.5) << " s of wall time so far";
+      out << "\n";
     }
   }
   // sacct (only with accounting: slurmdbd) says how finished tasks ended.

@@ -70,6 +70,7 @@ std::vector<UnfinishedTrial> load_unfinished(const std::string& dir,
         throw std::runtime_error("trial.json names trial " + t.trial_id + ", not its directory's");
       const nn::CheckpointReader r(ckpt.string());
       t.env_steps = r.read_int("runner/env_steps");
+      if (r.has("runner/wall_s")) r.read("runner/wall_s", std::span<double>(&t.wall_s, 1));
       for (const std::string& n : r.names()) {
         if (n.rfind("log/", 0) != 0 || n.size() < 6 || n.compare(n.size() - 2, 2, "/x") != 0) continue;
         const std::string name = n.substr(4, n.size() - 6);

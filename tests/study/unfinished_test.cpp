@@ -112,6 +112,9 @@ TEST(Unfinished, AKilledTrialIsReportedFromItsCheckpointUntilResumed) {
   const std::string row = "| Long run | 0 | `" + meta.at("trial_id").get<std::string>() + "` | " +
                           std::to_string(steps) + " | " + std::to_string(episodes) + " | ";
   EXPECT_NE(md.find(row), std::string::npos) << md;
+  // The checkpoint's wall time so far, in the row after the checkpoint's time.
+  EXPECT_GT(u[0].trial.wall_s, 0.0);
+  EXPECT_NE(md.find(" | wall s so far |"), std::string::npos) << md;
   EXPECT_NE(md.find("(unfinished trials, so far)"), std::string::npos) << md;
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
     EXPECT_NE(md.find("](plots/unfinished_"), std::string::npos) << md;
@@ -127,6 +130,7 @@ TEST(Unfinished, AKilledTrialIsReportedFromItsCheckpointUntilResumed) {
                         " episodes, checkpoint written "),
             std::string::npos)
       << st.out;
+  EXPECT_NE(st.out.find(" s of wall time so far\n"), std::string::npos) << st.out;
 
   // A corrupt checkpoint is skipped with a warning naming it, and the report still writes.
   {
