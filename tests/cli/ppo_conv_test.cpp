@@ -78,7 +78,7 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
   fs::remove_all(dir);
 }
 
-// DQN with torso conv on CarRacing-v3's discrete actions (64 x 64 grayscale, render fast): the
+// DQN with torso conv on CarRacing-v3's discrete actions (48 x 48 grayscale, render fast): the
 // encoder and its target copy train, deterministically.
 TEST(DqnConv, RunsDeterministically) {
   const fs::path dir = erts_test::fresh_dir("dqn_conv");
@@ -86,7 +86,7 @@ TEST(DqnConv, RunsDeterministically) {
   const std::string m = (dir / "m.yaml").string();
   std::ofstream(m) << R"(study: dqn-conv
 base:
-  env: {id: CarRacing-v3, continuous: false, render: fast, grayscale: true, resize: 64, frame_stack: 2}
+  env: {id: CarRacing-v3, continuous: false, render: fast, grayscale: true, resize: 48, frame_stack: 2}
   agent: {type: dqn, learning_starts: 200, batch: 16, target_update: 100, train_freq: 4}
   torso: {type: conv, features: 64}
   replay: {type: uniform, capacity: 1000}
