@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "components/registry.hpp"
@@ -177,6 +178,46 @@ TEST(TrialId, TrialsThatShareAnIdTrainToTheSameDigest) {
     EXPECT_NE(relu.second, omitted.second);
     for (const char* d : {"omitted", "mlp", "tanh", "relu"}) fs::remove_all(dir / d);
   }
+  fs::remove_all(dir);
+}
+
+// Every agent's role defaults, read from its registration, written out in full: the same trial
+// id and the same digest as the manifest that leaves them out. An agent that declares role
+// defaults needs a base here, so a new one is covered by this test or fails it.
+TEST(TrialId, EveryAgentsRoleDefaultsWrittenOutTrainToTheSameDigest) {
+  const std::map<std::string, const char*> bases = {{"ppo", kPpo}, {"grpo", kGrpo}};
+  const auto& reg = component_registry();
+  const fs::path dir = erts_test::fresh_dir("trial_id_role_defaults");
+  fs::create_directories(dir);
+  auto run = [&](const std::string& name, const std::string& base) {
+    const fs::path m = dir / (name + ".yaml");
+    std::ofstream(m) << "study: trial-id\nbase:\n" << base
+                     << "design: {type: variants, variants: {only: {}}}\nseeds: 1\n"
+                        "eval: {every: 0}\nmetrics: [final(episode_return)]\n";
+    const auto r = erts_test::run_erts("run " + erts_test::q(m.string()) + " --out " +
+                                       erts_test::q((dir / name).string()) + " --jobs 1");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    const auto t = study::load_results((dir / name).string()).trials;
+    EXPECT_EQ(t.size(), 1u);
+    return t.empty() ? std::pair<std::string, std::string>{} : std::pair{t[0].trial_id, t[0].digest};
+  };
+  int agents = 0;
+  for (const std::string& agent : reg.names("agent")) {
+    const ComponentInfo& info = reg.info("agent", agent);
+    if (info.role_defaults.empty()) continue;
+    ++agents;
+    ASSERT_TRUE(bases.count(agent)) << "agent " << agent << " declares role defaults: give it a base here";
+    std::string written = bases.at(agent);
+    for (const auto& [role, d] : info.role_defaults) {
+      written += "  " + role + ": {type: " + d.type;
+      for (const auto& [k, v] : d.params) written += ", " + k + ": " + v;
+      written += "}\n";
+    }
+    SCOPED_TRACE(agent + ", written out:\n" + written);
+    const auto omitted = run(agent + "_omitted", bases.at(agent));
+    EXPECT_EQ(run(agent + "_written", written), omitted);
+  }
+  EXPECT_GE(agents, 2);
   fs::remove_all(dir);
 }
 
