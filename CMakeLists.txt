@@ -321,10 +321,14 @@ set_tests_properties(slurm_backend_test PROPERTIES FIXTURES_REQUIRED slurm LABEL
                      COST 1000)
 
 # tests/box2d/car_racing_test.cpp decodes Gymnasium's recorded CarRacing frames (PNG).
-# tests/reports read the plots they render (tests/reports/png_ink.hpp).
+# tests/reports read the plots they render, tests/committed the plots under docs/
+# (tests/reports/png_ink.hpp).
 find_package(PNG REQUIRED)
 target_link_libraries(box2d_tests PRIVATE PNG::PNG)
 target_link_libraries(reports_tests PRIVATE PNG::PNG)
+if(TARGET committed_tests)
+  target_link_libraries(committed_tests PRIVATE PNG::PNG)
+endif()
 
 # tests/box2d/box2d23_interpose_test.cpp also checks the erts executable's dynamic bindings.
 add_dependencies(box2d_tests erts)

@@ -414,7 +414,8 @@ std::vector<PlotOutput> write_effects_plots(const EffectsResult& e, const Effect
        << " using 1:3:4:5 with yerrorbars pt 0 lw 1.5 lc rgb \"black\"\n";
     finish(o, name, gp.str());
   }
-  {  // Half-normal plot
+  {  // Half-normal plot: the five largest effects labelled, to the left of their points (they
+     // are the rightmost, and a label to their right would run off the canvas)
     const std::string name = stem + "_halfnormal";
     PlotOutput o{name + ".png", "Half-normal plot of the effects on " + e.metric, ""};
     std::ofstream dat(fs::path(dir) / (name + ".dat"));
@@ -432,7 +433,7 @@ std::vector<PlotOutput> write_effects_plots(const EffectsResult& e, const Effect
        << "set xlabel \"half-normal quantile\"\nset ylabel " << gq("|effect| on " + e.metric) << "\n"
        << "set offsets graph 0.02, graph 0.1, graph 0.1, graph 0.02\n"
        << "plot " << gq(name + ".dat") << " using 1:2 with points pt 7 ps 1.2 lc 1, \\\n     " << gq(name + ".dat")
-       << " using 1:2:3 with labels offset 1.2,0.4 left font \",9\"\n";
+       << " using 1:2:3 with labels offset -1.2,0.4 right font \",9\"\n";
     finish(o, name, gp.str());
   }
   // Interaction plots of the strongest estimable two-way interactions.
