@@ -12,4 +12,4 @@ set xlabel "half-normal quantile"
 set ylabel "|effect| on peak(eval_return)"
 set offsets graph 0.02, graph 0.1, graph 0.1, graph 0.02
 plot "effects_peak_eval_return_halfnormal.dat" using 1:2 with points pt 7 ps 1.2 lc 1, \
-     "effects_peak_eval_return_halfnormal.dat" using 1:2:3 with labels offset 1.2,0.4 left font ",9"
+     "effects_peak_eval_return_halfnormal.dat" using 1:2:3 with labels offset -1.2,0.4 right font ",9"

@@ -2,24 +2,24 @@
 set terminal pngcairo size 1000,620 font "sans,11"
 set termoption noenhanced
 set encoding utf8
-set title "Per-state ERTS stack on BipedalWalker-v3 (Table 4): leave-one-out, 400 episodes, 5 seeds: length, mean over seeds and 95% CI"
+set title "Per-state ERTS stack on BipedalWalker-v3 (Table 4): leave-one-out, 400 episodes,\n5 seeds: length, mean over seeds and 95% CI"
 set grid
 set key outside right top box
 set style fill transparent solid 0.18 noborder
 set output "learning_curve_length.png"
-set xlabel "env steps"
+set xlabel "env steps (thousands)"
 set ylabel "training episode length (steps)"
-plot "learning_curve_length.dat" index 0 using 1:3:4 with filledcurves lc rgb "#0072B2" notitle, \
-     "learning_curve_length.dat" index 0 using 1:2 with lines lw 2 lc rgb "#0072B2" title "full", \
-     "learning_curve_length.dat" index 1 using 1:3:4 with filledcurves lc rgb "#D55E00" notitle, \
-     "learning_curve_length.dat" index 1 using 1:2 with lines lw 2 lc rgb "#D55E00" title "ppo=off", \
-     "learning_curve_length.dat" index 2 using 1:3:4 with filledcurves lc rgb "#009E73" notitle, \
-     "learning_curve_length.dat" index 2 using 1:2 with lines lw 2 lc rgb "#009E73" title "gae=off", \
-     "learning_curve_length.dat" index 3 using 1:3:4 with filledcurves lc rgb "#CC79A7" notitle, \
-     "learning_curve_length.dat" index 3 using 1:2 with lines lw 2 lc rgb "#CC79A7" title "lstm=off", \
-     "learning_curve_length.dat" index 4 using 1:3:4 with filledcurves lc rgb "#E69F00" notitle, \
-     "learning_curve_length.dat" index 4 using 1:2 with lines lw 2 lc rgb "#E69F00" title "entropy=off", \
-     "learning_curve_length.dat" index 5 using 1:3:4 with filledcurves lc rgb "#56B4E9" notitle, \
-     "learning_curve_length.dat" index 5 using 1:2 with lines lw 2 lc rgb "#56B4E9" title "prioritized=off", \
-     "learning_curve_length.dat" index 6 using 1:3:4 with filledcurves lc rgb "#000000" notitle, \
-     "learning_curve_length.dat" index 6 using 1:2 with lines lw 2 lc rgb "#000000" title "width=off"
+plot "learning_curve_length.dat" index 0 using ($1/1000):3:4 with filledcurves lc rgb "#0072B2" notitle, \
+     "learning_curve_length.dat" index 0 using ($1/1000):2 with lines lw 2 lc rgb "#0072B2" title "full", \
+     "learning_curve_length.dat" index 1 using ($1/1000):3:4 with filledcurves lc rgb "#D55E00" notitle, \
+     "learning_curve_length.dat" index 1 using ($1/1000):2 with lines lw 2 lc rgb "#D55E00" title "ppo=off", \
+     "learning_curve_length.dat" index 2 using ($1/1000):3:4 with filledcurves lc rgb "#009E73" notitle, \
+     "learning_curve_length.dat" index 2 using ($1/1000):2 with lines lw 2 lc rgb "#009E73" title "gae=off", \
+     "learning_curve_length.dat" index 3 using ($1/1000):3:4 with filledcurves lc rgb "#CC79A7" notitle, \
+     "learning_curve_length.dat" index 3 using ($1/1000):2 with lines lw 2 lc rgb "#CC79A7" title "lstm=off", \
+     "learning_curve_length.dat" index 4 using ($1/1000):3:4 with filledcurves lc rgb "#E69F00" notitle, \
+     "learning_curve_length.dat" index 4 using ($1/1000):2 with lines lw 2 lc rgb "#E69F00" title "entropy=off", \
+     "learning_curve_length.dat" index 5 using ($1/1000):3:4 with filledcurves lc rgb "#56B4E9" notitle, \
+     "learning_curve_length.dat" index 5 using ($1/1000):2 with lines lw 2 lc rgb "#56B4E9" title "prioritized=off", \
+     "learning_curve_length.dat" index 6 using ($1/1000):3:4 with filledcurves lc rgb "#000000" notitle, \
+     "learning_curve_length.dat" index 6 using ($1/1000):2 with lines lw 2 lc rgb "#000000" title "width=off"
