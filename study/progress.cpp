@@ -79,10 +79,17 @@ void Progress::finished(const TrialResult& r) {
     out_ << headline(r) << "  digest " << r.digest;
   else
     out_ << r.error;
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-  out_ << "  (" << clock_text(elapsed) << " elapsed, ETA "
-       << clock_text(elapsed / double(done_) * double(total_ - done_)) << ")\n";
+  const double elapsed = elapsed_s();
+  out_ << "  (" << clock_text(elapsed) << " elapsed, ETA " << clock_text(eta_s(elapsed)) << ")\n";
   out_.flush();
+}
+
+double Progress::elapsed_s() const {
+  return std::chrono::duration<double>(Clock::now() - start_).count();
+}
+
+double Progress::eta_s(double elapsed) const {
+  return done_ ? elapsed / double(done_) * double(total_ - done_) : NAN;
 }
 
 std::size_t Progress::width() const {
@@ -96,8 +103,8 @@ std::size_t Progress::width() const {
 }
 
 std::string Progress::line(std::size_t running, std::size_t width) const {
-  double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-  double eta = done_ ? elapsed / double(done_) * double(total_ - done_) : NAN;
+  const double elapsed = elapsed_s();
+  const double eta = eta_s(elapsed);
   char rate[48] = "";
   if (elapsed > 0 && env_steps_ > 0) {
     double r = double(env_steps_) / elapsed;

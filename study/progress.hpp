@@ -33,6 +33,9 @@ class Progress {
   std::string line(std::size_t running, std::size_t width) const;
 
  private:
+  // Seconds since the start, and the rest's ETA from the rate so far (NaN before a trial ends).
+  double elapsed_s() const;
+  double eta_s(double elapsed) const;
   void draw(std::size_t running);
   std::size_t width() const;
   using Clock = std::chrono::steady_clock;

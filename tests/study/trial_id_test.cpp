@@ -145,23 +145,27 @@ TEST(TrialId, ARoleLeftOutIsTheAgentsDeclaredDefault) {
   }
 }
 
+// One trial of `base` trained through build/erts into dir/name: its trial id and digest.
+std::pair<std::string, std::string> trained(const fs::path& dir, const std::string& name,
+                                            const std::string& base) {
+  const fs::path m = dir / (name + ".yaml");
+  std::ofstream(m) << "study: trial-id\nbase:\n" << base
+                   << "design: {type: variants, variants: {only: {}}}\nseeds: 1\n"
+                      "eval: {every: 0}\nmetrics: [final(episode_return)]\n";
+  const auto r = erts_test::run_erts("run " + erts_test::q(m.string()) + " --out " +
+                                     erts_test::q((dir / name).string()) + " --jobs 1");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  const auto t = study::load_results((dir / name).string()).trials;
+  EXPECT_EQ(t.size(), 1u);
+  return t.empty() ? std::pair<std::string, std::string>{} : std::pair{t[0].trial_id, t[0].digest};
+}
+
 // Trained through build/erts: omitted and written out give one id and one digest; the value
 // that used to share the id with them (relu, the torso schema's own default) another of each.
 TEST(TrialId, TrialsThatShareAnIdTrainToTheSameDigest) {
   const fs::path dir = erts_test::fresh_dir("trial_id_digest");
   fs::create_directories(dir);
-  auto run = [&](const std::string& name, const std::string& base) {
-    const fs::path m = dir / (name + ".yaml");
-    std::ofstream(m) << "study: trial-id\nbase:\n" << base
-                     << "design: {type: variants, variants: {only: {}}}\nseeds: 1\n"
-                        "eval: {every: 0}\nmetrics: [final(episode_return)]\n";
-    const auto r = erts_test::run_erts("run " + erts_test::q(m.string()) + " --out " +
-                                       erts_test::q((dir / name).string()) + " --jobs 1");
-    EXPECT_EQ(r.rc, 0) << r.err;
-    const auto t = study::load_results((dir / name).string()).trials;
-    EXPECT_EQ(t.size(), 1u);
-    return t.empty() ? std::pair<std::string, std::string>{} : std::pair{t[0].trial_id, t[0].digest};
-  };
+  auto run = [&](const std::string& name, const std::string& base) { return trained(dir, name, base); };
   for (const char* base : {kPpo, kGrpo}) {
     const bool ppo = base == kPpo;
     const auto omitted = run("omitted", base);
@@ -189,18 +193,7 @@ TEST(TrialId, EveryAgentsRoleDefaultsWrittenOutTrainToTheSameDigest) {
   const auto& reg = component_registry();
   const fs::path dir = erts_test::fresh_dir("trial_id_role_defaults");
   fs::create_directories(dir);
-  auto run = [&](const std::string& name, const std::string& base) {
-    const fs::path m = dir / (name + ".yaml");
-    std::ofstream(m) << "study: trial-id\nbase:\n" << base
-                     << "design: {type: variants, variants: {only: {}}}\nseeds: 1\n"
-                        "eval: {every: 0}\nmetrics: [final(episode_return)]\n";
-    const auto r = erts_test::run_erts("run " + erts_test::q(m.string()) + " --out " +
-                                       erts_test::q((dir / name).string()) + " --jobs 1");
-    EXPECT_EQ(r.rc, 0) << r.err;
-    const auto t = study::load_results((dir / name).string()).trials;
-    EXPECT_EQ(t.size(), 1u);
-    return t.empty() ? std::pair<std::string, std::string>{} : std::pair{t[0].trial_id, t[0].digest};
-  };
+  auto run = [&](const std::string& name, const std::string& base) { return trained(dir, name, base); };
   int agents = 0;
   for (const std::string& agent : reg.names("agent")) {
     const ComponentInfo& info = reg.info("agent", agent);
