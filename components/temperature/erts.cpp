@@ -25,8 +25,8 @@ std::vector<Param<Config>> erts_params(bool with_signal) {
     for (std::size_t k = 0; k < kSignalNames.size(); ++k)
       names.emplace_back(kSignalNames[k], static_cast<Signal>(k));
     p.push_back(choice(&Config::signal, "signal", names,
-                       "the error signal d: td_error (dqn), reward_std or mean_abs_advantage "
-                       "(grpo)"));
+                       "the error signal d; the agent must provide it (erts list "
+                       "components: each agent's provides)"));
   }
   return p;
 }

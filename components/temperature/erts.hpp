@@ -4,13 +4,11 @@
 // signal scale at which tau sits at the middle of its range. tau = tau_max until the first
 // observation (an agent that has not learned anything yet explores fully).
 //
-// The signal is a parameter (one class, three manifest names):
-//   td_error            dqn: the training batch's mean raw |TD error| of each update, taken
-//                       before the optimiser step (paper Sec. 3.1)
-//   reward_std          grpo: the group's reward std per iteration (`erts_variance`, Sec. 3.2)
-//   mean_abs_advantage  grpo: the group's mean |group-relative advantage| (`erts_advantage`)
-// The aliases erts_variance and erts_advantage are registered as this class with the signal
-// fixed (their schema has no `signal` key).
+// The signal is a parameter: any name of components/temperature/signals.hpp that the trial's
+// agent provides (the paper's: dqn's td_error, Sec. 3.1; grpo's reward_std and
+// mean_abs_advantage, Sec. 3.2). The aliases erts_variance (reward_std) and erts_advantage
+// (mean_abs_advantage) are registered as this class with the signal fixed (their schema has
+// no `signal` key).
 #pragma once
 #include <string>
 #include <vector>
@@ -29,7 +27,7 @@ class ErtsTemperature final : public Temperature {
                            // MountainCar; 50 and 0.5 for GRPO): no paper-wide default
     int window = 100;      // W: number of recent signals averaged (the paper gives
                            // no W; 100 is erts's choice)
-    Signal signal = Signal::td_error;  // td_error | reward_std | mean_abs_advantage
+    Signal signal = Signal::td_error;  // a name of signals.hpp
     bool operator==(const Config&) const = default;
     static Config from(const ParamSet& p);
   };
