@@ -23,7 +23,8 @@ std::int64_t budget_env_steps(const TrialConfig& config) {
 }
 
 // The signals dqn provides (ComponentInfo::provides).
-const std::vector<std::string> kProvides = {std::string(signal_name(Signal::td_error))};
+const std::vector<std::string> kProvides = {std::string(signal_name(Signal::td_error)),
+                                            std::string(signal_name(Signal::relative_td_error))};
 
 
 using Config = DqnAgent::Config;
@@ -169,7 +170,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   const nn::Matrix<float>& q = enc_ ? q_->forward(enc_->forward(b.obs)) : q_->forward(b.obs);
 
   UpdateStats s;
-  double sum_abs = 0.0, sum_loss = 0.0;
+  double sum_abs = 0.0, sum_loss = 0.0, sum_abs_y = 0.0;
   const float inv_b = 1.0f / static_cast<float>(B);
   for (int j = 0; j < B; ++j) {
     const auto u = static_cast<std::size_t>(j);
@@ -182,6 +183,7 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
     const float loss = abs_td <= delta ? 0.5f * td * td : delta * (abs_td - 0.5f * delta);
     sum_loss += static_cast<double>(w * loss);
     sum_abs += static_cast<double>(abs_td);
+    sum_abs_y += static_cast<double>(std::abs(y));
     abs_td_[u] = static_cast<double>(abs_td);
     // dL/dQ(s, a) of the batch mean: w * clamp(td, -delta, delta) / B.
     dq_.col(j).setZero();
@@ -193,7 +195,8 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
     throw TrialFailure("dqn: non-finite loss " + format_double(s.loss));
 
   // The error signal before the optimiser step (paper Sec. 3.1), and new priorities.
-  temperature_->observe(Signals{.td_error = s.mean_abs_td});
+  temperature_->observe(Signals{.td_error = s.mean_abs_td,
+                                .relative_td_error = sum_abs / (sum_abs_y + 1e-8 * B)});
   replay_->update_priorities(b.index, abs_td_);
 
   q_->zero_grad();

@@ -1,5 +1,5 @@
 // dqn: one update on a hand-made batch (Huber gradient against finite differences, targets,
-// terminal masking, the td_error signal, importance weights and priorities, clipping), the
+// terminal masking, the td_error and relative_td_error signals, importance weights and priorities, clipping), the
 // target update, action selection, and whole training runs on CartPole through a test
 // TrialContext (budget, curves, determinism, paired initial networks, no per-step allocation).
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 #include "components/agents/boltzmann.hpp"
 #include "components/agents/dqn.hpp"
@@ -73,7 +74,7 @@ ReplayBatch hand_batch() {
 
 // The loss dqn minimises, recomputed from scratch in double: mean_j w_j Huber(Q(s_j, a_j) - y_j).
 struct Reference {
-  std::vector<double> td;
+  std::vector<double> td, y;
   double loss = 0;
 };
 Reference reference(nn::MLP<float> q, nn::MLP<float> target, const ReplayBatch& b, double gamma,
@@ -88,6 +89,7 @@ Reference reference(nn::MLP<float> q, nn::MLP<float> target, const ReplayBatch& 
     const auto& qs = q.forward_single(std::span<const float>(s));
     const double td = qs[b.action[u]] - y;
     r.td.push_back(td);
+    r.y.push_back(y);
     const double a = std::abs(td);
     r.loss += b.weight[u] * (a <= delta ? 0.5 * td * td : delta * (a - 0.5 * delta)) / kB;
   }
@@ -144,6 +146,49 @@ TEST(DqnUpdate, LossSignalAndHuberGradientMatchFiniteDifferences) {
     gnorm2 += static_cast<double>(grads[i]) * grads[i];
   }
   EXPECT_NEAR(s.grad_norm, std::sqrt(gnorm2), 1e-5);
+}
+
+// relative_td_error: the batch's mean |TD error| over its mean |TD target|, both before the
+// optimiser step, seen by a temperature driven by it; and free of the return's scale: with
+// the rewards and both networks' outputs 10 times larger, td_error is 10 times larger and
+// relative_td_error the same.
+TEST(DqnUpdate, RelativeTdErrorIsTheMeanAbsTdOverTheMeanAbsTarget) {
+  auto make = [](Signal signal) {
+    ErtsTemperature::Config tc;
+    tc.window = 1;
+    tc.signal = signal;
+    auto agent = std::make_unique<DqnAgent>(small_config());
+    rng::Generator init(1);
+    agent->build(kObs, kAct, small_torso(), init,
+                 std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
+                 std::make_unique<ErtsTemperature>(tc));
+    return agent;
+  };
+  const ReplayBatch b = hand_batch();
+  auto agent = make(Signal::relative_td_error);
+  const Reference ref = reference(agent->q_network(), agent->target_network(), b, 0.99, 1.0);
+  double abs_td = 0, abs_y = 0;
+  for (int j = 0; j < kB; ++j) abs_td += std::abs(ref.td[j]), abs_y += std::abs(ref.y[j]);
+  ASSERT_GT(abs_y, 1.0);  // the hand batch's rewards keep the targets away from 0
+  agent->update(b);
+  const double relative = agent->temperature().signal();
+  EXPECT_NEAR(relative, abs_td / abs_y, 1e-6);
+
+  ReplayBatch b10 = b;
+  for (float& r : b10.reward) r *= 10.0f;
+  for (Signal signal : {Signal::relative_td_error, Signal::td_error}) {
+    auto scaled = make(signal);
+    for (nn::MLP<float>* net : {&scaled->q_network(), &scaled->target_network()}) {
+      const nn::Index last = net->num_layers() - 1;
+      net->weight(last) *= 10.0f;
+      net->bias(last) *= 10.0f;
+    }
+    scaled->update(b10);
+    if (signal == Signal::relative_td_error)
+      EXPECT_NEAR(scaled->temperature().signal(), relative, 1e-5 * relative);
+    else
+      EXPECT_NEAR(scaled->temperature().signal(), 10 * abs_td / kB, 1e-4 * abs_td);
+  }
 }
 
 // The target-value cache (a transition's max_a' Q_target(s', a') kept until the target
@@ -362,9 +407,12 @@ TEST(DqnTrain, RunsTheBudgetAndLogsTheCurves) {
   EXPECT_EQ(agent->parameters().size(), 4u * 64 + 64 + 64 * 64 + 64 + 64 * 2 + 2);
 }
 
-TEST(DqnTrain, ErtsAndAnnealCurves) {
-  TestContext ctx(cartpole_dqn(2000, {{"temperature.type", "erts"}, {"temperature.kappa", "2"}}),
-                  0, 2000);
+// Trains erts (kappa, the default tau range [0.1, 2.0]) on CartPole for 2,000 env steps with
+// the `extra` settings: its logged tau is Eq. 1 of its logged signal, which lies in (0, below).
+void expect_erts_curves(std::vector<std::pair<std::string, std::string>> extra, double kappa,
+                        double below) {
+  extra.insert(extra.begin(), {{"temperature.type", "erts"}, {"temperature.kappa", format_double(kappa)}});
+  TestContext ctx(cartpole_dqn(2000, extra), 0, 2000);
   auto agent = component_registry().make<Agent>("agent", ctx.config().at("agent"), {});
   agent->train(ctx);
   const Series* sig = ctx.log().find("signal");
@@ -372,8 +420,13 @@ TEST(DqnTrain, ErtsAndAnnealCurves) {
   ASSERT_EQ(sig->x, (std::vector<double>{500, 1000, 1500, 2000}));
   for (std::size_t i = 0; i < sig->y.size(); ++i) {
     EXPECT_GT(sig->y[i], 0);
-    EXPECT_DOUBLE_EQ(tau->y[i], ErtsTemperature::eq1(sig->y[i], 2.0, 0.1, 2.0));
+    EXPECT_LT(sig->y[i], below);
+    EXPECT_DOUBLE_EQ(tau->y[i], ErtsTemperature::eq1(sig->y[i], kappa, 0.1, 2.0));
   }
+}
+
+TEST(DqnTrain, ErtsAndAnnealCurves) {
+  expect_erts_curves({}, 2.0, std::numeric_limits<double>::infinity());
   // the anneal's final point is the paper's 0.195 at budget 10,000; at budget 2000:
   // progress (2000 - 500) / 2000
   TestContext ctx2(cartpole_dqn(2000, {{"temperature.type", "linear_anneal"}}), 0, 2000);
@@ -429,12 +482,18 @@ TEST(DqnTrain, NoHeapAllocationPerStep) {
   EXPECT_LT(at4000 - at1000, 60) << "allocations between steps 1000 and 4000";
 }
 
-TEST(DqnTrain, ProvidesTdError) {
+TEST(DqnTrain, ProvidesTdErrorAndRelativeTdError) {
   const auto& info = component_registry().info("agent", "dqn");
   ComponentConfig c;
   c.type = "dqn";
   EXPECT_EQ(info.provides(component_registry().validate("agent", c)),
-            std::vector<std::string>{"td_error"});
+            (std::vector<std::string>{"td_error", "relative_td_error"}));
+}
+
+// erts driven by relative_td_error trains through a trial configuration and logs the ratio
+// (CartPole's targets grow towards 1 / (1 - gamma) = 100, so the ratio is well below 1).
+TEST(DqnTrain, ErtsDrivenByTheRelativeTdError) {
+  expect_erts_curves({{"temperature.signal", "relative_td_error"}}, 0.05, 1.0);
 }
 
 // Env steps per second with training every step (batch 64, 64x64 MLP), one core. Not a
