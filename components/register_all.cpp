@@ -7,7 +7,7 @@
 #include "components/entropy/entropy.hpp"
 #include "components/normalize/running.hpp"
 #include "components/objective/objective.hpp"
-#include "components/torso/mlp_torso.hpp"
+#include "components/torso/torsos.hpp"
 #include "components/registry.hpp"
 #include "components/replay/replays.hpp"
 #include "components/temperature/temperatures.hpp"
@@ -24,7 +24,7 @@ void register_all_components(ComponentRegistry& reg) {
   register_advantages(reg);    // components/advantage
   register_entropies(reg);     // components/entropy
   register_normalizers(reg);   // components/normalize
-  register_torsos(reg);        // components/torso/mlp_torso
+  register_torsos(reg);        // components/torso
   register_replays(reg);       // components/replay
   register_temperatures(reg);  // components/temperature
   register_world_models(reg);  // components/world_model

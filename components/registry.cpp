@@ -44,7 +44,9 @@ std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet
   auto has = [](const std::vector<std::string>& v, const std::string& x) {
     return std::find(v.begin(), v.end(), x) != v.end();
   };
-  for (const auto& [r, type, provides] : roles_present) {
+  for (const RoleChoice& c : roles_present) {
+    const std::string& r = c.role;
+    const std::string& type = c.type;
     if (r == "env" || r == "agent" || r == "budget") continue;
     if (!agent.uses.empty() && !has(agent.uses, r))
       return RoleMisuse{r, "role '" + r + "' is not used by agent " + agent.name +
@@ -54,6 +56,11 @@ std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet
     if (t != agent.role_types.end() && !has(t->second, type))
       return RoleMisuse{r, "agent " + agent.name + " cannot take " + r + " " + type +
                                " (it takes " + r + ": " + describe_list(t->second) + ")", ""};
+    const auto need = agent.role_needs.find(r);
+    if (need != agent.role_needs.end() && !c.has(need->second))
+      return RoleMisuse{r, "agent " + agent.name + " cannot take " + r + " " + type + " (it takes a " +
+                               r + " that provides " + need->second + "; " + type + " provides " +
+                               describe_list(c.provides) + ": erts list components)", ""};
   }
   std::vector<std::string> present;
   for (const auto& c : roles_present) present.push_back(c.role);

@@ -98,6 +98,10 @@ struct ComponentInfo {
   // Agents only: for a role, the component types the agent can take (a role not listed takes
   // any), e.g. dqn: torso {mlp} (no recurrent path), replay {uniform, prioritized}.
   std::map<std::string, std::vector<std::string>> role_types;
+  // Agents only: for a role, a capability its component must provide (ComponentInfo::provides),
+  // e.g. dqn: torso "feedforward" (components/torso/torso.hpp): any torso that builds such a
+  // network, so that a new one needs no edit here.
+  std::map<std::string, std::string> role_needs;
   // Agents only: what the agent uses for a role the configuration leaves out, and the
   // parameters it gives a component of that type which the configuration leaves unset (ppo:
   // torso mlp with tanh, CleanRL's networks). Applied when a cell is resolved (the manifest

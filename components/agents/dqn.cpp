@@ -5,9 +5,8 @@
 #include <string>
 
 #include "components/agents/boltzmann.hpp"
-#include "components/agents/networks_builder.hpp"
-#include "components/torso/conv_torso.hpp"
-#include "components/torso/mlp_torso.hpp"
+#include "components/roles.hpp"
+#include "components/torso/torso.hpp"
 #include "core/budget.hpp"
 #include "core/config_fields.hpp"
 #include "core/error.hpp"
@@ -71,30 +70,17 @@ const std::vector<Param<Config>>& params() {
 
 Config DqnAgent::Config::from(const ParamSet& p) { return config_of(params(), p); }
 
-void DqnAgent::build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Generator& init,
-                     std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature) {
+void DqnAgent::build(std::unique_ptr<FeedForwardNet> q, std::unique_ptr<Replay> replay,
+                     std::unique_ptr<Temperature> temperature) {
+  q_ = std::move(q);
+  target_ = q_->clone();
+  params_ = q_->groups(false);
+  grads_ = q_->groups(true);
+  for (const auto& g : params_)
+    adams_.emplace_back(static_cast<nn::Index>(g.size()), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps});
+  const int obs_dim = static_cast<int>(q_->in());
+  const int n_actions = q_->outputs(0);
   n_actions_ = n_actions;
-  q_.emplace(torso.network(obs_dim, n_actions), init);
-  finish_build(obs_dim, n_actions, std::move(replay), std::move(temperature));
-}
-
-void DqnAgent::build_conv(const nn::ConvConfig& enc, int n_actions, rng::Generator& init,
-                          std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature) {
-  n_actions_ = n_actions;
-  enc_.emplace(enc, init);
-  target_enc_.emplace(*enc_);
-  enc_adam_.emplace(static_cast<nn::Index>(enc_->params().size()), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps});
-  // The linear head: Nature DQN's last layer on the encoder's features (orthogonal, gain 1).
-  q_.emplace(nn::MLPConfig{.in = enc_->out(), .out = n_actions, .width = 0, .depth = 0,
-                           .activation = nn::Activation::relu},
-             init);
-  finish_build(static_cast<int>(enc_->in()), n_actions, std::move(replay), std::move(temperature));
-}
-
-void DqnAgent::finish_build(int obs_dim, int n_actions, std::unique_ptr<Replay> replay,
-                            std::unique_ptr<Temperature> temperature) {
-  target_.emplace(*q_);
-  adam_.emplace(q_->param_count(), nn::AdamConfig{.lr = c_.lr, .eps = c_.adam_eps});
   replay_ = std::move(replay);
   temperature_ = std::move(temperature);
   dq_ = nn::Matrix<float>::Zero(n_actions, c_.batch);
@@ -114,8 +100,8 @@ void DqnAgent::target_max(const ReplayBatch& b) {
   if (batch_max_.size() != B) batch_max_.assign(B, 0.0f);
   const bool cached = b.source == replay_.get() && !next_version_.empty();
   if (!cached) {  // a hand-made batch: its indices name no replay slot
-    const nn::Matrix<float>& next_q =
-        target_enc_ ? target_->forward(target_enc_->forward(b.next_obs)) : target_->forward(b.next_obs);
+    target_->forward(b.next_obs);
+    const nn::Matrix<float>& next_q = target_->out(0);
     target_columns_ += static_cast<std::int64_t>(B);
     for (std::size_t j = 0; j < B; ++j)
       batch_max_[j] = next_q.col(static_cast<nn::Index>(j)).maxCoeff();
@@ -136,12 +122,8 @@ void DqnAgent::target_max(const ReplayBatch& b) {
       stale_obs_.resize(b.next_obs.rows(), n);
     if (stale_q_.cols() < n || stale_q_.rows() != n_actions_) stale_q_.resize(n_actions_, n);
     for (nn::Index k = 0; k < n; ++k) stale_obs_.col(k) = b.next_obs.col(stale_[static_cast<std::size_t>(k)]);
-    if (target_enc_) {
-      const nn::Matrix<float>& f = target_enc_->forward(stale_obs_.leftCols(n));
-      target_->infer(f.data(), n, stale_q_.data());
-    } else {
-      target_->infer(stale_obs_.data(), n, stale_q_.data());
-    }
+    float* const q_out[] = {stale_q_.data()};
+    target_->infer(stale_obs_.data(), n, q_out);
     target_columns_ += n;
     for (nn::Index k = 0; k < n; ++k)
       next_max_[static_cast<std::size_t>(b.index[static_cast<std::size_t>(stale_[static_cast<std::size_t>(k)])])] =
@@ -167,7 +149,8 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   // Targets y = r + gamma (1 - terminated) max_a' Q_target(s', a'), no gradient.
   target_max(b);
   // Q(s, .) of the online network, kept for backward.
-  const nn::Matrix<float>& q = enc_ ? q_->forward(enc_->forward(b.obs)) : q_->forward(b.obs);
+  q_->forward(b.obs);
+  const nn::Matrix<float>& q = q_->out(0);
 
   UpdateStats s;
   double sum_abs = 0.0, sum_loss = 0.0, sum_abs_y = 0.0;
@@ -200,60 +183,37 @@ DqnAgent::UpdateStats DqnAgent::update(const ReplayBatch& b) {
   replay_->update_priorities(b.index, abs_td_);
 
   q_->zero_grad();
-  if (enc_) {
-    enc_->zero_grad();
-    q_->backward(dq_, &dfeat_);
-    enc_->backward(dfeat_);
-    s.grad_norm = nn::clip_grad_norm<float>({q_->grads(), enc_->grads()}, c_.max_grad_norm);
-    enc_adam_->step(enc_->params(), enc_->grads());
-  } else {
-    q_->backward(dq_);
-    s.grad_norm = nn::clip_grad_norm<float>(q_->grads(), c_.max_grad_norm);
-  }
-  adam_->step(q_->params(), q_->grads());
+  const nn::Matrix<float>* const dq[] = {&dq_};
+  q_->backward(dq);
+  s.grad_norm = nn::clip_grad_norm<float>(std::span(grads_), c_.max_grad_norm);
+  for (std::size_t g = 0; g < adams_.size(); ++g) adams_[g].step(params_[g], grads_[g]);
   return s;
 }
 
 void DqnAgent::update_target() {
   ++target_version_;
   if (c_.tau_polyak > 0.0)
-    target_->polyak_update(*q_, c_.tau_polyak);
+    target_->polyak_from(*q_, c_.tau_polyak);
   else
-    target_->copy_params_from(*q_);
-  if (enc_) {
-    const auto src = enc_->params();
-    const auto dst = target_enc_->params();
-    const double rho = c_.tau_polyak;
-    for (std::size_t i = 0; i < src.size(); ++i)
-      dst[i] = rho > 0.0 ? static_cast<float>((1.0 - rho) * double(dst[i]) + rho * double(src[i])) : src[i];
-  }
-}
-
-const nn::Vector<float>& DqnAgent::q_single(std::span<const float> obs) {
-  if (!enc_) return q_->forward_single(obs);
-  feat1_ = enc_->forward(nn::ConstMatMap<float>(obs.data(), enc_->in(), 1)).col(0);
-  return q_->forward_single(std::span<const float>(feat1_.data(), static_cast<std::size_t>(feat1_.size())));
+    target_->copy_from(*q_);
 }
 
 void DqnAgent::check_parameters() const {
-  for (float v : q_->params())
-    if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite Q-network parameter");
-  if (enc_)
-    for (float v : enc_->params())
-      if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite encoder parameter");
+  for (const auto& block : q_->drawn())
+    for (float v : block)
+      if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite Q-network parameter");
 }
 
 int DqnAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
-  const nn::Vector<float>& qv = q_single(obs);
+  const nn::Vector<float>& qv = q_->single(0, obs);
   return greedy ? argmax(qv) : sample_boltzmann(qv, tau(), g);
 }
 
 std::vector<double> DqnAgent::parameters() const {
   std::vector<double> out;
   if (!q_) return out;
-  if (enc_)
-    for (float v : enc_->params()) out.push_back(static_cast<double>(v));
-  for (float v : q_->params()) out.push_back(static_cast<double>(v));
+  for (const auto& block : q_->drawn())
+    for (float v : block) out.push_back(static_cast<double>(v));
   return out;
 }
 
@@ -271,23 +231,17 @@ void DqnAgent::train(TrialContext& ctx) {
   const Roles roles(BuildContext{
       .obs_dim = obs_dim, .n_actions = n_actions, .config = &config, .registry = &reg});
   if (!roles.has<Temperature>()) throw BadInput("dqn: the trial config has no temperature role");
-  // The Q-network from the torso (mlp, or conv for image observations), with the replay and
-  // the temperature.
-  struct QNetwork final : NetworksBuilder {
-    DqnAgent& agent;
-    const envs::Env& env;
-    QNetwork(DqnAgent& a, const envs::Env& e, const Roles& r, rng::Generator g)
-        : NetworksBuilder(r, std::move(g)), agent(a), env(e) {}
-    void build(const MlpTorso& t) override {
-      agent.build(env.observation_space().flat_size(), env.action_space().n, t, init,
-                  roles.make<Replay>(), roles.make<Temperature>());
-    }
-    void build(const ConvTorso& t) override {
-      agent.build_conv(t.network(env.observation_space().shape, roles.find<Torso>()->where),
-                       env.action_space().n, init, roles.make<Replay>(), roles.make<Temperature>());
-    }
-  } q_network(*this, *env, roles, ctx.stream(Stream::init));
-  roles.make<Torso>()->build_with(q_network);
+  // The Q-network from the torso (one head: a Q-value per action, gain 1), with the replay
+  // and the temperature.
+  {
+    rng::Generator init = ctx.stream(Stream::init);
+    build(roles.make<Torso>()->feedforward(
+              NetRequest{.obs_shape = env->observation_space().shape,
+                         .heads = {{.out = n_actions, .gain = 1.0}},
+                         .where = roles.find<Torso>()->where},
+              init),
+          roles.make<Replay>(), roles.make<Temperature>());
+  }
 
   rng::Generator env_rng = ctx.stream(Stream::env);
   rng::Generator explore = ctx.stream(Stream::explore);
@@ -319,7 +273,7 @@ void DqnAgent::train(TrialContext& ctx) {
     if (t - 1 < c_.learning_starts)
       a = static_cast<int>(explore.integers(0, n_actions));
     else
-      a = sample_boltzmann(q_single(std::span<const float>(obs)), tau(), explore);
+      a = sample_boltzmann(q_->single(0, std::span<const float>(obs)), tau(), explore);
 
     // --- step, store ---
     const envs::StepResult r = env->step(a, next_obs);
@@ -379,7 +333,8 @@ ComponentInfo DqnAgent::info() {
   i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.uses = {"torso", "replay", "temperature"};
   i.required_roles = {"torso", "replay", "temperature"};
-  i.role_types = {{"torso", {"mlp", "conv"}}, {"replay", {"uniform", "prioritized"}}};
+  i.role_types = {{"replay", {"uniform", "prioritized"}}};
+  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)}};
   return i;
 }
 

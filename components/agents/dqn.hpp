@@ -2,7 +2,8 @@
 // agent of the paper's Tables 1-2. The paper calls it "tabular DQN" but uses one network for
 // every method; erts uses an MLP Q-network (torso `mlp`) and says so.
 //
-// Composed from four slots of the trial config: torso (the Q-network's hidden layers), replay
+// Composed from four slots of the trial config: torso (the Q-network: any feed-forward torso,
+// components/torso/feedforward_net.hpp, with one head of a Q-value per action), replay
 // (uniform | prioritized), temperature (tau of the behaviour policy) and the env. Provides the
 // signal "td_error": after each update the temperature observes the training batch's mean raw
 // |TD error|, computed before the optimiser step (paper Sec. 3.1).
@@ -30,10 +31,8 @@
 #include <vector>
 
 #include "components/agents/agent.hpp"
-#include "components/torso/mlp_torso.hpp"
 #include "components/nn/adam.hpp"
-#include "components/nn/conv.hpp"
-#include "components/nn/mlp.hpp"
+#include "components/torso/feedforward_net.hpp"
 #include "components/replay/replay.hpp"
 #include "components/temperature/temperature.hpp"
 
@@ -66,14 +65,10 @@ class DqnAgent final : public Agent {
   std::vector<double> parameters() const override;
 
   // --- The pieces train() is made of, public for tests. ---
-  // Builds the Q-network (weights from `init`), its target copy and Adam, and takes the
-  // replay and the temperature.
-  void build(int obs_dim, int n_actions, const MlpTorso& torso, rng::Generator& init,
-             std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature);
-  // With torso conv: the encoder (and its target copy) in front of a linear Q head; the
-  // encoder's weights are drawn first, then the head's.
-  void build_conv(const nn::ConvConfig& enc, int n_actions, rng::Generator& init,
-                  std::unique_ptr<Replay> replay, std::unique_ptr<Temperature> temperature);
+  // Takes the Q-network (a torso's network with one head, a Q-value per action), makes its
+  // target copy and one Adam per parameter group, and takes the replay and the temperature.
+  void build(std::unique_ptr<FeedForwardNet> q, std::unique_ptr<Replay> replay,
+             std::unique_ptr<Temperature> temperature);
   struct UpdateStats {
     double loss = 0;         // weighted mean Huber loss of the batch
     double mean_abs_td = 0;  // mean raw |TD error| (the td_error signal)
@@ -90,9 +85,9 @@ class DqnAgent final : public Agent {
   std::int64_t target_columns() const { return target_columns_; }
 
   const Config& config() const { return c_; }
-  nn::MLP<float>& q_network() { return *q_; }
+  FeedForwardNet& q_network() { return *q_; }
   // Write access to the target network drops the target-value cache (update()).
-  nn::MLP<float>& target_network() {
+  FeedForwardNet& target_network() {
     ++target_version_;
     return *target_;
   }
@@ -104,16 +99,9 @@ class DqnAgent final : public Agent {
 
   Config c_;
   int n_actions_ = 0;
-  std::optional<nn::MLP<float>> q_, target_;
-  std::optional<nn::Adam<float>> adam_;
-  // torso conv: Q(s) = head(enc(s)); the target network is a copy of both.
-  std::optional<nn::ConvEncoder<float>> enc_, target_enc_;
-  std::optional<nn::Adam<float>> enc_adam_;
-  nn::Matrix<float> dfeat_;
-  nn::Vector<float> feat1_;
-  const nn::Vector<float>& q_single(std::span<const float> obs);
-  void finish_build(int obs_dim, int n_actions, std::unique_ptr<Replay> replay,
-                    std::unique_ptr<Temperature> temperature);
+  std::unique_ptr<FeedForwardNet> q_, target_;
+  std::vector<nn::Adam<float>> adams_;  // one per parameter group of q_
+  std::vector<std::span<float>> params_, grads_;  // q_'s groups (its buffers never move)
   std::unique_ptr<Replay> replay_;
   std::unique_ptr<Temperature> temperature_;
   // update() scratch, sized once by build()

@@ -6,7 +6,7 @@
 
 #include "components/nn/categorical.hpp"
 #include "components/roles.hpp"
-#include "components/torso/mlp_torso.hpp"
+#include "components/torso/torso.hpp"
 #include "core/budget.hpp"
 #include "core/config_fields.hpp"
 #include "core/error.hpp"
@@ -23,23 +23,6 @@ std::int64_t budget_iterations(const TrialConfig& cfg) {
     throw BadInput("agent grpo needs budget.iterations > 0 (the paper: 150 on CartPole, 200 on "
                    "MountainCar)");
   return b.iterations;
-}
-
-// The policy network from the trial's `torso` component (components/torso/mlp_torso), with
-// CleanRL's small policy-logit head; a trial that leaves the torso, or its activation, out has
-// the agent's role default (tanh, as CleanRL's PPO actor).
-nn::MLPConfig policy_network(const Roles& roles) {
-  struct Policy final : TorsoBuilder {
-    const BuildContext& b;
-    nn::MLPConfig m;
-    explicit Policy(const BuildContext& c) : b(c) {}
-    void build(const MlpTorso& torso) override {
-      m = torso.network(b.obs_dim, b.n_actions);
-      m.output_gain = 0.01;  // CleanRL's policy-logit layer_init(std=0.01)
-    }
-  } policy(roles.context());
-  roles.make<Torso>()->build_with(policy);
-  return policy.m;
 }
 
 void check_finite(double v, const char* what, std::int64_t iter) {
@@ -89,7 +72,7 @@ ComponentInfo GrpoAgent::info() {
   i.discount = ComponentInfo::Discount{.key = "", .fixed = 1.0};  // a group's returns: plain sums
   i.uses = {"torso", "temperature"};
   i.required_roles = {"temperature"};
-  i.role_types = {{"torso", {"mlp"}}};
+  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)}};
   i.role_defaults = {{"torso", {.type = "mlp", .params = {{"activation", "tanh"}},
                                 .source = "CleanRL ppo.py's tanh actor", .when_written = false}}};
   return i;
@@ -133,37 +116,47 @@ double GrpoAgent::k3(double logp, double logp_ref, double* dk3_dlogp) {
 }
 
 int GrpoAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
-  const auto& logits = policy_->forward_single(obs);
+  const auto& logits = policy_->single(0, obs);
   if (greedy) return Cat::argmax(logits);
   return Cat::sample(logits, static_cast<float>(temperature_->tau()), g);
 }
 
 std::vector<double> GrpoAgent::parameters() const {
-  auto p = policy_->params();
-  return std::vector<double>(p.begin(), p.end());
+  std::vector<double> out;
+  for (const auto& block : policy_->drawn()) out.insert(out.end(), block.begin(), block.end());
+  return out;
 }
 
 void GrpoAgent::train(TrialContext& ctx) {
   const std::int64_t n_iter = budget_iterations(ctx.config());
   const Roles roles(BuildContext{.obs_dim = obs_dim_, .n_actions = n_actions_,
                                  .config = &ctx.config(), .registry = &ctx.registry()});
-  net_cfg_ = policy_network(roles);
+  const int G = c_.group_size;
+  std::vector<std::unique_ptr<envs::Env>> envs;
+  for (int j = 0; j < G; ++j) envs.push_back(ctx.make_env());
+
+  // The policy from the trial's torso: one head of logits with CleanRL's small policy-logit
+  // init (layer_init std 0.01); its frozen copy is the KL term's reference.
   {
     rng::Generator init_rng = ctx.stream(Stream::init);
-    policy_ = std::make_unique<nn::MLP<float>>(net_cfg_, init_rng);
+    policy_ = roles.make<Torso>()->feedforward(
+        NetRequest{.obs_shape = envs[0]->observation_space().shape,
+                   .heads = {{.out = n_actions_, .gain = 0.01}},
+                   .where = roles.find<Torso>()->where},
+        init_rng);
   }
-  reference_ = std::make_unique<nn::MLP<float>>(*policy_);
-  adam_ = std::make_unique<nn::Adam<float>>(policy_->param_count(), nn::AdamConfig{.lr = c_.lr});
+  reference_ = policy_->clone();
+  adams_.clear();
+  params_ = policy_->groups(false);
+  grads_ = policy_->groups(true);
+  for (const auto& g : params_)
+    adams_.emplace_back(static_cast<nn::Index>(g.size()), nn::AdamConfig{.lr = c_.lr});
 
   temperature_ = roles.make<Temperature>();
 
   rng::Generator env_rng = ctx.stream(Stream::env);
   rng::Generator explore = ctx.stream(Stream::explore);
   rng::Generator minibatch_rng = ctx.stream(Stream::minibatch);
-
-  const int G = c_.group_size;
-  std::vector<std::unique_ptr<envs::Env>> envs;
-  for (int j = 0; j < G; ++j) envs.push_back(ctx.make_env());
   const int cap = envs[0]->max_episode_steps() > 0 ? envs[0]->max_episode_steps() : 100000;
 
   TrialLog& log = ctx.log();
@@ -215,7 +208,8 @@ void GrpoAgent::train(TrialContext& ctx) {
       const Eigen::Index nl = static_cast<Eigen::Index>(live.size());
       for (Eigen::Index k = 0; k < nl; ++k)
         batch_obs.col(k) = Eigen::Map<const nn::Vector<float>>(cur_obs[live[k]].data(), obs_dim_);
-      const auto& logits = policy_->forward(batch_obs.leftCols(nl));
+      policy_->forward(batch_obs.leftCols(nl));
+      const auto& logits = policy_->out(0);
       std::size_t w = 0;
       for (Eigen::Index k = 0; k < nl; ++k) {
         const int j = live[static_cast<std::size_t>(k)];
@@ -287,8 +281,9 @@ void GrpoAgent::train(TrialContext& ctx) {
     s_sig.add(x, temperature_->driven_by() ? temperature_->signal() : 0.0);
     if (!ctx.on_iteration(iter + 1, env_steps, *this)) break;
   }
-  for (float p : policy_->params())
-    if (!std::isfinite(p)) throw TrialFailure("grpo: non-finite policy parameter");
+  for (const auto& block : policy_->drawn())
+    for (float p : block)
+      if (!std::isfinite(p)) throw TrialFailure("grpo: non-finite policy parameter");
 }
 
 void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double tau,
@@ -323,11 +318,13 @@ void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double 
         mb_actions_[i] = actions_[s];
       }
       if (c_.beta > 0) {
-        const auto& ref_logits = reference_->forward(mb_obs_);
+        reference_->forward(mb_obs_);
+        const auto& ref_logits = reference_->out(0);
         mb_logp_ref_.resize(m);
         Cat::log_prob(ref_logits, mb_actions_, ftau, mb_logp_ref_);
       }
-      const auto& logits = policy_->forward(mb_obs_);
+      policy_->forward(mb_obs_);
+      const auto& logits = policy_->out(0);
       mb_logp_.resize(m);
       mb_dlogp_.resize(m);
       Cat::log_prob(logits, mb_actions_, ftau, mb_logp_);
@@ -351,10 +348,11 @@ void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double 
       policy_->zero_grad();
       if (!zero_gradient) {
         Cat::backward(logits, mb_actions_, ftau, mb_dlogp_, {}, dlogits_);
-        policy_->backward(dlogits_);
-        nn::clip_grad_norm<float>(policy_->grads(), c_.max_grad_norm);
+        const nn::Matrix<float>* const d[] = {&dlogits_};
+        policy_->backward(d);
+        nn::clip_grad_norm<float>(std::span(grads_), c_.max_grad_norm);
       }
-      adam_->step(policy_->params(), policy_->grads());
+      for (std::size_t g = 0; g < adams_.size(); ++g) adams_[g].step(params_[g], grads_[g]);
     }
   }
   const double x = static_cast<double>(iter);

@@ -1,6 +1,6 @@
 // `grpo`: Group Relative Policy Optimization (Shao et al. 2024) for discrete actions, as the
-// paper's Section 5 uses it on CartPole-v1 and MountainCar-v0. A categorical policy (torso
-// `mlp`), no value function. Reads top to bottom as train() does:
+// paper's Section 5 uses it on CartPole-v1 and MountainCar-v0. A categorical policy (any
+// feed-forward torso; by default `mlp` with tanh), no value function. Reads top to bottom as train() does:
 //
 //   for iteration i = 0 .. N-1:                                  (budget.iterations = N)
 //     tau_i = temperature.tau()   after set_progress(i / N); it comes from group i-1's signal
@@ -30,6 +30,7 @@
 #include "components/agents/agent.hpp"
 #include "components/nn/adam.hpp"
 #include "components/nn/mlp.hpp"
+#include "components/torso/feedforward_net.hpp"
 #include "components/temperature/temperature.hpp"
 
 namespace erts {
@@ -71,9 +72,9 @@ class GrpoAgent final : public Agent {
 
   Config c_;
   int obs_dim_, n_actions_;
-  nn::MLPConfig net_cfg_;
-  std::unique_ptr<nn::MLP<float>> policy_, reference_;
-  std::unique_ptr<nn::Adam<float>> adam_;
+  std::unique_ptr<FeedForwardNet> policy_, reference_;
+  std::vector<nn::Adam<float>> adams_;  // one per parameter group of policy_
+  std::vector<std::span<float>> params_, grads_;  // policy_'s groups (its buffers never move)
   std::unique_ptr<Temperature> temperature_;
 
   // The group's transitions (column j = step j), reused across iterations.

@@ -35,7 +35,7 @@ double global_norm(std::initializer_list<std::span<const T>> groups) {
 }
 
 template <class T>
-double clip_grad_norm(std::initializer_list<std::span<T>> groups, double max_norm) {
+double clip_grad_norm(std::span<const std::span<T>> groups, double max_norm) {
   kernel::SquareSum s;
   for (const auto& g : groups) kernel::add_squares(s, static_cast<kernel::Idx>(g.size()), g.data());
   const double norm = std::sqrt(kernel::sum_lanes(s));
@@ -49,7 +49,7 @@ template class Adam<float>;
 template class Adam<double>;
 template double global_norm<float>(std::initializer_list<std::span<const float>>);
 template double global_norm<double>(std::initializer_list<std::span<const double>>);
-template double clip_grad_norm<float>(std::initializer_list<std::span<float>>, double);
-template double clip_grad_norm<double>(std::initializer_list<std::span<double>>, double);
+template double clip_grad_norm<float>(std::span<const std::span<float>>, double);
+template double clip_grad_norm<double>(std::span<const std::span<double>>, double);
 
 }  // namespace erts::nn

@@ -57,7 +57,11 @@ double global_norm(std::initializer_list<std::span<const T>> groups);
 // Scales the gradients by max_norm / (norm + 1e-6) when norm > max_norm (torch's rule);
 // returns the pre-clip global norm (log it: it is a standard training metric).
 template <class T>
-double clip_grad_norm(std::initializer_list<std::span<T>> groups, double max_norm);
+double clip_grad_norm(std::span<const std::span<T>> groups, double max_norm);
+template <class T>
+double clip_grad_norm(std::initializer_list<std::span<T>> groups, double max_norm) {
+  return clip_grad_norm<T>(std::span<const std::span<T>>(groups.begin(), groups.size()), max_norm);
+}
 template <class T>
 double clip_grad_norm(std::span<T> grads, double max_norm) {
   return clip_grad_norm<T>({grads}, max_norm);

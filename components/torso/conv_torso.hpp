@@ -6,7 +6,12 @@
 // Under dqn the linear Q head sits on it and the target network copies both; a per-state
 // temperature under ppo reads its features (the latent), not the pixels (ppo_run.cpp).
 #pragma once
+#include <memory>
+#include <utility>
+#include <vector>
+
 #include "components/nn/conv.hpp"
+#include "components/nn/mlp.hpp"
 #include "components/registry.hpp"
 #include "components/torso/torso.hpp"
 
@@ -23,9 +28,47 @@ struct ConvTorso final : Torso {
   ConvTorso();
   explicit ConvTorso(const Config& c) : config(c) {}
   void build_with(TorsoBuilder& b) const override { b.build(*this); }
+  std::unique_ptr<FeedForwardNet> feedforward(const NetRequest& request,
+                                              rng::Generator& init) const override;
   Config config;
   // The encoder for observations of `shape` (H, W, C); throws BadInput for another shape.
   nn::ConvConfig network(const std::vector<int>& shape, const std::string& where) const;
+};
+
+// Torso conv's network: the encoder, then a linear layer per head on its features (gain
+// heads[k].gain); drawn encoder first, then the heads in order. The heads' gradients with
+// respect to the features are summed into the encoder's backward pass.
+class ConvNet final : public FeedForwardNet {
+ public:
+  ConvNet(nn::ConvEncoder<float> enc, std::vector<nn::MLP<float>> heads)
+      : enc_(std::move(enc)), heads_(std::move(heads)) {}
+  nn::ConvEncoder<float>& encoder() { return enc_; }
+
+  std::unique_ptr<FeedForwardNet> clone() const override {
+    return std::make_unique<ConvNet>(enc_, heads_);
+  }
+  nn::Index in() const override { return enc_.in(); }
+  int heads() const override { return static_cast<int>(heads_.size()); }
+  int outputs(int head) const override {
+    return static_cast<int>(heads_[static_cast<std::size_t>(head)].out());
+  }
+  void forward(const nn::MatIn<float>& x) override;
+  const Mat& out(int head) const override { return *outs_[static_cast<std::size_t>(head)]; }
+  void backward(std::span<const Mat* const> d) override;
+  void infer(const float* x, nn::Index n, std::span<float* const> outs) override;
+  const Vec& single(int head, std::span<const float> x) override;
+  std::vector<std::span<float>> groups(bool grads) override;
+  std::vector<std::span<const float>> drawn() const override;
+  void zero_grad() override;
+  void copy_from(const FeedForwardNet& src) override;
+  void polyak_from(const FeedForwardNet& src, double rho) override;
+
+ private:
+  nn::ConvEncoder<float> enc_;
+  std::vector<nn::MLP<float>> heads_;
+  std::vector<const Mat*> outs_;
+  Mat dfeat_, dfeat_k_;
+  Vec feat1_;
 };
 
 }  // namespace erts

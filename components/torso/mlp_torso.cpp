@@ -1,9 +1,8 @@
 #include "components/torso/mlp_torso.hpp"
 
 #include <memory>
+#include <stdexcept>
 
-#include "components/torso/conv_torso.hpp"
-#include "components/torso/lstm_torso.hpp"
 #include "core/config_fields.hpp"
 #include "core/error.hpp"
 
@@ -51,6 +50,7 @@ ComponentInfo MlpTorso::info() {
   i.name = "mlp";
   i.doc = "fully connected torso: depth layers of width units (orthogonal init, CleanRL)";
   i.schema = schema_of(mlp_torso_params());
+  i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kFeedForwardTorso)}; };
   i.check = [](const ParamSet& p) {
     if (!p.was_given("widths")) return;
     for (const char* k : {"width", "depth"})
@@ -61,95 +61,61 @@ ComponentInfo MlpTorso::info() {
   return i;
 }
 
-namespace {
-const std::vector<Param<LstmTorso::Config>>& lstm_torso_params() {
-  static const std::vector<Param<LstmTorso::Config>> p = {
-      param(&LstmTorso::Config::hidden, "hidden",
-            "LSTM units; default: CleanRL ppo_atari_lstm.py (128)")
-          .at_least(1),
-      param(&LstmTorso::Config::bptt, "bptt",
-            "truncated BPTT length in steps (0: the whole rollout, as CleanRL)")
-          .at_least(0),
-      param(&LstmTorso::Config::shared_critic, "shared_critic",
-            "actor and critic share the LSTM (CleanRL); false gives the critic its own"),
-  };
-  return p;
-}
-}  // namespace
-
-LstmTorso::Config LstmTorso::Config::from(const ParamSet& p) {
-  return config_of(lstm_torso_params(), p);
-}
-
-ComponentInfo LstmTorso::info() {
-  ComponentInfo i;
-  i.role = "torso";
-  i.name = "lstm";
-  i.doc = "one LSTM layer (recurrent PPO as CleanRL's ppo_atari_lstm.py); linear heads on top";
-  i.schema = schema_of(lstm_torso_params());
-  i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kRecurrentTorso)}; };
-  return i;
-}
-
-namespace {
-const std::vector<Param<ConvTorso::Config>>& conv_torso_params() {
-  static const std::vector<Param<ConvTorso::Config>> p = {
-      param(&ConvTorso::Config::features, "features",
-            "units of the dense layer; default: Nature DQN (512)")
-          .at_least(1),
-      param(&ConvTorso::Config::scale, "scale",
-            "input multiplier; default 1/255 (CleanRL ppo_atari.py: x / 255.0)")
-          .above(0)};
-  return p;
-}
-}  // namespace
-
-ConvTorso::Config ConvTorso::Config::from(const ParamSet& p) {
-  return config_of(conv_torso_params(), p);
-}
-
-nn::ConvConfig ConvTorso::network(const std::vector<int>& shape, const std::string& where) const {
-  if (shape.size() != 3)
-    throw BadInput(where + ": torso conv needs image observations (a Box of shape H x W x C), got " +
-                   std::to_string(shape.size()) + " dimension(s)");
-  nn::ConvConfig c;
-  c.height = shape[0];
-  c.width = shape[1];
-  c.channels = shape[2];
-  c.features = config.features;
-  c.input_scale = config.scale;
-  const nn::Index k = c.layers[0].kernel;
-  if (c.height < 36 || c.width < 36)
-    throw BadInput(where + ": torso conv's Nature layers need images of at least 36 x 36, got " +
-                   std::to_string(c.height) + " x " + std::to_string(c.width) + " (kernel " +
-                   std::to_string(k) + ")");
-  return c;
-}
-
-ComponentInfo ConvTorso::info() {
-  ComponentInfo i;
-  i.role = "torso";
-  i.name = "conv";
-  i.doc = "Nature-DQN conv encoder (32 8x8/4, 64 4x4/2, 64 3x3/1, dense; ReLU) for H x W x C images, "
-          "shared by linear actor and critic heads (CleanRL ppo_atari.py)";
-  i.schema = schema_of(conv_torso_params());
-  return i;
-}
-
 MlpTorso::MlpTorso() = default;
-LstmTorso::LstmTorso() = default;
-ConvTorso::ConvTorso() = default;
 
-void register_torsos(ComponentRegistry& reg) {
-  reg.add<Torso>(ConvTorso::info(), [](const ParamSet& p, const BuildContext&) {
-    return std::make_unique<ConvTorso>(ConvTorso::Config::from(p));
-  });
-  reg.add<Torso>(MlpTorso::info(), [](const ParamSet& p, const BuildContext&) {
-    return std::make_unique<MlpTorso>(MlpTorso::Config::from(p));
-  });
-  reg.add<Torso>(LstmTorso::info(), [](const ParamSet& p, const BuildContext&) {
-    return std::make_unique<LstmTorso>(LstmTorso::Config::from(p));
-  });
+std::unique_ptr<FeedForwardNet> MlpTorso::feedforward(const NetRequest& request,
+                                                      rng::Generator& init) const {
+  int in = 1;
+  for (int d : request.obs_shape) in *= d;
+  std::vector<nn::MLP<float>> nets;
+  nets.reserve(request.heads.size());
+  for (const NetRequest::Head& h : request.heads) {
+    nn::MLPConfig m = network(in, h.out);
+    m.output_gain = h.gain;
+    nets.emplace_back(m, init);
+  }
+  return std::make_unique<MlpNet>(std::move(nets));
+}
+
+void MlpNet::forward(const nn::MatIn<float>& x) {
+  outs_.clear();
+  for (auto& n : nets_) outs_.push_back(&n.forward(x));
+}
+
+void MlpNet::backward(std::span<const Mat* const> d) {
+  for (std::size_t k = 0; k < nets_.size() && k < d.size(); ++k)
+    if (d[k]) nets_[k].backward(*d[k]);
+}
+
+void MlpNet::infer(const float* x, nn::Index n, std::span<float* const> outs) {
+  for (std::size_t k = 0; k < nets_.size() && k < outs.size(); ++k)
+    if (outs[k]) nets_[k].infer(x, n, outs[k]);
+}
+
+std::vector<std::span<float>> MlpNet::groups(bool grads) {
+  std::vector<std::span<float>> g;
+  for (auto& n : nets_) g.push_back(grads ? n.grads() : n.params());
+  return g;
+}
+
+std::vector<std::span<const float>> MlpNet::drawn() const {
+  std::vector<std::span<const float>> p;
+  for (const auto& n : nets_) p.push_back(n.params());
+  return p;
+}
+
+void MlpNet::zero_grad() {
+  for (auto& n : nets_) n.zero_grad();
+}
+
+void MlpNet::copy_from(const FeedForwardNet& src) {
+  const MlpNet& s = same_torso<MlpNet>(src);
+  for (std::size_t k = 0; k < nets_.size(); ++k) nets_[k].copy_params_from(s.nets_[k]);
+}
+
+void MlpNet::polyak_from(const FeedForwardNet& src, double rho) {
+  const MlpNet& s = same_torso<MlpNet>(src);
+  for (std::size_t k = 0; k < nets_.size(); ++k) nets_[k].polyak_update(s.nets_[k], rho);
 }
 
 }  // namespace erts

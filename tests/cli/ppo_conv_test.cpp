@@ -4,7 +4,8 @@
 // curves and parameters are finite, and a second run, checkpointing every iteration and killed
 // once a checkpoint exists, resumes to the first run's digests (the encoder and its Adam state,
 // the latent world model and uncertainty net are in the checkpoint; the trial the kill does not
-// reach runs whole). A torso conv on a flat observation is refused with the env's shape.
+// reach runs whole). A torso conv on a flat observation is refused with the env's shape. dqn
+// (a linear Q head) and grpo (a linear logit layer) on the encoder run deterministically.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -80,11 +81,31 @@ TEST(PpoConv, RunsDeterministicallyAndResumesExactly) {
 
 // DQN with torso conv on CarRacing-v3's discrete actions (48 x 48 grayscale, render fast): the
 // encoder and its target copy train, deterministically.
-TEST(DqnConv, RunsDeterministically) {
-  const fs::path dir = erts_test::fresh_dir("dqn_conv");
+// Runs the manifest `text` (one trial) twice into fresh folders: the trial finishes, with the
+// same digest both times and at least `min_loss_points` loss points, each finite.
+void expect_a_deterministic_trial(const std::string& name, const std::string& text,
+                                  std::size_t min_loss_points) {
+  const fs::path dir = erts_test::fresh_dir(name);
   fs::create_directories(dir);
   const std::string m = (dir / "m.yaml").string();
-  std::ofstream(m) << R"(study: dqn-conv
+  std::ofstream(m) << text;
+  auto a = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 1");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  auto b = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "b").string()) + " --jobs 1");
+  ASSERT_EQ(b.rc, 0) << b.err;
+  const auto da = erts_test::digests((dir / "a").string());
+  ASSERT_EQ(da.size(), 1u);
+  EXPECT_NE(da.begin()->second, "failed");
+  EXPECT_EQ(da, erts_test::digests((dir / "b").string()));
+  const auto r = erts::study::load_results((dir / "a").string());
+  const auto* loss = r.trials.at(0).log.find("loss");
+  ASSERT_TRUE(loss && loss->y.size() >= min_loss_points);
+  for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
+  fs::remove_all(dir);
+}
+
+TEST(DqnConv, RunsDeterministically) {
+  expect_a_deterministic_trial("dqn_conv", R"(study: dqn-conv
 base:
   env: {id: CarRacing-v3, continuous: false, render: fast, grayscale: true, resize: 48, frame_stack: 2}
   agent: {type: dqn, learning_starts: 200, batch: 16, target_update: 100, train_freq: 4}
@@ -96,20 +117,24 @@ design: {type: variants, variants: {"dqn conv": {}}}
 seeds: 1
 eval: {every: 0}
 metrics: [mean(return)]
-)";
-  auto a = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "a").string()) + " --jobs 1");
-  ASSERT_EQ(a.rc, 0) << a.err;
-  auto b = erts_test::run_erts("run " + q(m) + " --out " + q((dir / "b").string()) + " --jobs 1");
-  ASSERT_EQ(b.rc, 0) << b.err;
-  const auto da = erts_test::digests((dir / "a").string());
-  ASSERT_EQ(da.size(), 1u);
-  EXPECT_NE(da.begin()->second, "failed");
-  EXPECT_EQ(da, erts_test::digests((dir / "b").string()));
-  const auto r = erts::study::load_results((dir / "a").string());
-  const auto* loss = r.trials.at(0).log.find("loss");
-  ASSERT_TRUE(loss && !loss->y.empty());
-  for (double v : loss->y) EXPECT_TRUE(std::isfinite(v));
-  fs::remove_all(dir);
+)", 1);
+}
+
+// grpo takes any feed-forward torso: its policy on the conv encoder (a linear logit layer).
+TEST(GrpoConv, RunsDeterministically) {
+  expect_a_deterministic_trial("grpo_conv", R"(study: grpo-conv
+base:
+  env: {id: CarRacing-v3, continuous: false, render: fast, grayscale: true, resize: 48,
+        frame_stack: 2, max_episode_steps: 40}
+  agent: {type: grpo, group_size: 2, minibatch: 32, epochs: 2}
+  torso: {type: conv, features: 64}
+  temperature: {type: fixed, tau: 1.0}
+  budget: {iterations: 3}
+design: {type: variants, variants: {"grpo conv": {}}}
+seeds: 1
+eval: {every: 0}
+metrics: [mean(return)]
+)", 3);
 }
 
 // Runs kManifest edited by `edit` and expects the run to fail with `message` (stderr or report).
@@ -144,3 +169,4 @@ TEST(PpoConv, AFlatObservationIsRefused) {
 }
 
 }  // namespace
+

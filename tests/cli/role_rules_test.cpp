@@ -25,7 +25,8 @@ const Case kCases[] = {
     {"dqn_with_lstm",
      "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
      "  replay: {type: uniform}\n  torso: {type: lstm}\n  budget: {env_steps: 100}\n",
-     "7:11: agent dqn cannot take torso lstm (it takes torso: mlp, conv)"},
+     "7:11: agent dqn cannot take torso lstm (it takes a torso that provides feedforward; lstm "
+     "provides recurrent: erts list components)"},
     {"dqn_without_replay",
      "  env: {id: CartPole-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
      "  torso: {type: mlp}\n  budget: {env_steps: 100}\n",
@@ -55,10 +56,11 @@ const Case kCases[] = {
      "  temperature: {type: fixed}\n  budget: {iterations: 2}\n",
      "3:9: env MountainCar-v0.shaping_gamma (0.99) must equal agent grpo's discount (1: its "
      "returns are undiscounted)"},
-    {"grpo_with_conv",
-     "  env: {id: CarRacing-v3, continuous: false}\n  agent: {type: grpo}\n  temperature: {type: fixed}\n"
-     "  torso: {type: conv}\n  budget: {iterations: 2}\n",
-     "6:11: agent grpo cannot take torso conv (it takes torso: mlp)"},
+    {"grpo_with_lstm",
+     "  env: {id: CartPole-v1}\n  agent: {type: grpo}\n  temperature: {type: fixed}\n"
+     "  torso: {type: lstm}\n  budget: {iterations: 2}\n",
+     "6:11: agent grpo cannot take torso lstm (it takes a torso that provides feedforward; lstm "
+     "provides recurrent: erts list components)"},
 };
 
 TEST(RoleRules, LoadTimeErrorsAtTheOffendingKey) {

@@ -13,6 +13,7 @@
 
 #include "components/agents/boltzmann.hpp"
 #include "components/agents/dqn.hpp"
+#include "components/torso/mlp_torso.hpp"
 #include "components/replay/prioritized.hpp"
 #include "components/replay/uniform.hpp"
 #include "components/temperature/erts.hpp"
@@ -42,6 +43,13 @@ MlpTorso small_torso() {
   t.config.activation = nn::Activation::tanh;  // smooth: finite differences are clean
   return t;
 }
+
+// torso mlp's Q-network for kObs observations and kAct actions, and its one MLP.
+std::unique_ptr<FeedForwardNet> q_net(rng::Generator& init) {
+  return small_torso().feedforward(
+      {.obs_shape = {kObs}, .heads = {{.out = kAct, .gain = 1.0}}, .where = "torso"}, init);
+}
+nn::MLP<float>& mlp(FeedForwardNet& net) { return dynamic_cast<MlpNet&>(net).network(0); }
 
 // window 1: signal() is the last observation
 std::unique_ptr<Temperature> erts_w1() {
@@ -99,17 +107,17 @@ Reference reference(nn::MLP<float> q, nn::MLP<float> target, const ReplayBatch& 
 TEST(DqnUpdate, LossSignalAndHuberGradientMatchFiniteDifferences) {
   DqnAgent agent(small_config());
   rng::Generator init(1);
-  agent.build(kObs, kAct, small_torso(), init,
+  agent.build(q_net(init),
               std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
               erts_w1());
   // a target that differs from the online net, so the test sees which one is used where
   rng::Generator init2(2);
   nn::MLP<float> other(small_torso().network(kObs, kAct), init2);
-  agent.target_network().copy_params_from(other);
+  mlp(agent.target_network()).copy_params_from(other);
 
   const ReplayBatch b = hand_batch();
-  const nn::MLP<float> q0 = agent.q_network();
-  const nn::MLP<float> t0 = agent.target_network();
+  const nn::MLP<float> q0 = mlp(agent.q_network());
+  const nn::MLP<float> t0 = mlp(agent.target_network());
   const Reference ref = reference(q0, t0, b, 0.99, 1.0);
   int inside = 0, outside = 0;
   for (double td : ref.td) (std::abs(td) < 0.8 ? inside : outside) += std::abs(td) > 1.2 || std::abs(td) < 0.8;
@@ -124,14 +132,14 @@ TEST(DqnUpdate, LossSignalAndHuberGradientMatchFiniteDifferences) {
   // the temperature saw the mean raw |TD error| of this batch
   EXPECT_DOUBLE_EQ(agent.temperature().signal(), s.mean_abs_td);
   // the parameters moved (Adam stepped) but the target did not
-  EXPECT_NE(std::vector<float>(agent.q_network().params().begin(), agent.q_network().params().end()),
+  EXPECT_NE(std::vector<float>(mlp(agent.q_network()).params().begin(), mlp(agent.q_network()).params().end()),
             std::vector<float>(q0.params().begin(), q0.params().end()));
-  EXPECT_EQ(std::vector<float>(agent.target_network().params().begin(),
-                               agent.target_network().params().end()),
+  EXPECT_EQ(std::vector<float>(mlp(agent.target_network()).params().begin(),
+                               mlp(agent.target_network()).params().end()),
             std::vector<float>(t0.params().begin(), t0.params().end()));
 
   // grads() still holds dL/dtheta at the pre-step parameters: central differences
-  const auto grads = agent.q_network().grads();
+  const auto grads = mlp(agent.q_network()).grads();
   const double h = 1e-3;
   double gnorm2 = 0;
   for (std::size_t i = 0; i < grads.size(); ++i) {
@@ -159,14 +167,14 @@ TEST(DqnUpdate, RelativeTdErrorIsTheMeanAbsTdOverTheMeanAbsTarget) {
     tc.signal = signal;
     auto agent = std::make_unique<DqnAgent>(small_config());
     rng::Generator init(1);
-    agent->build(kObs, kAct, small_torso(), init,
+    agent->build(q_net(init),
                  std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
                  std::make_unique<ErtsTemperature>(tc));
     return agent;
   };
   const ReplayBatch b = hand_batch();
   auto agent = make(Signal::relative_td_error);
-  const Reference ref = reference(agent->q_network(), agent->target_network(), b, 0.99, 1.0);
+  const Reference ref = reference(mlp(agent->q_network()), mlp(agent->target_network()), b, 0.99, 1.0);
   double abs_td = 0, abs_y = 0;
   for (int j = 0; j < kB; ++j) abs_td += std::abs(ref.td[j]), abs_y += std::abs(ref.y[j]);
   ASSERT_GT(abs_y, 1.0);  // the hand batch's rewards keep the targets away from 0
@@ -178,7 +186,7 @@ TEST(DqnUpdate, RelativeTdErrorIsTheMeanAbsTdOverTheMeanAbsTarget) {
   for (float& r : b10.reward) r *= 10.0f;
   for (Signal signal : {Signal::relative_td_error, Signal::td_error}) {
     auto scaled = make(signal);
-    for (nn::MLP<float>* net : {&scaled->q_network(), &scaled->target_network()}) {
+    for (nn::MLP<float>* net : {&mlp(scaled->q_network()), &mlp(scaled->target_network())}) {
       const nn::Index last = net->num_layers() - 1;
       net->weight(last) *= 10.0f;
       net->bias(last) *= 10.0f;
@@ -200,7 +208,7 @@ TEST(DqnUpdate, TargetValueCacheGivesTheUncachedBits) {
   auto make = [] {
     auto agent = std::make_unique<DqnAgent>(small_config());
     rng::Generator init(3);
-    agent->build(kObs, kAct, small_torso(), init,
+    agent->build(q_net(init),
                  std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 9}, kObs),
                  erts_w1());
     return agent;
@@ -226,8 +234,8 @@ TEST(DqnUpdate, TargetValueCacheGivesTheUncachedBits) {
     if (step == 150) {  // a write through target_network() drops the cache too
       rng::Generator other(77);
       const nn::MLP<float> t(small_torso().network(kObs, kAct), other);
-      a->target_network().copy_params_from(t);
-      b->target_network().copy_params_from(t);
+      mlp(a->target_network()).copy_params_from(t);
+      mlp(b->target_network()).copy_params_from(t);
     }
   }
   const auto pa = a->parameters(), pb = b->parameters();
@@ -244,7 +252,7 @@ TEST(DqnUpdate, TargetValueCacheGivesTheUncachedBits) {
 TEST(DqnUpdate, TerminalTransitionsDoNotBootstrap) {
   DqnAgent agent(small_config());
   rng::Generator init(3);
-  agent.build(kObs, kAct, small_torso(), init,
+  agent.build(q_net(init),
               std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
               erts_w1());
   ReplayBatch b = hand_batch();
@@ -254,7 +262,7 @@ TEST(DqnUpdate, TerminalTransitionsDoNotBootstrap) {
   b2.next_obs.setConstant(100.0f);
   DqnAgent agent2(small_config());
   rng::Generator init_b(3);
-  agent2.build(kObs, kAct, small_torso(), init_b,
+  agent2.build(q_net(init_b),
                std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
                erts_w1());
   const auto s1 = agent.update(b);
@@ -276,7 +284,7 @@ TEST(DqnUpdate, ImportanceWeightsScaleTheLossAndPrioritiesFollowTd) {
   auto make = [](std::unique_ptr<Replay> r) {
     auto a = std::make_unique<DqnAgent>(small_config());
     rng::Generator init(5);
-    a->build(kObs, kAct, small_torso(), init, std::move(r), erts_w1());
+    a->build(q_net(init), std::move(r), erts_w1());
     return a;
   };
   auto per = std::make_unique<PrioritizedReplay>(PrioritizedReplay::Config{.capacity = 8}, kObs);
@@ -296,10 +304,10 @@ TEST(DqnUpdate, ImportanceWeightsScaleTheLossAndPrioritiesFollowTd) {
   const Reference ref = [&] {
     DqnAgent fresh(small_config());
     rng::Generator init(5);
-    fresh.build(kObs, kAct, small_torso(), init,
+    fresh.build(q_net(init),
                 std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 8}, kObs),
                 erts_w1());
-    return reference(fresh.q_network(), fresh.target_network(), b, 0.99, 1.0);
+    return reference(mlp(fresh.q_network()), mlp(fresh.target_network()), b, 0.99, 1.0);
   }();
   for (int j = 0; j < kB; ++j)
     EXPECT_NEAR(per_raw->tree().get(j), std::pow(std::abs(ref.td[j]) + 1e-6, 0.6), 1e-5) << j;
@@ -310,20 +318,20 @@ TEST(DqnUpdate, GradientNormIsClipped) {
   c.max_grad_norm = 0.01;
   DqnAgent agent(c);
   rng::Generator init(1);
-  agent.build(kObs, kAct, small_torso(), init,
+  agent.build(q_net(init),
               std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
               erts_w1());
   const auto s = agent.update(hand_batch());
   ASSERT_GT(s.grad_norm, 0.01);
   double n2 = 0;
-  for (float g : agent.q_network().grads()) n2 += static_cast<double>(g) * g;
+  for (float g : mlp(agent.q_network()).grads()) n2 += static_cast<double>(g) * g;
   EXPECT_NEAR(std::sqrt(n2), 0.01, 1e-6);
 }
 
 TEST(DqnUpdate, NonFiniteLossIsATrialFailure) {
   DqnAgent agent(small_config());
   rng::Generator init(1);
-  agent.build(kObs, kAct, small_torso(), init,
+  agent.build(q_net(init),
               std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
               erts_w1());
   ReplayBatch b = hand_batch();
@@ -339,17 +347,17 @@ TEST(DqnTarget, HardCopyAndPolyak) {
     c.tau_polyak = rho;
     DqnAgent agent(c);
     rng::Generator init(1);
-    agent.build(kObs, kAct, small_torso(), init,
+    agent.build(q_net(init),
                 std::make_unique<UniformReplay>(UniformReplay::Config{.capacity = 10}, kObs),
                 erts_w1());
     // the target starts as a copy
-    EXPECT_TRUE(std::equal(agent.q_network().params().begin(), agent.q_network().params().end(),
-                           agent.target_network().params().begin()));
-    const nn::MLP<float> before = agent.target_network();
+    EXPECT_TRUE(std::equal(mlp(agent.q_network()).params().begin(), mlp(agent.q_network()).params().end(),
+                           mlp(agent.target_network()).params().begin()));
+    const nn::MLP<float> before = mlp(agent.target_network());
     agent.update(hand_batch());
     agent.update_target();
-    const auto q = agent.q_network().params();
-    const auto t = agent.target_network().params();
+    const auto q = mlp(agent.q_network()).params();
+    const auto t = mlp(agent.target_network()).params();
     for (std::size_t i = 0; i < q.size(); ++i) {
       const float want = rho == 0.0 ? q[i]
                                     : static_cast<float>((1 - rho) * before.params()[i] + rho * q[i]);

@@ -1,0 +1,138 @@
+// Torso conv's parameters, registry entry and feed-forward network: the encoder shared by a
+// linear layer per head (components/torso/conv_torso.hpp).
+#include "components/torso/conv_torso.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/config_fields.hpp"
+#include "core/error.hpp"
+
+namespace erts {
+
+namespace {
+const std::vector<Param<ConvTorso::Config>>& conv_torso_params() {
+  static const std::vector<Param<ConvTorso::Config>> p = {
+      param(&ConvTorso::Config::features, "features",
+            "units of the dense layer; default: Nature DQN (512)")
+          .at_least(1),
+      param(&ConvTorso::Config::scale, "scale",
+            "input multiplier; default 1/255 (CleanRL ppo_atari.py: x / 255.0)")
+          .above(0)};
+  return p;
+}
+}  // namespace
+
+ConvTorso::Config ConvTorso::Config::from(const ParamSet& p) {
+  return config_of(conv_torso_params(), p);
+}
+
+nn::ConvConfig ConvTorso::network(const std::vector<int>& shape, const std::string& where) const {
+  if (shape.size() != 3)
+    throw BadInput(where + ": torso conv needs image observations (a Box of shape H x W x C), got " +
+                   std::to_string(shape.size()) + " dimension(s)");
+  nn::ConvConfig c;
+  c.height = shape[0];
+  c.width = shape[1];
+  c.channels = shape[2];
+  c.features = config.features;
+  c.input_scale = config.scale;
+  const nn::Index k = c.layers[0].kernel;
+  if (c.height < 36 || c.width < 36)
+    throw BadInput(where + ": torso conv's Nature layers need images of at least 36 x 36, got " +
+                   std::to_string(c.height) + " x " + std::to_string(c.width) + " (kernel " +
+                   std::to_string(k) + ")");
+  return c;
+}
+
+ComponentInfo ConvTorso::info() {
+  ComponentInfo i;
+  i.role = "torso";
+  i.name = "conv";
+  i.doc = "Nature-DQN conv encoder (32 8x8/4, 64 4x4/2, 64 3x3/1, dense; ReLU) for H x W x C images, "
+          "shared by linear actor and critic heads (CleanRL ppo_atari.py)";
+  i.schema = schema_of(conv_torso_params());
+  i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kFeedForwardTorso)}; };
+  return i;
+}
+
+ConvTorso::ConvTorso() = default;
+
+std::unique_ptr<FeedForwardNet> ConvTorso::feedforward(const NetRequest& request,
+                                                       rng::Generator& init) const {
+  nn::ConvEncoder<float> enc(network(request.obs_shape, request.where), init);
+  std::vector<nn::MLP<float>> heads;
+  heads.reserve(request.heads.size());
+  for (const NetRequest::Head& h : request.heads)
+    heads.emplace_back(nn::MLPConfig{.in = enc.out(), .out = h.out, .width = 0, .depth = 0,
+                                     .output_gain = h.gain},
+                       init);
+  return std::make_unique<ConvNet>(std::move(enc), std::move(heads));
+}
+
+void ConvNet::forward(const nn::MatIn<float>& x) {
+  const Mat& f = enc_.forward(x);
+  outs_.clear();
+  for (auto& h : heads_) outs_.push_back(&h.forward(f));
+}
+
+void ConvNet::backward(std::span<const Mat* const> d) {
+  bool first = true;
+  for (std::size_t k = 0; k < heads_.size() && k < d.size(); ++k) {
+    if (!d[k]) continue;
+    heads_[k].backward(*d[k], first ? &dfeat_ : &dfeat_k_);
+    if (!first) dfeat_ += dfeat_k_;
+    first = false;
+  }
+  if (!first) enc_.backward(dfeat_);
+}
+
+void ConvNet::infer(const float* x, nn::Index n, std::span<float* const> outs) {
+  const Mat& f = enc_.forward(nn::ConstMatMap<float>(x, enc_.in(), n));
+  for (std::size_t k = 0; k < heads_.size() && k < outs.size(); ++k)
+    if (outs[k]) heads_[k].infer(f.data(), n, outs[k]);
+}
+
+const ConvNet::Vec& ConvNet::single(int head, std::span<const float> x) {
+  feat1_ = enc_.forward(nn::ConstMatMap<float>(x.data(), enc_.in(), 1)).col(0);
+  return heads_[static_cast<std::size_t>(head)].forward_single(
+      std::span<const float>(feat1_.data(), static_cast<std::size_t>(feat1_.size())));
+}
+
+std::vector<std::span<float>> ConvNet::groups(bool grads) {
+  std::vector<std::span<float>> g;
+  for (auto& h : heads_) g.push_back(grads ? h.grads() : h.params());
+  g.push_back(grads ? enc_.grads() : enc_.params());
+  return g;
+}
+
+std::vector<std::span<const float>> ConvNet::drawn() const {
+  std::vector<std::span<const float>> p = {enc_.params()};
+  for (const auto& h : heads_) p.push_back(h.params());
+  return p;
+}
+
+void ConvNet::zero_grad() {
+  enc_.zero_grad();
+  for (auto& h : heads_) h.zero_grad();
+}
+
+void ConvNet::copy_from(const FeedForwardNet& src) {
+  const ConvNet& s = same_torso<ConvNet>(src);
+  for (std::size_t k = 0; k < heads_.size(); ++k) heads_[k].copy_params_from(s.heads_[k]);
+  const auto from = s.enc_.params();
+  std::copy(from.begin(), from.end(), enc_.params().begin());
+}
+
+// The heads by nn::MLP's Polyak update, the encoder in double (as Nature-DQN's target encoder
+// has always been updated here): (1 - rho) * these + rho * its.
+void ConvNet::polyak_from(const FeedForwardNet& src, double rho) {
+  const ConvNet& s = same_torso<ConvNet>(src);
+  for (std::size_t k = 0; k < heads_.size(); ++k) heads_[k].polyak_update(s.heads_[k], rho);
+  const auto from = s.enc_.params();
+  const auto to = enc_.params();
+  for (std::size_t i = 0; i < from.size(); ++i)
+    to[i] = static_cast<float>((1.0 - rho) * double(to[i]) + rho * double(from[i]));
+}
+
+}  // namespace erts
