@@ -154,11 +154,14 @@ std::vector<double> PpoAgent::parameters() const {
   std::vector<double> out;
   if (!m_) return out;
   auto add = [&](std::span<const float> s) { out.insert(out.end(), s.begin(), s.end()); };
-  if (m_->lstm) add(m_->lstm->params());
-  if (m_->lstm_c) add(m_->lstm_c->params());
-  if (m_->enc) add(m_->enc->params());
-  add(m_->actor->params());
-  add(m_->critic->params());
+  if (m_->net) {
+    for (const auto& block : m_->net->drawn()) add(block);
+  } else {
+    add(m_->lstm->params());
+    if (m_->lstm_c) add(m_->lstm_c->params());
+    add(m_->actor->params());
+    add(m_->critic->params());
+  }
   add(m_->log_std);
   if (m_->per_state) {
     const auto t = m_->per_state->parameters();

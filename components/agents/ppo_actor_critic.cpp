@@ -1,5 +1,5 @@
-// ppo's actor-critic: the networks per torso and their Adam groups, evaluation, and one
-// minibatch's gather, forward and backward pass (mlp, lstm, conv) and loss.
+// ppo's actor-critic: the networks of its torso and their Adam groups, evaluation, and one
+// minibatch's gather, forward and backward pass (feed-forward, recurrent) and loss.
 #include "components/agents/ppo_actor_critic.hpp"
 
 #include <algorithm>
@@ -9,9 +9,7 @@
 #include "components/agents/networks_builder.hpp"
 #include "components/nn/categorical.hpp"
 #include "components/nn/gaussian.hpp"
-#include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
-#include "components/torso/mlp_torso.hpp"
 #include "core/error.hpp"
 
 namespace erts {
@@ -23,51 +21,27 @@ using Mat = ppo::Mat;
 using Vec = ppo::Vec;
 using Impl = PpoAgent::Impl;
 
-// The torso's networks into the agent, from the init stream.
+// The recurrent torso's networks into the agent, from the init stream: one LSTM (or one
+// each) and linear actor and critic heads on its hidden state (CleanRL's recurrent agent).
 struct Networks final : NetworksBuilder {
   Impl& m;
-  const envs::Space& obs_space;
-  Networks(Impl& i, const envs::Space& s, const Roles& r, rng::Generator g)
-      : NetworksBuilder(r, std::move(g)), m(i), obs_space(s) {}
-  // Linear actor and critic heads on a torso's `in` features (lstm, conv), CleanRL's
-  // layer_init: std 0.01 for the actor, 1 for the critic; the actor's drawn first.
-  void linear_heads(int in) {
-    nn::MLPConfig head{.in = in, .out = m.out_dim, .width = 0, .depth = 0,
-                       .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
-                       .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
-    m.actor.emplace(head, init);
-    head.out = 1;
-    head.output_gain = 1.0;
-    m.critic.emplace(head, init);
-  }
-  // Separate actor and critic MLPs (CleanRL's continuous agent).
-  void build(const MlpTorso& torso) override {
-    nn::MLPConfig a = torso.network(m.obs_dim, m.out_dim);
-    a.output_gain = 0.01;  // CleanRL: actor head layer_init(std=0.01)
-    m.actor.emplace(a, init);
-    nn::MLPConfig v = torso.network(m.obs_dim, 1);
-    v.output_gain = 1.0;  // CleanRL: critic head layer_init(std=1.0)
-    m.critic.emplace(v, init);
-  }
-  // One LSTM (or one each) and linear heads (CleanRL's recurrent agent).
+  Networks(Impl& i, const Roles& r, rng::Generator g) : NetworksBuilder(r, std::move(g)), m(i) {}
   void build(const LstmTorso& lt) override {
     m.recurrent = true;
     m.shared = lt.config.shared_critic;
     m.lstm.emplace(lt.network(m.obs_dim), init);
     if (!m.shared) m.lstm_c.emplace(lt.network(m.obs_dim), init);
     const int H = lt.config.hidden;
-    linear_heads(H);
+    // CleanRL's layer_init: std 0.01 for the actor, 1 for the critic; the actor's drawn first.
+    nn::MLPConfig head{.in = H, .out = m.out_dim, .width = 0, .depth = 0,
+                       .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
+                       .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
+    m.actor.emplace(head, init);
+    head.out = 1;
+    head.output_gain = 1.0;
+    m.critic.emplace(head, init);
     m.eval_h = Vec::Zero(H);
     m.eval_c = Vec::Zero(H);
-  }
-  // The shared encoder and linear heads on its features (CleanRL's ppo_atari.py).
-  void build(const ConvTorso& ct) override {
-    if (const auto np = roles.params<Normalizer::Config>(); np && np->get_bool("obs"))
-      throw BadInput(roles.find<Normalizer::Config>()->where +
-                     ": torso conv scales the pixels itself (torso.scale); normalising "
-                     "them too (normalize.obs) would z-score each pixel first: set normalize.obs: false");
-    m.enc.emplace(ct.network(obs_space.shape, roles.find<Torso>()->where), init);
-    linear_heads(static_cast<int>(m.enc->out()));
   }
 };
 
@@ -75,8 +49,23 @@ struct Networks final : NetworksBuilder {
 
 void PpoAgent::Impl::build_networks(const envs::Space& obs_space, const Roles& roles,
                                     rng::Generator init) {
-  Networks networks(*this, obs_space, roles, std::move(init));
-  roles.make<Torso>()->build_with(networks);
+  if (roles.provides<Torso>(kFeedForwardTorso)) {
+    // A feed-forward torso: its network with the policy's head (CleanRL's layer_init std 0.01)
+    // and the value head (std 1), in that order.
+    if (const auto np = roles.params<Normalizer::Config>();
+        np && np->get_bool("obs") && roles.provides<Torso>(kScalesItsInput))
+      throw BadInput(roles.find<Normalizer::Config>()->where + ": torso " + roles.find<Torso>()->type +
+                     " scales its input itself (torso.scale); normalising it too (normalize.obs) "
+                     "would z-score each input first: set normalize.obs: false");
+    net = roles.make<Torso>()->feedforward(
+        NetRequest{.obs_shape = obs_space.shape,
+                   .heads = {{.out = out_dim, .gain = 0.01}, {.out = 1, .gain = 1.0}},
+                   .where = roles.find<Torso>()->where},
+        init);
+  } else {
+    Networks networks(*this, roles, std::move(init));
+    roles.make<Torso>()->build_with(networks);
+  }
   log_std.assign(static_cast<std::size_t>(act_dim), 0.f);  // CleanRL: zeros
   log_std_grad.assign(log_std.size(), 0.f);
 }
@@ -85,14 +74,6 @@ void PpoAgent::Impl::make_adams(double lr, double eps) {
   for (auto p : param_groups())
     adams.push_back(std::make_unique<nn::Adam<float>>(
         static_cast<nn::Index>(p.size()), nn::AdamConfig{.lr = lr, .eps = eps}));
-}
-
-void PpoAgent::Impl::encode(const Mat& x, Mat& out) {
-  out.resize(enc->out(), x.cols());
-  for (Eigen::Index j = 0; j < x.cols(); j += 64) {
-    const Eigen::Index n = std::min<Eigen::Index>(64, x.cols() - j);
-    out.middleCols(j, n) = enc->forward(x.middleCols(j, n));
-  }
 }
 
 double PpoAgent::Impl::tau_at(std::span<const float> obs) {
@@ -105,40 +86,39 @@ double PpoAgent::Impl::tau_at(std::span<const float> obs) {
 const PpoAgent::Impl::Vec& PpoAgent::Impl::eval_outputs(std::span<const float> raw) {
   eval_obs.resize(raw.size());
   norm.apply_obs(raw, eval_obs);
-  if (enc) {
-    eval_lat = enc->forward(nn::ConstMatMap<float>(eval_obs.data(), obs_dim, 1)).col(0);
-    return actor->forward_single(std::span<const float>(eval_lat.data(), static_cast<std::size_t>(eval_lat.size())));
-  }
-  if (!recurrent) return actor->forward_single(std::span<const float>(eval_obs));
+  if (net) return net->single(0, std::span<const float>(eval_obs));
   lstm->step_single(std::span<const float>(eval_obs), eval_h, eval_c);
   return actor->forward_single(std::span<const float>(eval_h.data(), eval_h.size()));
 }
 
 std::vector<std::span<float>> PpoAgent::Impl::groups(bool grads) {
-  auto of = [grads](auto& net) { return grads ? net.grads() : net.params(); };
-  std::vector<std::span<float>> g = {of(*actor), of(*critic),
-                                     std::span<float>(grads ? log_std_grad : log_std)};
-  if (lstm) g.push_back(of(*lstm));
+  const std::span<float> ls(grads ? log_std_grad : log_std);
+  if (net) {
+    std::vector<std::span<float>> g = net->groups(grads);
+    g.insert(g.begin() + net->heads(), ls);
+    return g;
+  }
+  auto of = [grads](auto& n) { return grads ? n.grads() : n.params(); };
+  std::vector<std::span<float>> g = {of(*actor), of(*critic), ls, of(*lstm)};
   if (lstm_c) g.push_back(of(*lstm_c));
-  if (enc) g.push_back(of(*enc));
   return g;
 }
 
 void PpoAgent::Impl::zero_grad() {
+  std::fill(log_std_grad.begin(), log_std_grad.end(), 0.f);
+  if (net) {
+    net->zero_grad();
+    return;
+  }
   actor->zero_grad();
   critic->zero_grad();
-  std::fill(log_std_grad.begin(), log_std_grad.end(), 0.f);
-  if (lstm) lstm->zero_grad();
+  lstm->zero_grad();
   if (lstm_c) lstm_c->zero_grad();
-  if (enc) enc->zero_grad();
 }
 
 double PpoAgent::Impl::clip_and_step(double max_norm, double lr) {
   auto g = grad_groups();
-  // Up to five groups; empty spans for the missing ones keep one call shape.
-  std::span<float> e;
-  const double norm = nn::clip_grad_norm<float>(
-      {g[0], g[1], g[2], g.size() > 3 ? g[3] : e, g.size() > 4 ? g[4] : e}, max_norm);
+  const double norm = nn::clip_grad_norm<float>(std::span(g), max_norm);
   auto p = param_groups();
   for (std::size_t i = 0; i < p.size(); ++i) {
     adams[i]->set_lr(lr);
@@ -260,10 +240,8 @@ void PpoAgent::Impl::forward_backward(const ppo::RolloutRing& ring,
   zero_grad();
   if (recurrent)
     forward_backward_lstm(ring, units, vf_coef, norm_adv, st);
-  else if (enc)
-    forward_backward_conv(vf_coef, norm_adv, st);
   else
-    forward_backward_mlp(vf_coef, norm_adv, st);
+    forward_backward_feedforward(vf_coef, norm_adv, st);
 }
 
 // Each unit's rollout from its stored initial state, with the episode starts' resets; the
@@ -303,24 +281,12 @@ void PpoAgent::Impl::forward_backward_lstm(const ppo::RolloutRing& ring,
   }
 }
 
-// The encoder gets the actor's and the critic's gradients summed.
-void PpoAgent::Impl::forward_backward_conv(double vf_coef, bool norm_adv, Stats& st) {
-  const Mat& f = enc->forward(mb_obs);
-  const Mat& o = actor->forward(f);
-  const Mat& v = critic->forward(f);
-  loss_grads(o, v, vf_coef, norm_adv, st);
-  actor->backward(dout, &dfeat_a);
-  critic->backward(dv, &dfeat_c);
-  dfeat_a += dfeat_c;
-  enc->backward(dfeat_a);
-}
-
-void PpoAgent::Impl::forward_backward_mlp(double vf_coef, bool norm_adv, Stats& st) {
-  const Mat& o = actor->forward(mb_obs);
-  const Mat& v = critic->forward(mb_obs);
-  loss_grads(o, v, vf_coef, norm_adv, st);
-  actor->backward(dout);
-  critic->backward(dv);
+// The network's backward pass gets both heads' gradients (conv: summed into the encoder).
+void PpoAgent::Impl::forward_backward_feedforward(double vf_coef, bool norm_adv, Stats& st) {
+  net->forward(mb_obs);
+  loss_grads(net->out(0), net->out(1), vf_coef, norm_adv, st);
+  const Mat* const d[] = {&dout, &dv};
+  net->backward(d);
 }
 
 }  // namespace erts

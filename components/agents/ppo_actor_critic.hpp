@@ -1,8 +1,10 @@
 // PpoAgent::Impl: what a trained ppo agent holds. The trial's parts (objective, advantage,
-// entropy, temperature, normaliser), and the actor-critic networks of its torso: mlp, separate
-// actor and critic MLPs; lstm, one LSTM (or one each) and linear heads; conv, a shared encoder
-// and linear heads; with log_std (continuous) and the Adam groups. Evaluation (act), and one
-// minibatch's forward and backward pass per torso and its loss.
+// entropy, temperature, normaliser), and the actor-critic networks of its torso: a
+// feed-forward torso's network with two heads, the policy's outputs and the value (mlp: an
+// actor MLP and a critic MLP; conv: the shared encoder and a linear layer each; any other
+// feed-forward torso the same way, components/torso/feedforward_net.hpp), or lstm's one LSTM
+// (or one each) with linear heads; with log_std (continuous) and the Adam groups. Evaluation
+// (act), and one minibatch's forward and backward pass (feed-forward or recurrent) and loss.
 #pragma once
 #include <memory>
 #include <optional>
@@ -12,8 +14,10 @@
 #include "components/agents/ppo.hpp"
 #include "components/agents/ppo_rollout.hpp"
 #include "components/agents/ppo_sampler.hpp"
-#include "components/nn/conv.hpp"
+#include "components/nn/lstm.hpp"
+#include "components/nn/mlp.hpp"
 #include "components/roles.hpp"
+#include "components/torso/feedforward_net.hpp"
 #include "envs/env.hpp"
 #include "envs/rng/generator.hpp"
 
@@ -36,30 +40,33 @@ struct PpoAgent::Impl {
   int obs_dim = 0, out_dim = 0, act_dim = 0;
   std::vector<float> act_low, act_high;
 
-  // Networks.
+  // Networks: a feed-forward torso's (net: head 0 the policy's outputs, head 1 the value), or
+  // the recurrent path's (lstm: the LSTM(s), and the actor and critic linear heads on it).
+  std::unique_ptr<FeedForwardNet> net;
   bool recurrent = false, shared = true;
   std::optional<nn::MLP<float>> actor, critic;
   std::optional<nn::LSTM<float>> lstm, lstm_c;
-  std::optional<nn::ConvEncoder<float>> enc;  // torso conv: shared by the linear heads
-  Mat dfeat_a, dfeat_c;                        // dL/d(features) from the actor and the critic
-  // torso conv + a per-state temperature: it reads the encoder's features (the latent state,
-  // stop-gradient), not the pixels: tau(s) from u(latent), its world model predicting the next
-  // latent from the latent and the action. lat / next_lat: a rollout's, computed after it.
+  // A network whose heads share features (conv's encoder) and a per-state temperature: it
+  // reads those features (the latent state, stop-gradient), not the observation: tau(s) from
+  // u(latent), its world model predicting the next latent from the latent and the action.
+  // lat / next_lat: a rollout's, computed after it.
+  bool reads_features() const { return net && net->features() > 0; }
   Mat lat, next_lat;
-  Vec eval_lat;
-  // x's columns through the encoder in chunks of 64 (im2col of a 96 x 96 frame is ~0.4 MB a
-  // sample), into out (features x cols); the same bits as one batch (conv.hpp).
-  void encode(const Mat& x, Mat& out);
-  // What a per-state temperature reads for the last eval_outputs(): the latent with a conv torso.
+  // What a per-state temperature reads for the last eval_outputs(): the shared features when
+  // the network has them.
   std::span<const float> eval_state() const {
-    if (enc) return {eval_lat.data(), static_cast<std::size_t>(eval_lat.size())};
+    if (reads_features())
+      return {net->last_features().data(), static_cast<std::size_t>(net->last_features().rows())};
     return eval_obs;
   }
   std::vector<float> log_std, log_std_grad;
-  std::vector<std::unique_ptr<nn::Adam<float>>> adams;  // actor, critic, log_std, lstm, lstm_c | enc
+  // One per parameter group: the network's heads, log_std, then its trunk (feed-forward: the
+  // network's shared groups; recurrent: lstm, lstm_c).
+  std::vector<std::unique_ptr<nn::Adam<float>>> adams;
 
-  // The torso's networks from the init stream (the LSTM(s) first, then the actor, then the
-  // critic), and log_std; then, once the temperature is built, one Adam per parameter group.
+  // The torso's networks from the init stream (feed-forward: the torso's draws; recurrent: the
+  // LSTM(s) first, then the actor, then the critic), and log_std; then, once the temperature
+  // is built, one Adam per parameter group.
   void build_networks(const envs::Space& obs_space, const Roles& roles, rng::Generator init);
   void make_adams(double lr, double eps);
 
@@ -101,8 +108,7 @@ struct PpoAgent::Impl {
                         double vf_coef, bool norm_adv, Stats& st);
   void forward_backward_lstm(const ppo::RolloutRing& ring, const std::vector<ppo::Unit>& units,
                              double vf_coef, bool norm_adv, Stats& st);
-  void forward_backward_conv(double vf_coef, bool norm_adv, Stats& st);
-  void forward_backward_mlp(double vf_coef, bool norm_adv, Stats& st);
+  void forward_backward_feedforward(double vf_coef, bool norm_adv, Stats& st);
 
   // The loss of one gathered minibatch given the heads' outputs `out` (out_dim x m) and
   // values `v` (1 x m): fills dout and dv (dL/d outputs) and log_std_grad, adds to stats.

@@ -91,13 +91,14 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
     m.norm = Normalizer(*nc, m.obs_dim, N, m.advantage->gamma());
   gamma = m.advantage->gamma();
 
-  // Networks, from the init stream: the LSTM(s) first, then the actor, then the critic.
+  // Networks, from the init stream.
   m.build_networks(envs[0]->observation_space(), roles, ctx.stream(Stream::init));
-  // The temperature (none: tau = 1). With a conv torso a per-state temperature (and its world
-  // model and uncertainty net) is built on the encoder's features, the state it reads.
+  // The temperature (none: tau = 1). On a network whose heads share features (conv's
+  // encoder) a per-state temperature (and its world model and uncertainty net) is built on
+  // those features, the state it reads.
   {
     BuildContext tctx = roles.context();
-    if (m.enc) tctx.obs_dim = static_cast<int>(m.enc->out());
+    if (m.reads_features()) tctx.obs_dim = static_cast<int>(m.net->features());
     m.temperature = roles.make_if_present<Temperature>(tctx);
   }
   m.make_adams(config.lr, config.adam_eps);
@@ -153,11 +154,7 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
 }
 
 float PpoRun::value_of(std::span<const float> obs_n, int e) {
-  if (m.enc) {
-    const Mat& f = m.enc->forward(nn::ConstMatMap<float>(obs_n.data(), m.obs_dim, 1));
-    return m.critic->forward_single(std::span<const float>(f.data(), static_cast<std::size_t>(f.rows())))[0];
-  }
-  if (!m.recurrent) return m.critic->forward_single(obs_n)[0];
+  if (m.net) return m.net->single(1, obs_n)[0];
   if (m.shared) {
     th = h.col(e);
     tc2 = c.col(e);
@@ -221,14 +218,10 @@ void PpoRun::policy_outputs() {
     }
     m.actor->infer(h.data(), N, out.data());
     m.critic->infer(m.shared ? h.data() : hc.data(), N, vals.data());
-  } else if (m.enc) {
-    const Mat& f = m.enc->forward(cur);
-    m.actor->infer(f.data(), N, out.data());
-    m.critic->infer(f.data(), N, vals.data());
-    if (m.per_state) m.lat = f;  // F x N, this step's latents
   } else {
-    m.actor->infer(cur.data(), N, out.data());
-    m.critic->infer(cur.data(), N, vals.data());
+    float* const heads[] = {out.data(), vals.data()};
+    m.net->infer(cur.data(), N, heads);
+    if (m.per_state && m.reads_features()) m.lat = m.net->last_features();  // F x N, this step's
   }
 }
 
@@ -236,7 +229,7 @@ void PpoRun::step_env(Rollout& ro, int t, int e) {
   const std::size_t i = static_cast<std::size_t>(t * N + e);
   const std::size_t ue = static_cast<std::size_t>(e);
   const std::span<const float> o =
-      m.enc && m.per_state
+      m.reads_features() && m.per_state
           ? std::span<const float>(m.lat.col(e).data(), static_cast<std::size_t>(m.lat.rows()))
           : std::span<const float>(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
   const double tau = m.tau_at(o);
@@ -360,10 +353,10 @@ RolloutSignals PpoRun::compute_advantages(std::int64_t iter) {
     tr.act_dim = static_cast<int>(ro.env_act.rows());
     tr.obs = std::span<const float>(ro.obs.data(), static_cast<std::size_t>(ro.obs.size()));
     tr.next_obs = std::span<const float>(ro.next_obs.data(), static_cast<std::size_t>(ro.next_obs.size()));
-    if (m.enc) {
-      // The latents of s_t and s_{t+1} under the encoder that acted (no update in between).
-      m.encode(ro.obs, m.lat);
-      m.encode(ro.next_obs, m.next_lat);
+    if (m.reads_features()) {
+      // The latents of s_t and s_{t+1} under the network that acted (no update in between).
+      m.net->features_of(ro.obs, m.lat);
+      m.net->features_of(ro.next_obs, m.next_lat);
       tr.obs_dim = static_cast<int>(m.lat.rows());
       tr.obs = std::span<const float>(m.lat.data(), static_cast<std::size_t>(m.lat.size()));
       tr.next_obs = std::span<const float>(m.next_lat.data(), static_cast<std::size_t>(m.next_lat.size()));

@@ -52,7 +52,9 @@ ComponentInfo ConvTorso::info() {
   i.doc = "Nature-DQN conv encoder (32 8x8/4, 64 4x4/2, 64 3x3/1, dense; ReLU) for H x W x C images, "
           "shared by linear actor and critic heads (CleanRL ppo_atari.py)";
   i.schema = schema_of(conv_torso_params());
-  i.provides = [](const ParamSet&) { return std::vector<std::string>{std::string(kFeedForwardTorso)}; };
+  i.provides = [](const ParamSet&) {
+    return std::vector<std::string>{std::string(kFeedForwardTorso), std::string(kScalesItsInput)};
+  };
   return i;
 }
 
@@ -72,6 +74,7 @@ std::unique_ptr<FeedForwardNet> ConvTorso::feedforward(const NetRequest& request
 
 void ConvNet::forward(const nn::MatIn<float>& x) {
   const Mat& f = enc_.forward(x);
+  last_ = &f;
   outs_.clear();
   for (auto& h : heads_) outs_.push_back(&h.forward(f));
 }
@@ -89,14 +92,25 @@ void ConvNet::backward(std::span<const Mat* const> d) {
 
 void ConvNet::infer(const float* x, nn::Index n, std::span<float* const> outs) {
   const Mat& f = enc_.forward(nn::ConstMatMap<float>(x, enc_.in(), n));
+  last_ = &f;
   for (std::size_t k = 0; k < heads_.size() && k < outs.size(); ++k)
     if (outs[k]) heads_[k].infer(f.data(), n, outs[k]);
 }
 
 const ConvNet::Vec& ConvNet::single(int head, std::span<const float> x) {
-  feat1_ = enc_.forward(nn::ConstMatMap<float>(x.data(), enc_.in(), 1)).col(0);
+  last_ = &enc_.forward(nn::ConstMatMap<float>(x.data(), enc_.in(), 1));
   return heads_[static_cast<std::size_t>(head)].forward_single(
-      std::span<const float>(feat1_.data(), static_cast<std::size_t>(feat1_.size())));
+      std::span<const float>(last_->data(), static_cast<std::size_t>(last_->rows())));
+}
+
+// In chunks of 64 columns (im2col of a 96 x 96 frame is about 0.4 MB a sample); a column's
+// features are the same bits in any batch (components/nn/conv.hpp).
+void ConvNet::features_of(const Mat& x, Mat& out) {
+  out.resize(enc_.out(), x.cols());
+  for (Eigen::Index j = 0; j < x.cols(); j += 64) {
+    const Eigen::Index n = std::min<Eigen::Index>(64, x.cols() - j);
+    out.middleCols(j, n) = enc_.forward(x.middleCols(j, n));
+  }
 }
 
 std::vector<std::span<float>> ConvNet::groups(bool grads) {

@@ -37,7 +37,9 @@ struct ConvTorso final : Torso {
 
 // Torso conv's network: the encoder, then a linear layer per head on its features (gain
 // heads[k].gain); drawn encoder first, then the heads in order. The heads' gradients with
-// respect to the features are summed into the encoder's backward pass.
+// respect to the features are summed into the encoder's backward pass. The features are the
+// latent state a per-state temperature reads (stop-gradient: it learns from them, the encoder
+// does not learn from it).
 class ConvNet final : public FeedForwardNet {
  public:
   ConvNet(nn::ConvEncoder<float> enc, std::vector<nn::MLP<float>> heads)
@@ -57,6 +59,9 @@ class ConvNet final : public FeedForwardNet {
   void backward(std::span<const Mat* const> d) override;
   void infer(const float* x, nn::Index n, std::span<float* const> outs) override;
   const Vec& single(int head, std::span<const float> x) override;
+  nn::Index features() const override { return enc_.out(); }
+  const Mat& last_features() const override { return *last_; }
+  void features_of(const Mat& x, Mat& out) override;
   std::vector<std::span<float>> groups(bool grads) override;
   std::vector<std::span<const float>> drawn() const override;
   void zero_grad() override;
@@ -67,8 +72,8 @@ class ConvNet final : public FeedForwardNet {
   nn::ConvEncoder<float> enc_;
   std::vector<nn::MLP<float>> heads_;
   std::vector<const Mat*> outs_;
+  const Mat* last_ = nullptr;  // the encoder's outputs of its last forward
   Mat dfeat_, dfeat_k_;
-  Vec feat1_;
 };
 
 }  // namespace erts

@@ -60,9 +60,17 @@ class FeedForwardNet {
   // Head k's outputs for one observation, valid until the next call; no heap allocation.
   virtual const Vec& single(int head, std::span<const float> x) = 0;
 
-  // Parameter groups and their gradients in one fixed order, the heads' before the shared
-  // trunk's (what the gradient norm sums and what each Adam steps), and every parameter in the
-  // order it was drawn from the init stream (what a trial's digest lists).
+  // The features the heads share (conv: the encoder's outputs), which a per-state temperature
+  // reads in place of the observation: their size (0: the heads share none, as mlp's), those
+  // of the last forward, infer or single (features() x n), and those of x's columns (the same
+  // bits as forward's, computed a few columns at a time).
+  virtual nn::Index features() const { return 0; }
+  virtual const Mat& last_features() const;
+  virtual void features_of(const Mat& x, Mat& out);
+
+  // Parameter groups and their gradients in one fixed order, one group per head in head order,
+  // then the shared trunk's (what the gradient norm sums and what each Adam steps), and every
+  // parameter in the order it was drawn from the init stream (what a trial's digest lists).
   virtual std::vector<std::span<float>> groups(bool grads) = 0;
   virtual std::vector<std::span<const float>> drawn() const = 0;
   virtual void zero_grad() = 0;
@@ -72,6 +80,13 @@ class FeedForwardNet {
   virtual void copy_from(const FeedForwardNet& src) = 0;
   virtual void polyak_from(const FeedForwardNet& src, double rho) = 0;
 };
+
+inline const FeedForwardNet::Mat& FeedForwardNet::last_features() const {
+  throw std::logic_error("this network's heads share no features");
+}
+inline void FeedForwardNet::features_of(const Mat&, Mat&) {
+  throw std::logic_error("this network's heads share no features");
+}
 
 // src as the network type Net of the torso that updates from it (a target update between
 // networks of two torsos is a programming error).

@@ -53,6 +53,9 @@ class Torso {
 // What a torso that builds a FeedForwardNet provides (ComponentInfo::provides): the agents that
 // take only such a network (dqn, grpo) ask for it.
 inline constexpr std::string_view kFeedForwardTorso = "feedforward";
+// What a torso that scales its observations itself provides (conv: torso.scale, bytes to
+// [0, 1]): an agent that would normalise them first (ppo's normalize.obs) refuses it.
+inline constexpr std::string_view kScalesItsInput = "scales_input";
 
 // What a torso whose features carry state from step to step provides (ComponentInfo::provides):
 // an agent's rules about whole sequences (ppo: a minibatch of whole env rollouts) ask for it.

@@ -156,7 +156,7 @@ void expect_refused(const std::string& tag, const std::function<void(std::string
 TEST(PpoConv, NormalisedPixelsAreRefused) {
   expect_refused("ppo_conv_norm",
                  [](std::string& t) { t.replace(t.find("  torso:"), 0, "  normalize: {type: running}\n"); },
-                 "torso conv scales the pixels itself");
+                 "torso conv scales its input itself");
 }
 
 TEST(PpoConv, AFlatObservationIsRefused) {
