@@ -6,7 +6,7 @@
 //   Roles roles(bctx);
 //   auto objective = roles.make<Objective>();           // the role is there (a role default)
 //   auto temperature = roles.make_if_present<Temperature>();  // null when left out
-//   roles.make<Torso>()->build_with(my_networks);       // components/torso/torso.hpp
+//   auto q = roles.make<Torso>()->feedforward(request, init);  // components/torso/torso.hpp
 //
 // No caller writes a role's name or casts what the registry built.
 #pragma once

@@ -83,7 +83,7 @@ ComponentInfo PpoAgent::info() {
   };
   i.uses = {"torso",     "objective",   "advantage",   "entropy",    "replay",
             "normalize", "temperature", "world_model", "uncertainty"};
-  i.role_types = {{"torso", {"mlp", "lstm", "conv"}}, {"replay", {"none", "prioritized"}}};
+  i.role_types = {{"replay", {"none", "prioritized"}}};
   i.role_defaults = {
       {"torso", {"mlp", {{"activation", "tanh"}}, "CleanRL ppo.py's tanh actor and critic"}},
       {"objective", {"ppo_clip", {}, "PPO's clipped surrogate, CleanRL ppo.py"}},
@@ -97,8 +97,17 @@ ComponentInfo PpoAgent::info() {
                        mb = p.get_int("num_minibatches");
     // A recurrent torso (one that provides kRecurrentTorso: lstm) trains on whole sequences.
     const RoleChoice* recurrent = nullptr;
-    for (const auto& r : roles)
-      if (r.role == RoleOf<Torso>::name && r.has(kRecurrentTorso)) recurrent = &r;
+    for (const auto& r : roles) {
+      if (r.role != RoleOf<Torso>::name) continue;
+      if (r.has(kRecurrentTorso))
+        recurrent = &r;
+      else if (!r.has(kFeedForwardTorso))
+        return RoleMisuse{r.role,
+                          "agent ppo cannot take torso " + r.type +
+                              " (it takes a torso that provides feedforward or recurrent; " + r.type +
+                              " provides " + describe_list(r.provides) + ": erts list components)",
+                          ""};
+    }
     if (recurrent && n % mb != 0)
       return RoleMisuse{"agent",
                         "agent ppo with torso " + recurrent->type + ": num_envs (" +
@@ -120,8 +129,7 @@ PpoAgent::~PpoAgent() = default;
 
 void PpoAgent::begin_episode() {
   if (!m_ || !m_->recurrent) return;
-  m_->eval_h.setZero();
-  m_->eval_c.setZero();
+  for (auto& part : m_->eval_rstate) part.setZero();
 }
 
 int PpoAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
@@ -154,14 +162,11 @@ std::vector<double> PpoAgent::parameters() const {
   std::vector<double> out;
   if (!m_) return out;
   auto add = [&](std::span<const float> s) { out.insert(out.end(), s.begin(), s.end()); };
-  if (m_->net) {
+  // (none when the trial failed before its network was built)
+  if (m_->net)
     for (const auto& block : m_->net->drawn()) add(block);
-  } else {
-    add(m_->lstm->params());
-    if (m_->lstm_c) add(m_->lstm_c->params());
-    add(m_->actor->params());
-    add(m_->critic->params());
-  }
+  else if (m_->rnet)
+    for (const auto& block : m_->rnet->drawn()) add(block);
   add(m_->log_std);
   if (m_->per_state) {
     const auto t = m_->per_state->parameters();

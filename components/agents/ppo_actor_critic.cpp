@@ -6,10 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "components/agents/networks_builder.hpp"
 #include "components/nn/categorical.hpp"
 #include "components/nn/gaussian.hpp"
-#include "components/torso/lstm_torso.hpp"
 #include "core/error.hpp"
 
 namespace erts {
@@ -21,50 +19,26 @@ using Mat = ppo::Mat;
 using Vec = ppo::Vec;
 using Impl = PpoAgent::Impl;
 
-// The recurrent torso's networks into the agent, from the init stream: one LSTM (or one
-// each) and linear actor and critic heads on its hidden state (CleanRL's recurrent agent).
-struct Networks final : NetworksBuilder {
-  Impl& m;
-  Networks(Impl& i, const Roles& r, rng::Generator g) : NetworksBuilder(r, std::move(g)), m(i) {}
-  void build(const LstmTorso& lt) override {
-    m.recurrent = true;
-    m.shared = lt.config.shared_critic;
-    m.lstm.emplace(lt.network(m.obs_dim), init);
-    if (!m.shared) m.lstm_c.emplace(lt.network(m.obs_dim), init);
-    const int H = lt.config.hidden;
-    // CleanRL's layer_init: std 0.01 for the actor, 1 for the critic; the actor's drawn first.
-    nn::MLPConfig head{.in = H, .out = m.out_dim, .width = 0, .depth = 0,
-                       .activation = nn::Activation::tanh, .init = nn::Init::orthogonal,
-                       .hidden_gain = 1.4142135623730951, .output_gain = 0.01};
-    m.actor.emplace(head, init);
-    head.out = 1;
-    head.output_gain = 1.0;
-    m.critic.emplace(head, init);
-    m.eval_h = Vec::Zero(H);
-    m.eval_c = Vec::Zero(H);
-  }
-};
-
 }  // namespace
 
 void PpoAgent::Impl::build_networks(const envs::Space& obs_space, const Roles& roles,
                                     rng::Generator init) {
-  if (roles.provides<Torso>(kFeedForwardTorso)) {
-    // A feed-forward torso: its network with the policy's head (CleanRL's layer_init std 0.01)
-    // and the value head (std 1), in that order.
-    if (const auto np = roles.params<Normalizer::Config>();
-        np && np->get_bool("obs") && roles.provides<Torso>(kScalesItsInput))
-      throw BadInput(roles.find<Normalizer::Config>()->where + ": torso " + roles.find<Torso>()->type +
-                     " scales its input itself (torso.scale); normalising it too (normalize.obs) "
-                     "would z-score each input first: set normalize.obs: false");
-    net = roles.make<Torso>()->feedforward(
-        NetRequest{.obs_shape = obs_space.shape,
-                   .heads = {{.out = out_dim, .gain = 0.01}, {.out = 1, .gain = 1.0}},
-                   .where = roles.find<Torso>()->where},
-        init);
+  if (const auto np = roles.params<Normalizer::Config>();
+      np && np->get_bool("obs") && roles.provides<Torso>(kScalesItsInput))
+    throw BadInput(roles.find<Normalizer::Config>()->where + ": torso " + roles.find<Torso>()->type +
+                   " scales its input itself (torso.scale); normalising it too (normalize.obs) "
+                   "would z-score each input first: set normalize.obs: false");
+  // The policy's head (CleanRL's layer_init std 0.01) and the value head (std 1), in that order.
+  const NetRequest request{.obs_shape = obs_space.shape,
+                           .heads = {{.out = out_dim, .gain = 0.01}, {.out = 1, .gain = 1.0}},
+                           .where = roles.find<Torso>()->where};
+  const auto torso = roles.make<Torso>();
+  recurrent = roles.provides<Torso>(kRecurrentTorso);
+  if (recurrent) {
+    rnet = torso->recurrent(request, init);
+    eval_rstate = rnet->zero_state(1);
   } else {
-    Networks networks(*this, roles, std::move(init));
-    roles.make<Torso>()->build_with(networks);
+    net = torso->feedforward(request, init);
   }
   log_std.assign(static_cast<std::size_t>(act_dim), 0.f);  // CleanRL: zeros
   log_std_grad.assign(log_std.size(), 0.f);
@@ -87,33 +61,22 @@ const PpoAgent::Impl::Vec& PpoAgent::Impl::eval_outputs(std::span<const float> r
   eval_obs.resize(raw.size());
   norm.apply_obs(raw, eval_obs);
   if (net) return net->single(0, std::span<const float>(eval_obs));
-  lstm->step_single(std::span<const float>(eval_obs), eval_h, eval_c);
-  return actor->forward_single(std::span<const float>(eval_h.data(), eval_h.size()));
+  return rnet->step_single(std::span<const float>(eval_obs), eval_rstate, 0);
 }
 
 std::vector<std::span<float>> PpoAgent::Impl::groups(bool grads) {
   const std::span<float> ls(grads ? log_std_grad : log_std);
-  if (net) {
-    std::vector<std::span<float>> g = net->groups(grads);
-    g.insert(g.begin() + net->heads(), ls);
-    return g;
-  }
-  auto of = [grads](auto& n) { return grads ? n.grads() : n.params(); };
-  std::vector<std::span<float>> g = {of(*actor), of(*critic), ls, of(*lstm)};
-  if (lstm_c) g.push_back(of(*lstm_c));
+  std::vector<std::span<float>> g = net ? net->groups(grads) : rnet->groups(grads);
+  g.insert(g.begin() + (net ? net->heads() : rnet->heads()), ls);
   return g;
 }
 
 void PpoAgent::Impl::zero_grad() {
   std::fill(log_std_grad.begin(), log_std_grad.end(), 0.f);
-  if (net) {
+  if (net)
     net->zero_grad();
-    return;
-  }
-  actor->zero_grad();
-  critic->zero_grad();
-  lstm->zero_grad();
-  if (lstm_c) lstm_c->zero_grad();
+  else
+    rnet->zero_grad();
 }
 
 double PpoAgent::Impl::clip_and_step(double max_norm, double lr) {
@@ -239,46 +202,27 @@ void PpoAgent::Impl::forward_backward(const ppo::RolloutRing& ring,
                                       bool norm_adv, Stats& st) {
   zero_grad();
   if (recurrent)
-    forward_backward_lstm(ring, units, vf_coef, norm_adv, st);
+    forward_backward_recurrent(ring, units, vf_coef, norm_adv, st);
   else
     forward_backward_feedforward(vf_coef, norm_adv, st);
 }
 
-// Each unit's rollout from its stored initial state, with the episode starts' resets; the
-// shared LSTM gets the actor's and the critic's gradients summed.
-void PpoAgent::Impl::forward_backward_lstm(const ppo::RolloutRing& ring,
-                                           const std::vector<ppo::Unit>& mb_units,
-                                           double vf_coef, bool norm_adv, Stats& st) {
-  const int E = static_cast<int>(mb_units.size());
-  const int H = static_cast<int>(lstm->hidden());
-  h0.resize(H, E);
-  c0.resize(H, E);
-  h0c.resize(H, E);
-  c0c.resize(H, E);
-  for (int j = 0; j < E; ++j) {
+// Each unit's rollout from its stored start state, with the episode starts' resets.
+void PpoAgent::Impl::forward_backward_recurrent(const ppo::RolloutRing& ring,
+                                                const std::vector<ppo::Unit>& mb_units,
+                                                double vf_coef, bool norm_adv, Stats& st) {
+  const auto E = static_cast<nn::Index>(mb_units.size());
+  if (mb_s0.empty()) mb_s0 = rnet->zero_state(E);
+  for (Mat& part : mb_s0) part.resize(rnet->state_rows(), E);
+  for (nn::Index j = 0; j < E; ++j) {
     const ppo::Rollout& src = ring[mb_units[static_cast<std::size_t>(j)].first];
     const int u = mb_units[static_cast<std::size_t>(j)].second;
-    h0.col(j) = src.h0.col(u);
-    c0.col(j) = src.c0.col(u);
-    if (!shared) {
-      h0c.col(j) = src.h0c.col(u);
-      c0c.col(j) = src.c0c.col(u);
-    }
+    for (std::size_t p = 0; p < mb_s0.size(); ++p) mb_s0[p].col(j) = src.s0[p].col(u);
   }
-  const Mat& hs = lstm->forward(mb_obs, E, h0, c0, mb_resets);
-  const Mat& o = actor->forward(hs);
-  const Mat& v = shared ? critic->forward(hs)
-                        : critic->forward(lstm_c->forward(mb_obs, E, h0c, c0c, mb_resets));
-  loss_grads(o, v, vf_coef, norm_adv, st);
-  actor->backward(dout, &dhs_a);
-  critic->backward(dv, &dhs_c);
-  if (shared) {
-    dhs_a += dhs_c;
-    lstm->backward(dhs_a);
-  } else {
-    lstm->backward(dhs_a);
-    lstm_c->backward(dhs_c);
-  }
+  rnet->forward(mb_obs, E, mb_s0, mb_resets);
+  loss_grads(rnet->out(0), rnet->out(1), vf_coef, norm_adv, st);
+  const Mat* const d[] = {&dout, &dv};
+  rnet->backward(d);
 }
 
 // The network's backward pass gets both heads' gradients (conv: summed into the encoder).

@@ -1,10 +1,10 @@
 // PpoAgent::Impl: what a trained ppo agent holds. The trial's parts (objective, advantage,
-// entropy, temperature, normaliser), and the actor-critic networks of its torso: a
-// feed-forward torso's network with two heads, the policy's outputs and the value (mlp: an
-// actor MLP and a critic MLP; conv: the shared encoder and a linear layer each; any other
-// feed-forward torso the same way, components/torso/feedforward_net.hpp), or lstm's one LSTM
-// (or one each) with linear heads; with log_std (continuous) and the Adam groups. Evaluation
-// (act), and one minibatch's forward and backward pass (feed-forward or recurrent) and loss.
+// entropy, temperature, normaliser), and the actor-critic its torso builds with two heads, the
+// policy's outputs and the value: a feed-forward torso's network (mlp: an actor MLP and a
+// critic MLP; conv: the shared encoder and a linear layer each) or a recurrent torso's (lstm:
+// the LSTM, or one each, and a linear layer each); with log_std (continuous) and the Adam
+// groups. Evaluation (act), and one minibatch's forward and backward pass (feed-forward or
+// recurrent) and loss. No torso kind is named here: a new torso of either kind runs as is.
 #pragma once
 #include <memory>
 #include <optional>
@@ -14,10 +14,9 @@
 #include "components/agents/ppo.hpp"
 #include "components/agents/ppo_rollout.hpp"
 #include "components/agents/ppo_sampler.hpp"
-#include "components/nn/lstm.hpp"
-#include "components/nn/mlp.hpp"
 #include "components/roles.hpp"
 #include "components/torso/feedforward_net.hpp"
+#include "components/torso/recurrent_net.hpp"
 #include "envs/env.hpp"
 #include "envs/rng/generator.hpp"
 
@@ -40,12 +39,11 @@ struct PpoAgent::Impl {
   int obs_dim = 0, out_dim = 0, act_dim = 0;
   std::vector<float> act_low, act_high;
 
-  // Networks: a feed-forward torso's (net: head 0 the policy's outputs, head 1 the value), or
-  // the recurrent path's (lstm: the LSTM(s), and the actor and critic linear heads on it).
+  // Networks: a feed-forward torso's (net) or a recurrent torso's (rnet); head 0 the policy's
+  // outputs, head 1 the value.
   std::unique_ptr<FeedForwardNet> net;
-  bool recurrent = false, shared = true;
-  std::optional<nn::MLP<float>> actor, critic;
-  std::optional<nn::LSTM<float>> lstm, lstm_c;
+  std::unique_ptr<RecurrentNet> rnet;
+  bool recurrent = false;
   // A network whose heads share features (conv's encoder) and a per-state temperature: it
   // reads those features (the latent state, stop-gradient), not the observation: tau(s) from
   // u(latent), its world model predicting the next latent from the latent and the action.
@@ -60,19 +58,17 @@ struct PpoAgent::Impl {
     return eval_obs;
   }
   std::vector<float> log_std, log_std_grad;
-  // One per parameter group: the network's heads, log_std, then its trunk (feed-forward: the
-  // network's shared groups; recurrent: lstm, lstm_c).
+  // One per parameter group: the network's heads, log_std, then its trunk.
   std::vector<std::unique_ptr<nn::Adam<float>>> adams;
 
-  // The torso's networks from the init stream (feed-forward: the torso's draws; recurrent: the
-  // LSTM(s) first, then the actor, then the critic), and log_std; then, once the temperature
-  // is built, one Adam per parameter group.
+  // The torso's network from the init stream (in the torso's order), and log_std; then, once
+  // the temperature is built, one Adam per parameter group.
   void build_networks(const envs::Space& obs_space, const Roles& roles, rng::Generator init);
   void make_adams(double lr, double eps);
 
-  // Evaluation scratch.
+  // Evaluation scratch (eval_state: a recurrent network's state of the episode evaluated).
   std::vector<float> eval_obs;
-  Vec eval_h, eval_c, eval_hc, eval_cc;
+  RecurrentNet::State eval_rstate;
   Vec eval_lse, eval_act;
 
   double tau_at(std::span<const float> obs);
@@ -88,7 +84,8 @@ struct PpoAgent::Impl {
   double clip_and_step(double max_norm, double lr);
 
   // Minibatch scratch.
-  Mat mb_obs, mb_act_c, lse, dout, dmean, dlse, dv, dhs_a, dhs_c, dcol, h0, c0, h0c, c0c;
+  Mat mb_obs, mb_act_c, lse, dout, dmean, dlse, dv, dcol;
+  RecurrentNet::State mb_s0;
   std::vector<int> mb_act_d;
   std::vector<float> mb_logp_old, mb_adv, mb_ret, mb_vold, mb_tau, mb_w, logp, ent, dlogp, dent;
   std::vector<std::uint8_t> mb_resets;
@@ -98,16 +95,17 @@ struct PpoAgent::Impl {
     double mb_kl = 0, mb_n = 0;  // the last minibatch's approx_kl sum and size (target_kl)
   };
 
-  // The minibatch of `units` (weights w) gathered from the ring into the mb_* scratch. mlp:
-  // one column per sample unit; lstm: time-major, column t * E + j, each unit T steps of N envs.
+  // The minibatch of `units` (weights w) gathered from the ring into the mb_* scratch.
+  // Feed-forward: one column per sample unit; recurrent: time-major, column t * E + j, each
+  // unit T steps of N envs.
   void gather(const ppo::RolloutRing& ring, const std::vector<ppo::Unit>& units,
               const std::vector<float>& w, int T, int N);
   // The gathered minibatch forward through the torso and heads, its loss, and backward:
   // fills every group's gradients (zeroed before), adds to stats.
   void forward_backward(const ppo::RolloutRing& ring, const std::vector<ppo::Unit>& units,
                         double vf_coef, bool norm_adv, Stats& st);
-  void forward_backward_lstm(const ppo::RolloutRing& ring, const std::vector<ppo::Unit>& units,
-                             double vf_coef, bool norm_adv, Stats& st);
+  void forward_backward_recurrent(const ppo::RolloutRing& ring, const std::vector<ppo::Unit>& units,
+                                  double vf_coef, bool norm_adv, Stats& st);
   void forward_backward_feedforward(double vf_coef, bool norm_adv, Stats& st);
 
   // The loss of one gathered minibatch given the heads' outputs `out` (out_dim x m) and

@@ -44,10 +44,10 @@ void PpoRun::describe_checkpoint() {
   state.add("rng/minibatch", mb_rng);
   state.add("rng/model", model_rng);
   state.add("cur", cur);
-  state.add("h", h);
-  state.add("c", c);
-  state.add("hc", hc);
-  state.add("cc", cc);
+  // A recurrent network's states, each part by its name (lstm: h, c, and hc, cc of the
+  // value's own LSTM).
+  const std::vector<std::string> parts = m.recurrent ? m.rnet->state_names() : std::vector<std::string>{};
+  for (std::size_t q = 0; q < parts.size(); ++q) state.add(parts[q], rstate[q]);
   state.add("next_start", next_start);
   state.add("ep_ret", ep_ret);
   state.add("ep_true", ep_true);
@@ -96,8 +96,10 @@ void PpoRun::describe_checkpoint() {
       kept.add(p + n, *v);
     kept.add(p + "done", ro.done);
     kept.add(p + "start", ro.start);
-    for (const auto& [n, mat] : {std::pair{"h0", &ro.h0}, {"c0", &ro.c0}, {"h0c", &ro.h0c}, {"c0c", &ro.c0c}})
-      kept.add(p + n, *mat, H);
+    // A part's start state under its name with 0 after the first letter (lstm: h0, c0, h0c,
+    // c0c, the keys earlier builds wrote, so their checkpoints resume).
+    for (std::size_t q = 0; q < parts.size(); ++q)
+      kept.add(p + parts[q].substr(0, 1) + "0" + parts[q].substr(1), ro.s0[q], H);
   }
   if (sampler.prioritized())
     state.add(

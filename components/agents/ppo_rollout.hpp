@@ -22,7 +22,7 @@ struct Rollout {
   Mat act_c;                // act_dim x T*N, the unclipped sampled actions
   std::vector<float> logp, value, reward, tau, adv, ret;
   std::vector<std::uint8_t> done, start;  // done: episode ended after step t; start: obs t begins one
-  Mat h0, c0, h0c, c0c;     // LSTM states entering step 0 (H x N); *c: the critic's own LSTM
+  std::vector<Mat> s0;      // a recurrent network's states entering step 0 (its parts, H x N)
   bool filled = false;
 };
 

@@ -109,16 +109,15 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
   // Rollout storage: K rollouts in a ring.
   K = units.prioritized ? config.replay_rollouts : 1;
   ring = RolloutRing(K, T, N, m.obs_dim, m.discrete ? m.out_dim : m.act_dim, m.act_dim, m.discrete);
-  H = m.recurrent ? static_cast<int>(m.lstm->hidden()) : 0;
+  H = m.recurrent ? static_cast<int>(m.rnet->state_rows()) : 0;
+  if (m.recurrent)
+    for (Rollout& ro : ring.rollouts) ro.s0 = m.rnet->zero_state(N);
 
   // Env state.
   cur.resize(m.obs_dim, N);
   raw.resize(static_cast<std::size_t>(m.obs_dim));
   tmp.resize(raw.size());
-  h = Mat::Zero(H, N);
-  c = Mat::Zero(H, N);
-  hc = Mat::Zero(H, N);
-  cc = Mat::Zero(H, N);
+  if (m.recurrent) rstate = m.rnet->zero_state(N);
   next_start.assign(static_cast<std::size_t>(N), 1);
   ep_ret.assign(static_cast<std::size_t>(N), 0);
   ep_true = ep_ret;
@@ -141,8 +140,6 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
   act.resize(std::max(m.act_dim, 1));
   lse.resize(std::max(m.act_dim, 1));
   env_act.resize(static_cast<std::size_t>(m.act_dim));
-  th.resize(H);
-  tc2.resize(H);
   last_v.resize(static_cast<std::size_t>(N));
 
   sampler = UnitSampler(units, K, T, N, m.recurrent);
@@ -155,16 +152,7 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
 
 float PpoRun::value_of(std::span<const float> obs_n, int e) {
   if (m.net) return m.net->single(1, obs_n)[0];
-  if (m.shared) {
-    th = h.col(e);
-    tc2 = c.col(e);
-    m.lstm->step_single(obs_n, th, tc2);
-  } else {
-    th = hc.col(e);
-    tc2 = cc.col(e);
-    m.lstm_c->step_single(obs_n, th, tc2);
-  }
-  return m.critic->forward_single(std::span<const float>(th.data(), th.size()))[0];
+  return m.rnet->peek(obs_n, rstate, e, 1)[0];
 }
 
 void PpoRun::start_clock() {
@@ -188,15 +176,8 @@ Schedule PpoRun::schedule(std::int64_t iter) {
 
 void PpoRun::collect_rollout() {
   Rollout& ro = ring.current();
-  // An lstm's states entering the rollout, from which the update recomputes it.
-  if (m.recurrent) {
-    ro.h0 = h;
-    ro.c0 = c;
-    if (!m.shared) {
-      ro.h0c = hc;
-      ro.c0c = cc;
-    }
-  }
+  // A recurrent network's states entering the rollout, from which the update recomputes it.
+  if (m.recurrent) ro.s0 = rstate;
   for (int t = 0; t < T; ++t) {
     policy_outputs();
     for (int e = 0; e < N; ++e) step_env(ro, t, e);
@@ -204,22 +185,10 @@ void PpoRun::collect_rollout() {
 }
 
 void PpoRun::policy_outputs() {
+  float* const heads[] = {out.data(), vals.data()};
   if (m.recurrent) {
-    for (int e = 0; e < N; ++e) {
-      if (next_start[static_cast<std::size_t>(e)]) {
-        h.col(e).setZero();
-        c.col(e).setZero();
-        hc.col(e).setZero();
-        cc.col(e).setZero();
-      }
-      const std::span<const float> o(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim));
-      m.lstm->step_single(o, h.col(e), c.col(e));
-      if (!m.shared) m.lstm_c->step_single(o, hc.col(e), cc.col(e));
-    }
-    m.actor->infer(h.data(), N, out.data());
-    m.critic->infer(m.shared ? h.data() : hc.data(), N, vals.data());
+    m.rnet->step(cur, rstate, next_start, heads);
   } else {
-    float* const heads[] = {out.data(), vals.data()};
     m.net->infer(cur.data(), N, heads);
     if (m.per_state && m.reads_features()) m.lat = m.net->last_features();  // F x N, this step's
   }
@@ -305,13 +274,8 @@ void PpoRun::step_env(Rollout& ro, int t, int e) {
 RolloutSignals PpoRun::compute_advantages(std::int64_t iter) {
   Rollout& ro = ring.current();
   for (int e = 0; e < N; ++e) {
-    if (m.recurrent && next_start[static_cast<std::size_t>(e)]) {
-      // The next observation begins an episode: its value comes from a zero state.
-      h.col(e).setZero();
-      c.col(e).setZero();
-      hc.col(e).setZero();
-      cc.col(e).setZero();
-    }
+    // The next observation begins an episode: its value comes from a zero state.
+    if (m.recurrent && next_start[static_cast<std::size_t>(e)]) RecurrentNet::reset(rstate, e);
     last_v[static_cast<std::size_t>(e)] =
         value_of(std::span<const float>(cur.col(e).data(), static_cast<std::size_t>(m.obs_dim)), e);
   }

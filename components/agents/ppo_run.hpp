@@ -91,7 +91,7 @@ struct PpoRun {
   // Env state.
   Mat cur;  // normalised current observations
   std::vector<float> raw, tmp;
-  Mat h, c, hc, cc;  // the LSTM states (H x N); hc, cc: the critic's own LSTM
+  RecurrentNet::State rstate;  // a recurrent network's states of the N envs (its parts, H x N)
   std::vector<std::uint8_t> next_start;
   std::vector<double> ep_ret, ep_true, ep_len;
   // For checkpoints: each env's generator at its episode's reset and the actions since, so
@@ -102,7 +102,6 @@ struct PpoRun {
   Mat out, vals;
   Vec lp, act, lse;
   std::vector<float> env_act;
-  Vec th, tc2;
   std::vector<float> last_v;
 
   std::int64_t env_steps = 0, episodes = 0;

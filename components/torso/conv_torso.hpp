@@ -27,7 +27,6 @@ struct ConvTorso final : Torso {
   static ComponentInfo info();
   ConvTorso();
   explicit ConvTorso(const Config& c) : config(c) {}
-  void build_with(TorsoBuilder& b) const override { b.build(*this); }
   std::unique_ptr<FeedForwardNet> feedforward(const NetRequest& request,
                                               rng::Generator& init) const override;
   Config config;

@@ -25,7 +25,6 @@ struct MlpTorso final : Torso {
   static ComponentInfo info();
   MlpTorso();
   explicit MlpTorso(const Config& c) : config(c) {}
-  void build_with(TorsoBuilder& b) const override { b.build(*this); }
   std::unique_ptr<FeedForwardNet> feedforward(const NetRequest& request,
                                               rng::Generator& init) const override;
 

@@ -1,4 +1,4 @@
-// Every torso's registry entry, and the refusal of a torso that is not feed-forward.
+// Every torso's registry entry, and a torso's refusal to build a network of the other kind.
 #include <memory>
 #include <stdexcept>
 
@@ -12,6 +12,11 @@ namespace erts {
 std::unique_ptr<FeedForwardNet> Torso::feedforward(const NetRequest&, rng::Generator&) const {
   throw std::logic_error("this torso builds no feed-forward network (the agent's role rules "
                          "should have refused it: it does not provide feedforward)");
+}
+
+std::unique_ptr<RecurrentNet> Torso::recurrent(const NetRequest&, rng::Generator&) const {
+  throw std::logic_error("this torso builds no recurrent network (the agent's role rules "
+                         "should have refused it: it does not provide recurrent)");
 }
 
 void register_torsos(ComponentRegistry& reg) {

@@ -1,6 +1,6 @@
 // Typed roles: a role is bound to its interface once (RoleOf), the registry refuses a
 // component registered or built under another role, Roles builds a trial's components by
-// interface, a torso hands itself to the agent's builder, and a temperature reads the signal
+// interface, a torso builds the network of its kind, and a temperature reads the signal
 // it is driven by from the agent's Signals; an agent asks what a component provides, never its
 // name.
 #include <gtest/gtest.h>
@@ -72,26 +72,26 @@ TEST(Roles, BuildsATrialsComponentsByInterface) {
   EXPECT_THROW(Roles(BuildContext{.config = &cfg}), std::logic_error);  // no registry
 }
 
-// A builder that takes mlp and lstm torsos (as an agent with no conv path would).
-struct Recorder final : TorsoBuilder {
-  std::string built;
-  void build(const MlpTorso& t) override { built = "mlp " + std::to_string(t.config.width); }
-  void build(const LstmTorso& t) override { built = "lstm " + std::to_string(t.config.hidden); }
-};
-
-TEST(Roles, ATorsoHandsItselfToTheBuilderMethodOfItsKind) {
+// A torso built by role builds the network of its kind with the heads asked for, and refuses
+// the other kind: the guard behind the agents' role_needs.
+TEST(Roles, ATorsoBuildsTheNetworkOfItsKind) {
   TrialConfig cfg;
-  cfg["torso"] = component("lstm", {{"hidden", "16"}});
   const Roles roles(BuildContext{.config = &cfg, .registry = &component_registry()});
-  Recorder r;
-  roles.make<Torso>()->build_with(r);
-  EXPECT_EQ(r.built, "lstm 16");
+  const NetRequest request{.obs_shape = {4}, .heads = {{.out = 2, .gain = 0.01}, {.out = 1, .gain = 1.0}},
+                           .where = "torso"};
+  rng::Generator g(1);
+  cfg["torso"] = component("lstm", {{"hidden", "16"}});
+  const auto rnet = roles.make<Torso>()->recurrent(request, g);
+  EXPECT_EQ(rnet->state_rows(), 16);
+  EXPECT_EQ(rnet->heads(), 2);
+  EXPECT_TRUE(roles.provides<Torso>(kRecurrentTorso));
+  EXPECT_THROW(roles.make<Torso>()->feedforward(request, g), std::logic_error);
   cfg["torso"] = component("mlp", {{"width", "8"}});
-  roles.make<Torso>()->build_with(r);
-  EXPECT_EQ(r.built, "mlp 8");
-  // A kind the builder has no method for: the guard behind the agents' role_types.
-  cfg["torso"] = component("conv");
-  EXPECT_THROW(roles.make<Torso>()->build_with(r), std::logic_error);
+  const auto net = roles.make<Torso>()->feedforward(request, g);
+  EXPECT_EQ(net->in(), 4);
+  EXPECT_EQ(net->outputs(0), 2);
+  EXPECT_TRUE(roles.provides<Torso>(kFeedForwardTorso));
+  EXPECT_THROW(roles.make<Torso>()->recurrent(request, g), std::logic_error);
 }
 
 TEST(Roles, AnAgentAsksWhatAComponentProvidesNotWhichItIs) {
