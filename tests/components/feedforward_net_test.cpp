@@ -9,12 +9,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include "tests/components/net_testkit.hpp"
 #include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
 #include "components/torso/mlp_torso.hpp"
 
 namespace {
 using namespace erts;
+using erts::testing::random_inputs;
 using Mat = FeedForwardNet::Mat;
 
 std::vector<float> flat(const std::vector<std::span<const float>>& blocks) {
@@ -23,13 +25,6 @@ std::vector<float> flat(const std::vector<std::span<const float>>& blocks) {
   return v;
 }
 
-Mat inputs(nn::Index in, nn::Index n, std::uint64_t seed) {
-  rng::Generator g(seed);
-  Mat x(in, n);
-  for (nn::Index j = 0; j < n; ++j)
-    for (nn::Index i = 0; i < in; ++i) x(i, j) = static_cast<float>(g.uniform(-1, 1));
-  return x;
-}
 
 TEST(MlpNet, EachHeadIsTheTorsosMlpDrawnInTurnWithItsGain) {
   MlpTorso torso;
@@ -51,7 +46,7 @@ TEST(MlpNet, EachHeadIsTheTorsosMlpDrawnInTurnWithItsGain) {
   ASSERT_EQ(groups.size(), 2u);
   EXPECT_EQ(groups[0].size(), h0.params().size());
 
-  const Mat x = inputs(3, 5, 1);
+  const Mat x = random_inputs(3, 5, 1);
   net->forward(x);
   const Mat o0 = net->out(0), o1 = net->out(1);
   Mat i0(2, 5), i1(1, 5);
@@ -95,27 +90,17 @@ TEST(ConvNet, BackwardOfTwoHeadsSumsTheirFeatureGradientsIntoTheEncoder) {
   nn::ConvEncoder<float> enc(torso.network({36, 36, 1}, "torso"), b);
   nn::MLP<float> h0(nn::MLPConfig{.in = 6, .out = 2, .width = 0, .depth = 0}, b);
   nn::MLP<float> h1(nn::MLPConfig{.in = 6, .out = 1, .width = 0, .depth = 0}, b);
-  const Mat x = inputs(36 * 36, 3, 2) * 255.0f;
-  const Mat w0 = inputs(2, 3, 3), w1 = inputs(1, 3, 4);
+  const Mat x = random_inputs(36 * 36, 3, 2) * 255.0f;
+  const Mat w0 = random_inputs(2, 3, 3), w1 = random_inputs(1, 3, 4);
 
   net->zero_grad();
   net->forward(x);
   const Mat* const d[] = {&w0, &w1};
   net->backward(d);
 
-  const Mat& f = enc.forward(x);
-  EXPECT_EQ(net->out(0), h0.forward(f));
-  EXPECT_EQ(net->out(1), h1.forward(f));
-  Mat d0, d1;
-  h0.backward(w0, &d0);
-  h1.backward(w1, &d1);
-  d0 += d1;
-  enc.backward(d0);
+  enc.backward(erts::testing::summed_head_gradients(h0, h1, enc.forward(x), net->out(0), net->out(1), w0, w1));
   const auto g = net->groups(true);
-  ASSERT_EQ(g.size(), 3u);
-  EXPECT_TRUE(std::equal(g[0].begin(), g[0].end(), h0.grads().begin(), h0.grads().end()));
-  EXPECT_TRUE(std::equal(g[1].begin(), g[1].end(), h1.grads().begin(), h1.grads().end()));
-  EXPECT_TRUE(std::equal(g[2].begin(), g[2].end(), enc.grads().begin(), enc.grads().end()));
+  erts::testing::expect_groups(g, {h0.grads(), h1.grads(), std::span<const float>(enc.grads())});
   bool any = false;
   for (float v : g[2]) any = any || v != 0.0f;
   EXPECT_TRUE(any);

@@ -6,19 +6,14 @@
 
 #include <vector>
 
+#include "tests/components/net_testkit.hpp"
 #include "components/torso/lstm_torso.hpp"
 
 namespace {
 using namespace erts;
+using erts::testing::random_inputs;
 using Mat = RecurrentNet::Mat;
 
-Mat inputs(nn::Index in, nn::Index n, std::uint64_t seed) {
-  rng::Generator g(seed);
-  Mat x(in, n);
-  for (nn::Index j = 0; j < n; ++j)
-    for (nn::Index i = 0; i < in; ++i) x(i, j) = static_cast<float>(g.uniform(-1, 1));
-  return x;
-}
 
 const NetRequest kRequest{.obs_shape = {3}, .heads = {{.out = 2, .gain = 0.01}, {.out = 1, .gain = 1.0}},
                           .where = "torso"};
@@ -35,7 +30,7 @@ TEST(LstmNet, StepsAsActingGiveTheOutputsTheUpdateRecomputes) {
     EXPECT_EQ(net->drawn().size(), shared ? 3u : 4u);  // the LSTM(s), then the two heads
 
     const int T = 4, N = 2;
-    const Mat xs = inputs(3, T * N, 1);
+    const Mat xs = random_inputs(3, T * N, 1);
     RecurrentNet::State s = net->zero_state(N);
     for (Mat& part : s) part.setConstant(0.1f);  // a rollout that starts mid-episode
     const RecurrentNet::State s0 = s;
@@ -77,7 +72,7 @@ TEST(LstmNet, BackwardOfTwoHeadsSumsTheirGradientsIntoTheLstm) {
   nn::MLP<float> h0(nn::MLPConfig{.in = 4, .out = 2, .width = 0, .depth = 0, .output_gain = 0.01}, b);
   nn::MLP<float> h1(nn::MLPConfig{.in = 4, .out = 1, .width = 0, .depth = 0}, b);
   const int T = 3, N = 2;
-  const Mat xs = inputs(3, T * N, 2), w0 = inputs(2, T * N, 3), w1 = inputs(1, T * N, 4);
+  const Mat xs = random_inputs(3, T * N, 2), w0 = random_inputs(2, T * N, 3), w1 = random_inputs(1, T * N, 4);
   const std::vector<std::uint8_t> resets(T * N, 0);
   const RecurrentNet::State s0 = net->zero_state(N);
   net->zero_grad();
@@ -85,19 +80,10 @@ TEST(LstmNet, BackwardOfTwoHeadsSumsTheirGradientsIntoTheLstm) {
   const Mat* const d[] = {&w0, &w1};
   net->backward(d);
 
-  const Mat& hs = lstm.forward(xs, N, s0[0], s0[1], resets);
-  EXPECT_EQ(net->out(0), h0.forward(hs));
-  EXPECT_EQ(net->out(1), h1.forward(hs));
-  Mat d0, d1;
-  h0.backward(w0, &d0);
-  h1.backward(w1, &d1);
-  d0 += d1;
-  lstm.backward(d0);
-  const auto g = net->groups(true);
-  ASSERT_EQ(g.size(), 3u);  // head 0, head 1, then the LSTM
-  EXPECT_TRUE(std::equal(g[0].begin(), g[0].end(), h0.grads().begin(), h0.grads().end()));
-  EXPECT_TRUE(std::equal(g[1].begin(), g[1].end(), h1.grads().begin(), h1.grads().end()));
-  EXPECT_TRUE(std::equal(g[2].begin(), g[2].end(), lstm.grads().begin(), lstm.grads().end()));
+  lstm.backward(erts::testing::summed_head_gradients(h0, h1, lstm.forward(xs, N, s0[0], s0[1], resets),
+                                                    net->out(0), net->out(1), w0, w1));
+  // head 0, head 1, then the LSTM
+  erts::testing::expect_groups(net->groups(true), {h0.grads(), h1.grads(), std::span<const float>(lstm.grads())});
 }
 
 }  // namespace
