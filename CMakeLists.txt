@@ -26,7 +26,8 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wno-psabi
 # -Werror applies to the plain build, which CI builds first (`make test`). The ASan/UBSan build
 # does not turn warnings into errors: GCC's flow warnings see the instrumented code, and GCC 12
 # reports -Wmaybe-uninitialized inside libstdc++'s <regex> there (a false positive its manual
-# warns of for -fsanitize=address); CI's first run of test-sanitize with CI=true failed on it.
+# warns of for -fsanitize=address); leaving -Werror off there keeps that false positive from
+# failing `make test-sanitize` when CI=true turns ERTS_WERROR on.
 if(ERTS_WERROR AND NOT ERTS_SANITIZE AND NOT ERTS_FUZZ)
   add_compile_options(-Werror)
 endif()

@@ -1,8 +1,9 @@
 # CarRacing-v3 from pixels (the paper's unfinished Section 6.4): PPO with the conv torso, a
 # fixed temperature against per-state ERTS on the encoder's latent and a fixed-tau control at
 # per-state ERTS's mean tau, 3 seeds.
-# Cost: 9 trials x 250,000 agent steps, about 31 min on 2 cores (338-442 s a trial, 566-739
-# agent steps/s, most of it the encoder's update: 4 epochs of forward + backward).
+# Cost: 9 trials x 250,000 agent steps, most of it the encoder's update (4 epochs of forward +
+# backward). Its report, docs/carracing-erts/report.md, gives 6,097.0 s of trial wall time for
+# the 9 trials (one of them counted from its last resume only), about 51 min on 2 workers.
 # Not part of `make study`: its own run,
 #   build/erts run manifests/carracing_erts.yaml --checkpoint-every 300
 # resumable (rerun the same command). Report: docs/carracing-erts/ (docs/results.md).

@@ -5,8 +5,9 @@
 # carracing_erts.yaml's fixed tau = 1 cell on both, 3 seeds: the fast cell's configuration is
 # that manifest's, so its trials have the same ids and must reproduce the digests of
 # docs/carracing-erts/; the exact cell is the same agent on Gymnasium's frames.
-# Cost: 6 trials x 250,000 agent steps; an exact trial takes ~2.4x a fast one (834 s against
-# ~350 s on one core). Not part of `make study`:
+# Cost: 6 trials x 250,000 agent steps. Its report, docs/carracing-render/report.md, gives
+# 6,551.5 s of trial wall time for the 6 trials, about 55 min on 2 workers (a fast trial
+# 341-360 s there, an exact one 834-2,339 s). Not part of `make study`:
 #   build/erts run manifests/carracing_render.yaml --checkpoint-every 300
 # resumable. Report: docs/carracing-render/ (docs/results.md).
 study: carracing-render

@@ -21,7 +21,8 @@
 # TD-error scale the paper's final tau pins down; mean(eval_return) over the 20 evaluation
 # points: learning speed (area under the learning curve / 20); peak(eval_return).
 #
-# Cost: 160 trials, about 6.5 min with 2 workers:
+# Cost: 160 trials; its report, docs/dqn-protocol-factorial/report.md, gives 119.0 s of trial
+# wall time for them, about 1 min on 2 workers:
 #   make study MANIFEST=manifests/dqn_protocol_factorial.yaml
 # Report: docs/dqn-protocol-factorial/; docs/results.md.
 study: dqn-protocol-factorial

@@ -2,7 +2,8 @@
 # {0.1, 0.25, 0.5, 1, 2, 4, 8} on CartPole-v1 (Table 1's setting) and shaped MountainCar-v0
 # (Table 2's), 10 seeds each, and plot peak and steps-to against kappa with the measured
 # typical d (the median over trials of the window mean d at the end of training) marked.
-# Cost: 140 trials, 72 s of trial wall time:
+# Cost: 140 trials; its report, docs/kappa-sweep/report.md, gives 38.3 s of trial wall time
+# for them, about 20 s on 2 workers:
 #   make study MANIFEST=manifests/kappa_sweep.yaml
 # Report: docs/kappa-sweep/; docs/results.md.
 study: kappa-sweep

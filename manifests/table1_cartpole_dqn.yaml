@@ -7,7 +7,8 @@
 # The anneal runs over the budget counted from learning_starts: progress (t - 500) / 10,000,
 # so it ends at 2.0 - 1.9 * 0.95 = 0.195, as the paper prints.
 #
-# Cost: 60 trials, about 9 s with 2 workers. Part of `make study`; alone:
+# Cost: 60 trials; its report, docs/paper-run/table1-cartpole-dqn/report.md, gives 59.0 s of
+# trial wall time for them, about 30 s on 2 workers. Part of `make study`; alone:
 #   build/erts run manifests/table1_cartpole_dqn.yaml
 # Report: docs/paper-run/table1-cartpole-dqn/; docs/results.md.
 study: table1-cartpole-dqn

@@ -6,7 +6,8 @@
 # 0-9, which the fit never saw. The protocol: squared TD loss (CleanRL), Adam lr 2.5e-4
 # (CleanRL), hard target update every 100 steps, 1,000 random steps first, one update per step,
 # two hidden layers of 128.
-# Cost: 60 trials, 166 s of trial wall time:
+# Cost: 60 trials; its report, docs/table1-fitted/report.md, gives 111.1 s of trial wall time
+# for them, about 1 min on 2 workers:
 #   make study MANIFEST=manifests/table1_cartpole_dqn_fitted.yaml
 # Report: docs/table1-fitted/; docs/results.md.
 study: table1-cartpole-dqn-fitted

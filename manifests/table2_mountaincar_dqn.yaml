@@ -10,7 +10,8 @@
 # leave -200 (the shaping is drowned by the -1 per step), 20000 peaks at -130 to -200, 100000
 # at -100 to -155, the paper's range.
 #
-# Cost: 60 trials, about 15 s with 2 workers. Part of `make study`; alone:
+# Cost: 60 trials; its report, docs/paper-run/table2-mountaincar-dqn/report.md, gives 95.7 s of
+# trial wall time for them, about 50 s on 2 workers. Part of `make study`; alone:
 #   build/erts run manifests/table2_mountaincar_dqn.yaml
 # Report: docs/paper-run/table2-mountaincar-dqn/; docs/results.md.
 study: table2-mountaincar-dqn

@@ -6,7 +6,8 @@
 # The ERTS temperatures read one group's signal: window 1, so that the tau of iteration i
 # comes from group i-1 alone.
 #
-# Cost: 100 trials, 99.3M env steps, 86 s with 2 workers. Part of `make study`; alone:
+# Cost: 100 trials, 99.3M env steps; its report, docs/paper-run/table3-grpo/report.md, gives
+# 243.7 s of trial wall time for them, about 2 min on 2 workers. Part of `make study`; alone:
 #   build/erts run manifests/table3_grpo.yaml
 # Report: docs/paper-run/table3-grpo/; docs/results.md.
 study: table3-grpo

@@ -28,7 +28,8 @@
 #                     only); the chained error is cut at episode ends (components/world_model).
 #   uncertainty       state_uncertainty_net defaults.
 #
-# Cost: 35 trials, 20.0M env steps, about 1 h on 2 cores. Part of `make study`; alone
+# Cost: 35 trials, 20.0M env steps; its report, docs/table4/report.md, gives 4,252.6 s of trial
+# wall time for them, about 35 min on 2 workers. Part of `make study`; alone
 # (resumable from each trial's checkpoint):
 #   build/erts run manifests/table4_walker_ablation.yaml
 # Report: docs/table4/; docs/results.md.

@@ -3,8 +3,9 @@
 # table4_walker_ablation.yaml, included below). A leave-one-out design (Table 4) measures each
 # component against the full stack only; the factorial also estimates every two-way
 # interaction (does the LSTM matter only with prioritized replay? the entropy bonus only
-# without per-state ERTS?). About 192 x 3.4 min = 11 h on one core, 5.5 h on two: its own
-# target, not in `make study`; resumable (rerun the same command), a case for the Slurm backend.
+# without per-state ERTS?). Its report, docs/walker-factorial/report.md, gives 10,741.0 s of
+# trial wall time for the 192 trials, about 1.5 h on 2 workers: its own target, not in
+# `make study`; resumable (rerun the same command), a case for the Slurm backend.
 #   make study MANIFEST=manifests/walker_factorial.yaml OUT=out/walker-factorial
 # or, after walker_half_fraction.yaml has run, only the other half (96 trials):
 #   build/erts run manifests/walker_factorial.yaml --out out/walker-factorial --reuse out/walker-half-fraction

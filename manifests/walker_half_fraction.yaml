@@ -3,7 +3,9 @@
 # with five-factor interactions and two-way interactions with four-factor ones, so every main
 # effect and two-way interaction is estimable from 32 cells x 3 seeds = 96 trials, half of
 # walker_factorial.yaml's 192 (`erts explain` prints the alias chains). Same protocol and
-# levels as walker_factorial.yaml (see there); about 2.7 h on two cores, its own target:
+# levels as walker_factorial.yaml (see there). Its report, docs/walker-half-fraction/report.md,
+# gives 5,450.9 s of trial wall time for the 96 trials, about 45 min on 2 workers. Its own
+# target:
 #   make study MANIFEST=manifests/walker_half_fraction.yaml OUT=out/walker-half-fraction
 # Once both have run, their effects tables side by side show what the half fraction gives up.
 # Report: docs/walker-half-fraction/; docs/results.md.

@@ -1,10 +1,12 @@
 # The paper's long run (Section 6): the full per-state ERTS stack of Table 4 on
 # BipedalWalker-v3 (2,000-step cap) for 20,000 episodes, 3 seeds. The paper's best 50-episode
 # rolling mean was 289.1 (never solved).
-# Cost: 20.6-27.6M env steps a seed for the 20,000 episodes (the budget caps it at 40M), about
-# 1 h 40 min for the 3 seeds on 2 cores (docs/results.md). Not part of `make study`; each trial
-# checkpoints (latest.ckpt every 5 minutes, best.ckpt by rolling-50 return) and resumes when
-# the command is run again:
+# Cost: 20.6-27.6M env steps a seed for the 20,000 episodes (the budget caps it at 40M). Its
+# report, docs/walker-headline/report.md, gives 7,670.6 s of trial wall time for the 3 trials
+# (seeds 0 and 1 counted from their resume at 15.8M and 15.4M env steps: a lower bound), so at
+# least about 1 h 5 min on 2 workers. Not part of `make study`; each trial checkpoints
+# (latest.ckpt every 5 minutes, best.ckpt by rolling-50 return) and resumes when the command is
+# run again:
 #   build/erts run manifests/walker_headline.yaml --checkpoint-every 300
 # Report: docs/walker-headline/ (docs/results.md).
 study: walker-headline

@@ -2,15 +2,17 @@
 # BipedalWalker-v3 (as walker_solve.yaml) and five changes to them, each on seeds 100 and 101,
 # seeds apart from the 0-4 that walker_solve.yaml reports (a configuration chosen on the
 # reported seeds would flatter them). 5M env steps a trial, the standard 1,600-step limit;
-# 12 trials, about 45 min on 2 cores. The changes: the Zoo's constant lr (CleanRL, and so erts,
+# 12 trials. Its report, docs/walker-tune/report.md (AVX2 kernels: machine B of
+# docs/performance.md), holds 10 of them: 10,262.1 s of trial wall time, about 1 h 25 min on 2
+# workers. The changes: the Zoo's constant lr (CleanRL, and so erts,
 # anneals it); 8 envs instead of 32 (4x as many updates in the same 5M steps, same 64-sample
 # minibatches); per-state ERTS as walker_solve.yaml has it; a lower tau range [0.3, 1.0] (a
 # narrower policy at states the world model knows, which is where the training return is lost
 # to noise: the greedy evaluation scores ~30 above it); and both.
 # Not part of `make study`; resumable:
 #   build/erts run manifests/walker_tune.yaml --checkpoint-every 300
-# Report: docs/walker-tune/, 10 of the 12 trials (the cell "Zoo + ERTS [0.3, 1.0], 8 envs" has
-# not run; the same command runs it); docs/results.md.
+# Report: docs/walker-tune/, 10 of the 12 trials (not the cell "Zoo + ERTS [0.3, 1.0], 8 envs",
+# which the same command runs); docs/results.md.
 study: walker-tune
 title: "BipedalWalker-v3 tuning search (seeds 100-101, 5M env steps)"
 base:

@@ -86,9 +86,10 @@
 // Validation (all of it before anything runs): unknown top-level keys, roles, components,
 // parameters (did-you-mean), types and ranges (the component's schema), `needs` of each
 // component against the `provides` of the others, every `X_min <= X_max` pair of a component,
-// `shaping_gamma` equal to the agent's `gamma` when reward shaping is on, a budget (env_steps or
-// iterations > 0, none negative), empty designs, duplicate keys/labels, two cells resolving to
-// the same configuration.
+// `shaping_gamma` equal to the discount the trial's returns use when reward shaping is on (dqn's
+// `agent.gamma`, ppo's `advantage.gamma`, 1 for grpo: its returns are undiscounted), a budget
+// (env_steps or iterations > 0, none negative), empty designs, duplicate keys/labels, two cells
+// resolving to the same configuration.
 //
 // Ids: a cell's id hashes its canonical config (sorted keys, defaults filled in, budget.wall_s
 // left out: a time limit does not change a trial's results); a trial's id hashes (cell id,

@@ -23,7 +23,7 @@
 //   adam.step(q.params(), q.grads());  if (step % 500 == 0) target.copy_params_from(q);
 //
 // Training scalar: float (nn::Real), chosen by measurement (bench/nn_bench.cpp, AMD EPYC 2 cores,
-// default Release flags = SSE2 only, CPU time with other work sharing the machine):
+// default Release flags = SSE2 only, CPU time):
 //   MLP 4-64-64-2, batch 64, forward+backward: float 0.95 us/sample (relu) / 0.99 (tanh);
 //     double 1.76 (relu) / 3.76 (tanh). GEMMs alone: float 0.81, double 2.0 us/sample.
 //   LSTM 128 (input 4, 16 x 32 steps): float 15.2 us per sample-step, double 37.0.

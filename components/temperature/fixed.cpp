@@ -8,7 +8,7 @@ namespace {
 using Config = FixedTemperature::Config;
 const std::vector<Param<Config>>& params() {
   static const std::vector<Param<Config>> p = {
-      param(&Config::tau, "tau", "the Boltzmann temperature; default 1.0: Table 1's best fixed tau")
+      param(&Config::tau, "tau", "the Boltzmann temperature; default 1.0: the paper's best fixed tau in Table 1")
           .above(0.0)};
   return p;
 }

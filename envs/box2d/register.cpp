@@ -124,7 +124,7 @@ void register_box2d_envs(EnvRegistry& r) {
            return std::make_unique<LunarLanderEnv>(lander_config(p, true),
                                                    static_cast<int>(p.get_int("max_episode_steps")));
          }});
-  r.add({"CarRacing-v3", "gymnasium/envs/box2d/car_racing.py (Gymnasium 3f0476a8c); observation as Gymnasium's but without the reward digits",
+  r.add({"CarRacing-v3", "gymnasium/envs/box2d/car_racing.py (Gymnasium 3f0476a8c); render exact: Gymnasium's 96x96 frame pixel for pixel, the reward counter drawn",
          car_racing_schema(), [](const ParamSet& p) -> std::unique_ptr<Env> {
            box2d::CarRacingConfig c;
            c.continuous = p.get_bool("continuous");

@@ -39,7 +39,7 @@ Schema MountainCarConfig::schema() {
   gamma.def = "0.99";
   gamma.lo = 0.0;
   gamma.hi = 1.0;
-  gamma.doc = "discount in the shaping term; must equal the agent's gamma";
+  gamma.doc = "discount in the shaping term; must equal the discount of the trial's returns (dqn: agent.gamma; ppo: the advantage's gamma; grpo: 1)";
   s.push_back(gamma);
   return s;
 }
