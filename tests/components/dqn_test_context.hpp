@@ -124,11 +124,13 @@ inline TrialConfig cartpole_dqn(std::int64_t budget,
   return make_config(kv);
 }
 
-// Trains the trial's agent on a TestContext (no evaluation) and returns its digest; the log
-// is copied to *out when given. Shared by the ppo and erts_per_state tests.
-inline std::string train_digest(const TrialConfig& cfg, std::uint64_t seed, TrialLog* out = nullptr) {
+// Trains the trial's agent on a TestContext (no evaluation; `budget`: the context's env-step
+// budget, which dqn reads) and returns its digest; the log is copied to *out when given. Shared
+// by the ppo, erts_per_state and torso tests.
+inline std::string train_digest(const TrialConfig& cfg, std::uint64_t seed, TrialLog* out = nullptr,
+                                std::int64_t budget = 1 << 30) {
   const auto& reg = component_registry();
-  TestContext ctx(cfg, seed, 1 << 30);
+  TestContext ctx(cfg, seed, budget);
   auto probe = ctx.make_env();
   BuildContext b{.obs_dim = probe->observation_space().flat_size(),
                  .n_actions = probe->action_space().discrete ? probe->action_space().n : 0,
