@@ -4,6 +4,7 @@
 
 #include "components/torso/conv_torso.hpp"
 #include "components/torso/lstm_torso.hpp"
+#include "components/torso/mlp_shared_torso.hpp"
 #include "components/torso/mlp_torso.hpp"
 #include "components/torso/torsos.hpp"
 
@@ -28,6 +29,9 @@ void register_torsos(ComponentRegistry& reg) {
   });
   reg.add<Torso>(LstmTorso::info(), [](const ParamSet& p, const BuildContext&) {
     return std::make_unique<LstmTorso>(LstmTorso::Config::from(p));
+  });
+  reg.add<Torso>(MlpSharedTorso::info(), [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<MlpSharedTorso>(MlpSharedTorso::Config::from(p));
   });
 }
 
