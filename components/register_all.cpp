@@ -2,8 +2,6 @@
 // initialisers). One line per family; each family's function lives beside its classes.
 #include "components/agents/agents.hpp"
 #include "components/advantage/advantage.hpp"
-#include "components/agents/grpo.hpp"
-#include "components/agents/ppo.hpp"
 #include "components/entropy/entropy.hpp"
 #include "components/normalize/running.hpp"
 #include "components/objective/objective.hpp"
@@ -18,8 +16,6 @@ namespace erts {
 
 void register_all_components(ComponentRegistry& reg) {
   register_agents(reg);        // components/agents
-  register_grpo(reg);          // components/agents/grpo
-  register_ppo(reg);           // components/agents/ppo
   register_objectives(reg);    // components/objective
   register_advantages(reg);    // components/advantage
   register_entropies(reg);     // components/entropy

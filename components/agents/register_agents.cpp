@@ -3,6 +3,8 @@
 
 #include "components/agents/agents.hpp"
 #include "components/agents/dqn.hpp"
+#include "components/agents/grpo.hpp"
+#include "components/agents/ppo.hpp"
 
 namespace erts {
 
@@ -10,6 +12,8 @@ void register_agents(ComponentRegistry& reg) {
   reg.add<Agent>(DqnAgent::info(), [](const ParamSet& p, const BuildContext&) {
     return std::make_unique<DqnAgent>(DqnAgent::Config::from(p));
   });
+  register_grpo(reg);  // components/agents/grpo.cpp
+  register_ppo(reg);   // components/agents/ppo.cpp
 }
 
 }  // namespace erts
