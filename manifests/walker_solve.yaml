@@ -4,10 +4,9 @@
 # 0.95, 10 epochs, lr 3e-4, clip 0.18, ent_coef 0, obs and reward normalisation), the
 # standard 1,600-step limit. Four variants: the Zoo's PPO, with per-state ERTS in [0.5, 1.5],
 # with the range walker_tune.yaml chose ([0.3, 1.0]), and its fixed-tau control.
-# Cost: 4 x 5 seeds x 5M = 100M env steps. Its report, docs/walker-solve/report.md (AVX2
-# kernels: machine B of docs/performance.md), gives 14,210.4 s of trial wall time for the 20
-# trials, about 2 h on 2 workers (a trial without the world model and uncertainty net took
-# 338-443 s there). Not part of `make study` (resumable: `erts run` again continues each trial
+# Cost: 4 x 5 seeds x 5M = 100M env steps, about 2 h on 2 workers of machine A (a trial on
+# one core: 310-354 s without the world model and uncertainty net, 381 s with them; see
+# docs/results.md). Not part of `make study` (resumable: `erts run` again continues each trial
 # from its checkpoint):
 #   build/erts run manifests/walker_solve.yaml --checkpoint-every 300
 # Anchors: the paper never solved it (289.1 best rolling-50); the Zoo's benchmark reports PPO

@@ -14,14 +14,10 @@
 namespace {
 namespace fs = std::filesystem;
 
-// Plots drawn by an older build that are not regenerated yet, each with what it costs: a new
-// entry here needs a reason as good.
-const std::vector<std::string> kNotYetRedrawn = {
-    // Its store is not kept and its 20 trials take about 2 h on 2 cores (`build/erts run
-    // manifests/walker_solve.yaml`); the titles of both curves are cut at the left edge.
-    "docs/walker-solve/plots/learning_curve_eval_return.png",
-    "docs/walker-solve/plots/learning_curve_return.png",
-};
+// Plots drawn by an older build that are not regenerated yet (none now), each with what it
+// costs to redraw; one listed here must still have ink on its edge, so that the list cannot
+// go stale.
+const std::vector<std::string> kNotYetRedrawn = {};
 
 TEST(CommittedPlots, NoTitleOrLabelRunsOffTheCanvas) {
   std::vector<fs::path> pngs;

@@ -4,16 +4,16 @@ set termoption noenhanced
 set encoding utf8
 set title "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without\nper-state ERTS: return, mean over seeds and 95% CI"
 set grid
-set key outside center bottom horizontal box maxcols 2
+set key outside center bottom horizontal box maxcols 2 height 1
 set style fill transparent solid 0.18 noborder
 set output "learning_curve_return.png"
-set xlabel "env steps"
+set xlabel "env steps (millions)"
 set ylabel "training episode return"
-plot "learning_curve_return.dat" index 0 using 1:3:4 with filledcurves lc rgb "#0072B2" notitle, \
-     "learning_curve_return.dat" index 0 using 1:2 with lines lw 2 lc rgb "#0072B2" title "PPO (Zoo)", \
-     "learning_curve_return.dat" index 1 using 1:3:4 with filledcurves lc rgb "#D55E00" notitle, \
-     "learning_curve_return.dat" index 1 using 1:2 with lines lw 2 lc rgb "#D55E00" title "PPO (Zoo) + per-state ERTS", \
-     "learning_curve_return.dat" index 2 using 1:3:4 with filledcurves lc rgb "#009E73" notitle, \
-     "learning_curve_return.dat" index 2 using 1:2 with lines lw 2 lc rgb "#009E73" title "PPO (Zoo) + per-state ERTS [0.3, 1.0] (tuned)", \
-     "learning_curve_return.dat" index 3 using 1:3:4 with filledcurves lc rgb "#CC79A7" notitle, \
-     "learning_curve_return.dat" index 3 using 1:2 with lines lw 2 lc rgb "#CC79A7" title "PPO (Zoo), fixed tau 0.54 (its control)"
+plot "learning_curve_return.dat" index 0 using ($1/1000000):3:4 with filledcurves lc rgb "#0072B2" notitle, \
+     "learning_curve_return.dat" index 0 using ($1/1000000):2 with lines lw 2 lc rgb "#0072B2" title "PPO (Zoo)", \
+     "learning_curve_return.dat" index 1 using ($1/1000000):3:4 with filledcurves lc rgb "#D55E00" notitle, \
+     "learning_curve_return.dat" index 1 using ($1/1000000):2 with lines lw 2 lc rgb "#D55E00" title "PPO (Zoo) + per-state ERTS", \
+     "learning_curve_return.dat" index 2 using ($1/1000000):3:4 with filledcurves lc rgb "#009E73" notitle, \
+     "learning_curve_return.dat" index 2 using ($1/1000000):2 with lines lw 2 lc rgb "#009E73" title "PPO (Zoo) + per-state ERTS [0.3, 1.0] (tuned)", \
+     "learning_curve_return.dat" index 3 using ($1/1000000):3:4 with filledcurves lc rgb "#CC79A7" notitle, \
+     "learning_curve_return.dat" index 3 using ($1/1000000):2 with lines lw 2 lc rgb "#CC79A7" title "PPO (Zoo), fixed tau 0.54 (its control)"
