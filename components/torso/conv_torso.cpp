@@ -63,38 +63,24 @@ ConvTorso::ConvTorso() = default;
 std::unique_ptr<FeedForwardNet> ConvTorso::feedforward(const NetRequest& request,
                                                        rng::Generator& init) const {
   nn::ConvEncoder<float> enc(network(request.obs_shape, request.where), init);
-  std::vector<nn::MLP<float>> heads;
-  heads.reserve(request.heads.size());
-  for (const NetRequest::Head& h : request.heads)
-    heads.emplace_back(nn::MLPConfig{.in = enc.out(), .out = h.out, .width = 0, .depth = 0,
-                                     .output_gain = h.gain},
-                       init);
+  LinearHeads heads(enc.out(), request.heads, init);
   return std::make_unique<ConvNet>(std::move(enc), std::move(heads));
 }
 
 void ConvNet::forward(const nn::MatIn<float>& x) {
-  const Mat& f = enc_.forward(x);
-  last_ = &f;
+  last_ = &enc_.forward(x);
   outs_.clear();
-  for (auto& h : heads_) outs_.push_back(&h.forward(f));
+  heads_.forward(*last_, outs_);
 }
 
 void ConvNet::backward(std::span<const Mat* const> d) {
-  bool first = true;
-  for (std::size_t k = 0; k < heads_.size() && k < d.size(); ++k) {
-    if (!d[k]) continue;
-    heads_[k].backward(*d[k], first ? &dfeat_ : &dfeat_k_);
-    if (!first) dfeat_ += dfeat_k_;
-    first = false;
-  }
-  if (!first) enc_.backward(dfeat_);
+  if (heads_.backward(d, dfeat_)) enc_.backward(dfeat_);
 }
 
 void ConvNet::infer(const float* x, nn::Index n, std::span<float* const> outs) {
   const Mat& f = enc_.forward(nn::ConstMatMap<float>(x, enc_.in(), n));
   last_ = &f;
-  for (std::size_t k = 0; k < heads_.size() && k < outs.size(); ++k)
-    if (outs[k]) heads_[k].infer(f.data(), n, outs[k]);
+  heads_.infer(f.data(), n, outs);
 }
 
 const ConvNet::Vec& ConvNet::single(int head, std::span<const float> x) {
@@ -115,25 +101,25 @@ void ConvNet::features_of(const Mat& x, Mat& out) {
 
 std::vector<std::span<float>> ConvNet::groups(bool grads) {
   std::vector<std::span<float>> g;
-  for (auto& h : heads_) g.push_back(grads ? h.grads() : h.params());
+  heads_.append(g, grads);
   g.push_back(grads ? enc_.grads() : enc_.params());
   return g;
 }
 
 std::vector<std::span<const float>> ConvNet::drawn() const {
   std::vector<std::span<const float>> p = {enc_.params()};
-  for (const auto& h : heads_) p.push_back(h.params());
+  heads_.append(p);
   return p;
 }
 
 void ConvNet::zero_grad() {
   enc_.zero_grad();
-  for (auto& h : heads_) h.zero_grad();
+  heads_.zero_grad();
 }
 
 void ConvNet::copy_from(const FeedForwardNet& src) {
   const ConvNet& s = same_torso<ConvNet>(src);
-  for (std::size_t k = 0; k < heads_.size(); ++k) heads_[k].copy_params_from(s.heads_[k]);
+  heads_.copy_from(s.heads_);
   const auto from = s.enc_.params();
   std::copy(from.begin(), from.end(), enc_.params().begin());
 }
@@ -142,7 +128,7 @@ void ConvNet::copy_from(const FeedForwardNet& src) {
 // has always been updated here): (1 - rho) * these + rho * its.
 void ConvNet::polyak_from(const FeedForwardNet& src, double rho) {
   const ConvNet& s = same_torso<ConvNet>(src);
-  for (std::size_t k = 0; k < heads_.size(); ++k) heads_[k].polyak_update(s.heads_[k], rho);
+  heads_.polyak_from(s.heads_, rho);
   const auto from = s.enc_.params();
   const auto to = enc_.params();
   for (std::size_t i = 0; i < from.size(); ++i)

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "components/nn/conv.hpp"
-#include "components/nn/mlp.hpp"
+#include "components/torso/linear_heads.hpp"
 #include "components/registry.hpp"
 #include "components/torso/torso.hpp"
 
@@ -41,7 +41,7 @@ struct ConvTorso final : Torso {
 // does not learn from it).
 class ConvNet final : public FeedForwardNet {
  public:
-  ConvNet(nn::ConvEncoder<float> enc, std::vector<nn::MLP<float>> heads)
+  ConvNet(nn::ConvEncoder<float> enc, LinearHeads heads)
       : enc_(std::move(enc)), heads_(std::move(heads)) {}
   nn::ConvEncoder<float>& encoder() { return enc_; }
 
@@ -69,10 +69,10 @@ class ConvNet final : public FeedForwardNet {
 
  private:
   nn::ConvEncoder<float> enc_;
-  std::vector<nn::MLP<float>> heads_;
+  LinearHeads heads_;
   std::vector<const Mat*> outs_;
   const Mat* last_ = nullptr;  // the encoder's outputs of its last forward
-  Mat dfeat_, dfeat_k_;
+  Mat dfeat_;
 };
 
 }  // namespace erts

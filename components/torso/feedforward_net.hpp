@@ -31,6 +31,12 @@ struct NetRequest {
   std::vector<int> obs_shape;  // the observation space's shape (conv reads H x W x C)
   std::vector<Head> heads;
   std::string where;  // the torso's place in the manifest, for errors about the shape
+  // Floats of one observation (the shape's product; 1 for an empty shape, a Discrete one).
+  int obs_size() const {
+    int n = 1;
+    for (int d : obs_shape) n *= d;
+    return n;
+  }
 };
 
 class FeedForwardNet {

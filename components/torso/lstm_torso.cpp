@@ -41,19 +41,11 @@ LstmTorso::LstmTorso() = default;
 
 std::unique_ptr<RecurrentNet> LstmTorso::recurrent(const NetRequest& request,
                                                    rng::Generator& init) const {
-  int in = 1;
-  for (int d : request.obs_shape) in *= d;
+  const int in = request.obs_size();
   nn::LSTM<float> lstm(network(in), init);
   std::optional<nn::LSTM<float>> own;
   if (!config.shared_critic && request.heads.size() >= 2) own.emplace(network(in), init);
-  std::vector<nn::MLP<float>> heads;
-  heads.reserve(request.heads.size());
-  for (const NetRequest::Head& h : request.heads)
-    heads.emplace_back(nn::MLPConfig{.in = config.hidden, .out = h.out, .width = 0, .depth = 0,
-                                     .activation = nn::Activation::tanh,
-                                     .init = nn::Init::orthogonal,
-                                     .hidden_gain = 1.4142135623730951, .output_gain = h.gain},
-                       init);
+  LinearHeads heads(config.hidden, request.heads, init);
   return std::make_unique<LstmNet>(std::move(lstm), std::move(own), std::move(heads));
 }
 
@@ -119,7 +111,7 @@ void LstmNet::backward(std::span<const Mat* const> d) {
 
 std::vector<std::span<float>> LstmNet::groups(bool grads) {
   std::vector<std::span<float>> g;
-  for (auto& h : heads_) g.push_back(grads ? h.grads() : h.params());
+  heads_.append(g, grads);
   g.push_back(grads ? lstm_.grads() : lstm_.params());
   if (own_) g.push_back(grads ? own_->grads() : own_->params());
   return g;
@@ -128,14 +120,14 @@ std::vector<std::span<float>> LstmNet::groups(bool grads) {
 std::vector<std::span<const float>> LstmNet::drawn() const {
   std::vector<std::span<const float>> p = {lstm_.params()};
   if (own_) p.push_back(own_->params());
-  for (const auto& h : heads_) p.push_back(h.params());
+  heads_.append(p);
   return p;
 }
 
 void LstmNet::zero_grad() {
   lstm_.zero_grad();
   if (own_) own_->zero_grad();
-  for (auto& h : heads_) h.zero_grad();
+  heads_.zero_grad();
 }
 
 }  // namespace erts

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "components/nn/lstm.hpp"
-#include "components/nn/mlp.hpp"
+#include "components/torso/linear_heads.hpp"
 #include "components/torso/recurrent_net.hpp"
 #include "components/registry.hpp"
 #include "components/torso/torso.hpp"
@@ -41,7 +41,7 @@ struct LstmTorso final : Torso {
 // hc and cc of the value's LSTM.
 class LstmNet final : public RecurrentNet {
  public:
-  LstmNet(nn::LSTM<float> lstm, std::optional<nn::LSTM<float>> own, std::vector<nn::MLP<float>> heads)
+  LstmNet(nn::LSTM<float> lstm, std::optional<nn::LSTM<float>> own, LinearHeads heads)
       : lstm_(std::move(lstm)), own_(std::move(own)), heads_(std::move(heads)) {}
   nn::Index in() const override { return lstm_.in(); }
   int heads() const override { return static_cast<int>(heads_.size()); }
@@ -64,7 +64,7 @@ class LstmNet final : public RecurrentNet {
   bool own(std::size_t k) const { return own_ && k + 1 == heads_.size(); }
   nn::LSTM<float> lstm_;
   std::optional<nn::LSTM<float>> own_;
-  std::vector<nn::MLP<float>> heads_;
+  LinearHeads heads_;
   std::vector<const Mat*> outs_;
   Mat dh_, dhk_, dh_own_;
   Vec th_, tc_;  // peek's copy of a state

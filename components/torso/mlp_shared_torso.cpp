@@ -35,19 +35,12 @@ ComponentInfo MlpSharedTorso::info() {
 
 std::unique_ptr<FeedForwardNet> MlpSharedTorso::feedforward(const NetRequest& request,
                                                             rng::Generator& init) const {
-  int in = 1;
-  for (int d : request.obs_shape) in *= d;
   // The trunk's output layer is its last hidden layer: gain sqrt(2) as the others.
-  const nn::MLPConfig t{.in = in, .out = config.width, .width = config.width,
+  const nn::MLPConfig t{.in = request.obs_size(), .out = config.width, .width = config.width,
                         .depth = config.depth - 1, .activation = config.activation,
                         .output_gain = 1.4142135623730951};
   nn::MLP<float> trunk(t, init);
-  std::vector<nn::MLP<float>> heads;
-  heads.reserve(request.heads.size());
-  for (const NetRequest::Head& h : request.heads)
-    heads.emplace_back(nn::MLPConfig{.in = config.width, .out = h.out, .width = 0, .depth = 0,
-                                     .output_gain = h.gain},
-                       init);
+  LinearHeads heads(config.width, request.heads, init);
   return std::make_unique<MlpSharedNet>(std::move(trunk), std::move(heads), config.activation);
 }
 
@@ -63,18 +56,11 @@ void MlpSharedNet::forward(const nn::MatIn<float>& x) {
   features_ = trunk_.forward(x);
   activate(features_);
   outs_.clear();
-  for (auto& h : heads_) outs_.push_back(&h.forward(features_));
+  heads_.forward(features_, outs_);
 }
 
 void MlpSharedNet::backward(std::span<const Mat* const> d) {
-  bool first = true;
-  for (std::size_t k = 0; k < heads_.size() && k < d.size(); ++k) {
-    if (!d[k]) continue;
-    heads_[k].backward(*d[k], first ? &dfeat_ : &dfeat_k_);
-    if (!first) dfeat_ += dfeat_k_;
-    first = false;
-  }
-  if (first) return;
+  if (!heads_.backward(d, dfeat_)) return;
   // Through the trunk's last activation: tanh' = 1 - a^2, relu' = [a > 0].
   if (act_ == nn::Activation::tanh)
     dfeat_.array() *= 1.0f - features_.array().square();
@@ -87,8 +73,7 @@ void MlpSharedNet::infer(const float* x, nn::Index n, std::span<float* const> ou
   infer_features_.resize(trunk_.out(), n);
   trunk_.infer(x, n, infer_features_.data());
   activate(infer_features_);
-  for (std::size_t k = 0; k < heads_.size() && k < outs.size(); ++k)
-    if (outs[k]) heads_[k].infer(infer_features_.data(), n, outs[k]);
+  heads_.infer(infer_features_.data(), n, outs);
 }
 
 const MlpSharedNet::Vec& MlpSharedNet::single(int head, std::span<const float> x) {
@@ -100,32 +85,32 @@ const MlpSharedNet::Vec& MlpSharedNet::single(int head, std::span<const float> x
 
 std::vector<std::span<float>> MlpSharedNet::groups(bool grads) {
   std::vector<std::span<float>> g;
-  for (auto& h : heads_) g.push_back(grads ? h.grads() : h.params());
+  heads_.append(g, grads);
   g.push_back(grads ? trunk_.grads() : trunk_.params());
   return g;
 }
 
 std::vector<std::span<const float>> MlpSharedNet::drawn() const {
   std::vector<std::span<const float>> p = {trunk_.params()};
-  for (const auto& h : heads_) p.push_back(h.params());
+  heads_.append(p);
   return p;
 }
 
 void MlpSharedNet::zero_grad() {
   trunk_.zero_grad();
-  for (auto& h : heads_) h.zero_grad();
+  heads_.zero_grad();
 }
 
 void MlpSharedNet::copy_from(const FeedForwardNet& src) {
   const MlpSharedNet& s = same_torso<MlpSharedNet>(src);
   trunk_.copy_params_from(s.trunk_);
-  for (std::size_t k = 0; k < heads_.size(); ++k) heads_[k].copy_params_from(s.heads_[k]);
+  heads_.copy_from(s.heads_);
 }
 
 void MlpSharedNet::polyak_from(const FeedForwardNet& src, double rho) {
   const MlpSharedNet& s = same_torso<MlpSharedNet>(src);
   trunk_.polyak_update(s.trunk_, rho);
-  for (std::size_t k = 0; k < heads_.size(); ++k) heads_[k].polyak_update(s.heads_[k], rho);
+  heads_.polyak_from(s.heads_, rho);
 }
 
 }  // namespace erts

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "components/nn/mlp.hpp"
+#include "components/torso/linear_heads.hpp"
 #include "components/registry.hpp"
 #include "components/torso/torso.hpp"
 
@@ -40,7 +41,7 @@ struct MlpSharedTorso final : Torso {
 // order) into the trunk's backward pass.
 class MlpSharedNet final : public FeedForwardNet {
  public:
-  MlpSharedNet(nn::MLP<float> trunk, std::vector<nn::MLP<float>> heads, nn::Activation activation)
+  MlpSharedNet(nn::MLP<float> trunk, LinearHeads heads, nn::Activation activation)
       : trunk_(std::move(trunk)), heads_(std::move(heads)), act_(activation) {}
   std::unique_ptr<FeedForwardNet> clone() const override {
     return std::make_unique<MlpSharedNet>(trunk_, heads_, act_);
@@ -65,10 +66,10 @@ class MlpSharedNet final : public FeedForwardNet {
   template <class M>
   void activate(M& m) const;  // m := act(m), in place
   nn::MLP<float> trunk_;
-  std::vector<nn::MLP<float>> heads_;
+  LinearHeads heads_;
   nn::Activation act_;
   std::vector<const Mat*> outs_;
-  Mat features_, infer_features_, dfeat_, dfeat_k_;
+  Mat features_, infer_features_, dfeat_;
   Vec single_features_;
 };
 

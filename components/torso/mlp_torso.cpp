@@ -65,8 +65,7 @@ MlpTorso::MlpTorso() = default;
 
 std::unique_ptr<FeedForwardNet> MlpTorso::feedforward(const NetRequest& request,
                                                       rng::Generator& init) const {
-  int in = 1;
-  for (int d : request.obs_shape) in *= d;
+  const int in = request.obs_size();
   std::vector<nn::MLP<float>> nets;
   nets.reserve(request.heads.size());
   for (const NetRequest::Head& h : request.heads) {

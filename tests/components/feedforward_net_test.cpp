@@ -16,14 +16,10 @@
 
 namespace {
 using namespace erts;
+using erts::testing::flat;
 using erts::testing::random_inputs;
 using Mat = FeedForwardNet::Mat;
 
-std::vector<float> flat(const std::vector<std::span<const float>>& blocks) {
-  std::vector<float> v;
-  for (const auto& b : blocks) v.insert(v.end(), b.begin(), b.end());
-  return v;
-}
 
 
 TEST(MlpNet, EachHeadIsTheTorsosMlpDrawnInTurnWithItsGain) {

@@ -14,14 +14,10 @@
 
 namespace {
 using namespace erts;
+using erts::testing::flat;
 using erts::testing::random_inputs;
 using Mat = FeedForwardNet::Mat;
 
-std::vector<float> flat(const std::vector<std::span<const float>>& blocks) {
-  std::vector<float> v;
-  for (const auto& b : blocks) v.insert(v.end(), b.begin(), b.end());
-  return v;
-}
 
 const NetRequest kTwoHeads{.obs_shape = {3}, .heads = {{.out = 2, .gain = 0.01}, {.out = 1, .gain = 1.0}},
                            .where = "torso"};

@@ -24,6 +24,13 @@ inline NetMat random_inputs(nn::Index in, nn::Index n, std::uint64_t seed) {
   return x;
 }
 
+// Parameter blocks (a network's drawn()) as one vector, in order.
+inline std::vector<float> flat(const std::vector<std::span<const float>>& blocks) {
+  std::vector<float> v;
+  for (const auto& b : blocks) v.insert(v.end(), b.begin(), b.end());
+  return v;
+}
+
 // Heads h0 and h1 on the trunk's `features`: their outputs must be the network's (out0,
 // out1); returns the sum of their dL/dfeatures for dL/douts w0 and w1 (in head order), what
 // the trunk's backward pass must receive.
