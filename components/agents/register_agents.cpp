@@ -5,6 +5,7 @@
 #include "components/agents/dqn.hpp"
 #include "components/agents/grpo.hpp"
 #include "components/agents/ppo.hpp"
+#include "components/agents/reinforce.hpp"
 
 namespace erts {
 
@@ -14,6 +15,7 @@ void register_agents(ComponentRegistry& reg) {
   });
   register_grpo(reg);  // components/agents/grpo.cpp
   register_ppo(reg);   // components/agents/ppo.cpp
+  register_reinforce(reg);  // components/agents/reinforce.cpp
 }
 
 }  // namespace erts

@@ -117,6 +117,10 @@ const char* kGrpo =
     "  agent: {type: grpo, group_size: 4, minibatch: 64}\n"
     "  temperature: {type: fixed, tau: 1.0}\n"
     "  budget: {iterations: 2}\n";
+const char* kReinforce =
+    "  env: {id: CartPole-v1}\n"
+    "  agent: {type: reinforce, episodes: 2}\n"
+    "  budget: {env_steps: 2000}\n";
 
 TEST(TrialId, ARoleLeftOutIsTheAgentsDeclaredDefault) {
   // Each: the role written as the default would give it (same id), and otherwise (another id).
@@ -189,7 +193,8 @@ TEST(TrialId, TrialsThatShareAnIdTrainToTheSameDigest) {
 // id and the same digest as the manifest that leaves them out. An agent that declares role
 // defaults needs a base here, so a new one is covered by this test or fails it.
 TEST(TrialId, EveryAgentsRoleDefaultsWrittenOutTrainToTheSameDigest) {
-  const std::map<std::string, const char*> bases = {{"ppo", kPpo}, {"grpo", kGrpo}};
+  const std::map<std::string, const char*> bases = {
+      {"ppo", kPpo}, {"grpo", kGrpo}, {"reinforce", kReinforce}};
   const auto& reg = component_registry();
   const fs::path dir = erts_test::fresh_dir("trial_id_role_defaults");
   fs::create_directories(dir);
