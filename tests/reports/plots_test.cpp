@@ -194,12 +194,42 @@ TEST_F(Plots, ColoursFollowTheCellAcrossPlotsAndLongLegendsGoBelow) {
   EXPECT_EQ(gp_all.find(" lc 5 "), std::string::npos);
   EXPECT_NE(gp_all.find("set key outside right top"), std::string::npos);
 
-  for (auto& t : r.trials) t.cell += " with a variant name long enough to crowd the plot";
-  for (auto& c : r.cells) c += " with a variant name long enough to crowd the plot";
-  write_plot(r, all, d.string());
-  // height 1: without it the boxed key covers the x label (seen on docs/walker-solve's plots).
-  EXPECT_NE(erts_test_slurp(d / "all.gp").find("set key outside center bottom horizontal box maxcols 2 height 1\n"),
-            std::string::npos);
+  // Below the plot, with a bottom margin for the x label and the key's rows, so that the
+  // key's box leaves the x label clear: in two columns, one row (2 cells), two (4) and three
+  // (5); labels too long for two columns in one, a row each.
+  struct Case {
+    std::size_t cells;
+    std::string suffix;
+    const char* key;
+  };
+  const std::vector<Case> cases = {
+      {2, " of thirty characters", "maxcols 2\nset bmargin 6\n"},
+      {4, " of thirty characters", "maxcols 2\nset bmargin 7\n"},
+      {5, " of thirty characters", "maxcols 2\nset bmargin 8\n"},
+      {2, " with a variant name long enough to crowd the plot", "maxcols 1\nset bmargin 7\n"},
+      {4, " with a variant name long enough to crowd the plot", "maxcols 1\nset bmargin 9\n"}};
+  const StudyResults base = testing::small_study();
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::to_string(c.cells) + " cells," + c.suffix);
+    StudyResults some = base;
+    some.cells.clear();
+    some.trials.clear();
+    for (std::size_t i = 0; i < c.cells; ++i) {
+      const std::string& from = base.cells[i % base.cells.size()];
+      some.cells.push_back(from + " " + std::to_string(i) + c.suffix);
+      for (const auto& t : base.trials)
+        if (t.cell == from) {
+          some.trials.push_back(t);
+          some.trials.back().cell = some.cells.back();
+        }
+    }
+    write_plot(some, all, d.string());
+    EXPECT_NE(erts_test_slurp(d / "all.gp")
+                  .find(std::string("set key outside center bottom horizontal box ") + c.key),
+              std::string::npos);
+    EXPECT_EQ(testing::legend_clear_of_x_label(d / "all.png"), "");
+    EXPECT_EQ(testing::ink_on_edges(d / "all.png"), "");
+  }
   fs::remove_all(d);
 }
 
@@ -276,6 +306,7 @@ TEST_F(Plots, LongTitlesWrapAtEightyCharacters) {
   for (auto& t : r.trials) t.cell += " with a label long enough to send the legend below";
   write_plot(r, lc, d.string());
   EXPECT_EQ(testing::ink_on_edges(d / "lc.png"), "");
+  EXPECT_EQ(testing::legend_clear_of_x_label(d / "lc.png"), "");
   fs::remove_all(d);
 }
 
