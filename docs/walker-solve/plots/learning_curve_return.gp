@@ -4,7 +4,8 @@ set termoption noenhanced
 set encoding utf8
 set title "BipedalWalker-v3 within 5M env steps: PPO (RL Zoo settings) with and without\nper-state ERTS: return, mean over seeds and 95% CI"
 set grid
-set key outside center bottom horizontal box maxcols 2 height 1
+set key outside center bottom horizontal box maxcols 2
+set bmargin 7
 set style fill transparent solid 0.18 noborder
 set output "learning_curve_return.png"
 set xlabel "env steps (millions)"
