@@ -178,7 +178,7 @@ void ReinforceAgent::train(TrialContext& ctx) {
         running = ctx.on_env_steps(t, *this);
       }
     }
-    if (!running) break;  // the budget cut the batch short: it is not learned from
+    if (!running) break;  // the budget is spent: the batch (perhaps cut short) is not learned from
 
     // --- advantages, the signal, one update ---
     const std::size_t n = returns.size();
