@@ -101,9 +101,14 @@ std::vector<double> ReinforceAgent::parameters() const {
 
 void ReinforceAgent::train(TrialContext& ctx) {
   const std::int64_t budget = parse_budget(ctx.config()).env_steps;
-  if (budget <= 0) throw BadInput("agent reinforce needs budget.env_steps > 0");
+  if (budget <= 0)
+    throw BadInput(ctx.config().at("agent").where +
+                   ": agent reinforce needs budget.env_steps > 0 (it counts env steps)");
   std::unique_ptr<envs::Env> env = ctx.make_env();
-  if (!env->action_space().discrete) throw BadInput("agent reinforce needs a Discrete action space");
+  if (!env->action_space().discrete)
+    throw BadInput(ctx.config().at("env").where + ": agent reinforce needs a Discrete action space (" +
+                   ctx.config().at("env").type + " has a Box one)");
+  const int cap = env->max_episode_steps() > 0 ? env->max_episode_steps() : 100000;
   const int obs_dim = env->observation_space().flat_size();
   const int n_actions = env->action_space().n;
 
@@ -166,7 +171,7 @@ void ReinforceAgent::train(TrialContext& ctx) {
         rewards.push_back(r.reward);
         ep_return += r.reward;
         ep_true_return += r.true_reward;
-        done = r.terminated || r.truncated;
+        done = r.terminated || r.truncated || static_cast<int>(rewards.size()) >= cap;
         if (done) {
           s_ret.add(static_cast<double>(t), ep_return);
           s_true.add(static_cast<double>(t), ep_true_return);

@@ -4,17 +4,22 @@
 //
 //   repeat until budget.env_steps:
 //     tau = temperature.tau()   after set_progress(env steps / budget)
-//     run `episodes` episodes with a_t ~ softmax(logits(s_t) / tau)
+//     run `episodes` episodes with a_t ~ softmax(logits(s_t) / tau) (an env without a time
+//     limit: an episode ends at 100,000 steps, as grpo's)
 //     G_t = r_t + gamma G_{t+1}               (each episode's returns-to-go, G_T = 0)
 //     A_t = (G_t - mean G) / (std G + eps)    (normalize: the batch's steps, Bessel's std,
 //                                              eps float's epsilon: PyTorch's reinforce.py)
 //     one Adam step on L = -(1 / episodes) sum_t A_t log pi(a_t | s_t) at tau
 //     temperature.observe(mean |G_t - mean G|: mean_abs_advantage)
 //
-// Without `normalize`, A_t = G_t: Williams's estimator with no baseline. An episode the budget
-// cuts short is not learned from. A temperature left out is `fixed` at 1 and a torso left out
-// is the policy of PyTorch's examples/reinforcement_learning/reinforce.py (one hidden layer of
-// 128 ReLU units; its dropout is left out), both declared as role defaults.
+// Without `normalize`, A_t = G_t: Williams's estimator with no baseline; the signal is still
+// the spread of the returns-to-go about their mean. An episode the budget cuts short is not
+// learned from. A temperature left out is `fixed` at 1 and a torso left out is the policy of
+// PyTorch's examples/reinforcement_learning/reinforce.py (one hidden layer of 128 ReLU units),
+// both declared as role defaults. Two departures from that script: its dropout is left out, and
+// the network is initialised as every erts torso is (CleanRL's orthogonal layer_init, the
+// logits' layer at gain 0.01), not by torch's default nn.Linear init. A torso written without
+// its keys is as written (torso mlp: its schema's 64 x 2), as under grpo.
 //
 // Logged per episode (x = env steps): return, true_return, length. Per update (x = env
 // steps): tau, signal, loss.

@@ -1,10 +1,11 @@
 // The error signals an agent measures, as one typed value: an agent fills in what it measures
 // (dqn: each update's mean |TD error| and its ratio to the mean |TD target|; grpo: each
 // group's reward std and mean |advantage|; ppo: each rollout's mean |TD error| and mean
-// |advantage|) and hands the whole value to its
-// temperature, which reads the one it is driven by (Temperature::driven_by). An agent never
-// asks which signal its temperature wants; a new signal is one field here, one name in
-// signal_names(), the agents that measure it and the `provides` of their registrations.
+// |advantage|; reinforce: each batch's mean |G_t - mean G| of its returns-to-go) and hands
+// the whole value to its temperature, which reads the one it is driven by
+// (Temperature::driven_by). An agent never asks which signal its temperature wants; a new
+// signal is one field here, one name in signal_names(), the agents that measure it and the
+// `provides` of their registrations.
 #pragma once
 #include <array>
 #include <limits>
@@ -36,7 +37,8 @@ struct Signals {
   double td_error = none;            // mean raw |TD error| (dqn: the training batch's, before
                                      // the optimiser step; ppo: the rollout's mean |delta|)
   double reward_std = none;          // grpo: the group's reward std
-  double mean_abs_advantage = none;  // mean |advantage| before normalisation
+  double mean_abs_advantage = none;  // mean |advantage| before normalisation (reinforce: of
+                                     // the returns-to-go about their mean)
   // mean |TD error| / (mean |TD target| + 1e-8) (dqn: the training batch's): the TD error in
   // units of the values it is an error of, so one kappa can serve envs whose returns differ in
   // scale (CartPole's targets near 100, MountainCar's near -100, a sparse task's near 0)

@@ -2,7 +2,7 @@
 //
 // A temperature reads a schedule clock (progress through the budget) and/or an error signal d
 // from the Signals the agent measures (DQN: the training batch's mean |TD error| per update;
-// GRPO: the group's reward std or mean |advantage| per iteration; signals.hpp). Which signal it
+// GRPO: the group's reward std or mean |advantage| per iteration; each agent's, signals.hpp). Which signal it
 // needs is declared in its registry entry (ComponentInfo::needs), so that a temperature whose
 // signal the agent does not produce is rejected before training starts.
 #pragma once

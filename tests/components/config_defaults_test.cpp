@@ -11,6 +11,7 @@
 #include "components/agents/dqn.hpp"
 #include "components/agents/grpo.hpp"
 #include "components/agents/ppo.hpp"
+#include "components/agents/reinforce.hpp"
 #include "components/entropy/entropy.hpp"
 #include "components/normalize/running.hpp"
 #include "components/objective/objective.hpp"
@@ -44,6 +45,7 @@ TEST(ConfigDefaults, EveryComponentsStructDefaultsEqualItsSchemaDefaults) {
   expect_defaults_agree<DqnAgent::Config>("agent", "dqn");
   expect_defaults_agree<GrpoAgent::Config>("agent", "grpo");
   expect_defaults_agree<PpoAgent::Config>("agent", "ppo");
+  expect_defaults_agree<ReinforceAgent::Config>("agent", "reinforce");
   expect_defaults_agree<MlpTorso::Config>("torso", "mlp");
   expect_defaults_agree<LstmTorso::Config>("torso", "lstm");
   expect_defaults_agree<ConvTorso::Config>("torso", "conv");

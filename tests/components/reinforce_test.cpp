@@ -77,12 +77,6 @@ TEST(ReinforceLoss, PolicyGradientMatchesFiniteDifferences) {
                                "reinforce loss");
 }
 
-TEST(ReinforceConfig, StructDefaultsAreTheSchemasDefaults) {
-  const ComponentInfo& info = component_registry().info("agent", "reinforce");
-  EXPECT_TRUE(ReinforceAgent::Config::from(ParamSet::parse(info.schema, {}, "agent reinforce",
-                                                           "test")) == ReinforceAgent::Config{});
-}
-
 TrialConfig cartpole(std::int64_t budget, std::vector<std::pair<std::string, std::string>> extra) {
   std::vector<std::pair<std::string, std::string>> kv = {
       {"env.type", "CartPole-v1"}, {"agent.type", "reinforce"},
@@ -91,48 +85,101 @@ TrialConfig cartpole(std::int64_t budget, std::vector<std::pair<std::string, std
   return testing::make_config(kv);
 }
 
+// Trains the agent of `cfg` (seed 0) on a TestContext, evaluating every `eval_every` env steps
+// through act() with the behaviour policy; the trained agent and its log.
+std::unique_ptr<Agent> trained(const TrialConfig& cfg, std::int64_t budget, TrialLog& log,
+                               std::int64_t eval_every = 0) {
+  testing::TestContext ctx(cfg, 0, budget, eval_every);
+  auto agent = component_registry().make<Agent>("agent", ctx.config().at("agent"),
+                                                BuildContext{.config = &ctx.config()});
+  agent->train(ctx);
+  log = ctx.log();
+  return agent;
+}
+
 TEST(ReinforceTrain, DeterministicWithinItsBudget) {
   const std::int64_t budget = 3000;
   TrialLog log;
   const std::string d0 = testing::train_digest(cartpole(budget, {}), 0, &log, budget);
   EXPECT_EQ(testing::train_digest(cartpole(budget, {}), 0, nullptr, budget), d0);
   EXPECT_NE(testing::train_digest(cartpole(budget, {}), 1, nullptr, budget), d0);
+  EXPECT_NE(testing::train_digest(cartpole(budget, {{"agent.normalize", "false"}}), 0, nullptr, budget),
+            d0);
   // Every finished episode is logged; the lengths add up to at most the budget, and an update
-  // follows each episode (one episode per update).
+  // follows each episode (one episode per update) but one that ends at the budget.
   const Series* len = log.find("length");
   const Series* loss = log.find("loss");
   ASSERT_NE(len, nullptr);
   ASSERT_NE(loss, nullptr);
   EXPECT_GT(len->y.size(), 10u);
-  EXPECT_LE(std::accumulate(len->y.begin(), len->y.end(), 0.0), static_cast<double>(budget));
-  EXPECT_EQ(loss->y.size(), len->y.size());
-  EXPECT_EQ(len->x.back(), std::accumulate(len->y.begin(), len->y.end(), 0.0));
+  const double steps = std::accumulate(len->y.begin(), len->y.end(), 0.0);
+  EXPECT_LE(steps, static_cast<double>(budget));
+  EXPECT_EQ(len->x.back(), steps);
+  EXPECT_GE(loss->y.size() + 1, len->y.size());
+  EXPECT_LE(loss->y.size(), len->y.size());
   for (double tau : log.find("tau")->y) EXPECT_EQ(tau, 1.0);  // the role default: fixed at 1
 }
 
+// act() samples softmax(logits / tau) at the temperature's tau: near-greedy at tau 1e-4, near
+// uniform at tau 1e4; evaluation during training goes through it.
+TEST(ReinforceTrain, ActSamplesAtTheTemperaturesTau) {
+  TrialLog log;
+  auto cold = trained(cartpole(2000, {{"temperature.type", "fixed"}, {"temperature.tau", "1e-4"}}),
+                      2000, log, 1000);
+  ASSERT_NE(log.find("eval_return"), nullptr);
+  EXPECT_EQ(log.find("eval_return")->y.size(), 2u);
+  rng::Generator g(3);
+  std::vector<float> obs(4);
+  int agree = 0;
+  for (int i = 0; i < 200; ++i) {
+    for (float& o : obs) o = static_cast<float>(g.uniform(-0.2, 0.2));
+    agree += cold->act(obs, false, g) == cold->act(obs, true, g) ? 1 : 0;
+  }
+  EXPECT_GE(agree, 198);
+  auto hot = trained(cartpole(2000, {{"temperature.type", "fixed"}, {"temperature.tau", "1e4"}}),
+                     2000, log);
+  int ones = 0;
+  for (int i = 0; i < 4000; ++i) ones += hot->act(obs, false, g);
+  EXPECT_NEAR(ones / 4000.0, 0.5, 0.05);
+}
+
+// The signal is the spread of the batch's returns-to-go: with window 1 the temperature's d is
+// the last batch's, which CartPole's rewards (1 a step) give from the episodes' lengths alone.
 TEST(ReinforceTrain, ItsTemperatureReadsTheSpreadOfTheReturns) {
   const std::int64_t budget = 3000;
+  const double gamma = 0.99;
   TrialLog log;
-  testing::train_digest(cartpole(budget, {{"agent.episodes", "3"},
-                                          {"temperature.type", "erts"},
-                                          {"temperature.signal", "mean_abs_advantage"},
-                                          {"temperature.tau_min", "0.5"},
-                                          {"temperature.tau_max", "1.5"}}),
-                        0, &log, budget);
+  trained(cartpole(budget, {{"agent.episodes", "3"},
+                            {"temperature.type", "erts"},
+                            {"temperature.signal", "mean_abs_advantage"},
+                            {"temperature.tau_min", "0.5"},
+                            {"temperature.tau_max", "1.5"},
+                            {"temperature.kappa", "10"},
+                            {"temperature.window", "1"}}),
+          budget, log);
   const Series* sig = log.find("signal");
   const Series* tau = log.find("tau");
   const Series* len = log.find("length");
   ASSERT_NE(sig, nullptr);
   ASSERT_NE(tau, nullptr);
-  EXPECT_EQ(len->y.size() / 3, sig->y.size());  // one update per 3 episodes
-  bool moved = false;
-  for (std::size_t i = 0; i < tau->y.size(); ++i) {
-    EXPECT_GE(tau->y[i], 0.5);
-    EXPECT_LE(tau->y[i], 1.5);
-    moved = moved || tau->y[i] != tau->y[0];
+  ASSERT_GE(sig->y.size(), 5u);
+  EXPECT_LE(sig->y.size(), len->y.size() / 3);  // one update per 3 finished episodes
+  for (std::size_t k = 0; k < sig->y.size(); ++k) {
+    std::vector<double> g;
+    for (std::size_t e = 3 * k; e < 3 * k + 3; ++e) {
+      const int L = static_cast<int>(len->y[e]);
+      for (int t = 0; t < L; ++t) g.push_back((1 - std::pow(gamma, L - t)) / (1 - gamma));
+    }
+    const double mean = std::accumulate(g.begin(), g.end(), 0.0) / static_cast<double>(g.size());
+    double spread = 0;
+    for (double x : g) spread += std::abs(x - mean);
+    spread /= static_cast<double>(g.size());
+    EXPECT_NEAR(sig->y[k], spread, 1e-9 * spread) << "update " << k;
+    // Eq. 1 on it; the tau logged beside it is the one that sampled the batch (the previous d's).
+    if (k + 1 < tau->y.size()) {
+      EXPECT_NEAR(tau->y[k + 1], 0.5 + 1.0 * spread / (spread + 10), 1e-12) << "update " << k;
+    }
   }
-  for (double s : sig->y) EXPECT_GT(s, 0.0);  // CartPole's returns-to-go always spread
-  EXPECT_TRUE(moved);
 }
 
 }  // namespace

@@ -140,6 +140,9 @@ TEST(TrialId, ARoleLeftOutIsTheAgentsDeclaredDefault) {
       // grpo: a torso left out is mlp with tanh; one written is as written (its schema's relu).
       {kGrpo, "  torso: {type: mlp, activation: tanh}\n", "  torso: {type: mlp}\n"},
       {kGrpo, "  torso: {type: mlp, activation: tanh, width: 64}\n", "  torso: {type: mlp, depth: 1}\n"},
+      // reinforce: a torso left out is PyTorch's reinforce.py policy; one written is as written.
+      {kReinforce, "  torso: {type: mlp, width: 128, depth: 1, activation: relu}\n", "  torso: {type: mlp}\n"},
+      {kReinforce, "  temperature: {type: fixed, tau: 1.0}\n", "  temperature: {type: fixed, tau: 0.5}\n"},
   };
   int k = 0;
   for (const auto& c : cases) {
