@@ -6,8 +6,8 @@
 # that manifest's, so its trials have the same ids and must reproduce the digests of
 # docs/carracing-erts/; the exact cell is the same agent on Gymnasium's frames.
 # Cost: 6 trials x 250,000 agent steps. Its report, docs/carracing-render/report.md, gives
-# 6,551.5 s of trial wall time for the 6 trials, about 55 min on 2 workers (a fast trial
-# 341-360 s there, an exact one 834-2,339 s). Not part of `make study`:
+# 5,279.8 s of trial wall time for the 6 trials, 46 min 37 s on 2 workers (a fast trial
+# 459-604 s there, an exact one 1,187-1,296 s). Not part of `make study`:
 #   build/erts run manifests/carracing_render.yaml --checkpoint-every 300
 # resumable. Report: docs/carracing-render/ (docs/results.md).
 study: carracing-render

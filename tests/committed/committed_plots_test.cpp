@@ -19,11 +19,8 @@ namespace fs = std::filesystem;
 
 // Plots drawn by an older build that are not regenerated yet, each with what it costs to
 // redraw; one listed here must still fail a check, so that the list cannot go stale.
-const std::vector<std::string> kNotYetRedrawn = {
-    // its legend covers the x label; the study's store is its 6 trials re-run (6,551.5 s of
-    // trial wall time, about 55 min on 2 workers: manifests/carracing_render.yaml)
-    "docs/carracing-render/plots/learning_curve_true_return.png",
-};
+// (none now)
+const std::vector<std::string> kNotYetRedrawn = {};
 
 // What a reader would see wrong in the plot: "" if nothing.
 std::string defect(const fs::path& png) {

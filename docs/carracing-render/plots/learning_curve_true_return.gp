@@ -4,7 +4,8 @@ set termoption noenhanced
 set encoding utf8
 set title "CarRacing-v3: PPO + conv torso (fixed tau = 1) on render fast vs exact, 3 seeds:\ntrue_return, mean over seeds and 95% CI"
 set grid
-set key outside center bottom horizontal box maxcols 2 height 1
+set key outside center bottom horizontal box maxcols 2
+set bmargin 6
 set style fill transparent solid 0.18 noborder
 set output "learning_curve_true_return.png"
 set xlabel "agent steps (2 frames each), thousands"
