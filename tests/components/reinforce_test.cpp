@@ -143,6 +143,21 @@ TEST(ReinforceTrain, ActSamplesAtTheTemperaturesTau) {
   EXPECT_NEAR(ones / 4000.0, 0.5, 0.05);
 }
 
+// The update differentiates log pi at the tau that sampled the batch: at tau 1e-30 the policy
+// is deterministic in float (p = 1 for the sampled action), so every score-function gradient
+// is exactly 0 and Adam leaves every parameter as it was drawn. An update at another tau
+// (tau 1 here) moves them.
+TEST(ReinforceTrain, TheUpdateIsAtTheTauThatSampled) {
+  TrialLog log;
+  const auto cold = [](std::int64_t budget) {
+    return cartpole(budget, {{"temperature.type", "fixed"}, {"temperature.tau", "1e-30"}});
+  };
+  const std::vector<double> drawn = trained(cold(1), 1, log)->parameters();  // no update yet
+  EXPECT_EQ(trained(cold(2000), 2000, log)->parameters(), drawn);
+  EXPECT_GT(log.find("loss")->y.size(), 5u);
+  EXPECT_NE(trained(cartpole(2000, {}), 2000, log)->parameters(), drawn);
+}
+
 // The signal is the spread of the batch's returns-to-go: with window 1 the temperature's d is
 // the last batch's, which CartPole's rewards (1 a step) give from the episodes' lengths alone.
 TEST(ReinforceTrain, ItsTemperatureReadsTheSpreadOfTheReturns) {
