@@ -33,6 +33,12 @@ enum class Stream : std::uint32_t {
 
 class Agent;
 
+// The step at which an agent that learns from whole episodes ends one: the env's time limit,
+// or 100,000 steps for an env without one (grpo, reinforce).
+inline int episode_cap(const envs::Env& env) {
+  return env.max_episode_steps() > 0 ? env.max_episode_steps() : 100000;
+}
+
 class TrialContext {
  public:
   virtual ~TrialContext() = default;

@@ -199,9 +199,7 @@ void DqnAgent::update_target() {
 }
 
 void DqnAgent::check_parameters() const {
-  for (const auto& block : q_->drawn())
-    for (float v : block)
-      if (!std::isfinite(v)) throw TrialFailure("dqn: non-finite Q-network parameter");
+  if (!all_finite(*q_)) throw TrialFailure("dqn: non-finite Q-network parameter");
 }
 
 int DqnAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
@@ -210,11 +208,7 @@ int DqnAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
 }
 
 std::vector<double> DqnAgent::parameters() const {
-  std::vector<double> out;
-  if (!q_) return out;
-  for (const auto& block : q_->drawn())
-    for (float v : block) out.push_back(static_cast<double>(v));
-  return out;
+  return q_ ? drawn_values(*q_) : std::vector<double>{};
 }
 
 void DqnAgent::train(TrialContext& ctx) {

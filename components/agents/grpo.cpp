@@ -122,9 +122,7 @@ int GrpoAgent::act(std::span<const float> obs, bool greedy, rng::Generator& g) {
 }
 
 std::vector<double> GrpoAgent::parameters() const {
-  std::vector<double> out;
-  for (const auto& block : policy_->drawn()) out.insert(out.end(), block.begin(), block.end());
-  return out;
+  return policy_ ? drawn_values(*policy_) : std::vector<double>{};
 }
 
 void GrpoAgent::train(TrialContext& ctx) {
@@ -157,7 +155,7 @@ void GrpoAgent::train(TrialContext& ctx) {
   rng::Generator env_rng = ctx.stream(Stream::env);
   rng::Generator explore = ctx.stream(Stream::explore);
   rng::Generator minibatch_rng = ctx.stream(Stream::minibatch);
-  const int cap = envs[0]->max_episode_steps() > 0 ? envs[0]->max_episode_steps() : 100000;
+  const int cap = episode_cap(*envs[0]);
 
   TrialLog& log = ctx.log();
   Series& s_mean = log.series("group_mean_return");
@@ -281,9 +279,7 @@ void GrpoAgent::train(TrialContext& ctx) {
     s_sig.add(x, temperature_->driven_by() ? temperature_->signal() : 0.0);
     if (!ctx.on_iteration(iter + 1, env_steps, *this)) break;
   }
-  for (const auto& block : policy_->drawn())
-    for (float p : block)
-      if (!std::isfinite(p)) throw TrialFailure("grpo: non-finite policy parameter");
+  if (!all_finite(*policy_)) throw TrialFailure("grpo: non-finite policy parameter");
 }
 
 void GrpoAgent::update(TrialContext& ctx, rng::Generator& minibatch_rng, double tau,

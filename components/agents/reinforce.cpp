@@ -93,10 +93,7 @@ int ReinforceAgent::act(std::span<const float> obs, bool greedy, rng::Generator&
 }
 
 std::vector<double> ReinforceAgent::parameters() const {
-  std::vector<double> out;
-  if (!policy_) return out;
-  for (const auto& block : policy_->drawn()) out.insert(out.end(), block.begin(), block.end());
-  return out;
+  return policy_ ? drawn_values(*policy_) : std::vector<double>{};
 }
 
 void ReinforceAgent::train(TrialContext& ctx) {
@@ -108,7 +105,7 @@ void ReinforceAgent::train(TrialContext& ctx) {
   if (!env->action_space().discrete)
     throw BadInput(ctx.config().at("env").where + ": agent reinforce needs a Discrete action space (" +
                    ctx.config().at("env").type + " has a Box one)");
-  const int cap = env->max_episode_steps() > 0 ? env->max_episode_steps() : 100000;
+  const int cap = episode_cap(*env);
   const int obs_dim = env->observation_space().flat_size();
   const int n_actions = env->action_space().n;
 
@@ -145,7 +142,6 @@ void ReinforceAgent::train(TrialContext& ctx) {
   // The first reset draws a Gymnasium-style int32 seed; later resets continue the env's own
   // generator (agent.hpp).
   env->reset(static_cast<std::uint64_t>(env_rng.integers(0, std::int64_t{1} << 31)), obs);
-  std::vector<float> batch_obs;
   std::vector<double> rewards, returns;
   std::int64_t t = 0;  // env steps so far
   bool running = true;
@@ -156,7 +152,7 @@ void ReinforceAgent::train(TrialContext& ctx) {
     const auto ftau = static_cast<float>(tau);
 
     // --- run the batch's episodes ---
-    batch_obs.clear();
+    batch_obs_.clear();
     actions_.clear();
     returns.clear();
     for (int e = 0; e < c_.episodes && running; ++e) {
@@ -164,7 +160,7 @@ void ReinforceAgent::train(TrialContext& ctx) {
       double ep_return = 0, ep_true_return = 0;
       for (bool done = false; !done && running;) {
         const int a = Cat::sample(policy_->single(0, obs), ftau, explore);
-        batch_obs.insert(batch_obs.end(), obs.begin(), obs.end());
+        batch_obs_.insert(batch_obs_.end(), obs.begin(), obs.end());
         actions_.push_back(a);
         const envs::StepResult r = env->step(a, obs);
         ++t;
@@ -194,8 +190,6 @@ void ReinforceAgent::train(TrialContext& ctx) {
     double spread = 0;
     for (double g : returns) spread += std::abs(g - mean);
     spread /= static_cast<double>(n);
-    obs_ = Eigen::Map<const nn::Matrix<float>>(batch_obs.data(), obs_dim,
-                                               static_cast<Eigen::Index>(n));
     adv_.assign(adv.begin(), adv.end());
     const double l = update(ftau);
     if (!std::isfinite(l)) throw TrialFailure("reinforce: non-finite loss at env step " +
@@ -206,14 +200,13 @@ void ReinforceAgent::train(TrialContext& ctx) {
     temperature_->observe(Signals{.mean_abs_advantage = spread});
     s_sig.add(x, temperature_->driven_by() ? temperature_->signal() : 0.0);
   }
-  for (const auto& block : policy_->drawn())
-    for (float p : block)
-      if (!std::isfinite(p)) throw TrialFailure("reinforce: non-finite policy parameter");
+  if (!all_finite(*policy_)) throw TrialFailure("reinforce: non-finite policy parameter");
 }
 
 double ReinforceAgent::update(float tau) {
   const std::size_t n = actions_.size();
-  policy_->forward(obs_);
+  policy_->forward(Eigen::Map<const nn::Matrix<float>>(batch_obs_.data(), policy_->in(),
+                                                       static_cast<Eigen::Index>(n)));
   const auto& logits = policy_->out(0);
   logp_.resize(n);
   dlogp_.resize(n);

@@ -73,7 +73,7 @@ class ReinforceAgent final : public Agent {
   }
 
  private:
-  // One Adam step on the batch held in obs_, actions_, adv_; returns the loss.
+  // One Adam step on the batch held in batch_obs_, actions_, adv_; returns the loss.
   double update(float tau);
 
   Config c_;
@@ -82,8 +82,10 @@ class ReinforceAgent final : public Agent {
   std::vector<std::span<float>> params_, grads_;  // policy_'s groups
   std::unique_ptr<Temperature> temperature_;
 
-  // The batch's steps (column t = step t), reused across updates, and the update's scratch.
-  nn::Matrix<float> obs_, dlogits_;
+  // The batch's steps (observation t at t * obs size), reused across updates, and the
+  // update's scratch.
+  std::vector<float> batch_obs_;
+  nn::Matrix<float> dlogits_;
   std::vector<int> actions_;
   std::vector<float> adv_, logp_, dlogp_;
 };

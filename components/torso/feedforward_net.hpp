@@ -13,6 +13,7 @@
 //   q->zero_grad(); q->backward(d);          // dL/d(head outputs); gradients accumulate
 //   auto target = q->clone();                // an independent copy (target networks)
 #pragma once
+#include <cmath>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -86,6 +87,20 @@ class FeedForwardNet {
   virtual void copy_from(const FeedForwardNet& src) = 0;
   virtual void polyak_from(const FeedForwardNet& src, double rho) = 0;
 };
+
+// Every parameter of net in the order it was drawn, widened to double (what an agent's
+// parameters() returns for the trial's digest), and whether every one is finite.
+inline std::vector<double> drawn_values(const FeedForwardNet& net) {
+  std::vector<double> out;
+  for (const auto& block : net.drawn()) out.insert(out.end(), block.begin(), block.end());
+  return out;
+}
+inline bool all_finite(const FeedForwardNet& net) {
+  for (const auto& block : net.drawn())
+    for (float v : block)
+      if (!std::isfinite(v)) return false;
+  return true;
+}
 
 inline const FeedForwardNet::Mat& FeedForwardNet::last_features() const {
   throw std::logic_error("this network's heads share no features");
