@@ -15,7 +15,6 @@ namespace erts {
 class LinearHeads {
  public:
   using Mat = nn::Matrix<float>;
-  using Vec = nn::Vector<float>;
   // One linear layer per request head on `in` features, drawn from `init` in head order.
   LinearHeads(nn::Index in, const std::vector<NetRequest::Head>& heads, rng::Generator& init);
 
