@@ -23,6 +23,13 @@ option(ERTS_NATIVE "Use -march=native (bitwise reproducibility then holds on thi
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-psabi
   # Determinism contract: no fused multiply-add contraction, no fast-math.
   -ffp-contract=off -fno-fast-math)
+# Eigen's heap blocks (the networks' parameters, gradients and activations) start on a 64-byte
+# cache line, so an AVX-512 kernel's vector loads of a column never straddle two lines:
+# nn_bench's LstmProductShapes runs the recurrence's 2-column product 1.6x faster on aligned
+# weights. Only where blocks start changes (fixed-size types keep the ISA's alignment), and
+# Eigen's SSE2 code treats a 64-byte-aligned block as the 16-byte-aligned one it was: the same
+# bits (docs/performance.md).
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=64)
 # -Werror applies to the plain build, which CI builds first (`make test`). The ASan/UBSan build
 # does not turn warnings into errors: GCC's flow warnings see the instrumented code, and GCC 12
 # reports -Wmaybe-uninitialized inside libstdc++'s <regex> there (a false positive its manual

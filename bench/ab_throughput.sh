@@ -2,8 +2,10 @@
 # Two erts builds side by side on the same trials: a manifest's trials run with each binary in
 # turn (A B A B ...), each run alone on one core (taskset -c CORE, --jobs 1), into a fresh
 # folder. Prints, per run, the trials' summed wall seconds (each trial is single-threaded, so on
-# a pinned core this is its CPU time) and env steps/s; then the median of each build, the ratio
-# B/A, and whether every trial's digest is the same under both builds.
+# a pinned core this is its CPU time unless a virtual machine's host takes the core away), their
+# env steps/s and the whole process's CPU time (start-up and report included); then, for both
+# times, the median of each build and the ratio B/A; and whether every trial's digest is the
+# same under both builds.
 #
 #   bench/ab_throughput.sh OLD/erts NEW/erts MANIFEST [ROUNDS] [-- erts run options...]
 #   e.g. bench/ab_throughput.sh /tmp/old/build/erts build/erts manifests/smoke.yaml 3 -- --seeds 1
@@ -22,6 +24,7 @@ shift $(( $# >= 4 ? 4 : 3 ))
 CORE=${CORE:-1}
 PY=/usr/bin/python3
 work=$(mktemp -d)
+export ERR="$work/err"
 trap 'rm -rf "$work"' EXIT
 
 summary() {  # DIR -> "wall_s env_steps digests"
@@ -35,27 +38,38 @@ print(f"{sum(r[2] for r in rows):.3f} {sum(r[3] for r in rows)} " +
 EOF
 }
 
-declare -A walls digests
+declare -A walls cpus digests
 for ((r = 1; r <= ROUNDS; r++)); do
   for side in A B; do
     bin=${!side}
     out="$work/$side$r"
-    taskset -c "$CORE" "$bin" run "$MANIFEST" --out "$out" --jobs 1 "$@" >/dev/null 2>"$work/err" ||
+    # the process's CPU time (user + system, from wait4): unlike the wall time, it leaves out
+    # what a virtual machine's host takes from the core
+    cpu=$("$PY" -c '
+import os, subprocess, sys
+p = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=open(os.environ["ERR"], "w"))
+_, status, ru = os.wait4(p.pid, 0)
+print(f"{ru.ru_utime + ru.ru_stime:.3f}")
+sys.exit(os.waitstatus_to_exitcode(status))' \
+      taskset -c "$CORE" "$bin" run "$MANIFEST" --out "$out" --jobs 1 "$@") ||
       { cat "$work/err" >&2; exit 1; }
     read -r wall steps dig < <(summary "$out")
-    printf '%s round %d: %8.3f s of trials, %s env steps, %.0f env steps/s\n' \
-      "$side" "$r" "$wall" "$steps" "$("$PY" -c "print($steps / $wall)")"
+    printf '%s round %d: %8.3f s of trials, %s env steps, %.0f env steps/s; process CPU %.3f s\n' \
+      "$side" "$r" "$wall" "$steps" "$("$PY" -c "print($steps / $wall)")" "$cpu"
     walls[$side]+="$wall "
+    cpus[$side]+="$cpu "
     digests[$side$r]=$dig
     rm -rf "$out"
   done
 done
-"$PY" - "${walls[A]}" "${walls[B]}" <<'EOF'
+"$PY" - "${walls[A]}" "${walls[B]}" "${cpus[A]}" "${cpus[B]}" <<'EOF'
 import statistics, sys
-a = [float(x) for x in sys.argv[1].split()]
-b = [float(x) for x in sys.argv[2].split()]
-ma, mb = statistics.median(a), statistics.median(b)
-print(f"median A {ma:.3f} s, B {mb:.3f} s: B/A time {mb / ma:.3f}, speed B/A {ma / mb:.3f}")
+for what, a, b in (("trials' wall time", sys.argv[1], sys.argv[2]),
+                   ("process CPU time", sys.argv[3], sys.argv[4])):
+    ma = statistics.median(float(x) for x in a.split())
+    mb = statistics.median(float(x) for x in b.split())
+    print(f"{what}: median A {ma:.3f} s, B {mb:.3f} s: B/A time {mb / ma:.3f}, "
+          f"speed B/A {ma / mb:.3f}")
 EOF
 same=yes
 for ((r = 1; r <= ROUNDS; r++)); do

@@ -119,7 +119,7 @@ class ConvEncoder {
   std::vector<Matrix<T>> cols_buf_;     // im2col of each conv layer
   std::vector<Matrix<T>> acts_;         // output of each conv layer (cout x P*B), then dense
   Matrix<T> dcol_, dmap_, dflat_;       // backward scratch
-  std::vector<T> wt_;
+  Vector<T> wt_;
   T scale_ = T(1);
 };
 

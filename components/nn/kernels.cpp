@@ -10,12 +10,17 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace erts::nn::kernel {
 namespace {
 
 #define ERTS_INLINE inline __attribute__((always_inline))
+// A lambda is compiled for the default target unless it is inlined into the variant calling it
+// (it does not inherit the variant's target attribute): every lambda here is forced inline.
+#define ERTS_INLINE_LAMBDA __attribute__((always_inline))
 
 // A register block of MR vectors of rows (MR * L rows) by NC columns of C.
 template <class T, int VB, int MR, int NC>
@@ -111,30 +116,258 @@ ERTS_INLINE void relu_backward_impl(Idx n, T* __restrict d, const T* __restrict 
   for (Idx i = 0; i < n; ++i) d[i] = d[i] * (a[i] > T(0) ? T(1) : T(0));
 }
 
+// GCC's vector of VB bytes of T, spelled out per width: an attribute on a typedef that depends
+// on a template parameter can be lost when the type is passed on as a template argument.
+template <class T, int VB>
+struct VecOf;
+template <>
+struct VecOf<float, 16> { typedef float type __attribute__((vector_size(16))); };
+template <>
+struct VecOf<float, 32> { typedef float type __attribute__((vector_size(32))); };
+template <>
+struct VecOf<float, 64> { typedef float type __attribute__((vector_size(64))); };
+template <>
+struct VecOf<double, 16> { typedef double type __attribute__((vector_size(16))); };
+template <>
+struct VecOf<double, 32> { typedef double type __attribute__((vector_size(32))); };
+template <>
+struct VecOf<double, 64> { typedef double type __attribute__((vector_size(64))); };
+
+// The gate functions below take a float or a GCC vector of floats (lanes independent, so a
+// vector computes each lane's scalar arithmetic exactly), with these helpers for either.
+template <class F>
+struct LaneInt {
+  using type = decltype(F{} < F{});  // a vector's comparison mask: one int32 per lane
+};
+template <>
+struct LaneInt<float> {
+  using type = std::int32_t;
+};
+template <class F>
+using LaneInt_t = typename LaneInt<F>::type;
+
+template <class F>
+ERTS_INLINE F splat(float v) {
+  if constexpr (std::is_same_v<F, float>) return v;
+  else return v - F{};  // v in every lane (v - 0 is v, -0 included)
+}
+template <class F>
+ERTS_INLINE LaneInt_t<F> truncate_to_int(F v) {  // cvttps2dq's rounding toward zero
+  if constexpr (std::is_same_v<F, float>) return static_cast<std::int32_t>(v);
+  else return __builtin_convertvector(v, LaneInt_t<F>);
+}
+template <class F>
+ERTS_INLINE F int_to_float(LaneInt_t<F> v) {
+  if constexpr (std::is_same_v<F, float>) return static_cast<float>(v);
+  else return __builtin_convertvector(v, F);
+}
+template <class F>
+ERTS_INLINE F abs_of(F v) {
+  return __builtin_bit_cast(F, __builtin_bit_cast(LaneInt_t<F>, v) & 0x7fffffff);
+}
+template <class F>
+ERTS_INLINE F exponent_bits(LaneInt_t<F> biased) {  // 2^(biased - 127), biased in [1, 254]
+  return __builtin_bit_cast(F, biased << 23);
+}
+
 // Eigen 3.4's generic_fast_tanh_float without FMA (Eigen/src/Core/MathFunctionsImpl.h), term by
 // term: pmin(a, c) is _mm_min_ps(c, a), i.e. c < a ? c : a (a NaN passes through); pmadd(a, b,
 // c) is a * b + c, two roundings; the select is bitwise.
-ERTS_INLINE float tanh_eigen(float a) {
-  constexpr float clamp = 7.90531110763549805f;
-  const float lo = clamp < a ? clamp : a;
-  const float x = -clamp > lo ? -clamp : lo;
-  const bool tiny = std::fabs(a) < 0.0004f;
-  const float x2 = x * x;
-  float p = x2 * -2.76076847742355e-16f + 2.00018790482477e-13f;
+template <class F>
+ERTS_INLINE F tanh_eigen(F a) {
+  const F clamp = splat<F>(7.90531110763549805f);
+  const F lo = clamp < a ? clamp : a;
+  const F x = -clamp > lo ? -clamp : lo;
+  const auto tiny = abs_of(a) < splat<F>(0.0004f);
+  const F x2 = x * x;
+  F p = x2 * -2.76076847742355e-16f + 2.00018790482477e-13f;
   p = x2 * p + -8.60467152213735e-11f;
   p = x2 * p + 5.12229709037114e-08f;
   p = x2 * p + 1.48572235717979e-05f;
   p = x2 * p + 6.37261928875436e-04f;
   p = x2 * p + 4.89352455891786e-03f;
   p = x * p;
-  float q = x2 * 1.19825839466702e-06f + 1.18534705686654e-04f;
+  F q = x2 * 1.19825839466702e-06f + 1.18534705686654e-04f;
   q = x2 * q + 2.26843463243900e-03f;
   q = x2 * q + 4.89352518554385e-03f;
-  return tiny ? x : p / q;
+  const F r = p / q;
+  return tiny ? x : r;
 }
 
-ERTS_INLINE void tanh_impl(Idx n, float* __restrict x) {
-  for (Idx i = 0; i < n; ++i) x[i] = tanh_eigen(x[i]);
+// Eigen 3.4's float logistic without FMA (scalar_logistic_op<float>::packetOp,
+// Eigen/src/Core/functors/UnaryFunctors.h), lane by lane. From -9 up: its rational
+// approximation on min(x, 15.6437711715698242) (the cut-off of a build without FMA) plus 1/2.
+// Below -9: its packet exp (pexp_float, Eigen/src/Core/arch/Default/GenericPacketMathFunctions.h:
+// x clamped to +-88.723, m = floor(x log2(e) + 1/2), Cephes' polynomial in r = x - m ln 2 with
+// ln 2 in two parts, then pldexp_generic's 2^m as four factors, and the max with x). Eigen
+// evaluates the exp only for a packet with such a lane and then selects lane by lane, so a
+// lane's value never depends on its neighbours. The exp path here reads min(x, -9), which is x
+// wherever it is selected and keeps the other lanes' discarded work finite; floor is exact
+// either way (Eigen's SSE2 floor rounds and corrects, this truncates and corrects).
+template <class F>
+ERTS_INLINE F exp_eigen(F x_in) {
+  const F hi = splat<F>(88.723f), lo = splat<F>(-88.723f);
+  const F x1 = hi < x_in ? hi : x_in;
+  const F x = lo > x1 ? lo : x1;
+  const F t = x * 1.44269504088896341f + 0.5f;
+  const F tr = int_to_float<F>(truncate_to_int(t));
+  const F m = tr > t ? tr - 1.0f : tr;
+  F r = m * -0.693359375f + x;
+  r = m * 2.12194440e-4f + r;
+  const F r2 = r * r, r3 = r2 * r;
+  F y = 1.9875691500E-4f * r + 1.3981999507E-3f;
+  F y1 = 4.1665795894E-2f * r + 1.6666665459E-1f;
+  const F y2 = r + 1.0f;
+  y = y * r + 8.3334519073E-3f;
+  y1 = y1 * r + 5.0000001201E-1f;
+  y = y * r3 + y1;
+  y = y * r2 + y2;
+  // pldexp_generic(y, m): e = m clamped to +-278, b = e >> 2, ((y 2^b) 2^b) 2^b 2^(e - 3b)
+  const F emin = splat<F>(-278.0f), emax = splat<F>(278.0f);
+  const F mc1 = emin > m ? emin : m;
+  const F mc = emax < mc1 ? emax : mc1;
+  const LaneInt_t<F> e = truncate_to_int(mc);
+  const LaneInt_t<F> b = e >> 2;
+  const F c = exponent_bits<F>(b + 127);
+  const F out = ((y * c) * c) * c * exponent_bits<F>(((e - b) - b) - b + 127);
+  return x_in > out ? x_in : out;
+}
+
+template <class F>
+ERTS_INLINE F logistic_eigen(F a) {
+  const F cutoff = splat<F>(15.6437711715698242f);
+  const F x = cutoff < a ? cutoff : a;
+  const F x2 = x * x;
+  F p = x2 * 4.37031012579801e-11f + 1.15627324459942e-07f;
+  p = x2 * p + 6.08574864600143e-05f;
+  p = x2 * p + 8.51377133304701e-03f;
+  p = x2 * p + 2.48287947061529e-01f;
+  p = x * p;
+  F q = x2 * 6.10247389755681e-13f + 5.76102136993427e-09f;
+  q = x2 * q + 6.29106785017040e-06f;
+  q = x2 * q + 1.70198817374094e-03f;
+  q = x2 * q + 1.16817656904453e-01f;
+  q = x2 * q + 9.93151921023180e-01f;
+  const F rational = p / q + 0.5f;
+  const F floor9 = splat<F>(-9.0f);
+  const auto small = a < floor9;
+  const F e = exp_eigen<F>(small ? a : floor9);
+  return small ? e : rational;
+}
+
+// n values in place through fn, a vector of VB bytes at a time; the last, partial vector is
+// padded with zeros (whose lanes are discarded).
+template <class T, int VB, class Fn>
+ERTS_INLINE void map_lanes(Idx n, T* x, Fn fn) {
+  using V = typename VecOf<T, VB>::type;
+  constexpr Idx L = VB / static_cast<int>(sizeof(T));
+  Idx i = 0;
+  for (; i + L <= n; i += L) {
+    V v;
+    __builtin_memcpy(&v, x + i, sizeof(V));
+    v = fn(v);
+    __builtin_memcpy(x + i, &v, sizeof(V));
+  }
+  if (i < n) {
+    V v{};
+    __builtin_memcpy(&v, x + i, static_cast<std::size_t>(n - i) * sizeof(T));
+    v = fn(v);
+    __builtin_memcpy(x + i, &v, static_cast<std::size_t>(n - i) * sizeof(T));
+  }
+}
+
+template <int VB>
+ERTS_INLINE void tanh_impl(Idx n, float* x) {
+  map_lanes<float, VB>(n, x, [](auto v) ERTS_INLINE_LAMBDA { return tanh_eigen(v); });
+}
+template <int VB>
+ERTS_INLINE void logistic_impl(Idx n, float* x) {
+  map_lanes<float, VB>(n, x, [](auto v) ERTS_INLINE_LAMBDA { return logistic_eigen(v); });
+}
+
+// A loop over i in [0, n) a vector at a time: body(i, lanes) with lanes = L (a whole vector, a
+// compile-time size) or, for the last, the lanes left.
+template <Idx L, class Body>
+ERTS_INLINE void by_vectors(Idx n, Body body) {
+  Idx i = 0;
+  for (; i + L <= n; i += L) body(i, std::integral_constant<Idx, L>{});
+  if (i < n) body(i, n - i);
+}
+
+template <class V, class T, class W>
+ERTS_INLINE V load_lanes(const T* p, W lanes) {
+  V v{};
+  __builtin_memcpy(&v, p, static_cast<std::size_t>(lanes) * sizeof(T));
+  return v;
+}
+template <class V, class T, class W>
+ERTS_INLINE void store_lanes(T* p, const V& v, W lanes) {
+  __builtin_memcpy(p, &v, static_cast<std::size_t>(lanes) * sizeof(T));
+}
+
+// One LSTM step after its products, for `batch` columns of 4H gate pre-activations z (lstm.hpp
+// has the equations): the gates in place (logistic on i, f, o; tanh on g), then
+// c = f c_prev + i g, tc = tanh c, h = o tc, each operation rounded on its own, in the order
+// of the Eigen expressions that computed them before.
+template <int VB>
+ERTS_INLINE void lstm_forward_cell_impl(Idx hd, Idx batch, float* z, const float* cp, float* c,
+                                        float* tc, float* h) {
+  using V = typename VecOf<float, VB>::type;
+  constexpr Idx L = VB / 4;
+  for (Idx q = 0; q < batch; ++q) {
+    float* zi = z + q * 4 * hd;
+    float* zf = zi + hd;
+    float* zg = zf + hd;
+    float* zo = zg + hd;
+    const Idx o = q * hd;
+    by_vectors<L>(hd, [&](Idx i, auto w) ERTS_INLINE_LAMBDA {
+      const V gi = logistic_eigen<V>(load_lanes<V>(zi + i, w));
+      const V gf = logistic_eigen<V>(load_lanes<V>(zf + i, w));
+      const V gg = tanh_eigen<V>(load_lanes<V>(zg + i, w));
+      const V go = logistic_eigen<V>(load_lanes<V>(zo + i, w));
+      const V ct = gf * load_lanes<V>(cp + o + i, w) + gi * gg;
+      const V t = tanh_eigen<V>(ct);
+      store_lanes(zi + i, gi, w), store_lanes(zf + i, gf, w);
+      store_lanes(zg + i, gg, w), store_lanes(zo + i, go, w);
+      store_lanes(c + o + i, ct, w), store_lanes(tc + o + i, t, w);
+      store_lanes(h + o + i, go * t, w);
+    });
+  }
+}
+
+// Its backward before the products: from dL/dh_t (dh, columns ldh apart) plus the carried
+// dh_next and dc_next, the gates, tanh c_t and c_{t-1}: dc = dc_next + dh o (1 - tc^2), each
+// gate's dz, and dc_next becomes what step t-1's cell receives, dc f keep.
+template <class T, int VB>
+ERTS_INLINE void lstm_backward_cell_impl(Idx hd, Idx batch, const T* gates, const T* tc,
+                                         const T* cp, const T* dh, Idx ldh, const T* dh_next,
+                                         T* dc_next, const T* keep, T* dz) {
+  using V = typename VecOf<T, VB>::type;
+  constexpr Idx L = VB / static_cast<int>(sizeof(T));
+  for (Idx q = 0; q < batch; ++q) {
+    const T* gi = gates + q * 4 * hd;
+    const T* gf = gi + hd;
+    const T* gg = gf + hd;
+    const T* go = gg + hd;
+    T* di = dz + q * 4 * hd;
+    T* df = di + hd;
+    T* dg = df + hd;
+    T* dout = dg + hd;
+    const Idx o = q * hd;
+    const T k = keep[q];
+    by_vectors<L>(hd, [&](Idx i, auto w) ERTS_INLINE_LAMBDA {
+      const V vi = load_lanes<V>(gi + i, w), vf = load_lanes<V>(gf + i, w);
+      const V vg = load_lanes<V>(gg + i, w), vo = load_lanes<V>(go + i, w);
+      const V t = load_lanes<V>(tc + o + i, w);
+      const V dht = load_lanes<V>(dh + q * ldh + i, w) + load_lanes<V>(dh_next + o + i, w);
+      const V dc = load_lanes<V>(dc_next + o + i, w) + dht * vo * (T(1) - t * t);
+      store_lanes(di + i, V(dc * vg * vi * (T(1) - vi)), w);
+      store_lanes(df + i, V(dc * load_lanes<V>(cp + o + i, w) * vf * (T(1) - vf)), w);
+      store_lanes(dg + i, V(dc * vi * (T(1) - vg * vg)), w);
+      store_lanes(dout + i, V(dht * t * vo * (T(1) - vo)), w);
+      store_lanes(dc_next + o + i, V(dc * vf * k), w);
+    });
+  }
 }
 
 template <class T>
@@ -197,7 +430,19 @@ ERTS_INLINE void adam_impl(Idx n, T* __restrict p, const T* __restrict g, T* __r
   }                                                                                         \
   template <class T>                                                                        \
   ATTR void tanh_##SUFFIX(Idx n, T* x) {                                                    \
-    tanh_impl(n, x);                                                                        \
+    tanh_impl<VB>(n, x);                                                                       \
+  }                                                                                        \
+  template <class T>                                                                       \
+  ATTR void logistic_##SUFFIX(Idx n, T* x) { logistic_impl<VB>(n, x); }                        \
+  template <class T>                                                                       \
+  ATTR void lstm_forward_cell_##SUFFIX(Idx hd, Idx b, T* z, const T* cp, T* c, T* tc, T* h) { \
+    lstm_forward_cell_impl<VB>(hd, b, z, cp, c, tc, h);                                        \
+  }                                                                                        \
+  template <class T>                                                                       \
+  ATTR void lstm_backward_cell_##SUFFIX(Idx hd, Idx b, const T* g, const T* tc, const T* cp, \
+                                        const T* dh, Idx ldh, const T* dhn, T* dcn,        \
+                                        const T* keep, T* dz) {                            \
+    lstm_backward_cell_impl<T, VB>(hd, b, g, tc, cp, dh, ldh, dhn, dcn, keep, dz);             \
   }
 ERTS_VARIANTS(sse2, , 16)
 ERTS_VARIANTS(avx2, __attribute__((target("avx2"))), 32)
@@ -271,12 +516,38 @@ void adam_d(Idx n, T* p, const T* g, T* m, T* v, const AdamScalars<T>& c) {
 }
 template <class T>
 void tanh_d(Idx n, T* x) { ERTS_DISPATCH(tanh, n, x) }
+template <class T>
+void logistic_d(Idx n, T* x) { ERTS_DISPATCH(logistic, n, x) }
+template <class T>
+void lstm_forward_cell_d(Idx hd, Idx b, T* z, const T* cp, T* c, T* tc, T* h) {
+  ERTS_DISPATCH(lstm_forward_cell, hd, b, z, cp, c, tc, h)
+}
+template <class T>
+void lstm_backward_cell_d(Idx hd, Idx b, const T* g, const T* tc, const T* cp, const T* dh,
+                          Idx ldh, const T* dhn, T* dcn, const T* keep, T* dz) {
+  ERTS_DISPATCH(lstm_backward_cell, hd, b, g, tc, cp, dh, ldh, dhn, dcn, keep, dz)
+}
 #undef ERTS_DISPATCH
 
 }  // namespace
 
 void relu_backward(Idx n, float* d, const float* a) { relu_backward_d(n, d, a); }
 void tanh(Idx n, float* x) { tanh_d(n, x); }
+void logistic(Idx n, float* x) { logistic_d(n, x); }
+void lstm_forward_cell(Idx hidden, Idx batch, float* z, const float* c_prev, float* c,
+                       float* tanh_c, float* h) {
+  lstm_forward_cell_d(hidden, batch, z, c_prev, c, tanh_c, h);
+}
+void lstm_backward_cell(Idx hidden, Idx batch, const float* gates, const float* tanh_c,
+                        const float* c_prev, const float* dh, Idx ldh, const float* dh_next,
+                        float* dc_next, const float* keep, float* dz) {
+  lstm_backward_cell_d(hidden, batch, gates, tanh_c, c_prev, dh, ldh, dh_next, dc_next, keep, dz);
+}
+void lstm_backward_cell(Idx hidden, Idx batch, const double* gates, const double* tanh_c,
+                        const double* c_prev, const double* dh, Idx ldh, const double* dh_next,
+                        double* dc_next, const double* keep, double* dz) {
+  lstm_backward_cell_d(hidden, batch, gates, tanh_c, c_prev, dh, ldh, dh_next, dc_next, keep, dz);
+}
 void relu_backward(Idx n, double* d, const double* a) { relu_backward_d(n, d, a); }
 void add_squares(SquareSum& s, Idx n, const float* x) { add_squares_d(s, n, x); }
 void add_squares(SquareSum& s, Idx n, const double* x) { add_squares_d(s, n, x); }

@@ -56,6 +56,28 @@ void relu_backward(Idx n, double* delta, const double* a);
 // on its own, so the same bits as `m.array().tanh()` on every ISA, only wider.
 void tanh(Idx n, float* x);
 
+// x_i = 1 / (1 + exp(-x_i)) as Eigen 3.4 computes it for float on this build's baseline
+// (`m.array().logistic()`: its rational approximation, Eigen's packet exp below -9), each
+// operation rounded on its own: the same bits on every ISA.
+void logistic(Idx n, float* x);
+
+// One LSTM step's element-wise work for `batch` columns (nn/lstm.hpp has the equations and the
+// layout: z is 4H x batch, the gates i, f, g, o stacked; the others H x batch, contiguous).
+// Forward, after the products: z -> its gates in place (logistic on i, f, o; tanh on g, both
+// Eigen's bits as above), c = f c_prev + i g, tanh_c = tanh(c), h = o tanh_c.
+void lstm_forward_cell(Idx hidden, Idx batch, float* z, const float* c_prev, float* c,
+                       float* tanh_c, float* h);
+// Backward, before the products: dht = dh + dh_next (dh's columns ldh apart),
+// dc = dc_next + dht o (1 - tanh_c^2), dz = (dc g i (1 - i), dc c_prev f (1 - f),
+// dc i (1 - g^2), dht tanh_c o (1 - o)), and dc_next is overwritten with dc f keep (keep: one
+// 0 or 1 per column).
+void lstm_backward_cell(Idx hidden, Idx batch, const float* gates, const float* tanh_c,
+                        const float* c_prev, const float* dh, Idx ldh, const float* dh_next,
+                        float* dc_next, const float* keep, float* dz);
+void lstm_backward_cell(Idx hidden, Idx batch, const double* gates, const double* tanh_c,
+                        const double* c_prev, const double* dh, Idx ldh, const double* dh_next,
+                        double* dc_next, const double* keep, double* dz);
+
 // Sum of x_i^2 in double, in a fixed order that is the same on every ISA: element i goes to
 // partial sum i mod 8 (in increasing i), and the partials are added as
 // ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)). `lanes` carries the partials across

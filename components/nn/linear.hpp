@@ -27,7 +27,7 @@ void affine_forward(const ConstMatMap<T>& w, const ConstVecMap<T>& b, const MatI
 // layers of different shapes without reallocating).
 template <class T>
 void affine_backward(const ConstMatMap<T>& w, const MatIn<T>& x, const MatIn<T>& dy,
-                     MatMap<T>& dw, VecMap<T>& db, Matrix<T>* dx, std::vector<T>& wt) {
+                     MatMap<T>& dw, VecMap<T>& db, Matrix<T>* dx, Vector<T>& wt) {
   const Index out = w.rows(), in = w.cols(), batch = dy.cols();
   gemm(out, in, batch, dy.data(), dy.outerStride(), x.data(), x.outerStride(), 1, dw.data(), out,
        GemmInit::accumulate);
@@ -36,7 +36,7 @@ void affine_backward(const ConstMatMap<T>& w, const MatIn<T>& x, const MatIn<T>&
   gemm(out, 1, batch, dy.data(), dy.outerStride(), ones<T>(batch), 1, batch, db.data(), out,
        GemmInit::accumulate);
   if (dx) {
-    if (wt.size() < static_cast<std::size_t>(in * out)) wt.resize(static_cast<std::size_t>(in * out));
+    if (wt.size() < in * out) wt.resize(in * out);  // Eigen's block: on a cache line
     transpose(out, in, w.data(), out, wt.data());
     dx->resize(in, batch);
     gemm(in, batch, out, wt.data(), in, dy.data(), 1, dy.outerStride(), dx->data(), in,
@@ -101,7 +101,7 @@ class Linear {
   Index in_, out_;
   Vector<T> params_, grads_;
   Matrix<T> x_, y_;
-  std::vector<T> wt_;
+  Vector<T> wt_;
 };
 
 }  // namespace erts::nn

@@ -150,15 +150,27 @@ class LSTM {
     return ConstMatMap<T>(params_.data() + wh_off_, 4 * cfg_.hidden, cfg_.hidden);
   }
   ConstVecMap<T> cb() const { return ConstVecMap<T>(params_.data() + b_off_, 4 * cfg_.hidden); }
-  // Pre-activations (4H x n, contiguous columns) -> gates in place: sigmoid on i, f, o and
-  // tanh on g, column by column (a column's bits do not depend on n).
-  void gates(T* z, Index n, Vector<T>& scratch) const {
-    const Index h = cfg_.hidden;
-    for (Index j = 0; j < n; ++j) {
-      T* col = z + j * 4 * h;
-      GateMath<T>::sigmoid(col, 2 * h, scratch);
-      GateMath<T>::tanh(col + 2 * h, h, scratch);
-      GateMath<T>::sigmoid(col + 3 * h, h, scratch);
+  // One step's element-wise forward for n columns (z: 4H x n pre-activations, the others
+  // H x n): the gates in place (sigmoid on i, f, o, tanh on g), c = f c_prev + i g,
+  // tanh_c = tanh(c), h = o tanh_c. float runs kernel::lstm_forward_cell (Eigen's gate bits on
+  // every ISA); double the same expressions on Eigen's arrays, GateMath's gates.
+  void cell_forward(T* z, Index n, const T* c_prev, T* c, T* tanh_c, T* h) {
+    const Index H = cfg_.hidden;
+    if constexpr (std::is_same_v<T, float>) {
+      kernel::lstm_forward_cell(H, n, z, c_prev, c, tanh_c, h);
+    } else {
+      for (Index j = 0; j < n; ++j) {
+        T* col = z + j * 4 * H;
+        GateMath<T>::sigmoid(col, 2 * H, act_);
+        GateMath<T>::tanh(col + 2 * H, H, act_);
+        GateMath<T>::sigmoid(col + 3 * H, H, act_);
+      }
+      const ConstMatMap<T> g(z, 4 * H, n), cp(c_prev, H, n);
+      MatMap<T> cm(c, H, n), tc(tanh_c, H, n), hm(h, H, n);
+      cm = g.middleRows(H, H).cwiseProduct(cp) + g.topRows(H).cwiseProduct(g.middleRows(2 * H, H));
+      tc = cm;
+      GateMath<T>::tanh(tanh_c, H * n, act_);
+      hm = g.bottomRows(H).cwiseProduct(tc);
     }
   }
   // Scratch for GateMath: room for n values padded to whole packets.
@@ -174,11 +186,12 @@ class LSTM {
   Vector<T> keep_;  // 1 - reset, per column
   Matrix<T> h_cur_, c_cur_;
   // Backward scratch.
-  Matrix<T> dz_, dh_next_, dc_next_, dh_prev_, dc_;
-  // step_single scratch (and forward's gate scratch).
-  Vector<T> x1_, z1_, act1_, act_;
-  // Backward: W_x^T and W_h^T for the input and recurrent gradients.
-  std::vector<T> wxt_, wht_;
+  Matrix<T> dz_, dh_next_, dc_next_;
+  // step_single scratch, and GateMath's (double's gates).
+  Vector<T> x1_, z1_, c1_, tc1_, act_;
+  // Backward: W_x^T and W_h^T for the input and recurrent gradients (Eigen's blocks, so that
+  // they start on a cache line as the parameters do).
+  Vector<T> wxt_, wht_;
 };
 
 template <class T>
@@ -192,7 +205,9 @@ LSTM<T>::LSTM(const LSTMConfig& cfg) : cfg_(cfg) {
   grads_ = Vector<T>::Zero(params_.size());
   x1_ = Vector<T>::Zero(cfg.in);
   z1_ = Vector<T>::Zero(g);
-  act1_ = Vector<T>::Zero(padded(g));
+  c1_ = Vector<T>::Zero(cfg.hidden);
+  tc1_ = Vector<T>::Zero(cfg.hidden);
+  act_ = Vector<T>::Zero(padded(g));
 }
 
 template <class T>
@@ -242,20 +257,23 @@ const Matrix<T>& LSTM<T>::forward(const MatIn<T>& x, Index batch, const MatIn<T>
   c_cur_ = c0;
   for (Index t = 0; t < steps_; ++t) {
     const Index j = t * B;
-    auto keep = keep_.segment(j, B).transpose();
-    h_prev_.middleCols(j, B) = (h_cur_.array().rowwise() * keep.array()).matrix();
-    c_prev_.middleCols(j, B) = (c_cur_.array().rowwise() * keep.array()).matrix();
-    auto z = gates_.middleCols(j, B);
-    kernel::gemm(G, B, H, params_.data() + wh_off_, G, h_prev_.data() + j * H, 1, H,
-                 gates_.data() + j * G, G, kernel::GemmInit::accumulate);
-    gates(gates_.data() + j * G, B, act_);
-    c_.middleCols(j, B) = z.middleRows(H, H).cwiseProduct(c_prev_.middleCols(j, B)) +
-                          z.topRows(H).cwiseProduct(z.middleRows(2 * H, H));
-    tanh_c_.middleCols(j, B) = c_.middleCols(j, B);
-    GateMath<T>::tanh(tanh_c_.data() + j * H, H * B, act_);
-    h_.middleCols(j, B) = z.bottomRows(H).cwiseProduct(tanh_c_.middleCols(j, B));
-    h_cur_ = h_.middleCols(j, B);
-    c_cur_ = c_.middleCols(j, B);
+    // The state entering step t: the previous step's (h0, c0 at t = 0), times 1 - reset.
+    const T* h_in = t == 0 ? h_cur_.data() : h_.data() + (j - B) * H;
+    const T* c_in = t == 0 ? c_cur_.data() : c_.data() + (j - B) * H;
+    T* hp = h_prev_.data() + j * H;
+    T* cp = c_prev_.data() + j * H;
+    for (Index q = 0; q < B; ++q) {
+      const T k = keep_[j + q];
+      for (Index i = q * H; i < (q + 1) * H; ++i) hp[i] = h_in[i] * k, cp[i] = c_in[i] * k;
+    }
+    kernel::gemm(G, B, H, params_.data() + wh_off_, G, hp, 1, H, gates_.data() + j * G, G,
+                 kernel::GemmInit::accumulate);
+    cell_forward(gates_.data() + j * G, B, cp, c_.data() + j * H, tanh_c_.data() + j * H,
+                 h_.data() + j * H);
+  }
+  if (steps_ > 0) {
+    h_cur_ = h_.middleCols(n - B, B);
+    c_cur_ = c_.middleCols(n - B, B);
   }
   return h_;
 }
@@ -267,25 +285,17 @@ void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix
     throw std::invalid_argument("LSTM::backward: dH shape does not match the last forward");
   const Index G = 4 * H, N = steps_ * B;
   dz_.resize(G, N);
-  wht_.resize(static_cast<std::size_t>(H * G));
+  wht_.resize(H * G);
   kernel::transpose(G, H, params_.data() + wh_off_, G, wht_.data());  // W_h^T, H x 4H
-  dh_prev_.resize(H, B);
   dh_next_.setZero(H, B);
   dc_next_.setZero(H, B);
   for (Index t = steps_ - 1; t >= 0; --t) {
     const Index j = t * B;
-    const auto gi = gates_.block(0, j, H, B).array();
-    const auto gf = gates_.block(H, j, H, B).array();
-    const auto gg = gates_.block(2 * H, j, H, B).array();
-    const auto go = gates_.block(3 * H, j, H, B).array();
-    const auto tc = tanh_c_.middleCols(j, B).array();
-    const auto dht = dh.middleCols(j, B).array() + dh_next_.array();
-    dc_ = (dc_next_.array() + dht * go * (T(1) - tc.square())).matrix();
-    auto dz = dz_.middleCols(j, B);
-    dz.topRows(H).array() = dc_.array() * gg * gi * (T(1) - gi);
-    dz.middleRows(H, H).array() = dc_.array() * c_prev_.middleCols(j, B).array() * gf * (T(1) - gf);
-    dz.middleRows(2 * H, H).array() = dc_.array() * gi * (T(1) - gg.square());
-    dz.bottomRows(H).array() = dht * tc * go * (T(1) - go);
+    // dz of step t; dc_next becomes the gradient into c_{t-1} (zero where it was reset).
+    kernel::lstm_backward_cell(H, B, gates_.data() + j * G, tanh_c_.data() + j * H,
+                               c_prev_.data() + j * H, dh.data() + j * dh.outerStride(),
+                               dh.outerStride(), dh_next_.data(), dc_next_.data(),
+                               keep_.data() + j, dz_.data() + j * G);
     const bool boundary = t == 0 || (K > 0 && t % K == 0);
     if (boundary && !(t == 0 && (dh0 || dc0))) {
       dh_next_.setZero();
@@ -293,11 +303,12 @@ void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix
       continue;
     }
     // Gradient into the state entering step t; zero where that state was reset.
-    auto keep = keep_.segment(j, B).transpose();
-    kernel::gemm(H, B, G, wht_.data(), H, dz_.data() + j * G, 1, G, dh_prev_.data(), H,
+    kernel::gemm(H, B, G, wht_.data(), H, dz_.data() + j * G, 1, G, dh_next_.data(), H,
                  kernel::GemmInit::zero);
-    dh_next_ = (dh_prev_.array().rowwise() * keep.array()).matrix();
-    dc_next_ = ((dc_.array() * gf).rowwise() * keep.array()).matrix();
+    for (Index q = 0; q < B; ++q) {
+      const T k = keep_[j + q];
+      for (Index i = q * H; i < (q + 1) * H; ++i) dh_next_.data()[i] *= k;
+    }
     if (t == 0) {
       if (dh0) *dh0 = dh_next_;
       if (dc0) *dc0 = dc_next_;
@@ -322,7 +333,7 @@ void LSTM<T>::backward(const MatIn<T>& dh, Matrix<T>* dx, Matrix<T>* dh0, Matrix
     kernel::gemm(G, 1, kc, dzc, G, ones, 1, kc, db, G, kernel::GemmInit::accumulate);
   }
   if (dx) {
-    wxt_.resize(static_cast<std::size_t>(cfg_.in * G));
+    wxt_.resize(cfg_.in * G);
     kernel::transpose(G, cfg_.in, params_.data(), G, wxt_.data());  // W_x^T, in x 4H
     dx->resize(cfg_.in, N);
     kernel::gemm(cfg_.in, N, G, wxt_.data(), cfg_.in, dz_.data(), 1, G, dx->data(), cfg_.in,
@@ -343,12 +354,8 @@ void LSTM<T>::step_single(std::span<const U> x, Eigen::Ref<Vector<T>> h, Eigen::
                kernel::GemmInit::bias, params_.data() + b_off_);
   kernel::gemm(G, 1, H, params_.data() + wh_off_, G, h.data(), 1, H, z1_.data(), G,
                kernel::GemmInit::accumulate);
-  gates(z1_.data(), 1, act1_);
-  c = z1_.segment(H, H).cwiseProduct(c) + z1_.head(H).cwiseProduct(z1_.segment(2 * H, H));
-  // tanh(c) into x1_'s place would need H <= in; z1_'s i rows are no longer needed.
-  z1_.head(H) = c;
-  GateMath<T>::tanh(z1_.data(), H, act1_);
-  h = z1_.tail(H).cwiseProduct(z1_.head(H));
+  c1_ = c;
+  cell_forward(z1_.data(), 1, c1_.data(), c.data(), tc1_.data(), h.data());
 }
 
 extern template class LSTM<float>;

@@ -131,7 +131,7 @@ class MLP {
   // backward scratch: deltas_[l] = dL/d(output of layer l), one buffer per layer so that each
   // keeps its shape from call to call (no reallocation per update)
   std::vector<Matrix<T>> deltas_;
-  std::vector<T> wt_;                 // backward scratch: a layer's W^T
+  Vector<T> wt_;                      // backward scratch: a layer's W^T
   std::vector<T> infer_a_, infer_b_;  // infer() scratch, ping-pong, grown on demand
   Vector<T> x1_;                      // forward_single scratch, preallocated
   std::vector<Vector<T>> acts1_;
