@@ -1,6 +1,7 @@
-// The kernels of training (the affine layers' products, ReLU's backward mask, the gradient
-// norm, Adam's update), built for SSE2, AVX2 and AVX-512 and dispatched at start-up to the
-// widest this CPU has, written so that their results do not depend on which one runs.
+// The kernels of training (the affine layers' products, ReLU's backward mask, the float tanh
+// and logistic, an LSTM step's element-wise work, the gradient norm, Adam's update), built for
+// SSE2, AVX2 and AVX-512 and dispatched at start-up to the widest this CPU has, written so that
+// their results do not depend on which one runs.
 //
 // The dense products are written so that their results do not depend on the
 // instruction set, the batch size or the column order:

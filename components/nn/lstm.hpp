@@ -4,13 +4,15 @@
 //   z_t = W_x x_t + W_h h_{t-1} + b;  i, f, o = sigmoid(z), g = tanh(z)
 //   c_t = f * c_{t-1} + i * g;        h_t = o * tanh(c_t)
 //
-// Every product (W_x X, W_h h_{t-1}, step_single's, and backward's dW_x, dW_h, db, dX and
-// W_h^T dz) runs on nn/kernels.hpp's gemm: each element summed left to right, lanes over
-// independent output elements, so the bits do not depend on the instruction set dispatched to,
-// the batch size or the column (step_single is forward's column bit for bit). The gate
-// nonlinearities are Eigen's logistic / tanh (float) evaluated on whole packets only (see
-// GateMath below), compiled once for the build's baseline ISA, so runtime dispatch cannot
-// change them either.
+// Every product (W_x X, W_h h_{t-1}, step_single's and step_batch's, and backward's dW_x, dW_h,
+// db, dX and W_h^T dz) runs on nn/kernels.hpp's gemm: each element summed left to right, lanes
+// over independent output elements, so the bits do not depend on the instruction set
+// dispatched to, the batch size or the column (step_single is forward's column bit for bit).
+// In float, a step's element-wise work is one kernel each way (kernel::lstm_forward_cell: the
+// gates with Eigen's logistic and tanh bits, the cell, tanh c, h; kernel::lstm_backward_cell:
+// dz and the carried dc), lane by lane at the CPU's vector width with the same bits on every
+// ISA. In double, the gates are GateMath's Eigen packets below (the build's baseline ISA, so
+// runtime dispatch cannot change them either) and the cell Eigen's array expressions.
 //
 // Sequences are time-major column blocks: column t * B + b of X (in x T*B) is sample b at
 // step t, and forward() returns every h_t in the same layout (hidden x T*B).
@@ -143,6 +145,10 @@ class LSTM {
   // One step of one sample, state updated in place; allocates nothing on the heap.
   template <class U>
   void step_single(std::span<const U> x, Eigen::Ref<Vector<T>> h, Eigen::Ref<Vector<T>> c);
+  // One step of n samples at once (x: in x n, h and c: hidden x n, contiguous, updated in
+  // place): each column is step_single's bits, with the products read once for all n. No heap
+  // allocation once a call has grown the scratch to n.
+  void step_batch(const T* x, Index n, T* h, T* c);
 
  private:
   ConstMatMap<T> cw_x() const { return ConstMatMap<T>(params_.data(), 4 * cfg_.hidden, cfg_.in); }
@@ -187,8 +193,9 @@ class LSTM {
   Matrix<T> h_cur_, c_cur_;
   // Backward scratch.
   Matrix<T> dz_, dh_next_, dc_next_;
-  // step_single scratch, and GateMath's (double's gates).
-  Vector<T> x1_, z1_, c1_, tc1_, act_;
+  // step_single's input, step_batch's scratch (z, c_{t-1}, tanh c), and GateMath's (double's
+  // gates).
+  Vector<T> x1_, zb_, cb_, tcb_, act_;
   // Backward: W_x^T and W_h^T for the input and recurrent gradients (Eigen's blocks, so that
   // they start on a cache line as the parameters do).
   Vector<T> wxt_, wht_;
@@ -204,9 +211,9 @@ LSTM<T>::LSTM(const LSTMConfig& cfg) : cfg_(cfg) {
   params_ = Vector<T>::Zero(b_off_ + g);
   grads_ = Vector<T>::Zero(params_.size());
   x1_ = Vector<T>::Zero(cfg.in);
-  z1_ = Vector<T>::Zero(g);
-  c1_ = Vector<T>::Zero(cfg.hidden);
-  tc1_ = Vector<T>::Zero(cfg.hidden);
+  zb_ = Vector<T>::Zero(g);
+  cb_ = Vector<T>::Zero(cfg.hidden);
+  tcb_ = Vector<T>::Zero(cfg.hidden);
   act_ = Vector<T>::Zero(padded(g));
 }
 
@@ -348,14 +355,21 @@ void LSTM<T>::step_single(std::span<const U> x, Eigen::Ref<Vector<T>> h, Eigen::
   if (static_cast<Index>(x.size()) != cfg_.in || h.size() != H || c.size() != H)
     throw std::invalid_argument("LSTM::step_single: wrong input or state size");
   for (Index i = 0; i < cfg_.in; ++i) x1_[i] = static_cast<T>(x[static_cast<std::size_t>(i)]);
-  // forward()'s arithmetic for one column: b + W_x x, then the W_h h terms, then the gates.
-  const Index G = 4 * H;
-  kernel::gemm(G, 1, cfg_.in, params_.data(), G, x1_.data(), 1, cfg_.in, z1_.data(), G,
+  step_batch(x1_.data(), 1, h.data(), c.data());
+}
+
+template <class T>
+void LSTM<T>::step_batch(const T* x, Index n, T* h, T* c) {
+  const Index H = cfg_.hidden, G = 4 * H;
+  if (zb_.size() < G * n) zb_.resize(G * n);
+  if (cb_.size() < H * n) cb_.resize(H * n), tcb_.resize(H * n);
+  // forward()'s arithmetic for each column: b + W_x x, then the W_h h terms, then the cell.
+  kernel::gemm(G, n, cfg_.in, params_.data(), G, x, 1, cfg_.in, zb_.data(), G,
                kernel::GemmInit::bias, params_.data() + b_off_);
-  kernel::gemm(G, 1, H, params_.data() + wh_off_, G, h.data(), 1, H, z1_.data(), G,
+  kernel::gemm(G, n, H, params_.data() + wh_off_, G, h, 1, H, zb_.data(), G,
                kernel::GemmInit::accumulate);
-  c1_ = c;
-  cell_forward(z1_.data(), 1, c1_.data(), c.data(), tc1_.data(), h.data());
+  std::copy(c, c + H * n, cb_.data());
+  cell_forward(zb_.data(), n, cb_.data(), c, tcb_.data(), h);
 }
 
 extern template class LSTM<float>;

@@ -57,12 +57,11 @@ std::vector<std::string> LstmNet::state_names() const {
 void LstmNet::step(const Mat& x, State& s, std::span<const std::uint8_t> reset,
                    std::span<float* const> outs) {
   const nn::Index n = x.cols();
-  for (nn::Index e = 0; e < n; ++e) {
+  for (nn::Index e = 0; e < n; ++e)
     if (reset[static_cast<std::size_t>(e)]) RecurrentNet::reset(s, e);
-    const std::span<const float> o(x.col(e).data(), static_cast<std::size_t>(x.rows()));
-    lstm_.step_single(o, s[0].col(e), s[1].col(e));
-    if (own_) own_->step_single(o, s[2].col(e), s[3].col(e));
-  }
+  // every env's step at once: each column is what step_single gives it alone
+  lstm_.step_batch(x.data(), n, s[0].data(), s[1].data());
+  if (own_) own_->step_batch(x.data(), n, s[2].data(), s[3].data());
   for (std::size_t k = 0; k < heads_.size() && k < outs.size(); ++k)
     if (outs[k]) heads_[k].infer((own(k) ? s[2] : s[0]).data(), n, outs[k]);
 }

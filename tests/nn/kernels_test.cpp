@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -15,6 +16,7 @@
 
 #include "components/nn/adam.hpp"
 #include "components/nn/kernels.hpp"
+#include "components/nn/lstm.hpp"
 #include "components/nn/mlp.hpp"
 #include "envs/rng/generator.hpp"
 
@@ -215,6 +217,56 @@ TEST(Kernels, TanhIsEigensFloatTanhBitForBitOnEveryIsa) {
       differ += std::memcmp(&got[i], &want[static_cast<Index>(i)], sizeof(float)) != 0;
     EXPECT_EQ(differ, 0u) << kernel::isa_name(isa) << ": of " << x.size();
   }
+}
+
+// The float logistic kernel gives the bits the LSTM's gates had from Eigen's packet logistic
+// (GateMath<float>::sigmoid: whole SSE2 packets) on every ISA: random values over both of its
+// branches (the rational approximation from -9 up, Eigen's packet exp below), the edges of the
+// branches and of the exp's clamp, results that are subnormal, and the special values.
+TEST(Kernels, LogisticIsEigensFloatLogisticBitForBitOnEveryIsa) {
+  IsaGuard guard;
+  std::mt19937_64 gen(22);
+  std::vector<float> x;
+  for (float scale : {1e-5f, 0.1f, 1.0f, 8.0f, 9.5f, 20.0f, 100.0f, 1000.0f}) {
+    std::uniform_real_distribution<float> ud(-scale, scale);
+    for (int i = 0; i < 20000; ++i) x.push_back(ud(gen));
+  }
+  const float cut = 15.6437711715698242f;
+  for (float v : {0.0f, -0.0f, -9.0f, std::nextafter(-9.0f, 0.0f), std::nextafter(-9.0f, -10.0f),
+                  cut, std::nextafter(cut, 0.0f), std::nextafter(cut, 20.0f), 88.723f, -88.723f,
+                  std::nextafter(-88.723f, 0.0f), std::nextafter(-88.723f, -100.0f), -87.0f,
+                  -87.4f, -88.0f, -100.0f, -278.0f, -1e30f, 1e-42f, -1e-42f,
+                  std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                  std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                  std::numeric_limits<float>::quiet_NaN()})
+    x.push_back(v);
+  x.push_back(-12.0f);  // an odd length
+  std::vector<float> want = x;
+  Vector<float> scratch;
+  GateMath<float>::sigmoid(want.data(), static_cast<Index>(want.size()), scratch);
+  for (Isa isa : supported_isas()) {
+    kernel::set_isa(isa);
+    std::vector<float> got = x;
+    kernel::logistic(static_cast<Idx>(got.size()), got.data());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      differ += std::memcmp(&got[i], &want[i], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u) << kernel::isa_name(isa) << ": of " << x.size();
+  }
+}
+
+// Eigen's heap blocks start on a 64-byte cache line (CMakeLists.txt: EIGEN_MAX_ALIGN_BYTES), so
+// the kernels' AVX-512 loads of a network's columns never straddle two lines.
+TEST(Kernels, EigenBlocksAndNetworkParametersStartOnACacheLine) {
+  for (Index n : {1, 3, 17, 1000}) {
+    Vector<float> v(n);
+    Matrix<double> m(n, 3);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % 64, 0u) << n;
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(m.data()) % 64, 0u) << n;
+  }
+  erts::rng::Generator g(3);
+  MLP<float> mlp(MLPConfig{.in = 5, .out = 3, .width = 64, .depth = 2}, g);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(mlp.params().data()) % 64, 0u);
 }
 
 TEST(Kernels, AdamAndGradientNormAreTheSameBitsOnEveryIsa) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "components/nn/kernels.hpp"
@@ -218,6 +220,87 @@ void expect_same_on_every_isa() {
 
 TEST(LSTM, FloatSameBitsOnEveryIsaAndStepSingleIsForwardsColumn) { expect_same_on_every_isa<float>(); }
 TEST(LSTM, DoubleSameBitsOnEveryIsaAndStepSingleIsForwardsColumn) { expect_same_on_every_isa<double>(); }
+
+// The float cell kernels against the Eigen expressions LSTM<float> evaluated before them (the
+// gates through GateMath's whole SSE2 packets, then the cell's array expressions, in the same
+// order), bit for bit on every ISA: hidden 13 (no vector width divides it), 3 columns, one of
+// them reset, pre-activations over the logistic's two branches.
+TEST(LSTM, FloatCellKernelsAreTheEigenExpressionsTheyReplaced) {
+  constexpr Index H = 13, B = 3;
+  rng::Generator g(31);
+  const Matrix<float> z0 = (random_matrix(4 * H, B, g, 6.0)).cast<float>();
+  const Matrix<float> cp = random_matrix(H, B, g, 2.0).cast<float>();
+  const Matrix<float> dh = random_matrix(H, B, g).cast<float>();
+  const Matrix<float> dh_next = random_matrix(H, B, g).cast<float>();
+  const Matrix<float> dc_next0 = random_matrix(H, B, g).cast<float>();
+  const Vector<float> keep = (Vector<float>(B) << 1.0f, 0.0f, 1.0f).finished();
+
+  // forward, as Eigen computed it
+  Matrix<float> z = z0;
+  Vector<float> scratch;
+  for (Index j = 0; j < B; ++j) {
+    float* col = z.col(j).data();
+    GateMath<float>::sigmoid(col, 2 * H, scratch);
+    GateMath<float>::tanh(col + 2 * H, H, scratch);
+    GateMath<float>::sigmoid(col + 3 * H, H, scratch);
+  }
+  const Matrix<float> c = z.middleRows(H, H).cwiseProduct(cp) +
+                          z.topRows(H).cwiseProduct(z.middleRows(2 * H, H));
+  Matrix<float> tc = c;
+  GateMath<float>::tanh(tc.data(), H * B, scratch);
+  const Matrix<float> h = z.bottomRows(H).cwiseProduct(tc);
+  // backward, as Eigen computed it
+  const auto gi = z.topRows(H).array(), gf = z.middleRows(H, H).array();
+  const auto gg = z.middleRows(2 * H, H).array(), go = z.bottomRows(H).array();
+  const auto dht = dh.array() + dh_next.array();
+  const Matrix<float> dc = (dc_next0.array() + dht * go * (1.0f - tc.array().square())).matrix();
+  Matrix<float> dz(4 * H, B);
+  dz.topRows(H).array() = dc.array() * gg * gi * (1.0f - gi);
+  dz.middleRows(H, H).array() = dc.array() * cp.array() * gf * (1.0f - gf);
+  dz.middleRows(2 * H, H).array() = dc.array() * gi * (1.0f - gg.square());
+  dz.bottomRows(H).array() = dht * tc.array() * go * (1.0f - go);
+  const Matrix<float> dc_next = ((dc.array() * gf).rowwise() * keep.transpose().array()).matrix();
+
+  const kernel::Isa saved = kernel::active_isa();
+  for (kernel::Isa isa : {kernel::Isa::sse2, kernel::Isa::avx2, kernel::Isa::avx512}) {
+    if (!kernel::isa_supported(isa)) continue;
+    kernel::set_isa(isa);
+    SCOPED_TRACE(std::string(kernel::isa_name(isa)));
+    Matrix<float> zk = z0, ck(H, B), tck(H, B), hk(H, B);
+    kernel::lstm_forward_cell(H, B, zk.data(), cp.data(), ck.data(), tck.data(), hk.data());
+    EXPECT_EQ(std::memcmp(zk.data(), z.data(), sizeof(float) * z.size()), 0);
+    EXPECT_EQ(std::memcmp(ck.data(), c.data(), sizeof(float) * c.size()), 0);
+    EXPECT_EQ(std::memcmp(tck.data(), tc.data(), sizeof(float) * tc.size()), 0);
+    EXPECT_EQ(std::memcmp(hk.data(), h.data(), sizeof(float) * h.size()), 0);
+    Matrix<float> dzk(4 * H, B), dck = dc_next0;
+    kernel::lstm_backward_cell(H, B, z.data(), tc.data(), cp.data(), dh.data(), H,
+                               dh_next.data(), dck.data(), keep.data(), dzk.data());
+    EXPECT_EQ(std::memcmp(dzk.data(), dz.data(), sizeof(float) * dz.size()), 0);
+    EXPECT_EQ(std::memcmp(dck.data(), dc_next.data(), sizeof(float) * dc_next.size()), 0);
+  }
+  kernel::set_isa(saved);
+}
+
+// A step of several samples at once (the rollout's envs) is step_single's bits column by column.
+TEST(LSTM, StepBatchIsStepSinglePerColumn) {
+  constexpr Index in = 5, H = 13, n = 6;
+  rng::Generator g(32);
+  LSTM<float> net(LSTMConfig{.in = in, .hidden = H, .forget_bias = 1.0}, g);
+  const Matrix<float> x = random_matrix(in, n, g, 2.0).cast<float>();
+  Matrix<float> h = random_matrix(H, n, g, 0.5).cast<float>();
+  Matrix<float> c = random_matrix(H, n, g, 3.0).cast<float>();
+  Matrix<float> h1 = h, c1 = c;
+  for (int step = 0; step < 3; ++step) {
+    net.step_batch(x.data(), n, h.data(), c.data());
+    for (Index e = 0; e < n; ++e) {
+      Vector<float> he = h1.col(e), ce = c1.col(e);
+      net.step_single(std::span<const float>(x.col(e).data(), in), he, ce);
+      h1.col(e) = he, c1.col(e) = ce;
+    }
+    EXPECT_EQ(std::memcmp(h.data(), h1.data(), sizeof(float) * h.size()), 0) << "step " << step;
+    EXPECT_EQ(std::memcmp(c.data(), c1.data(), sizeof(float) * c.size()), 0) << "step " << step;
+  }
+}
 
 // The double tanh built from the packet exp (lstm.hpp GateMath) against std::tanh, and the
 // gates' values do not depend on where in memory or in a run they sit.
