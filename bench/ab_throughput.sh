@@ -4,8 +4,9 @@
 # folder. Prints, per run, the trials' summed wall seconds (each trial is single-threaded, so on
 # a pinned core this is its CPU time unless a virtual machine's host takes the core away), their
 # env steps/s and the whole process's CPU time (start-up and report included); then, for both
-# times, the median of each build and the ratio B/A; and whether every trial's digest is the
-# same under both builds.
+# times, the median of each build, the ratio B/A of the medians, the ratio of each round's pair
+# (run back to back) with its median, and the ratio of each build's fastest run; and whether
+# every trial's digest is the same under both builds.
 #
 #   bench/ab_throughput.sh OLD/erts NEW/erts MANIFEST [ROUNDS] [-- erts run options...]
 #   e.g. bench/ab_throughput.sh /tmp/old/build/erts build/erts manifests/smoke.yaml 3 -- --seeds 1
@@ -70,6 +71,15 @@ for what, a, b in (("trials' wall time", sys.argv[1], sys.argv[2]),
     mb = statistics.median(float(x) for x in b.split())
     print(f"{what}: median A {ma:.3f} s, B {mb:.3f} s: B/A time {mb / ma:.3f}, "
           f"speed B/A {ma / mb:.3f}")
+    # each round's A and B ran back to back, so their ratio sees the same machine
+    pairs = [x / y for x, y in zip((float(v) for v in a.split()), (float(v) for v in b.split()))]
+    print(f"  speed B/A round by round: {' '.join(f'{p:.3f}' for p in pairs)}; "
+          f"median {statistics.median(pairs):.3f}")
+    # a run slowed by something else on the machine is slower, never faster: the fastest run
+    # of each build is the one least disturbed
+    fa = min(float(x) for x in a.split())
+    fb = min(float(x) for x in b.split())
+    print(f"  fastest run: A {fa:.3f} s, B {fb:.3f} s: speed B/A {fa / fb:.3f}")
 EOF
 same=yes
 for ((r = 1; r <= ROUNDS; r++)); do

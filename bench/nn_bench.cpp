@@ -7,6 +7,8 @@
 // Eigen's GEMM.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include <Eigen/Core>
 
 #include "components/nn/categorical.hpp"
@@ -260,6 +262,25 @@ constexpr GemmShape kShapes[] = {{"recurrence 512x2x128", 512, 2, 128, 1, 128},
                                  {"input projection 512x512x24", 512, 512, 24, 1, 24},
                                  {"rollout 512x8x128", 512, 8, 128, 1, 128}};
 
+// The recurrence's product (512 x 128 by 128 x 2) with W_h starting 0, 16 or 32 bytes past a
+// 64-byte cache line (argument: the offset in floats): at an offset, every AVX-512 load of a
+// column straddles two lines. Eigen's blocks start on a line (CMakeLists.txt), the networks'
+// weight columns too.
+void BM_RecurrenceAlignment(benchmark::State& state) {
+  const Index off = state.range(0), m = 512, k = 128;
+  erts::nn::Vector<float> buf = erts::nn::Vector<float>::Random(m * k + 16);
+  const Matrix<float> b = rand_mat<float>(k, 2);
+  Matrix<float> c = Matrix<float>::Zero(m, 2);
+  for (auto _ : state) {
+    erts::nn::kernel::gemm(m, 2, k, buf.data() + off, m, b.data(), 1, k, c.data(), m,
+                           erts::nn::kernel::GemmInit::accumulate);
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.SetLabel(std::to_string(off * 4) + " bytes past a cache line");
+  state.counters["MAC/s"] = benchmark::Counter(double(m) * 2 * k * static_cast<double>(state.iterations()),
+                                               benchmark::Counter::kIsRate);
+}
+
 void BM_LstmProductShapes(benchmark::State& state) {
   const GemmShape& g = kShapes[state.range(0)];
   const Matrix<float> a = rand_mat<float>(g.m, g.k), b = rand_mat<float>(512, 512);
@@ -275,6 +296,7 @@ void BM_LstmProductShapes(benchmark::State& state) {
 }
 
 BENCHMARK(BM_LstmProductShapes)->DenseRange(0, 4);
+BENCHMARK(BM_RecurrenceAlignment)->Arg(0)->Arg(4)->Arg(8);
 BENCHMARK(BM_MlpMacRate<float>)->DenseRange(0, 2);
 BENCHMARK(BM_Lstm128MacRate<float>)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MlpMacRate<double>)->DenseRange(0, 2);
