@@ -47,7 +47,15 @@ std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet
   for (const RoleChoice& c : roles_present) {
     const std::string& r = c.role;
     const std::string& type = c.type;
-    if (r == "env" || r == "agent" || r == "budget") continue;
+    if (r == "env") {  // an env that declares nothing is not refused here (the agent still checks)
+      const auto need = agent.role_needs.find(r);
+      if (need != agent.role_needs.end() && !c.provides.empty() && !c.has(need->second))
+        return RoleMisuse{r, "agent " + agent.name + " cannot take env " + type +
+                                 " (it takes an env that provides " + need->second + "; " + type +
+                                 " provides " + describe_list(c.provides) + ")", ""};
+      continue;
+    }
+    if (r == "agent" || r == "budget") continue;
     if (!agent.uses.empty() && !has(agent.uses, r))
       return RoleMisuse{r, "role '" + r + "' is not used by agent " + agent.name +
                                ", so it would change nothing (agent " + agent.name +

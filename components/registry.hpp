@@ -100,7 +100,8 @@ struct ComponentInfo {
   std::map<std::string, std::vector<std::string>> role_types;
   // Agents only: for a role, a capability its component must provide (ComponentInfo::provides),
   // e.g. dqn: torso "feedforward" (components/torso/torso.hpp): any torso that builds such a
-  // network, so that a new one needs no edit here.
+  // network, so that a new one needs no edit here. For the env, what its registration declares
+  // (envs::EnvInfo::provides): dqn, grpo and reinforce need "discrete_actions".
   std::map<std::string, std::string> role_needs;
   // Agents only: what the agent uses for a role the configuration leaves out, and the
   // parameters it gives a component of that type which the configuration leaves unset (ppo:

@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "envs/rng/generator.hpp"
@@ -28,6 +29,11 @@ struct Space {
     return s;
   }
 };
+
+// What an env's action space offers an agent, as the capability an agent asks for
+// (ComponentInfo::role_needs["env"]) and an env's registration declares (EnvInfo::provides).
+inline constexpr std::string_view kDiscreteActions = "discrete_actions";      // Discrete(n)
+inline constexpr std::string_view kContinuousActions = "continuous_actions";  // a Box
 
 struct StepResult {
   double reward = 0.0;       // what the agent is trained on (shaped, where shaping is on)

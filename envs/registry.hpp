@@ -17,7 +17,19 @@ struct EnvInfo {
   std::string doc;  // one line: the Gymnasium source it follows
   Schema schema;    // includes max_episode_steps with Gymnasium's registered default
   std::function<std::unique_ptr<Env>(const ParamSet&)> make;
+  // The capabilities the env built from these parameters offers its agent: its action space's
+  // kind (kDiscreteActions or kContinuousActions, env.hpp). Declared, so that the manifest
+  // loader refuses an agent the env cannot serve without building the env; tests/envs checks
+  // every declaration against the built env's action_space().
+  std::function<std::vector<std::string>(const ParamSet&)> provides;
 };
+
+// An env whose action space is always of one kind (a registration's `provides`).
+inline std::function<std::vector<std::string>(const ParamSet&)> actions(bool discrete) {
+  return [discrete](const ParamSet&) {
+    return std::vector<std::string>{std::string(discrete ? kDiscreteActions : kContinuousActions)};
+  };
+}
 
 class EnvRegistry {
  public:

@@ -68,6 +68,7 @@ struct RoleCheck {
   ParamSet params;
   std::map<std::string, std::string> settings;  // {type key: type, param: canonical text, ...}
   std::string hash_text;  // the settings as nlohmann's dump() of them, without budget.wall_s
+  std::vector<std::string> env_provides;  // env only: what its registration declares it offers
   // The settings as JSON, built the first time a cell keeps its configuration.
   mutable std::optional<nlohmann::json> canonical;
   const nlohmann::json& canonical_json() const {

@@ -203,7 +203,9 @@ Validated validate_cell(const RoleView& base, const std::string& where, const Co
           if (auto s = did_you_mean(cc.type, envs.ids())) msg += " (did you mean '" + *s + "'?)";
           fail(cc.where, msg + "; known ids: " + describe_list(envs.ids()));
         }
-        rc->params = ParamSet::parse(envs.info(cc.type).schema, cc.params, owner, cc.where);
+        const envs::EnvInfo& ei = envs.info(cc.type);
+        rc->params = ParamSet::parse(ei.schema, cc.params, owner, cc.where);
+        if (ei.provides) rc->env_provides = ei.provides(rc->params);
       } else if (role == "budget") {
         rc->params = ParamSet::parse(budget_schema(), cc.params, owner, cc.where);
         if (rc->params.get_int("env_steps") <= 0 && rc->params.get_int("iterations") <= 0)
@@ -272,7 +274,7 @@ Validated validate_cell(const RoleView& base, const std::string& where, const Co
     for (const Checked* x : sorted)
       present.push_back({std::string(x->role), x->check->config.type,
                          x->info && x->info->provides ? x->info->provides(x->params())
-                                                      : std::vector<std::string>{}});
+                                                      : x->check->env_provides});
     if (const auto bad = role_misuse(*c.info, c.params(), present))
       fail(bad->where.empty() ? where_of(bad->role) : bad->where, bad->message);
   }

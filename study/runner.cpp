@@ -407,6 +407,10 @@ TrialResult run_trial(const Trial& trial, const EvalSpec& eval, const Registries
           part_config.push_back(&cc);
           if (role == "agent") agent_params = &params.back();
           if (ci.provides) rc.provides = ci.provides(params.back());
+        } else if (role == "env" && reg.envs && reg.envs->has(cc.type)) {
+          const envs::EnvInfo& ei = reg.envs->info(cc.type);
+          if (ei.provides)
+            rc.provides = ei.provides(ParamSet::parse(ei.schema, cc.params, "env " + cc.type, cc.where));
         }
         present.push_back(std::move(rc));
       }

@@ -328,7 +328,8 @@ ComponentInfo DqnAgent::info() {
   i.uses = {"torso", "replay", "temperature"};
   i.required_roles = {"torso", "replay", "temperature"};
   i.role_types = {{"replay", {"uniform", "prioritized"}}};
-  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)}};
+  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)},
+                  {"env", std::string(envs::kDiscreteActions)}};
   return i;
 }
 

@@ -72,7 +72,8 @@ ComponentInfo GrpoAgent::info() {
   i.discount = ComponentInfo::Discount{.key = "", .fixed = 1.0};  // a group's returns: plain sums
   i.uses = {"torso", "temperature"};
   i.required_roles = {"temperature"};
-  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)}};
+  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)},
+                  {"env", std::string(envs::kDiscreteActions)}};
   i.role_defaults = {{"torso", {.type = "mlp", .params = {{"activation", "tanh"}},
                                 .source = "CleanRL ppo.py's tanh actor", .when_written = false}}};
   return i;

@@ -50,7 +50,8 @@ ComponentInfo ReinforceAgent::info() {
   };
   i.discount = ComponentInfo::Discount{.key = "gamma"};
   i.uses = {"torso", "temperature"};
-  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)}};
+  i.role_needs = {{std::string(RoleOf<Torso>::name), std::string(kFeedForwardTorso)},
+                  {"env", std::string(envs::kDiscreteActions)}};
   i.role_defaults = {
       {"torso", {.type = "mlp",
                  .params = {{"width", "128"}, {"depth", "1"}, {"activation", "relu"}},

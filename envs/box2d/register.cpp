@@ -109,21 +109,25 @@ void register_box2d_envs(EnvRegistry& r) {
   r.add({"BipedalWalker-v3", walker_doc, Schema{max_steps_spec(1600)},
          [](const ParamSet& p) -> std::unique_ptr<Env> {
            return std::make_unique<BipedalWalkerEnv>(false, static_cast<int>(p.get_int("max_episode_steps")));
-         }});
+         },
+         actions(false)});
   r.add({"BipedalWalkerHardcore-v3", walker_doc + ", hardcore=True", Schema{max_steps_spec(2000)},
          [](const ParamSet& p) -> std::unique_ptr<Env> {
            return std::make_unique<BipedalWalkerEnv>(true, static_cast<int>(p.get_int("max_episode_steps")));
-         }});
+         },
+         actions(false)});
   r.add({"LunarLander-v3", lander_doc, lander_schema(),
          [](const ParamSet& p) -> std::unique_ptr<Env> {
            return std::make_unique<LunarLanderEnv>(lander_config(p, false),
                                                    static_cast<int>(p.get_int("max_episode_steps")));
-         }});
+         },
+         actions(true)});
   r.add({"LunarLanderContinuous-v3", lander_doc + ", continuous=True", lander_schema(),
          [](const ParamSet& p) -> std::unique_ptr<Env> {
            return std::make_unique<LunarLanderEnv>(lander_config(p, true),
                                                    static_cast<int>(p.get_int("max_episode_steps")));
-         }});
+         },
+         actions(false)});
   r.add({"CarRacing-v3", "gymnasium/envs/box2d/car_racing.py (Gymnasium 3f0476a8c); render exact: Gymnasium's 96x96 frame pixel for pixel, the reward counter drawn",
          car_racing_schema(), [](const ParamSet& p) -> std::unique_ptr<Env> {
            box2d::CarRacingConfig c;
@@ -138,7 +142,8 @@ void register_box2d_envs(EnvRegistry& r) {
                                       .frame_stack = static_cast<int>(p.get_int("frame_stack"))};
            if (!w.active()) return env;
            return std::make_unique<ImageObsWrapper>(std::move(env), w);
-         }});
+         },
+         [](const ParamSet& p) { return actions(!p.get_bool("continuous"))(p); }});
 }
 
 }  // namespace erts::envs

@@ -1,7 +1,8 @@
 // The role rules, through the real binary and registries (`erts explain`): a role the agent
-// does not use, a component type the agent cannot take, ppo's lstm minibatch rule, and a
-// shaping discount that is not the discount the returns use (under every agent) are load-time
-// errors at the offending key (exit 2), before anything runs.
+// does not use, a component type the agent cannot take, an env whose action space the agent
+// cannot act in, ppo's lstm minibatch rule, and a shaping discount that is not the discount the
+// returns use (under every agent) are load-time errors at the offending key (exit 2), before
+// anything runs.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -61,6 +62,22 @@ const Case kCases[] = {
      "  torso: {type: lstm}\n  budget: {iterations: 2}\n",
      "6:11: agent grpo cannot take torso lstm (it takes a torso that provides feedforward; lstm "
      "provides recurrent: erts list components)"},
+    // An env whose actions the agent cannot take, at the env's id (what the env's registration
+    // declares, per its parameters: CarRacing-v3's kind follows `continuous`).
+    {"dqn_on_a_box_env",
+     "  env: {id: Pendulum-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
+     "  replay: {type: uniform}\n  torso: {type: mlp}\n  budget: {env_steps: 100}\n",
+     "3:9: agent dqn cannot take env Pendulum-v1 (it takes an env that provides "
+     "discrete_actions; Pendulum-v1 provides continuous_actions)"},
+    {"grpo_on_a_box_env",
+     "  env: {id: LunarLanderContinuous-v3}\n  agent: {type: grpo}\n  budget: {iterations: 2}\n",
+     "3:9: agent grpo cannot take env LunarLanderContinuous-v3 (it takes an env that provides "
+     "discrete_actions; LunarLanderContinuous-v3 provides continuous_actions)"},
+    {"reinforce_on_a_box_env",
+     "  env: {id: CarRacing-v3, continuous: true}\n  agent: {type: reinforce}\n"
+     "  budget: {env_steps: 100}\n",
+     "3:9: agent reinforce cannot take env CarRacing-v3 (it takes an env that provides "
+     "discrete_actions; CarRacing-v3 provides continuous_actions)"},
 };
 
 TEST(RoleRules, LoadTimeErrorsAtTheOffendingKey) {
@@ -77,6 +94,29 @@ TEST(RoleRules, LoadTimeErrorsAtTheOffendingKey) {
     EXPECT_EQ(o.rc, 2) << c.name << ": " << o.err;
     EXPECT_NE(o.err.find(path.string() + ":" + c.expected), std::string::npos)
         << c.name << ": got " << o.err;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The same agents on envs whose actions they take load: a discrete CarRacing-v3 under
+// reinforce, ppo on both kinds.
+TEST(RoleRules, AnAgentOnAnEnvWhoseActionsItTakesLoads) {
+  const std::filesystem::path dir = erts_test::fresh_dir("role_rules_ok");
+  std::filesystem::create_directories(dir);
+  const char* bases[] = {
+      "  env: {id: CarRacing-v3, continuous: false}\n  agent: {type: reinforce}\n"
+      "  torso: {type: conv}\n  budget: {env_steps: 100}\n",
+      "  env: {id: Pendulum-v1}\n  agent: {type: ppo}\n  budget: {env_steps: 100}\n",
+      "  env: {id: CartPole-v1}\n  agent: {type: ppo}\n  budget: {env_steps: 100}\n"};
+  int k = 0;
+  for (const char* base : bases) {
+    const auto path = dir / ("ok" + std::to_string(k++) + ".yaml");
+    {
+      std::ofstream f(path);
+      f << "study: ok\nbase:\n" << base << "design: {type: variants, variants: {a: {}}}\nseeds: 1\n";
+    }
+    const auto o = erts_test::run_erts("explain " + erts_test::q(path.string()));
+    EXPECT_EQ(o.rc, 0) << base << ": " << o.err;
   }
   std::filesystem::remove_all(dir);
 }

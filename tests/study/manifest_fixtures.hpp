@@ -83,13 +83,16 @@ inline const envs::EnvRegistry& envs() {
   static const envs::EnvRegistry reg = [] {
     envs::EnvRegistry r;
     r.add({"CartPole-v1", "test-only", {spec::integer("max_episode_steps", "500", "cap").at_least(1)},
-           [](const ParamSet&) -> std::unique_ptr<envs::Env> { return nullptr; }});
+           [](const ParamSet&) -> std::unique_ptr<envs::Env> { return nullptr; }, envs::actions(true)});
+    r.add({"Pendulum-v1", "test-only", {spec::integer("max_episode_steps", "200", "cap").at_least(1)},
+           [](const ParamSet&) -> std::unique_ptr<envs::Env> { return nullptr; },
+           envs::actions(false)});
     r.add({"MountainCar-v0", "test-only",
            {spec::integer("max_episode_steps", "200", "cap").at_least(1),
             spec::boolean("reward_shaping", "false", "potential-based shaping"),
             spec::real("shaping_scale", "100", "Phi scale").at_least(0.0),
             spec::real("shaping_gamma", "0.99", "must equal the agent's gamma").at_least(0.0)},
-           [](const ParamSet&) -> std::unique_ptr<envs::Env> { return nullptr; }});
+           [](const ParamSet&) -> std::unique_ptr<envs::Env> { return nullptr; }, envs::actions(true)});
     return r;
   }();
   return reg;

@@ -143,7 +143,8 @@ inline const envs::EnvRegistry& env_registry() {
            {param("max_episode_steps", ParamType::Int, "50")},
            [](const ParamSet& p) {
              return std::make_unique<DriftEnv>(static_cast<int>(p.get_int("max_episode_steps")));
-           }});
+           },
+           envs::actions(true)});
     return r;
   }();
   return reg;
