@@ -165,6 +165,15 @@ template <class F>
 ERTS_INLINE F abs_of(F v) {
   return __builtin_bit_cast(F, __builtin_bit_cast(LaneInt_t<F>, v) & 0x7fffffff);
 }
+template <class M>
+ERTS_INLINE bool any_lane(const M& mask) {  // a comparison's result: a bool or a lane mask
+  if constexpr (std::is_same_v<M, bool>) {
+    return mask;
+  } else {
+    M zero{};
+    return __builtin_memcmp(&mask, &zero, sizeof(M)) != 0;
+  }
+}
 template <class F>
 ERTS_INLINE F exponent_bits(LaneInt_t<F> biased) {  // 2^(biased - 127), biased in [1, 254]
   return __builtin_bit_cast(F, biased << 23);
@@ -251,6 +260,7 @@ ERTS_INLINE F logistic_eigen(F a) {
   const F rational = p / q + 0.5f;
   const F floor9 = splat<F>(-9.0f);
   const auto small = a < floor9;
+  if (!any_lane(small)) return rational;  // as Eigen: the exp only where a lane needs it
   const F e = exp_eigen<F>(small ? a : floor9);
   return small ? e : rational;
 }
