@@ -109,8 +109,10 @@ ERTS_INLINE void gemm_impl(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b,
 }
 
 
-// The element-wise kernels: plain loops, vectorised by the compiler at each variant's width.
-// Lanes run over independent elements, so each element's arithmetic is the scalar loop's.
+// The element-wise kernels. Lanes run over independent elements, so each element's arithmetic
+// is the scalar loop's: ReLU's mask, the squares, the scaling and Adam are plain loops the
+// compiler vectorises at each variant's width; the gate functions and the LSTM cells below are
+// written on explicit vectors (their selects and integer steps defeat the vectoriser).
 template <class T>
 ERTS_INLINE void relu_backward_impl(Idx n, T* __restrict d, const T* __restrict a) {
   for (Idx i = 0; i < n; ++i) d[i] = d[i] * (a[i] > T(0) ? T(1) : T(0));
