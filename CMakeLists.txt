@@ -161,8 +161,11 @@ target_compile_definitions(erts_box2d PRIVATE ERTS_CAR_RACING_FONT="${ERTS_CAR_R
 # library's (see box2d23_toi.hpp). Nothing calls them by name, so every executable linking
 # erts_box2d is made to pull in each of those objects by one of its symbols: b2World::Solve,
 # b2World::SolveTOI, b2DynamicTree::MoveProxy (with b2Fixture::Synchronize), b2CollidePolygons,
-# b2CollideEdgeAndPolygon, b2RevoluteJoint::SetMotorSpeed (with SetMaxMotorTorque).
+# b2CollideEdgeAndPolygon, b2RevoluteJoint::SetMotorSpeed (with SetMaxMotorTorque); and
+# box2d23_step.cpp's b2World::Step (which erts does call by name) by that symbol too, so that
+# no link order can bind a call to libbox2d's.
 target_link_options(erts_box2d INTERFACE
+  "LINKER:-u,_ZN7b2World4StepEfii"
   "LINKER:-u,_ZN7b2World5SolveERK10b2TimeStep"
   "LINKER:-u,_ZN7b2World8SolveTOIERK10b2TimeStep"
   "LINKER:-u,_ZN13b2DynamicTree9MoveProxyEiRK6b2AABBRK6b2Vec2"

@@ -1,7 +1,9 @@
 // Box2D 2.3.10's b2World::Solve with its b2Island::Solve, interposing Box2D 2.4's (see
 // box2d23_island.hpp). Sources followed: pybox2d 2.3.10 Box2D/Dynamics/b2World.cpp (Solve),
 // b2Island.cpp (the constructor's arrays, Solve, Report) and b2Body.h (SetAwake); the contact
-// solver is box2d23_contact_solver's.
+// solver is box2d23_contact_solver's. 2.3 times the island's phases and the broad phase into
+// b2World::GetProfile(); erts reads none of those times, so this port does not take them (they
+// stay 0, as box2d23_step.hpp says of the step's other phases).
 // The velocity iterations are a chain of dependent float operations; GCC's SLP vectoriser packs
 // b2Vec2 component pairs into SSE registers with shuffles and stack round trips that lengthen
 // that chain (callgrind counts fewer instructions with it, the steps are 5% slower: measured).
@@ -9,7 +11,6 @@
 #pragma GCC optimize("no-tree-slp-vectorize")
 #include "envs/box2d/box2d23_island.hpp"
 
-#include <box2d/b2_timer.h>
 #include <box2d/box2d.h>
 
 #include <atomic>
@@ -31,10 +32,6 @@ void b2World::Solve(const b2TimeStep& step) {
   using erts::envs::box2d::ContactSolver23;
   using erts::envs::box2d::integrate_position23;
   erts::envs::box2d::g_solve_calls.fetch_add(1, std::memory_order_relaxed);
-
-  m_profile.solveInit = 0.0f;
-  m_profile.solveVelocity = 0.0f;
-  m_profile.solvePosition = 0.0f;
 
   // b2Body::SetAwake(true) of 2.3: wakes a sleeping body, leaves an awake one's sleep timer. A
   // 2.4 static body is never awake and stays so, as 2.4 keeps it.
@@ -76,8 +73,7 @@ void b2World::Solve(const b2TimeStep& step) {
   b2ContactListener* const listener = m_contactManager.m_contactListener;
 
   // b2Island::Solve of 2.3.
-  auto solve_island = [&](b2Profile* profile) {
-    b2Timer timer;
+  auto solve_island = [&] {
     const float h = step.dt;
 
     // Integrate velocities and apply damping. Initialize the body state.
@@ -114,8 +110,6 @@ void b2World::Solve(const b2TimeStep& step) {
       indexB[i] = islandContacts[i]->m_fixtureB->m_body->m_islandIndex;
     }
 
-    timer.Reset();
-
     // Solver data
     b2SolverData solverData;
     solverData.step = step;
@@ -132,10 +126,8 @@ void b2World::Solve(const b2TimeStep& step) {
       r.generic = !erts::envs::box2d::init_revolute_row23(islandJoints[i], solverData, r.row);
       if (r.generic) islandJoints[i]->InitVelocityConstraints(solverData);
     }
-    profile->solveInit = timer.GetMilliseconds();
 
     // Solve velocity constraints
-    timer.Reset();
     for (int32 i = 0; i < step.velocityIterations; ++i) {
       for (int32 j = 0; j < jointCount; ++j) {
         if (jointRows[j].generic)
@@ -150,13 +142,11 @@ void b2World::Solve(const b2TimeStep& step) {
 
     // Store impulses for warm starting
     contactSolver.StoreImpulses();
-    profile->solveVelocity = timer.GetMilliseconds();
 
     // Integrate positions
     for (int32 i = 0; i < bodyCount; ++i) integrate_position23(h, positions[i], velocities[i]);
 
     // Solve position constraints
-    timer.Reset();
     bool positionSolved = false;
     for (int32 i = 0; i < step.positionIterations; ++i) {
       const bool contactsOkay = contactSolver.SolvePositionConstraints();
@@ -184,7 +174,6 @@ void b2World::Solve(const b2TimeStep& step) {
       body->m_angularVelocity = velocities[i].w;
       body->SynchronizeTransform();
     }
-    profile->solvePosition = timer.GetMilliseconds();
 
     contactSolver.Report(listener);
 
@@ -283,11 +272,7 @@ void b2World::Solve(const b2TimeStep& step) {
       }
     }
 
-    b2Profile profile;
-    solve_island(&profile);
-    m_profile.solveInit += profile.solveInit;
-    m_profile.solveVelocity += profile.solveVelocity;
-    m_profile.solvePosition += profile.solvePosition;
+    solve_island();
 
     // Post solve cleanup.
     for (int32 i = 0; i < bodyCount; ++i) {
@@ -311,18 +296,14 @@ void b2World::Solve(const b2TimeStep& step) {
   allocator.Free(islandContacts);
   allocator.Free(islandBodies);
 
-  {
-    b2Timer timer;
-    // Synchronize fixtures, check for out of range bodies.
-    for (b2Body* b = m_bodyList; b; b = b->GetNext()) {
-      // If a body was not in an island then it did not move.
-      if ((b->m_flags & b2Body::e_islandFlag) == 0) continue;
-      if (b->GetType() == b2_staticBody) continue;
-      // Update fixtures (for broad-phase).
-      b->SynchronizeFixtures();
-    }
-    // Look for new contacts.
-    m_contactManager.FindNewContacts();
-    m_profile.broadphase = timer.GetMilliseconds();
+  // Synchronize fixtures, check for out of range bodies.
+  for (b2Body* b = m_bodyList; b; b = b->GetNext()) {
+    // If a body was not in an island then it did not move.
+    if ((b->m_flags & b2Body::e_islandFlag) == 0) continue;
+    if (b->GetType() == b2_staticBody) continue;
+    // Update fixtures (for broad-phase).
+    b->SynchronizeFixtures();
   }
+  // Look for new contacts.
+  m_contactManager.FindNewContacts();
 }

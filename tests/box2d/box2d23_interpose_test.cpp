@@ -13,6 +13,7 @@
 #include <string>
 
 #include "envs/box2d/box2d23_island.hpp"
+#include "envs/box2d/box2d23_step.hpp"
 #include "envs/box2d/box2d23_toi.hpp"
 
 namespace erts::envs::box2d_test {
@@ -68,15 +69,28 @@ TEST(Box2D23Interposition, EveryStepRunsTheSolvePorts) {
   b2CircleShape c;
   c.m_radius = 0.5f;
   body->CreateFixture(&c, 1.0f);
+  const auto step0 = box2d::box2d23_step_calls();
   const auto solve0 = box2d::box2d23_solve_calls();
   const auto toi0 = box2d::box2d23_solve_toi_calls();
   for (int i = 0; i < 10; ++i) world.Step(1.0f / 60.0f, 8, 3);
+  EXPECT_EQ(box2d::box2d23_step_calls() - step0, 10u);
   EXPECT_EQ(box2d::box2d23_solve_calls() - solve0, 10u);
   EXPECT_EQ(box2d::box2d23_solve_toi_calls() - toi0, 10u);
   world.SetContinuousPhysics(false);
   world.Step(1.0f / 60.0f, 8, 3);
+  EXPECT_EQ(box2d::box2d23_step_calls() - step0, 11u);
   EXPECT_EQ(box2d::box2d23_solve_calls() - solve0, 11u);
   EXPECT_EQ(box2d::box2d23_solve_toi_calls() - toi0, 10u);
+  // erts's Step times the whole step only (box2d23_step.hpp): the phases' times stay 0.
+  const b2Profile& p = world.GetProfile();
+  EXPECT_EQ(p.collide, 0.0f);
+  EXPECT_EQ(p.solve, 0.0f);
+  EXPECT_EQ(p.solveInit, 0.0f);
+  EXPECT_EQ(p.solveVelocity, 0.0f);
+  EXPECT_EQ(p.solvePosition, 0.0f);
+  EXPECT_EQ(p.solveTOI, 0.0f);
+  EXPECT_EQ(p.broadphase, 0.0f);
+  EXPECT_GE(p.step, 0.0f);
 }
 
 // Scenarios that each exercise one replaced function. The expected values are what the same

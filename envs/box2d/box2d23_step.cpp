@@ -1,0 +1,58 @@
+// b2World::Step of Box2D 2.4.1 without its phase timers (see box2d23_step.hpp).
+#include "envs/box2d/box2d23_step.hpp"
+
+#include <box2d/b2_timer.h>
+#include <box2d/box2d.h>
+
+#include <atomic>
+
+namespace erts::envs::box2d {
+
+namespace {
+std::atomic<std::uint64_t> g_step_calls{0};
+}  // namespace
+
+std::uint64_t box2d23_step_calls() { return g_step_calls.load(std::memory_order_relaxed); }
+
+}  // namespace erts::envs::box2d
+
+void b2World::Step(float dt, int32 velocityIterations, int32 positionIterations) {
+  erts::envs::box2d::g_step_calls.fetch_add(1, std::memory_order_relaxed);
+  b2Timer stepTimer;
+
+  // If new fixtures were added, we need to find the new contacts.
+  if (m_newContacts) {
+    m_contactManager.FindNewContacts();
+    m_newContacts = false;
+  }
+
+  m_locked = true;
+
+  b2TimeStep step;
+  step.dt = dt;
+  step.velocityIterations = velocityIterations;
+  step.positionIterations = positionIterations;
+  if (dt > 0.0f)
+    step.inv_dt = 1.0f / dt;
+  else
+    step.inv_dt = 0.0f;
+  step.dtRatio = m_inv_dt0 * dt;
+  step.warmStarting = m_warmStarting;
+
+  // Update contacts. This is where some contacts are destroyed.
+  m_contactManager.Collide();
+
+  // Integrate velocities, solve velocity constraints, and integrate positions.
+  if (m_stepComplete && step.dt > 0.0f) Solve(step);
+
+  // Handle TOI events.
+  if (m_continuousPhysics && step.dt > 0.0f) SolveTOI(step);
+
+  if (step.dt > 0.0f) m_inv_dt0 = step.inv_dt;
+
+  if (m_clearForces) ClearForces();
+
+  m_locked = false;
+
+  m_profile.step = stepTimer.GetMilliseconds();
+}

@@ -1,0 +1,27 @@
+// b2World::Step, defined by erts for EVERY b2World in the process, without the phase timers.
+//
+// Why: Box2D 2.4.1's b2World::Step times each of its phases (collide, solve, TOI) and the whole
+// step with b2Timer, a gettimeofday each start and each reading: eight calls a step, and 2.3's
+// island solver times three more phases (box2d23_island.cpp). erts reads none of those phase
+// times; on the project's machine (docs/performance.md) they were about 1% of a walker trial.
+//
+// What: box2d23_step.cpp defines b2World::Step as Debian's Box2D 2.4.1 src/dynamics/
+// b2_world.cpp has it, statement for statement, except that only the whole step is timed
+// (b2Profile::step, which bench/box2d_bench.cpp reads); the phase times of b2World::GetProfile
+// (collide, solve, solveInit, solveVelocity, solvePosition, solveTOI, broadphase) stay 0.
+// Nothing in the step's arithmetic changes: the same calls in the same order.
+//
+// How it takes effect: erts's code and tests call b2World::Step by name, and the linker binds
+// those calls to this definition (the object is forced into every executable linking erts_box2d,
+// as box2d23_toi.hpp describes for the other replacements); libbox2d does not call Step itself.
+// tests/box2d/box2d23_interpose_test.cpp counts the calls (box2d23_step_calls) and checks that
+// the phase times stay 0.
+#pragma once
+#include <cstdint>
+
+namespace erts::envs::box2d {
+
+// How many times erts's b2World::Step has run in this process (all threads).
+std::uint64_t box2d23_step_calls();
+
+}  // namespace erts::envs::box2d
