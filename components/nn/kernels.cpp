@@ -579,7 +579,29 @@ void adam_update(Idx n, double* p, const double* g, double* m, double* v,
 }
 
 void transpose(Idx rows, Idx cols, const float* a, Idx lda, float* out) {
-  transpose_impl(rows, cols, a, lda, out);
+  // 4 x 4 blocks through SSE registers (the baseline ISA: no dispatch), a transpose being only
+  // moves; the edges that are not whole blocks element by element. A column block of 4 walks
+  // down the rows, so the 4 output rows it writes stay in L1 across the next column blocks.
+  typedef float V4 __attribute__((vector_size(16)));
+  typedef std::int32_t I4 __attribute__((vector_size(16)));
+  constexpr I4 lo{0, 4, 1, 5}, hi{2, 6, 3, 7}, first{0, 1, 4, 5}, second{2, 3, 6, 7};
+  const Idx rows4 = rows / 4 * 4, cols4 = cols / 4 * 4;
+  for (Idx j0 = 0; j0 < cols4; j0 += 4)
+    for (Idx i0 = 0; i0 < rows4; i0 += 4) {
+      V4 v[4];
+      for (int q = 0; q < 4; ++q) __builtin_memcpy(&v[q], a + i0 + (j0 + q) * lda, sizeof(V4));
+      const V4 t0 = __builtin_shuffle(v[0], v[1], lo);
+      const V4 t1 = __builtin_shuffle(v[0], v[1], hi);
+      const V4 t2 = __builtin_shuffle(v[2], v[3], lo);
+      const V4 t3 = __builtin_shuffle(v[2], v[3], hi);
+      const V4 r[4] = {__builtin_shuffle(t0, t2, first),
+                       __builtin_shuffle(t0, t2, second),
+                       __builtin_shuffle(t1, t3, first),
+                       __builtin_shuffle(t1, t3, second)};
+      for (int q = 0; q < 4; ++q) __builtin_memcpy(out + j0 + (i0 + q) * cols, &r[q], sizeof(V4));
+    }
+  for (Idx j = 0; j < cols; ++j)
+    for (Idx i = j < cols4 ? rows4 : 0; i < rows; ++i) out[j + i * cols] = a[i + j * lda];
 }
 void transpose(Idx rows, Idx cols, const double* a, Idx lda, double* out) {
   transpose_impl(rows, cols, a, lda, out);

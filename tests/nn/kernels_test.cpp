@@ -269,6 +269,30 @@ TEST(Kernels, EigenBlocksAndNetworkParametersStartOnACacheLine) {
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(mlp.params().data()) % 64, 0u);
 }
 
+// kernel::transpose writes out(j, i) = a(i, j) (out: cols x rows, leading dimension cols),
+// through its 4 x 4 blocks and its element-by-element edges alike.
+template <class T>
+void check_transpose() {
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  for (Idx rows : {1, 3, 4, 5, 8, 13, 16, 512})
+    for (Idx cols : {1, 2, 4, 7, 12, 24, 128}) {
+      const Idx lda = rows + 3;
+      std::vector<T> a(static_cast<std::size_t>(lda * cols));
+      for (T& v : a) v = static_cast<T>(u(gen));
+      std::vector<T> out(static_cast<std::size_t>(rows * cols), T(7));
+      kernel::transpose(rows, cols, a.data(), lda, out.data());
+      for (Idx i = 0; i < rows; ++i)
+        for (Idx j = 0; j < cols; ++j)
+          ASSERT_EQ(out[static_cast<std::size_t>(j + i * cols)], a[static_cast<std::size_t>(i + j * lda)])
+              << rows << " x " << cols << " at (" << i << ", " << j << ")";
+    }
+}
+TEST(Kernels, TransposeIsTheMatrixTransposed) {
+  check_transpose<float>();
+  check_transpose<double>();
+}
+
 TEST(Kernels, AdamAndGradientNormAreTheSameBitsOnEveryIsa) {
   IsaGuard guard;
   std::mt19937_64 gen(9);
