@@ -181,6 +181,16 @@ ERTS_INLINE F exponent_bits(LaneInt_t<F> biased) {  // 2^(biased - 127), biased 
   return __builtin_bit_cast(F, biased << 23);
 }
 
+// c[0] x^(N-1) + ... + c[N-1] in Horner's order, (c[0] x + c[1]) first, one rounding per
+// multiply and per add: the order of the pmadd chains of Eigen's functions ported below.
+template <class F, std::size_t N>
+ERTS_INLINE F horner(F x, const float (&c)[N]) {
+  static_assert(N >= 2);
+  F p = x * c[0] + c[1];
+  for (std::size_t i = 2; i < N; ++i) p = x * p + c[i];
+  return p;
+}
+
 // Eigen 3.4's generic_fast_tanh_float without FMA (Eigen/src/Core/MathFunctionsImpl.h), term by
 // term: pmin(a, c) is _mm_min_ps(c, a), i.e. c < a ? c : a (a NaN passes through); pmadd(a, b,
 // c) is a * b + c, two roundings; the select is bitwise.
@@ -191,16 +201,11 @@ ERTS_INLINE F tanh_eigen(F a) {
   const F x = -clamp > lo ? -clamp : lo;
   const auto tiny = abs_of(a) < splat<F>(0.0004f);
   const F x2 = x * x;
-  F p = x2 * -2.76076847742355e-16f + 2.00018790482477e-13f;
-  p = x2 * p + -8.60467152213735e-11f;
-  p = x2 * p + 5.12229709037114e-08f;
-  p = x2 * p + 1.48572235717979e-05f;
-  p = x2 * p + 6.37261928875436e-04f;
-  p = x2 * p + 4.89352455891786e-03f;
-  p = x * p;
-  F q = x2 * 1.19825839466702e-06f + 1.18534705686654e-04f;
-  q = x2 * q + 2.26843463243900e-03f;
-  q = x2 * q + 4.89352518554385e-03f;
+  const F p = x * horner(x2, {-2.76076847742355e-16f, 2.00018790482477e-13f, -8.60467152213735e-11f,
+                              5.12229709037114e-08f, 1.48572235717979e-05f, 6.37261928875436e-04f,
+                              4.89352455891786e-03f});
+  const F q = horner(x2, {1.19825839466702e-06f, 1.18534705686654e-04f, 2.26843463243900e-03f,
+                          4.89352518554385e-03f});
   const F r = p / q;
   return tiny ? x : r;
 }
@@ -249,16 +254,10 @@ ERTS_INLINE F logistic_eigen(F a) {
   const F cutoff = splat<F>(15.6437711715698242f);
   const F x = cutoff < a ? cutoff : a;
   const F x2 = x * x;
-  F p = x2 * 4.37031012579801e-11f + 1.15627324459942e-07f;
-  p = x2 * p + 6.08574864600143e-05f;
-  p = x2 * p + 8.51377133304701e-03f;
-  p = x2 * p + 2.48287947061529e-01f;
-  p = x * p;
-  F q = x2 * 6.10247389755681e-13f + 5.76102136993427e-09f;
-  q = x2 * q + 6.29106785017040e-06f;
-  q = x2 * q + 1.70198817374094e-03f;
-  q = x2 * q + 1.16817656904453e-01f;
-  q = x2 * q + 9.93151921023180e-01f;
+  const F p = x * horner(x2, {4.37031012579801e-11f, 1.15627324459942e-07f, 6.08574864600143e-05f,
+                              8.51377133304701e-03f, 2.48287947061529e-01f});
+  const F q = horner(x2, {6.10247389755681e-13f, 5.76102136993427e-09f, 6.29106785017040e-06f,
+                          1.70198817374094e-03f, 1.16817656904453e-01f, 9.93151921023180e-01f});
   const F rational = p / q + 0.5f;
   const F floor9 = splat<F>(-9.0f);
   const auto small = a < floor9;
