@@ -47,28 +47,25 @@ std::optional<RoleMisuse> role_misuse(const ComponentInfo& agent, const ParamSet
   for (const RoleChoice& c : roles_present) {
     const std::string& r = c.role;
     const std::string& type = c.type;
-    if (r == "env") {  // an env that declares nothing is not refused here (the agent still checks)
-      const auto need = agent.role_needs.find(r);
-      if (need != agent.role_needs.end() && !c.provides.empty() && !c.has(need->second))
-        return RoleMisuse{r, "agent " + agent.name + " cannot take env " + type +
-                                 " (it takes an env that provides " + need->second + "; " + type +
-                                 " provides " + describe_list(c.provides) + ")", ""};
-      continue;
-    }
     if (r == "agent" || r == "budget") continue;
-    if (!agent.uses.empty() && !has(agent.uses, r))
+    // The env is not one of the agent's component roles: its uses and role types do not name it.
+    const bool component = r != "env";
+    if (component && !agent.uses.empty() && !has(agent.uses, r))
       return RoleMisuse{r, "role '" + r + "' is not used by agent " + agent.name +
                                ", so it would change nothing (agent " + agent.name +
                                " uses: " + describe_list(agent.uses) + "); remove it", ""};
     const auto t = agent.role_types.find(r);
-    if (t != agent.role_types.end() && !has(t->second, type))
+    if (component && t != agent.role_types.end() && !has(t->second, type))
       return RoleMisuse{r, "agent " + agent.name + " cannot take " + r + " " + type +
                                " (it takes " + r + ": " + describe_list(t->second) + ")", ""};
+    // What the agent needs of the role's choice. An env that declares nothing is not refused
+    // here (the agent still checks its action space when it builds).
     const auto need = agent.role_needs.find(r);
-    if (need != agent.role_needs.end() && !c.has(need->second))
-      return RoleMisuse{r, "agent " + agent.name + " cannot take " + r + " " + type + " (it takes a " +
-                               r + " that provides " + need->second + "; " + type + " provides " +
-                               describe_list(c.provides) + ": erts list components)", ""};
+    if (need != agent.role_needs.end() && !c.has(need->second) && (component || !c.provides.empty()))
+      return RoleMisuse{r, "agent " + agent.name + " cannot take " + r + " " + type + " (it takes " +
+                               (component ? "a " : "an ") + r + " that provides " + need->second +
+                               "; " + type + " provides " + describe_list(c.provides) +
+                               ": erts list " + (component ? "components" : "envs") + ")", ""};
   }
   std::vector<std::string> present;
   for (const auto& c : roles_present) present.push_back(c.role);

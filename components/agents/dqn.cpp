@@ -217,7 +217,9 @@ void DqnAgent::train(TrialContext& ctx) {
   const ComponentRegistry& reg = ctx.registry();
   const std::int64_t budget = budget_env_steps(config);
   std::unique_ptr<envs::Env> env = ctx.make_env();
-  if (!env->action_space().discrete) throw BadInput("dqn needs a discrete action space");
+  if (!env->action_space().discrete)
+    throw BadInput(config.at("env").where + ": agent dqn needs a Discrete action space (" +
+                   config.at("env").type + " has a Box one)");
   const int obs_dim = env->observation_space().flat_size();
   const int n_actions = env->action_space().n;
 

@@ -68,16 +68,16 @@ const Case kCases[] = {
      "  env: {id: Pendulum-v1}\n  agent: {type: dqn}\n  temperature: {type: fixed}\n"
      "  replay: {type: uniform}\n  torso: {type: mlp}\n  budget: {env_steps: 100}\n",
      "3:9: agent dqn cannot take env Pendulum-v1 (it takes an env that provides "
-     "discrete_actions; Pendulum-v1 provides continuous_actions)"},
+     "discrete_actions; Pendulum-v1 provides continuous_actions: erts list envs)"},
     {"grpo_on_a_box_env",
      "  env: {id: LunarLanderContinuous-v3}\n  agent: {type: grpo}\n  budget: {iterations: 2}\n",
      "3:9: agent grpo cannot take env LunarLanderContinuous-v3 (it takes an env that provides "
-     "discrete_actions; LunarLanderContinuous-v3 provides continuous_actions)"},
+     "discrete_actions; LunarLanderContinuous-v3 provides continuous_actions: erts list envs)"},
     {"reinforce_on_a_box_env",
      "  env: {id: CarRacing-v3, continuous: true}\n  agent: {type: reinforce}\n"
      "  budget: {env_steps: 100}\n",
      "3:9: agent reinforce cannot take env CarRacing-v3 (it takes an env that provides "
-     "discrete_actions; CarRacing-v3 provides continuous_actions)"},
+     "discrete_actions; CarRacing-v3 provides continuous_actions: erts list envs)"},
 };
 
 TEST(RoleRules, LoadTimeErrorsAtTheOffendingKey) {
