@@ -157,13 +157,13 @@ erts_module(erts_rng DIRS envs/rng DEPS erts_core)
 erts_module(erts_envs DIRS envs envs/classic DEPS erts_rng SUNDIALS::cvode)
 erts_module(erts_box2d DIRS envs/box2d DEPS erts_envs box2d::box2d Freetype::Freetype)
 target_compile_definitions(erts_box2d PRIVATE ERTS_CAR_RACING_FONT="${ERTS_CAR_RACING_FONT}")
-# envs/box2d/box2d23_*.cpp define libbox2d functions as Box2D 2.3 has them, interposing the
-# library's (see box2d23_toi.hpp). Nothing calls them by name, so every executable linking
-# erts_box2d is made to pull in each of those objects by one of its symbols: b2World::Solve,
+# envs/box2d/box2d23_*.cpp define libbox2d functions, most as Box2D 2.3 has them, interposing
+# the library's (see box2d23_toi.hpp). Most are called only by libbox2d or by each other, so
+# every executable linking erts_box2d is made to pull in each of those objects by one of its
+# symbols, so that no link order can leave a libbox2d definition in place: b2World::Solve,
 # b2World::SolveTOI, b2DynamicTree::MoveProxy (with b2Fixture::Synchronize), b2CollidePolygons,
-# b2CollideEdgeAndPolygon, b2RevoluteJoint::SetMotorSpeed (with SetMaxMotorTorque); and
-# box2d23_step.cpp's b2World::Step (which erts does call by name) by that symbol too, so that
-# no link order can bind a call to libbox2d's.
+# b2CollideEdgeAndPolygon, b2RevoluteJoint::SetMotorSpeed (with SetMaxMotorTorque), and
+# box2d23_step.cpp's b2World::Step (2.4.1's without the phase timers; erts calls it by name).
 target_link_options(erts_box2d INTERFACE
   "LINKER:-u,_ZN7b2World4StepEfii"
   "LINKER:-u,_ZN7b2World5SolveERK10b2TimeStep"

@@ -11,8 +11,8 @@
 // How: Box2D 2.4 builds joints only through b2World::CreateJoint. make_box2d23_revolute_joint
 // creates a stock b2RevoluteJoint there, then constructs this subclass in the same storage
 // (same size, static_assert'ed), keeping the world's and bodies' links to it. The subclass
-// overrides only the three solver callbacks; everything else (GetJointAngle, SetMotorSpeed,
-// ...) is 2.4's own, which behaves as 2.3's. The solver follows Box2D 2.3.10
+// overrides only the three solver callbacks; everything else (GetJointAngle, GetMotorSpeed,
+// ...) is 2.4's own, which behaves as 2.3's, except the two motor setters below. The solver follows Box2D 2.3.10
 // Box2D/Dynamics/Joints/b2RevoluteJoint.cpp (InitVelocityConstraints, SolveVelocityConstraints,
 // SolvePositionConstraints) operation for operation, so that float rounding matches too.
 //
