@@ -10,8 +10,6 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <CLI/Version.hpp>
-#include <Eigen/Core>
 #include <array>
 #include <bit>
 #include <cerrno>
@@ -28,6 +26,7 @@
 #include "core/files.hpp"
 #include "core/params.hpp"
 #include "study/build_info.hpp"
+#include "study/library_versions.hpp"
 
 namespace erts::study {
 namespace fs = std::filesystem;
@@ -106,8 +105,9 @@ nlohmann::json eval_json(const EvalSpec& e) {
 nlohmann::json build_provenance(const std::string& prov_text) {
   const nlohmann::json p = nlohmann::json::parse(prov_text.empty() ? "{}" : prov_text);
   nlohmann::json b = nlohmann::json::object();
-  for (const char* k : {"git_commit", "code_tree", "git_dirty", "compiler", "cplusplus", "flags",
-                        "eigen", "sqlite", "nlohmann_json", "cli11"})
+  for (const char* k : {"git_commit", "code_tree", "git_dirty", "compiler", "cplusplus", "flags"})
+    if (p.contains(k)) b[k] = p[k];
+  for (const std::string& k : library_version_keys())
     if (p.contains(k)) b[k] = p[k];
   // The code, not the commit, makes the build (a docs-only commit changes nothing); stores
   // written before code_tree was recorded are compared by commit.
@@ -156,13 +156,7 @@ std::map<std::string, std::string> collect_provenance() {
   // The instruction set nn's kernels dispatched to; results are the same bits on every one
   // (components/nn/kernels.hpp), so this is for the speed figures, not for reproducibility.
   p["nn_kernels"] = std::string(nn::kernel::isa_name(nn::kernel::active_isa()));
-  p["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
-               "." + std::to_string(EIGEN_MINOR_VERSION);
-  p["sqlite"] = sqlite3_libversion();
-  p["nlohmann_json"] = std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
-                       std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
-                       std::to_string(NLOHMANN_JSON_VERSION_PATCH);
-  p["cli11"] = CLI11_VERSION;
+  for (const auto& [name, version] : library_versions()) p[name] = version;
   char host[256] = {};
   if (gethostname(host, sizeof host - 1) == 0) p["host"] = host;
   return p;

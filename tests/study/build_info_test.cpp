@@ -163,3 +163,22 @@ TEST(BuildInfo, RunsRecordTheBuildsCommit) {
     EXPECT_EQ(p.count("git_dirty"), 0u);
   }
 }
+
+// The libraries a trial's bits depend on are part of the build a store records and compares
+// (--reuse, erts merge): a libbox2d or libm upgraded under the same binary is another build.
+TEST(BuildInfo, TheBuildNamesTheLibrariesTrialsDependOn) {
+  const auto p = erts::study::collect_provenance();
+  const auto b = erts::study::build_provenance(nlohmann::json(p).dump());
+  for (const char* k : {"box2d", "glibc", "sundials", "freetype", "libyaml", "eigen", "sqlite"}) {
+    ASSERT_TRUE(b.contains(k)) << k;
+    const std::string v = b.at(k).get<std::string>();
+    EXPECT_FALSE(v.empty()) << k;
+    EXPECT_NE(v, "unknown") << k;
+    EXPECT_NE(v.find('.'), std::string::npos) << k << " " << v;
+  }
+  EXPECT_EQ(b.at("box2d"), "2.4.1");  // Debian 12's, the one erts's Box2D 2.3 ports interpose
+  // A different library version is a different build.
+  auto q = p;
+  q["box2d"] = "2.4.2";
+  EXPECT_NE(erts::study::build_provenance(nlohmann::json(q).dump()), b);
+}

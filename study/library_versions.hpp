@@ -1,0 +1,20 @@
+// The versions of the libraries a trial's results can depend on, read from the libraries that
+// are loaded (a shared library upgraded under an unchanged binary shows), for the provenance a
+// build is identified by (study::build_provenance): Box2D (the Box2D envs' physics), glibc (libm's
+// sin, cos, exp and log in the envs and the agents), SUNDIALS (the CVODE integrator), FreeType
+// (CarRacing's reward counter, in its frames), libyaml (the manifest parser), and the
+// header-only libraries compiled in (Eigen, nlohmann_json, CLI11); SQLite is the store's.
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+namespace erts::study {
+
+// name -> version, e.g. {"box2d", "2.4.1"}, {"glibc", "2.36"}.
+std::map<std::string, std::string> library_versions();
+
+// The names library_versions() gives, in a fixed order.
+const std::vector<std::string>& library_version_keys();
+
+}  // namespace erts::study
