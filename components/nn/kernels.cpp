@@ -22,6 +22,22 @@ namespace {
 // (it does not inherit the variant's target attribute): every lambda here is forced inline.
 #define ERTS_INLINE_LAMBDA __attribute__((always_inline))
 
+// An unaligned vector load and store. Not __builtin_memcpy: in the AVX2 variants GCC's generic
+// tuning copies a 32-byte memcpy in two 16-byte halves through the stack and reloads it whole,
+// a failed store-to-load forward on every load (the 2-column products then ran at a third of
+// SSE2's speed: measured); a load through an under-aligned vector type is one load (or two
+// halves joined in registers).
+template <class V, class T>
+ERTS_INLINE V load_u(const T* p) {
+  typedef V U __attribute__((aligned(alignof(T)), may_alias));
+  return *reinterpret_cast<const U*>(p);
+}
+template <class V, class T>
+ERTS_INLINE void store_u(T* p, const V& v) {
+  typedef V U __attribute__((aligned(alignof(T)), may_alias));
+  *reinterpret_cast<U*>(p) = v;
+}
+
 // A register block of MR vectors of rows (MR * L rows) by NC columns of C.
 template <class T, int VB, int MR, int NC>
 ERTS_INLINE void block(Idx i, Idx j, Idx k, const T* a, Idx lda, const T* b, Idx b_rs, Idx b_cs,
@@ -31,17 +47,17 @@ ERTS_INLINE void block(Idx i, Idx j, Idx k, const T* a, Idx lda, const T* b, Idx
   V acc[MR][NC];
   for (int r = 0; r < MR; ++r) {
     V v{};
-    if (init == GemmInit::bias) __builtin_memcpy(&v, bias + i + r * L, sizeof(V));
+    if (init == GemmInit::bias) v = load_u<V>(bias + i + r * L);
     for (int q = 0; q < NC; ++q) {
       if (init == GemmInit::accumulate)
-        __builtin_memcpy(&acc[r][q], c + i + r * L + (j + q) * ldc, sizeof(V));
+        acc[r][q] = load_u<V>(c + i + r * L + (j + q) * ldc);
       else
         acc[r][q] = v;
     }
   }
   for (Idx p = 0; p < k; ++p) {
     V av[MR];
-    for (int r = 0; r < MR; ++r) __builtin_memcpy(&av[r], a + i + r * L + p * lda, sizeof(V));
+    for (int r = 0; r < MR; ++r) av[r] = load_u<V>(a + i + r * L + p * lda);
     for (int q = 0; q < NC; ++q) {
       const T bv = b[p * b_rs + (j + q) * b_cs];
       for (int r = 0; r < MR; ++r) acc[r][q] = acc[r][q] + av[r] * bv;
@@ -49,7 +65,7 @@ ERTS_INLINE void block(Idx i, Idx j, Idx k, const T* a, Idx lda, const T* b, Idx
   }
   for (int r = 0; r < MR; ++r)
     for (int q = 0; q < NC; ++q)
-      __builtin_memcpy(c + i + r * L + (j + q) * ldc, &acc[r][q], sizeof(V));
+      store_u<V>(c + i + r * L + (j + q) * ldc, acc[r][q]);
 }
 
 // Rows left over after the vector blocks, one at a time, the same arithmetic in scalars.
@@ -113,10 +129,6 @@ ERTS_INLINE void gemm_impl(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b,
 // is the scalar loop's: ReLU's mask, the squares, the scaling and Adam are plain loops the
 // compiler vectorises at each variant's width; the gate functions and the LSTM cells below are
 // written on explicit vectors (their selects and integer steps defeat the vectoriser).
-template <class T>
-ERTS_INLINE void relu_backward_impl(Idx n, T* __restrict d, const T* __restrict a) {
-  for (Idx i = 0; i < n; ++i) d[i] = d[i] * (a[i] > T(0) ? T(1) : T(0));
-}
 
 // GCC's vector of VB bytes of T, spelled out per width: an attribute on a typedef that depends
 // on a template parameter can be lost when the type is passed on as a template argument.
@@ -273,12 +285,7 @@ ERTS_INLINE void map_lanes(Idx n, T* x, Fn fn) {
   using V = typename VecOf<T, VB>::type;
   constexpr Idx L = VB / static_cast<int>(sizeof(T));
   Idx i = 0;
-  for (; i + L <= n; i += L) {
-    V v;
-    __builtin_memcpy(&v, x + i, sizeof(V));
-    v = fn(v);
-    __builtin_memcpy(x + i, &v, sizeof(V));
-  }
+  for (; i + L <= n; i += L) store_u<V>(x + i, fn(load_u<V>(x + i)));
   if (i < n) {
     V v{};
     __builtin_memcpy(&v, x + i, static_cast<std::size_t>(n - i) * sizeof(T));
@@ -307,13 +314,34 @@ ERTS_INLINE void by_vectors(Idx n, Body body) {
 
 template <class V, class T, class W>
 ERTS_INLINE V load_lanes(const T* p, W lanes) {
-  V v{};
-  __builtin_memcpy(&v, p, static_cast<std::size_t>(lanes) * sizeof(T));
-  return v;
+  if constexpr (!std::is_integral_v<W>) {  // a whole vector
+    return load_u<V>(p);
+  } else {
+    V v{};
+    __builtin_memcpy(&v, p, static_cast<std::size_t>(lanes) * sizeof(T));
+    return v;
+  }
 }
 template <class V, class T, class W>
 ERTS_INLINE void store_lanes(T* p, const V& v, W lanes) {
-  __builtin_memcpy(p, &v, static_cast<std::size_t>(lanes) * sizeof(T));
+  if constexpr (!std::is_integral_v<W>)
+    store_u<V>(p, v);
+  else
+    __builtin_memcpy(p, &v, static_cast<std::size_t>(lanes) * sizeof(T));
+}
+
+// ReLU's backward on explicit vectors: the vectoriser leaves the loop scalar with a branch on
+// SSE2 and AVX2 (a misprediction a sign change); a vector select gives each lane the same
+// product by exactly 1 or 0.
+template <class T, int VB>
+ERTS_INLINE void relu_backward_impl(Idx n, T* __restrict d, const T* __restrict a) {
+  using V = typename VecOf<T, VB>::type;
+  constexpr Idx L = VB / static_cast<int>(sizeof(T));
+  const V one = V{} + T(1), zero = V{};
+  Idx i = 0;
+  for (; i + L <= n; i += L)
+    store_u<V>(d + i, load_u<V>(d + i) * (load_u<V>(a + i) > zero ? one : zero));
+  for (; i < n; ++i) d[i] = d[i] * (a[i] > T(0) ? T(1) : T(0));
 }
 
 // One LSTM step after its products, for `batch` columns of 4H gate pre-activations z (lstm.hpp
@@ -425,7 +453,7 @@ ERTS_INLINE void adam_impl(Idx n, T* __restrict p, const T* __restrict g, T* __r
   }                                                                                         \
   template <class T>                                                                        \
   ATTR void relu_backward_##SUFFIX(Idx n, T* d, const T* a) {                               \
-    relu_backward_impl<T>(n, d, a);                                                         \
+    relu_backward_impl<T, VB>(n, d, a);                                                     \
   }                                                                                         \
   template <class T>                                                                        \
   ATTR void add_squares_##SUFFIX(SquareSum& s, Idx n, const T* x) {                         \
