@@ -3,7 +3,8 @@
 // Why: Box2D 2.4.1's b2World::Step times each of its phases (collide, solve, TOI) and the whole
 // step with b2Timer, a gettimeofday each start and each reading: eight calls a step, and 2.3's
 // island solver times three more phases (box2d23_island.cpp). erts reads none of those phase
-// times; on the project's machine (docs/performance.md) they were about 1% of a walker trial.
+// times; in a profile of walker_headline's trial the clock reads were about 1% of the samples
+// (docs/performance.md, the row of the Box2D timers).
 //
 // What: box2d23_step.cpp defines b2World::Step as Debian's Box2D 2.4.1 src/dynamics/
 // b2_world.cpp has it, statement for statement, except that only the whole step is timed
