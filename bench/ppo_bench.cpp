@@ -9,9 +9,14 @@
 //                      update_epochs 10, normalize running): 2 rollouts = kSteps env steps
 //   BM_PpoLstm         ppo with torso lstm hidden 128 (shared critic), num_envs 4, num_steps
 //                      512, num_minibatches 4, update_epochs 10: 2 rollouts = kSteps env steps
+//   BM_PpoWalkerHeadline  the recurrent stack of manifests/walker_headline.yaml (lstm 128,
+//                      8 envs x 256 steps, 4 minibatches, 10 epochs, prioritized replay,
+//                      per-state ERTS with its world model and uncertainty net), its seed-0
+//                      trial for kHeadlineSteps env steps (20 rollouts). Two builds' speeds on
+//                      it: bench/ab_throughput.sh with that manifest (docs/performance.md).
 //   BM_PpoMlpRatio     env-only and BM_PpoMlp's trial alternated kRounds times; counter `ratio`
 //                      (and a printed line) is the median of the per-round ratios
-//                      (PPO steps/s / env-only steps/s). The target is >= 0.6.
+//                      (PPO steps/s / env-only steps/s). The target is >= 0.8.
 //                      `cpu_ratio` is the same from this thread's CPU time, which a core
 //                      shared with other processes distorts less than wall time.
 //
@@ -43,6 +48,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kSteps = 4096;  // 2 rollouts of 2048 (mlp) or 2 of 4 x 512 (lstm)
 constexpr int kRounds = 3;
+constexpr int kHeadlineSteps = 40960;
 
 const char* const kMlp =
     "  agent: {type: ppo, num_envs: 1, num_steps: 2048, num_minibatches: 32, update_epochs: 10}\n"
@@ -83,14 +89,14 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// One trial; returns its wall seconds (measured here, around run_trial).
-double run_ppo(const study::StudySpec& spec) {
+// One trial of `steps` env steps; returns its wall seconds (measured here, around run_trial).
+double run_ppo(const study::StudySpec& spec, int steps = kSteps) {
   const std::vector<study::Trial> trials = spec.trials();
   const auto t0 = Clock::now();
   const TrialResult r = study::run_trial(trials.at(0), spec.eval, study::default_registries());
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (r.status != "done") throw std::runtime_error("ppo_bench: trial " + r.status + ": " + r.error);
-  if (r.env_steps != kSteps) throw std::runtime_error("ppo_bench: unexpected env step count");
+  if (r.env_steps != steps) throw std::runtime_error("ppo_bench: unexpected env step count");
   return s;
 }
 
@@ -146,6 +152,16 @@ void BM_PpoLstm(benchmark::State& state) {
   set_rate(state);
 }
 
+void BM_PpoWalkerHeadline(benchmark::State& state) {
+  const study::StudySpec spec =
+      study::load_study(std::string(ERTS_SOURCE_DIR) + "/manifests/walker_headline.yaml",
+                        {"budget.env_steps=" + std::to_string(kHeadlineSteps)}, 1);
+  for (auto _ : state) run_ppo(spec, kHeadlineSteps);
+  state.SetItemsProcessed(state.iterations() * kHeadlineSteps);
+  state.counters["env_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * kHeadlineSteps), benchmark::Counter::kIsRate);
+}
+
 void BM_PpoMlpRatio(benchmark::State& state) {
   const study::StudySpec spec = load_ppo(kMlp);
   Walker w;
@@ -167,7 +183,7 @@ void BM_PpoMlpRatio(benchmark::State& state) {
     std::sort(ratios.begin(), ratios.end());
     std::sort(cpu_ratios.begin(), cpu_ratios.end());
     const double median = ratios[kRounds / 2], cpu_median = cpu_ratios[kRounds / 2];
-    std::printf("median ratio ppo mlp / env-only: %.3f wall, %.3f cpu (target >= 0.6)\n",
+    std::printf("median ratio ppo mlp / env-only: %.3f wall, %.3f cpu (target >= 0.8)\n",
                 median, cpu_median);
     state.counters["ratio"] = median;
     state.counters["cpu_ratio"] = cpu_median;
@@ -177,6 +193,7 @@ void BM_PpoMlpRatio(benchmark::State& state) {
 BENCHMARK(BM_WalkerEnvOnly)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_PpoMlp)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PpoLstm)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PpoWalkerHeadline)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_PpoMlpRatio)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
