@@ -82,6 +82,13 @@ class Env {
     return finish(r);
   }
 
+  // Box steps of several envs at once, as a vector env steps: results[k] = envs[k]->step(
+  // actions[k], obs[k]) for every k, the same bits as those calls one after another. Envs of a
+  // class that steps several of its envs together (BipedalWalker: their physics in lockstep,
+  // envs/box2d/box2d23_lockstep.hpp) do so; any other envs step one by one.
+  static void step_all(std::span<Env* const> envs, std::span<const std::span<const float>> actions,
+                       std::span<const std::span<float>> obs, std::span<StepResult> results);
+
   void set_max_episode_steps(int n) { max_episode_steps_ = n; }
 
   // Checkpoint support (an env's physics cannot be serialised; an agent restores an episode by
@@ -105,6 +112,15 @@ class Env {
   virtual StepResult do_step_continuous(std::span<const float>, std::span<float>) {
     throw std::logic_error(id_ + " has a discrete action space");
   }
+  // do_step_continuous of every env in `envs` (this one among them), out[k] for envs[k], the
+  // same as calling it for k = 0, 1, ... in turn; false (doing nothing) if this class does not
+  // step envs together or `envs` are not all of its class.
+  virtual bool do_step_continuous_together(std::span<Env* const> /*envs*/,
+                                           std::span<const std::span<const float>> /*actions*/,
+                                           std::span<const std::span<float>> /*obs*/,
+                                           std::span<StepResult> /*out*/) {
+    return false;
+  }
 
   std::string id_;
   Space obs_space_, act_space_;
@@ -123,5 +139,14 @@ class Env {
   bool seeded_ = false;
   bool needs_reset_ = true;
 };
+
+inline void Env::step_all(std::span<Env* const> envs, std::span<const std::span<const float>> actions,
+                          std::span<const std::span<float>> obs, std::span<StepResult> results) {
+  if (envs.size() > 1 && envs[0]->do_step_continuous_together(envs, actions, obs, results)) {
+    for (std::size_t k = 0; k < envs.size(); ++k) results[k] = envs[k]->finish(results[k]);
+    return;
+  }
+  for (std::size_t k = 0; k < envs.size(); ++k) results[k] = envs[k]->step(actions[k], obs[k]);
+}
 
 }  // namespace erts::envs

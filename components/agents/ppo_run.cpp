@@ -140,6 +140,19 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
   act.resize(std::max(m.act_dim, 1));
   lse.resize(std::max(m.act_dim, 1));
   env_act.resize(static_cast<std::size_t>(m.act_dim));
+  acts_all.resize(static_cast<std::size_t>(N * m.act_dim));
+  raws_all.resize(static_cast<std::size_t>(N * m.obs_dim));
+  env_ptrs.clear();
+  act_views.clear();
+  raw_views.clear();
+  for (int e = 0; e < N; ++e) {
+    env_ptrs.push_back(envs[static_cast<std::size_t>(e)].get());
+    act_views.push_back(std::span<const float>(acts_all).subspan(
+        static_cast<std::size_t>(e * m.act_dim), static_cast<std::size_t>(m.act_dim)));
+    raw_views.push_back(std::span<float>(raws_all).subspan(static_cast<std::size_t>(e * m.obs_dim),
+                                                           static_cast<std::size_t>(m.obs_dim)));
+  }
+  results.resize(static_cast<std::size_t>(N));
   last_v.resize(static_cast<std::size_t>(N));
 
   sampler = UnitSampler(units, K, T, N, m.recurrent);
@@ -180,7 +193,18 @@ void PpoRun::collect_rollout() {
   if (m.recurrent) ro.s0 = rstate;
   for (int t = 0; t < T; ++t) {
     policy_outputs();
-    for (int e = 0; e < N; ++e) step_env(ro, t, e);
+    if (m.discrete || N == 1) {
+      for (int e = 0; e < N; ++e) step_env(ro, t, e);
+      continue;
+    }
+    for (int e = 0; e < N; ++e) {
+      const float ftau = record_state(ro, t, e);
+      choose_box_action(ro, t, e, ftau, std::span<float>(acts_all).subspan(
+          static_cast<std::size_t>(e * m.act_dim), static_cast<std::size_t>(m.act_dim)));
+    }
+    envs::Env::step_all(env_ptrs, act_views, raw_views, results);
+    for (int e = 0; e < N; ++e)
+      after_step(ro, t, e, results[static_cast<std::size_t>(e)], raw_views[static_cast<std::size_t>(e)]);
   }
 }
 
@@ -194,7 +218,7 @@ void PpoRun::policy_outputs() {
   }
 }
 
-void PpoRun::step_env(Rollout& ro, int t, int e) {
+float PpoRun::record_state(Rollout& ro, int t, int e) {
   const std::size_t i = static_cast<std::size_t>(t * N + e);
   const std::size_t ue = static_cast<std::size_t>(e);
   const std::span<const float> o =
@@ -207,6 +231,32 @@ void PpoRun::step_env(Rollout& ro, int t, int e) {
   ro.start[i] = next_start[ue];
   ro.value[i] = vals(0, e);
   ro.tau[i] = ftau;
+  return ftau;
+}
+
+void PpoRun::choose_box_action(Rollout& ro, int t, int e, float ftau, std::span<float> to) {
+  const std::size_t i = static_cast<std::size_t>(t * N + e);
+  const std::size_t ue = static_cast<std::size_t>(e);
+  const float lt = std::log(ftau);
+  for (int d = 0; d < m.act_dim; ++d) lse[d] = m.log_std[static_cast<std::size_t>(d)] + lt;
+  Gau::sample(out.col(e), lse, explore, act);
+  ro.act_c.col(static_cast<Eigen::Index>(i)) = act;
+  float lpv = 0;
+  Gau::log_prob(out.col(e), lse, act, std::span<float>(&lpv, 1));
+  ro.logp[i] = lpv;
+  for (int d = 0; d < m.act_dim; ++d) {
+    const auto ud = static_cast<std::size_t>(d);
+    to[ud] = std::clamp(act[d], m.act_low[ud], m.act_high[ud]);  // ClipAction
+  }
+  for (int d = 0; d < m.act_dim; ++d)
+    ro.env_act(d, static_cast<Eigen::Index>(i)) = to[static_cast<std::size_t>(d)];
+  ep_actions[ue].insert(ep_actions[ue].end(), to.begin(), to.end());
+}
+
+void PpoRun::step_env(Rollout& ro, int t, int e) {
+  const std::size_t i = static_cast<std::size_t>(t * N + e);
+  const std::size_t ue = static_cast<std::size_t>(e);
+  const float ftau = record_state(ro, t, e);
   envs::Env& env = *envs[ue];
   envs::StepResult r;
   if (m.discrete) {
@@ -219,22 +269,16 @@ void PpoRun::step_env(Rollout& ro, int t, int e) {
     ep_actions[ue].push_back(static_cast<float>(a));
     r = env.step(a, raw);
   } else {
-    const float lt = std::log(ftau);
-    for (int d = 0; d < m.act_dim; ++d) lse[d] = m.log_std[static_cast<std::size_t>(d)] + lt;
-    Gau::sample(out.col(e), lse, explore, act);
-    ro.act_c.col(static_cast<Eigen::Index>(i)) = act;
-    float lpv = 0;
-    Gau::log_prob(out.col(e), lse, act, std::span<float>(&lpv, 1));
-    ro.logp[i] = lpv;
-    for (int d = 0; d < m.act_dim; ++d) {
-      const auto ud = static_cast<std::size_t>(d);
-      env_act[ud] = std::clamp(act[d], m.act_low[ud], m.act_high[ud]);  // ClipAction
-    }
-    for (int d = 0; d < m.act_dim; ++d)
-      ro.env_act(d, static_cast<Eigen::Index>(i)) = env_act[static_cast<std::size_t>(d)];
-    ep_actions[ue].insert(ep_actions[ue].end(), env_act.begin(), env_act.end());
+    choose_box_action(ro, t, e, ftau, env_act);
     r = env.step(std::span<const float>(env_act), raw);
   }
+  after_step(ro, t, e, r, raw);
+}
+
+void PpoRun::after_step(Rollout& ro, int t, int e, const envs::StepResult& r, std::span<float> raw) {
+  const std::size_t i = static_cast<std::size_t>(t * N + e);
+  const std::size_t ue = static_cast<std::size_t>(e);
+  envs::Env& env = *envs[ue];
   ++env_steps;
   ep_ret[ue] += r.reward;
   ep_true[ue] += r.true_reward;

@@ -102,6 +102,13 @@ struct PpoRun {
   Mat out, vals;
   Vec lp, act, lse;
   std::vector<float> env_act;
+  // A Box env's step of every env at once (envs::Env::step_all: the walkers' physics in
+  // lockstep): each env's action and observation, and their views.
+  std::vector<float> acts_all, raws_all;
+  std::vector<envs::Env*> env_ptrs;
+  std::vector<std::span<const float>> act_views;
+  std::vector<std::span<float>> raw_views;
+  std::vector<envs::StepResult> results;
   std::vector<float> last_v;
 
   std::int64_t env_steps = 0, episodes = 0;
@@ -123,8 +130,16 @@ struct PpoRun {
   // first advances each env's state (reset where an episode starts).
   void policy_outputs();
   // Env e's step t of rollout ro: its action from the explore stream, the env's step, the
-  // transition stored, the episode's end logged (and the env reset).
+  // transition stored, the episode's end logged (and the env reset). A Box action space steps
+  // every env at once, between the actions of all and the transitions of all, each in env
+  // order: the same bits as env by env (nothing an env's transition changes is read by
+  // another env's action).
   void step_env(Rollout& ro, int t, int e);
+  // step_env's parts: the state and tau recorded (returns tau), a Box action chosen into
+  // `to`, and what follows the env's step (raw: the env's new observation).
+  float record_state(Rollout& ro, int t, int e);
+  void choose_box_action(Rollout& ro, int t, int e, float tau, std::span<float> to);
+  void after_step(Rollout& ro, int t, int e, const envs::StepResult& r, std::span<float> raw);
   // Value of one normalised observation for env e from its current recurrent state (not
   // advanced): the truncation bootstrap and the rollout's last values.
   float value_of(std::span<const float> obs_n, int e);

@@ -15,6 +15,11 @@ class BipedalWalkerEnv final : public Env {
  protected:
   void do_reset(rng::Generator& np_random, std::span<float> obs) override;
   StepResult do_step_continuous(std::span<const float> a, std::span<float> obs) override;
+  // The walkers' physics of every env in `envs` in lockstep (BipedalWalkerPhysics::step_together).
+  bool do_step_continuous_together(std::span<Env* const> envs,
+                                   std::span<const std::span<const float>> actions,
+                                   std::span<const std::span<float>> obs,
+                                   std::span<StepResult> out) override;
 
  private:
   BipedalWalkerPhysics physics_;

@@ -1,5 +1,7 @@
 #include "envs/box2d/bipedal_walker_physics.hpp"
 
+#include "envs/box2d/box2d23_lockstep.hpp"
+
 #include <box2d/box2d.h>
 
 #include "envs/box2d/box2d23_revolute_joint.hpp"
@@ -14,6 +16,11 @@ namespace erts::envs::box2d {
 using namespace walker;
 
 namespace {
+
+// world.Step(1.0 / FPS, 6 * 30, 2 * 30) (line 551).
+const float kStepDt = static_cast<float>(1.0 / kFps);
+constexpr int32 kVelocityIterations = 6 * 30;
+constexpr int32 kPositionIterations = 2 * 30;
 
 b2Vec2 vec(double x, double y) { return b2Vec2(static_cast<float>(x), static_cast<float>(y)); }
 double np_sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
@@ -294,19 +301,40 @@ void BipedalWalkerPhysics::reset(rng::Generator& np_random, std::span<float, kOb
 
 BipedalWalkerPhysics::Outcome BipedalWalkerPhysics::step(std::span<const double, kActDim> action,
                                                          std::span<float, kObsDim> obs) {
+  begin_step(action);
+  world_->Step(kStepDt, kVelocityIterations, kPositionIterations);  // line 551
+  return end_step(obs);
+}
+
+void BipedalWalkerPhysics::step_together(std::span<BipedalWalkerPhysics* const> walkers,
+                                         std::span<const std::span<const double, kActDim>> actions,
+                                         std::span<const std::span<float, kObsDim>> obs,
+                                         std::span<Outcome> out, Lanes23 lanes) {
+  thread_local std::vector<b2World*> worlds;  // kept between calls: no allocation once warm
+  worlds.resize(walkers.size());
+  for (std::size_t k = 0; k < walkers.size(); ++k) {
+    walkers[k]->begin_step(actions[k]);
+    worlds[k] = walkers[k]->world_.get();
+  }
+  step_worlds_in_lockstep23(worlds, kStepDt, kVelocityIterations, kPositionIterations, lanes);
+  for (std::size_t k = 0; k < walkers.size(); ++k) out[k] = walkers[k]->end_step(obs[k]);
+}
+
+void BipedalWalkerPhysics::begin_step(std::span<const double, kActDim> action) {
   // Lines 534-549 (control_speed = False): speed sign, torque |a| clipped to [0, 1].
   const double speed[4] = {kSpeedHip, kSpeedKnee, kSpeedHip, kSpeedKnee};
-  double clipped[4];
   for (int j = 0; j < 4; ++j) {
-    clipped[j] = std::clamp(std::abs(action[j]), 0.0, 1.0);
+    clipped_[j] = std::clamp(std::abs(action[j]), 0.0, 1.0);
     joints_[j]->SetMotorSpeed(static_cast<float>(speed[j] * np_sign(action[j])));
-    joints_[j]->SetMaxMotorTorque(static_cast<float>(kMotorsTorque * clipped[j]));
+    joints_[j]->SetMaxMotorTorque(static_cast<float>(kMotorsTorque * clipped_[j]));
   }
 
   order_->next_batch();
   sort_contacts(true);
-  world_->Step(static_cast<float>(1.0 / kFps), 6 * 30, 2 * 30);  // line 551
+}
 
+BipedalWalkerPhysics::Outcome BipedalWalkerPhysics::end_step(std::span<float, kObsDim> obs) {
+  const std::array<double, 4>& clipped = clipped_;
   const b2Vec2 pos = hull_->GetPosition();
   const b2Vec2 vel = hull_->GetLinearVelocity();
 

@@ -21,6 +21,7 @@
 #include <box2d/b2_collision.h>
 
 #include "envs/box2d/bipedal_walker_terrain.hpp"
+#include "envs/box2d/box2d23_lockstep.hpp"
 #include "envs/rng/generator.hpp"
 
 class b2World;
@@ -52,6 +53,12 @@ class BipedalWalkerPhysics {
   // step(action): action in float64 as Gymnasium computes with it (a float32 Box action is
   // exactly representable); no clipping beyond Gymnasium's own sign() and clip(|a|, 0, 1).
   Outcome step(std::span<const double, kActDim> action, std::span<float, kObsDim> obs);
+  // step() of every walker, out[k] = walkers[k]->step(actions[k], obs[k]), the same bits as
+  // those calls one after another; their worlds step in lockstep (box2d23_lockstep.hpp).
+  static void step_together(std::span<BipedalWalkerPhysics* const> walkers,
+                            std::span<const std::span<const double, kActDim>> actions,
+                            std::span<const std::span<float, kObsDim>> obs, std::span<Outcome> out,
+                            Lanes23 lanes = Lanes23::automatic);
 
   bool hardcore() const { return hardcore_; }
   const b2World& world() const { return *world_; }  // for profiling and tests
@@ -59,6 +66,10 @@ class BipedalWalkerPhysics {
 
  private:
   class ContactDetector;
+  // step() around its world's Step: the motors and the contact order, then the lidar,
+  // observation, reward and termination.
+  void begin_step(std::span<const double, kActDim> action);
+  Outcome end_step(std::span<float, kObsDim> obs);
   void build_world(rng::Generator& np_random);
   void sort_contacts(bool world_list);
   float lidar_fraction(const b2Vec2& p1, const b2Vec2& p2) const;
@@ -78,6 +89,7 @@ class BipedalWalkerPhysics {
   std::array<b2Body*, 4> legs_{};            // upper0, lower0, upper1, lower1 (Gymnasium order)
   std::array<b2RevoluteJoint*, 4> joints_{};  // hip0, knee0, hip1, knee1
   std::array<bool, 4> ground_contact_{};      // only the lower legs' entries are used
+  std::array<double, 4> clipped_{};  // this step's torques |a| clipped to [0, 1] (the reward's cost)
   bool game_over_ = false;
   bool has_prev_shaping_ = false;
   double prev_shaping_ = 0;

@@ -1,6 +1,8 @@
 // b2World::Step of Box2D 2.4.1 without its phase timers (see box2d23_step.hpp).
 #include "envs/box2d/box2d23_step.hpp"
 
+#include "envs/box2d/box2d23_island_frame.hpp"
+
 #include <box2d/b2_timer.h>
 #include <box2d/box2d.h>
 
@@ -17,33 +19,49 @@ std::uint64_t box2d23_step_calls() { return g_step_calls.load(std::memory_order_
 }  // namespace erts::envs::box2d
 
 void b2World::Step(float dt, int32 velocityIterations, int32 positionIterations) {
-  erts::envs::box2d::g_step_calls.fetch_add(1, std::memory_order_relaxed);
-  b2Timer stepTimer;
-
-  // If new fixtures were added, we need to find the new contacts.
-  if (m_newContacts) {
-    m_contactManager.FindNewContacts();
-    m_newContacts = false;
-  }
-
-  m_locked = true;
-
+  erts::envs::box2d::WorldLockstep23* const lock = erts::envs::box2d::lockstep_of(this);
   b2TimeStep step;
-  step.dt = dt;
-  step.velocityIterations = velocityIterations;
-  step.positionIterations = positionIterations;
-  if (dt > 0.0f)
-    step.inv_dt = 1.0f / dt;
-  else
-    step.inv_dt = 0.0f;
-  step.dtRatio = m_inv_dt0 * dt;
-  step.warmStarting = m_warmStarting;
+  b2Timer stepTimer;
+  if (lock != nullptr && lock->pending) {
+    // Stepped in lockstep (box2d23_lockstep.hpp): the first call stopped in Solve at its first
+    // island's velocity iterations, which the group's driver has run; Solve resumes there.
+    step = lock->step;
+    stepTimer = lock->timer;
+    Solve(step);
+  } else {
+    erts::envs::box2d::g_step_calls.fetch_add(1, std::memory_order_relaxed);
 
-  // Update contacts. This is where some contacts are destroyed.
-  m_contactManager.Collide();
+    // If new fixtures were added, we need to find the new contacts.
+    if (m_newContacts) {
+      m_contactManager.FindNewContacts();
+      m_newContacts = false;
+    }
 
-  // Integrate velocities, solve velocity constraints, and integrate positions.
-  if (m_stepComplete && step.dt > 0.0f) Solve(step);
+    m_locked = true;
+
+    step.dt = dt;
+    step.velocityIterations = velocityIterations;
+    step.positionIterations = positionIterations;
+    if (dt > 0.0f)
+      step.inv_dt = 1.0f / dt;
+    else
+      step.inv_dt = 0.0f;
+    step.dtRatio = m_inv_dt0 * dt;
+    step.warmStarting = m_warmStarting;
+
+    // Update contacts. This is where some contacts are destroyed.
+    m_contactManager.Collide();
+
+    // Integrate velocities, solve velocity constraints, and integrate positions.
+    if (m_stepComplete && step.dt > 0.0f) {
+      Solve(step);
+      if (lock != nullptr && lock->pending) {  // stopped at the velocity iterations
+        lock->step = step;
+        lock->timer = stepTimer;
+        return;
+      }
+    }
+  }
 
   // Handle TOI events.
   if (m_continuousPhysics && step.dt > 0.0f) SolveTOI(step);
