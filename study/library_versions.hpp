@@ -11,10 +11,19 @@
 
 namespace erts::study {
 
+// One library: its provenance key and how its version is read.
+struct LibraryVersion {
+  const char* name;
+  std::string (*read)();
+};
+// Every library, in a fixed order: the one list build_provenance and library_versions use.
+const std::vector<LibraryVersion>& library_version_readers();
+
 // name -> version, e.g. {"box2d", "2.4.1"}, {"glibc", "2.36"}.
 std::map<std::string, std::string> library_versions();
 
-// The names library_versions() gives, in a fixed order.
-const std::vector<std::string>& library_version_keys();
+// The release in a shared library's file name: ".../libbox2d.so.2.4.1" -> "2.4.1"; "" for a
+// name without one (libbox2d.so, or the soname libbox2d.so.2).
+std::string version_of_library_file(const std::string& file);
 
 }  // namespace erts::study

@@ -107,8 +107,8 @@ nlohmann::json build_provenance(const std::string& prov_text) {
   nlohmann::json b = nlohmann::json::object();
   for (const char* k : {"git_commit", "code_tree", "git_dirty", "compiler", "cplusplus", "flags"})
     if (p.contains(k)) b[k] = p[k];
-  for (const std::string& k : library_version_keys())
-    if (p.contains(k)) b[k] = p[k];
+  for (const LibraryVersion& l : library_version_readers())
+    if (p.contains(l.name)) b[l.name] = p[l.name];
   // The code, not the commit, makes the build (a docs-only commit changes nothing); stores
   // written before code_tree was recorded are compared by commit.
   if (b.contains("code_tree") && b["code_tree"] != "unknown") b.erase("git_commit");

@@ -58,7 +58,9 @@ std::map<std::string, std::string> collect_provenance();
 
 // The keys of a run's provenance (its JSON text) that say which build computed it, not where it
 // ran: host and nn_kernels may differ between machines without changing a bit
-// (docs/architecture.md). Two runs with equal build provenance compute equal trials. The
+// (docs/architecture.md). The library versions are those loaded where it ran
+// (study/library_versions.hpp), so machines with different shared libraries (a cluster's nodes)
+// are different builds. Two runs with equal build provenance compute equal trials. The
 // code_tree (study/build_info.hpp) stands for the commit where it is known.
 nlohmann::json build_provenance(const std::string& prov_text);
 

@@ -126,9 +126,9 @@ ERTS_INLINE void gemm_impl(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b,
 
 
 // The element-wise kernels. Lanes run over independent elements, so each element's arithmetic
-// is the scalar loop's: ReLU's mask, the squares, the scaling and Adam are plain loops the
-// compiler vectorises at each variant's width; the gate functions and the LSTM cells below are
-// written on explicit vectors (their selects and integer steps defeat the vectoriser).
+// is the scalar loop's: the squares, the scaling and Adam are plain loops the compiler
+// vectorises at each variant's width; ReLU's backward, the gate functions and the LSTM cells
+// are written on explicit vectors (their selects and integer steps defeat the vectoriser).
 
 // GCC's vector of VB bytes of T, spelled out per width: an attribute on a typedef that depends
 // on a template parameter can be lost when the type is passed on as a template argument.
@@ -444,7 +444,8 @@ ERTS_INLINE void adam_impl(Idx n, T* __restrict p, const T* __restrict g, T* __r
 }
 
 // Each kernel built three times: for SSE2 (the baseline), AVX2 and AVX-512; VB is the width in
-// bytes of the gemm's explicit vectors, the element-wise loops are vectorised by the compiler.
+// bytes of the explicit vectors (the gemm, ReLU's backward, the gates and the cells); the other
+// element-wise loops are vectorised by the compiler.
 #define ERTS_VARIANTS(SUFFIX, ATTR, VB)                                                       \
   template <class T>                                                                        \
   ATTR void gemm_##SUFFIX(Idx m, Idx n, Idx k, const T* a, Idx lda, const T* b, Idx b_rs,   \

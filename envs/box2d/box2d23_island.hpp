@@ -18,10 +18,10 @@
 // without virtual calls (box2d23_revolute_joint.hpp, RevoluteRow23). It reads and writes b2World,
 // b2Body, b2Contact and b2Joint internals as the friend Box2D declares b2World to be.
 //
-// How it takes effect: as box2d23_toi.hpp describes for b2World::SolveTOI: libbox2d.so exports
-// b2World::Solve and its b2World::Step calls it through the PLT, so the executable's definition
-// interposes it; erts's own b2World::Step (box2d23_step.hpp), which every step runs, calls it
-// by name; erts_box2d's CMake target forces the object into every executable (-u).
+// How it takes effect: erts's own b2World::Step (box2d23_step.hpp), the one every step runs,
+// calls it by name; libbox2d's Step, which no longer runs, would reach it through the PLT, as
+// box2d23_toi.hpp describes for b2World::SolveTOI, since libbox2d.so exports it; erts_box2d's
+// CMake target forces the object into every executable (-u).
 // Process-wide. tests/box2d/box2d23_interpose_test.cpp fails if the interposition stops binding,
 // in the test binary (box2d23_solve_calls counts every call) and in build/erts.
 #pragma once

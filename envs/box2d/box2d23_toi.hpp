@@ -25,9 +25,9 @@
 // symbol interposition: the linker exports an executable's definition of a symbol that a linked
 // shared library defines, and the dynamic linker binds the library's PLT slot to it). The CMake
 // target erts_box2d forces the object into every executable it links (-u b2World::SolveTOI), so
-// that no link order can leave the library's in place. (erts's own b2World::Step,
-// box2d23_step.hpp, calls Solve and SolveTOI by name; the library's PLT references bind here
-// too.) b2World::SolveTOI is a b2World member, so it reads b2World, b2Body,
+// that no link order can leave the library's in place. The Step that runs is erts's own
+// (box2d23_step.hpp), which calls Solve and SolveTOI by name; libbox2d's PLT references, which
+// its own Step would take, bind to the same definitions. b2World::SolveTOI is a b2World member, so it reads b2World, b2Body,
 // b2Contact and b2Fixture internals as the friend Box2D declares b2World to be, with no access
 // tricks.
 //

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "study/build_info.hpp"
+#include "study/library_versions.hpp"
 #include "study/store.hpp"
 #include "tests/common/erts_process.hpp"
 
@@ -177,6 +178,11 @@ TEST(BuildInfo, TheBuildNamesTheLibrariesTrialsDependOn) {
     EXPECT_NE(v.find('.'), std::string::npos) << k << " " << v;
   }
   EXPECT_EQ(b.at("box2d"), "2.4.1");  // Debian 12's, the one erts's Box2D 2.3 ports interpose
+  EXPECT_EQ(erts::study::version_of_library_file("/usr/lib/x86_64-linux-gnu/libbox2d.so.2.4.1"), "2.4.1");
+  EXPECT_EQ(erts::study::version_of_library_file("libfoo.so.6.18.3"), "6.18.3");
+  EXPECT_EQ(erts::study::version_of_library_file("/lib/libbox2d.so.2"), "");  // the soname
+  EXPECT_EQ(erts::study::version_of_library_file("/lib/libbox2d.so"), "");
+  EXPECT_EQ(erts::study::version_of_library_file(""), "");
   // A different library version is a different build.
   auto q = p;
   q["box2d"] = "2.4.2";
