@@ -293,6 +293,41 @@ TEST(Kernels, TransposeIsTheMatrixTransposed) {
   check_transpose<double>();
 }
 
+// ReLU's backward, d *= (a > 0 ? 1 : 0), is that product for every element on every ISA: whole
+// vectors and the elements after them, NaNs, signed zeros, infinities and subnormals in either
+// operand.
+template <class T>
+void check_relu_backward() {
+  IsaGuard guard;
+  const T inf = std::numeric_limits<T>::infinity(), nan = std::numeric_limits<T>::quiet_NaN();
+  const T tiny = std::numeric_limits<T>::denorm_min();
+  const std::vector<T> special = {T(0), -T(0), T(1.5), T(-2), inf, -inf, nan, -nan, tiny, -tiny};
+  for (Idx n : {1, 3, 5, 15, 17, 37, 100}) {
+    std::vector<T> d(static_cast<std::size_t>(n)), a(d.size());
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      d[i] = special[(i * 3) % special.size()];
+      a[i] = special[(i * 7 + 1) % special.size()];
+    }
+    std::vector<T> want(d.size());
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      volatile T mask = a[i] > T(0) ? T(1) : T(0);
+      volatile T prod = d[i] * mask;
+      want[i] = prod;
+    }
+    for (Isa isa : supported_isas()) {
+      kernel::set_isa(isa);
+      std::vector<T> got = d;
+      kernel::relu_backward(n, got.data(), a.data());
+      EXPECT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(T)), 0)
+          << kernel::isa_name(isa) << " n=" << n;
+    }
+  }
+}
+TEST(Kernels, ReluBackwardIsItsProductOnEveryIsa) {
+  check_relu_backward<float>();
+  check_relu_backward<double>();
+}
+
 TEST(Kernels, AdamAndGradientNormAreTheSameBitsOnEveryIsa) {
   IsaGuard guard;
   std::mt19937_64 gen(9);
