@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "envs/box2d/bipedal_walker_env.hpp"
+#include "envs/box2d/box2d23_step.hpp"
 #include "envs/box2d/lunar_lander_env.hpp"
 #include "envs/registry.hpp"
 
@@ -26,6 +27,7 @@ const b2World& world_of(const envs::Env& env) {
 }
 
 void BM_Box2dEnvStep(benchmark::State& state, const std::string& id) {
+  envs::box2d::time_box2d_steps(true);  // for box2d_step_frac
   envs::EnvRegistry reg;
   envs::register_box2d_envs(reg);
   auto env = reg.make(id);

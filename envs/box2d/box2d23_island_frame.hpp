@@ -46,8 +46,8 @@ struct WorldLockstep23 {
   b2World* world = nullptr;
   bool may_stop = false;  // Solve may stop at its first island's velocity iterations
   bool pending = false;   // it did: the iterations are the driver's, then Step resumes
-  b2TimeStep step{};      // the stopped Step's time step
-  b2Timer timer;          // and its clock
+  b2TimeStep step{};              // the stopped Step's time step
+  std::optional<b2Timer> timer;   // and its clock, if steps are timed (box2d23_step.hpp)
   SolveFrame23 frame;
 };
 

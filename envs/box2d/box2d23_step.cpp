@@ -7,21 +7,28 @@
 #include <box2d/box2d.h>
 
 #include <atomic>
+#include <optional>
 
 namespace erts::envs::box2d {
 
 namespace {
 std::atomic<std::uint64_t> g_step_calls{0};
+std::atomic<bool> g_time_steps{false};
 }  // namespace
 
 std::uint64_t box2d23_step_calls() { return g_step_calls.load(std::memory_order_relaxed); }
+
+void time_box2d_steps(bool on) { g_time_steps.store(on, std::memory_order_relaxed); }
 
 }  // namespace erts::envs::box2d
 
 void b2World::Step(float dt, int32 velocityIterations, int32 positionIterations) {
   erts::envs::box2d::WorldLockstep23* const lock = erts::envs::box2d::lockstep_of(this);
   b2TimeStep step;
-  b2Timer stepTimer;
+  // The whole step's time, for b2World::GetProfile(), only where it is asked for.
+  const bool timed = erts::envs::box2d::g_time_steps.load(std::memory_order_relaxed);
+  std::optional<b2Timer> stepTimer;
+  if (timed) stepTimer.emplace();
   if (lock != nullptr && lock->pending) {
     // Stepped in lockstep (box2d23_lockstep.hpp): the first call stopped in Solve at its first
     // island's velocity iterations, which the group's driver has run; Solve resumes there.
@@ -72,5 +79,5 @@ void b2World::Step(float dt, int32 velocityIterations, int32 positionIterations)
 
   m_locked = false;
 
-  m_profile.step = stepTimer.GetMilliseconds();
+  m_profile.step = stepTimer ? stepTimer->GetMilliseconds() : 0.0f;
 }

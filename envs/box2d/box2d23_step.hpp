@@ -7,10 +7,12 @@
 // (docs/performance.md, the row of the Box2D timers).
 //
 // What: box2d23_step.cpp defines b2World::Step as Debian's Box2D 2.4.1 src/dynamics/
-// b2_world.cpp has it, statement for statement, except that only the whole step is timed
-// (b2Profile::step, which bench/box2d_bench.cpp reads); the phase times of b2World::GetProfile
-// (collide, solve, solveInit, solveVelocity, solvePosition, solveTOI, broadphase) stay 0.
-// Nothing in the step's arithmetic changes: the same calls in the same order.
+// b2_world.cpp has it, statement for statement, except for the timers: the whole step is timed
+// (b2Profile::step) only after time_box2d_steps(true) (bench/box2d_bench.cpp), and the phase
+// times of b2World::GetProfile (collide, solve, solveInit, solveVelocity, solvePosition,
+// solveTOI, broadphase) stay 0. Nothing in the step's arithmetic changes: the same calls in
+// the same order. It also runs the worlds stepped in lockstep (box2d23_lockstep.hpp): their
+// Step stops at the velocity iterations and is called again to finish.
 //
 // How it takes effect: erts's code and tests call b2World::Step by name, and the linker binds
 // those calls to this definition (the object is forced into every executable linking erts_box2d,
@@ -24,5 +26,9 @@ namespace erts::envs::box2d {
 
 // How many times erts's b2World::Step has run in this process (all threads).
 std::uint64_t box2d23_step_calls();
+
+// Whether b2World::Step times the whole step into b2World::GetProfile().step (process-wide;
+// off by default: a clock read costs more than it tells outside a benchmark).
+void time_box2d_steps(bool on);
 
 }  // namespace erts::envs::box2d
