@@ -49,6 +49,7 @@ class ContactSolver23 {
   struct Constraint;  // b2ContactVelocityConstraint and b2ContactPositionConstraint in one
 
  private:
+  friend class ContactLanes23;
   // Both position solvers: see the .cpp.
   template <class Moves>
   float solve_positions(float baumgarte, Moves moves);
@@ -59,6 +60,28 @@ class ContactSolver23 {
   b2Velocity* velocities_;
   b2StackAllocator* allocator_;
   Constraint* constraints_;
+};
+
+// The velocity iterations of up to 8 contact solvers in the lanes of one AVX2 vector, solver
+// k's constraints in lane k (box2d23_lockstep.hpp says why): iterate() does what
+// SolveVelocityConstraints() of each solver in turn does, with each lane's bits (every branch a
+// select of lane results computed in the scalar order). Made once per step: the constraints'
+// parts that the iterations do not change go into lanes once; finish() writes the accumulated
+// impulses back to the solvers' constraints. Needs AVX2 (revolute_lanes23_supported()); the
+// solvers must not be used between construction and finish().
+class ContactLanes23 {
+ public:
+  static constexpr int kLanes = 8;
+  ContactLanes23(ContactSolver23* const* solvers, int n);
+  void iterate();
+  void finish();
+
+  struct Slot;  // one constraint index, every lane (box2d23_contact_lanes.cpp)
+
+ private:
+  ContactSolver23* const* solvers_;
+  int n_;
+  int slots_ = 0;
 };
 
 // b2Island's position integration of one body over h, with 2.3's clamps of large velocities

@@ -87,14 +87,15 @@ void step_worlds_in_lockstep23(std::span<b2World* const> worlds, float dt, int32
              slots[q].same_shape(slots[p]))
         ++q;
       if (q - p >= 2) {
-        WorldLockstep23** const lane_worlds = pending.data() + p;
+        // The group's contact solvers, their constraints in lanes too.
+        ContactSolver23* solvers[kRevoluteLanes23];
+        for (std::size_t r = p; r < q; ++r) solvers[r - p] = &*pending[r]->frame.contacts;
+        ContactLanes23 contact_lanes(solvers, static_cast<int>(q - p));
         solve_revolute_lanes23(
             rows.data() + p, slots.data() + p, static_cast<int>(q - p),
             pending[p]->step.velocityIterations,
-            [](void* context, int k) {
-              static_cast<WorldLockstep23**>(context)[k]->frame.contacts->SolveVelocityConstraints();
-            },
-            lane_worlds);
+            [](void* context) { static_cast<ContactLanes23*>(context)->iterate(); }, &contact_lanes);
+        contact_lanes.finish();
         for (std::size_t r = p; r < q; ++r) {
           SolveFrame23& f = pending[r]->frame;
           for (int32 j = 0; j < f.jointCount; ++j) f.jointRows[j].row = rows[r][j];

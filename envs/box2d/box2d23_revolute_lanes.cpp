@@ -40,8 +40,8 @@ bool revolute_lanes23_supported() {
 namespace {
 
 #define ERTS_LANES __attribute__((target("avx2"), optimize("fp-contract=off")))
-typedef float F8 __attribute__((vector_size(32)));
-typedef int I8 __attribute__((vector_size(32)));
+typedef float F8 __attribute__((vector_size(32), aligned(32)));  // (box2d23_contact_lanes.cpp)
+typedef int I8 __attribute__((vector_size(32), aligned(32)));
 
 // A row of every lane, as RevoluteRow23 holds it (masks: -1 where true).
 struct Row8 {
@@ -166,7 +166,7 @@ ERTS_LANES void solve_lanes(RevoluteRow23* const* rows, const RowSlots23* slots,
   for (int i = 0; i < iterations; ++i) {
     for (int j = 0; j < R; ++j) solve_row8(row[j], body[slots[0].slot_a[j]], body[slots[0].slot_b[j]]);
     scatter();
-    for (int k = 0; k < n; ++k) contacts(context, k);
+    contacts(context);
     gather();
   }
   for (int k = 0; k < n; ++k)

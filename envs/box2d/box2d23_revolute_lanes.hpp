@@ -34,12 +34,11 @@ struct RowSlots23 {
 bool row_slots23(const RevoluteRow23* rows, int row_count, RowSlots23& out);
 
 // Runs `iterations` velocity iterations over `n` (1..kRevoluteLanes23) worlds of one row shape
-// (slots[k].same_shape(slots[0])): each iteration the rows of every world, then contacts(k) for
-// every world k in order (its contact solver's iteration, on its island's velocities). The
-// rows' accumulated impulses are written back to rows[k] at the end; every velocity is in its
-// island's array before each call of contacts and at the end.
-// contacts(context, k) runs world k's contact iteration.
-using Contacts23 = void (*)(void* context, int k);
+// (slots[k].same_shape(slots[0])): each iteration the rows of every world, then
+// contacts(context), which runs every world's contact iteration on its island's velocities.
+// The rows' accumulated impulses are written back to rows[k] at the end; every velocity is in
+// its island's array before each call of contacts and at the end.
+using Contacts23 = void (*)(void* context);
 void solve_revolute_lanes23(RevoluteRow23* const* rows, const RowSlots23* slots, int n,
                             int iterations, Contacts23 contacts, void* context);
 
