@@ -448,6 +448,22 @@ class PyVecEnv {
     bool any_final = false;
     {
       py::gil_scoped_release nogil;
+      // A Box space's envs that step this call step together (Env::step_all: walkers in
+      // lockstep), with the bits of stepping one by one; the others reset first, as below.
+      if (!as.discrete) {
+        stepping_.clear();
+        step_acts_.clear();
+        step_obs_.clear();
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!same_step_ && autoreset_[i]) continue;
+          stepping_.push_back(envs_[i].get());
+          step_acts_.emplace_back(act_.data() + i * adim, static_cast<std::size_t>(adim));
+          step_obs_.emplace_back(obs + i * obs_size_, obs_size_);
+        }
+        step_results_.resize(stepping_.size());
+        Env::step_all(stepping_, step_acts_, step_obs_, step_results_);
+      }
+      std::size_t stepped = 0;
       for (std::size_t i = 0; i < n; ++i) {
         Env& e = *envs_[i];
         const std::span<float> o(obs + i * obs_size_, obs_size_);
@@ -458,9 +474,7 @@ class PyVecEnv {
           autoreset_[i] = 0;
           continue;
         }
-        const envs::StepResult r =
-            as.discrete ? e.step(dis_[i], o)
-                        : e.step(std::span<const float>(act_.data() + i * adim, adim), o);
+        const envs::StepResult r = as.discrete ? e.step(dis_[i], o) : step_results_[stepped++];
         rew[i] = r.reward;
         true_rew[i] = r.true_reward;
         term[i] = r.terminated;
@@ -567,6 +581,11 @@ class PyVecEnv {
   std::vector<py::ssize_t> act_shape_;
   std::vector<float> act_;
   std::vector<int> dis_;
+  // A Box step's envs that step, their actions, observations and results (Env::step_all).
+  std::vector<Env*> stepping_;
+  std::vector<std::span<const float>> step_acts_;
+  std::vector<std::span<float>> step_obs_;
+  std::vector<envs::StepResult> step_results_;
 };
 
 // ---- The C++ reference loop ------------------------------------------------------------------

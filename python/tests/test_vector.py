@@ -13,6 +13,9 @@ CASES = [
     ("Pendulum-v1", {"max_episode_steps": 30}, 100),
     ("LunarLander-v3", {}, 250),
     ("LunarLanderContinuous-v3", {"max_episode_steps": 40}, 100),
+    # the walkers step together (their physics in lockstep and vector lanes): each env's bits
+    ("BipedalWalker-v3", {"max_episode_steps": 40}, 100),
+    ("BipedalWalkerHardcore-v3", {"max_episode_steps": 40}, 100),
     # pixels: uint8 observations, final_obs included (episodes of 12 steps end in both modes)
     ("CarRacing-v3", {"max_episode_steps": 12, "render": "fast"}, 30),
 ]
