@@ -452,6 +452,23 @@ std::vector<double> run(const TrialConfig& c, std::uint64_t seed, std::int64_t b
   return agent->parameters();
 }
 
+// A Box env reaching dqn's train (the loader refuses that manifest first; the Python module's
+// trials do not pass through it) fails as bad input naming the env's place.
+TEST(DqnTrain, ABoxEnvIsRefusedNamingTheEnvsPlace) {
+  TrialConfig c = cartpole_dqn(100, {{"env.type", "Pendulum-v1"}});
+  c["env"].where = "study.yaml:3:9";
+  TestContext ctx(c, 0, 100);
+  auto agent = component_registry().make<Agent>("agent", c.at("agent"), {});
+  try {
+    agent->train(ctx);
+    FAIL() << "dqn trained on a Box action space";
+  } catch (const BadInput& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("study.yaml:3:9: agent dqn needs a Discrete action space", 0), 0u) << what;
+    EXPECT_NE(what.find("Pendulum-v1 has a Box one"), std::string::npos) << what;
+  }
+}
+
 TEST(DqnTrain, DeterministicAndSeedsDiffer) {
   TrialLog l1, l2, l3;
   const auto p1 = run(cartpole_dqn(1500), 7, 1500, &l1);
