@@ -139,7 +139,6 @@ PpoRun::PpoRun(Agent& agent, const PpoAgent::Config& config, Impl& m, TrialConte
   lp.resize(std::max(m.out_dim, 1));
   act.resize(std::max(m.act_dim, 1));
   lse.resize(std::max(m.act_dim, 1));
-  env_act.resize(static_cast<std::size_t>(m.act_dim));
   acts_all.resize(static_cast<std::size_t>(N * m.act_dim));
   raws_all.resize(static_cast<std::size_t>(N * m.obs_dim));
   env_ptrs.clear();
@@ -193,7 +192,7 @@ void PpoRun::collect_rollout() {
   if (m.recurrent) ro.s0 = rstate;
   for (int t = 0; t < T; ++t) {
     policy_outputs();
-    if (m.discrete || N == 1) {
+    if (m.discrete) {
       for (int e = 0; e < N; ++e) step_env(ro, t, e);
       continue;
     }
@@ -257,21 +256,14 @@ void PpoRun::step_env(Rollout& ro, int t, int e) {
   const std::size_t i = static_cast<std::size_t>(t * N + e);
   const std::size_t ue = static_cast<std::size_t>(e);
   const float ftau = record_state(ro, t, e);
-  envs::Env& env = *envs[ue];
-  envs::StepResult r;
-  if (m.discrete) {
-    const int a = Cat::sample(out.col(e), ftau, explore);
-    Cat::log_probs(out.col(e), ftau, lp);
-    ro.act_d[i] = a;
-    ro.logp[i] = lp[a];
-    ro.env_act.col(static_cast<Eigen::Index>(i)).setZero();
-    ro.env_act(a, static_cast<Eigen::Index>(i)) = 1.f;
-    ep_actions[ue].push_back(static_cast<float>(a));
-    r = env.step(a, raw);
-  } else {
-    choose_box_action(ro, t, e, ftau, env_act);
-    r = env.step(std::span<const float>(env_act), raw);
-  }
+  const int a = Cat::sample(out.col(e), ftau, explore);
+  Cat::log_probs(out.col(e), ftau, lp);
+  ro.act_d[i] = a;
+  ro.logp[i] = lp[a];
+  ro.env_act.col(static_cast<Eigen::Index>(i)).setZero();
+  ro.env_act(a, static_cast<Eigen::Index>(i)) = 1.f;
+  ep_actions[ue].push_back(static_cast<float>(a));
+  const envs::StepResult r = envs[ue]->step(a, raw);
   after_step(ro, t, e, r, raw);
 }
 

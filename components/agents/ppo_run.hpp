@@ -101,7 +101,6 @@ struct PpoRun {
   // Rollout scratch.
   Mat out, vals;
   Vec lp, act, lse;
-  std::vector<float> env_act;
   // A Box env's step of every env at once (envs::Env::step_all: the walkers' physics in
   // lockstep): each env's action and observation, and their views.
   std::vector<float> acts_all, raws_all;
@@ -129,11 +128,11 @@ struct PpoRun {
   // The policy's outputs (out) and values (vals) for the N current observations; an lstm
   // first advances each env's state (reset where an episode starts).
   void policy_outputs();
-  // Env e's step t of rollout ro: its action from the explore stream, the env's step, the
-  // transition stored, the episode's end logged (and the env reset). A Box action space steps
-  // every env at once, between the actions of all and the transitions of all, each in env
-  // order: the same bits as env by env (nothing an env's transition changes is read by
-  // another env's action).
+  // Env e's step t of rollout ro with a Discrete action space: its action from the explore
+  // stream, the env's step, the transition stored, the episode's end logged (and the env
+  // reset). A Box action space steps every env at once (collect_rollout): the actions of all,
+  // Env::step_all, the transitions of all, each in env order: the same bits as env by env
+  // (nothing an env's transition changes is read by another env's action).
   void step_env(Rollout& ro, int t, int e);
   // step_env's parts: the state and tau recorded (returns tau), a Box action chosen into
   // `to`, and what follows the env's step (raw: the env's new observation).

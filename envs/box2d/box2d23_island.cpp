@@ -256,8 +256,10 @@ void b2World::Solve(const b2TimeStep& step) {
   };
 
   if (resuming) {
-    // The driver ran the stopped island's velocity iterations: finish it, go on from its seed.
+    // The stopped island's velocity iterations: the driver's (in lanes) or its own now; then
+    // finish it and go on from its seed.
     lock->pending = false;
+    if (!lock->iterated) velocity_iterations();
     finish_island();
     f.seed = f.seed->m_next;
   } else {

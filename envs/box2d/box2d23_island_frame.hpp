@@ -45,7 +45,8 @@ struct SolveFrame23 {
 struct WorldLockstep23 {
   b2World* world = nullptr;
   bool may_stop = false;  // Solve may stop at its first island's velocity iterations
-  bool pending = false;   // it did: the iterations are the driver's, then Step resumes
+  bool pending = false;   // it did: Step resumes after the driver's turn
+  bool iterated = false;  // the driver ran the iterations (in lanes); else Solve runs them on resuming
   b2TimeStep step{};              // the stopped Step's time step
   std::optional<b2Timer> timer;   // and its clock, if steps are timed (box2d23_step.hpp)
   SolveFrame23 frame;

@@ -43,26 +43,25 @@ void step_worlds_in_lockstep23(std::span<b2World* const> worlds, float dt, int32
     w.world = worlds[k];
     w.may_stop = true;
     w.pending = false;
+    w.iterated = false;
   }
   const GroupScope scope(group);
   // Each world's step up to its first island's velocity iterations (or whole, if it has no
   // island of rows alone).
   for (b2World* w : worlds) w->Step(dt, velocity_iterations, position_iterations);
 
-  // The stopped islands' iterations: rows in lanes where a lane group has the same row shape,
-  // world by world otherwise; contacts world by world.
+  // The stopped islands' iterations: rows and contacts in lanes where a group of worlds has one
+  // row shape; any other world runs its own when its Step resumes.
   // (The scratch is the thread's, kept between calls: a step allocates nothing once warm.)
   thread_local std::vector<WorldLockstep23*> pending;
   thread_local std::vector<RowSlots23> slots;
   thread_local std::vector<RevoluteRow23*> rows;
-  thread_local std::vector<char> laned;
   thread_local std::vector<RevoluteRow23> scratch;
   pending.clear();
   for (const auto& w : group)
     if (w->pending) pending.push_back(w.get());
   slots.resize(pending.size());
   rows.resize(pending.size());
-  laned.assign(pending.size(), 0);
   if (lanes == Lanes23::automatic && revolute_lanes23_supported()) {
     // Row arrays: JointRow23 interleaves a flag with each row, so copy the rows out.
     std::size_t total = 0;
@@ -99,24 +98,14 @@ void step_worlds_in_lockstep23(std::span<b2World* const> worlds, float dt, int32
         for (std::size_t r = p; r < q; ++r) {
           SolveFrame23& f = pending[r]->frame;
           for (int32 j = 0; j < f.jointCount; ++j) f.jointRows[j].row = rows[r][j];
-          laned[r] = 1;
+          pending[r]->iterated = true;
         }
         g_laned_steps.fetch_add(q - p, std::memory_order_relaxed);
       }
       p = q;
     }
   }
-  // The rest, world by world, as Solve would have run them.
-  for (std::size_t p = 0; p < pending.size(); ++p) {
-    if (laned[p]) continue;
-    SolveFrame23& f = pending[p]->frame;
-    for (int32 i = 0; i < pending[p]->step.velocityIterations; ++i) {
-      for (int32 j = 0; j < f.jointCount; ++j) solve_revolute_row23(f.jointRows[j].row);
-      f.contacts->SolveVelocityConstraints();
-    }
-  }
-
-  // Every stopped step, finished.
+  // Every stopped step, finished (a world whose rows were not in lanes runs its own iterations).
   for (WorldLockstep23* w : pending) w->world->Step(dt, velocity_iterations, position_iterations);
 }
 

@@ -121,8 +121,10 @@ ERTS_LANES __attribute__((always_inline)) inline void solve_row8(Row8& r, Body8&
   B.w = lim ? LwB : PwB;
 }
 
-ERTS_LANES void solve_lanes(RevoluteRow23* const* rows, const RowSlots23* slots, int n,
-                            int iterations, Contacts23 contacts, void* context) {
+}  // namespace
+
+ERTS_LANES void solve_revolute_lanes23(RevoluteRow23* const* rows, const RowSlots23* slots, int n,
+                                       int iterations, Contacts23 contacts, void* context) {
   const int R = slots[0].rows, S = slots[0].slots;
   Row8 row[RowSlots23::kMaxRows];
   Body8 body[2 * RowSlots23::kMaxRows];
@@ -175,13 +177,6 @@ ERTS_LANES void solve_lanes(RevoluteRow23* const* rows, const RowSlots23* slots,
       q.impulse = b2Vec3(row[j].ix[k], row[j].iy[k], row[j].iz[k]);
       q.motorImpulse = row[j].im[k];
     }
-}
-
-}  // namespace
-
-void solve_revolute_lanes23(RevoluteRow23* const* rows, const RowSlots23* slots, int n,
-                            int iterations, Contacts23 contacts, void* context) {
-  solve_lanes(rows, slots, n, iterations, contacts, context);
 }
 
 }  // namespace erts::envs::box2d
